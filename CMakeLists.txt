@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because PCL's CMake config pulls VTK, whose MPI target needs it.
+project(rir VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+# Hidden visibility everywhere: plugins export only their two entry points.
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(RIR_ENGINE_ONLY "Build only the engine runtime and its tests (sanitizer CI build)" OFF)
+option(RIR_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+
+# Where built plugin libraries go; the loader searches here after RIR_PLUGIN_PATH.
+set(RIR_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+set(RIR_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_PREFIX}/lib/rir/plugins)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(RirHelpers)
+
+find_package(yaml-cpp REQUIRED)
+find_package(Boost REQUIRED COMPONENTS filesystem)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+if(RIR_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+set(RIR_EIGEN_VERSION "none")
+set(RIR_OPENCV_VERSION "none")
+set(RIR_CERES_VERSION "none")
+set(RIR_PCL_VERSION "none")
+set(RIR_OCTOMAP_VERSION "none")
+if(NOT RIR_ENGINE_ONLY)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+  find_package(Ceres QUIET)
+  find_package(octomap QUIET)
+  set(RIR_EIGEN_VERSION "${Eigen3_VERSION}")
+  set(RIR_OPENCV_VERSION "${OpenCV_VERSION}")
+  if(Ceres_FOUND)
+    set(RIR_CERES_VERSION "${Ceres_VERSION}")
+  endif()
+  if(octomap_FOUND)
+    set(RIR_OCTOMAP_VERSION "${octomap_VERSION}")
+  endif()
+endif()
+
+# One set of compile definitions for the whole build: the plugin header
+# records them and the loader refuses a plugin built with other versions.
+add_compile_definitions(
+  RIR_ENGINE_VERSION="${PROJECT_VERSION}"
+  RIR_EIGEN_VERSION="${RIR_EIGEN_VERSION}"
+  RIR_OPENCV_VERSION="${RIR_OPENCV_VERSION}"
+  RIR_CERES_VERSION="${RIR_CERES_VERSION}"
+  RIR_PCL_VERSION="${RIR_PCL_VERSION}"
+  RIR_OCTOMAP_VERSION="${RIR_OCTOMAP_VERSION}"
+  RIR_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  RIR_PLUGIN_BUILD_DIR="${RIR_PLUGIN_OUTPUT_DIR}"
+  RIR_PLUGIN_INSTALL_DIR="${RIR_PLUGIN_INSTALL_DIR}"
+  RIR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+enable_testing()
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(engine/runtime)
+add_subdirectory(tests)
+if(NOT RIR_ENGINE_ONLY)
+  add_subdirectory(engine/vision)
+  add_subdirectory(tools)
+  # Every plugins/<domain>/ with a CMakeLists.txt is a plugin library.
+  file(GLOB rir_plugin_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/plugins/*)
+  list(SORT rir_plugin_dirs)
+  foreach(dir ${rir_plugin_dirs})
+    if(EXISTS ${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endif()

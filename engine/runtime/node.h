@@ -1,0 +1,193 @@
+#pragma once
+// Node: the unit of work of a graph.
+//
+// A node type is a class deriving from Node with a static contract:
+//
+//   class Scale : public rir::Node {
+//    public:
+//     static rir::NodeContract Contract() {
+//       rir::NodeContract c("demo/Scale", "Multiplies a number.");
+//       c.Input(rir::StreamPort<double>("IN", "numbers"));
+//       c.Output(rir::StreamPort<double>("OUT", "scaled numbers"));
+//       c.params.Double("factor", 2.0, "multiplier");
+//       c.concurrency = rir::Concurrency::kParallel;
+//       return c;
+//     }
+//     rir::Status Process(rir::NodeContext& ctx) override {
+//       RIR_ASSIGN_OR_RETURN(const double* x, ctx.Input<double>("IN"));
+//       return ctx.Emit("OUT", *x * ctx.params().GetDouble("factor"));
+//     }
+//   };
+//
+// What the contract's ports decide (the node's "role"):
+//  - source:    no stream inputs, at least one stream output. Process is
+//               called once per tick, in order, until it returns
+//               Status::Stop(). Sources are always serial.
+//  - stream:    at least one non-collect stream input. Process is called once
+//               per tick with that tick's packets (optional ports may be
+//               empty). Outputs are emitted for the current tick; a node may
+//               emit nothing for a tick (the tick is then absent downstream
+//               on that stream).
+//  - collector: at least one `collect` stream input. Process is called once,
+//               after every collected stream ended, with all packets in tick
+//               order. It produces side outputs only.
+//  - side:      only side inputs and outputs. Process is called once, before
+//               any stream flows.
+// Side inputs are available in Open and in every Process call.
+//
+// Lifecycle: Open once, Process (per tick or once), Close once — Close is
+// called whenever Open succeeded, even if the run failed.
+//
+// Concurrency: kSerial nodes are called from one thread at a time, in tick
+// order (the thread may change). kParallel nodes must keep no state between
+// ticks: the scheduler calls Process of several ticks at once on one instance.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/runtime/packet.h"
+#include "engine/runtime/params.h"
+#include "engine/runtime/status.h"
+
+namespace rir {
+
+enum class PortKind { kStream, kSide };
+enum class Concurrency { kSerial, kParallel };
+
+struct PortSpec {
+  std::string name;      // UPPER_CASE by convention: "FRAMES", "RIG"
+  PortKind kind = PortKind::kStream;
+  std::string type_key;  // registered payload key; "*" accepts any type
+  std::string doc;
+  bool optional = false;
+  bool collect = false;  // stream inputs only: deliver the whole stream once
+
+  PortSpec& Optional() {
+    optional = true;
+    return *this;
+  }
+  PortSpec& Collect() {
+    collect = true;
+    return *this;
+  }
+};
+
+template <typename T>
+PortSpec StreamPort(std::string name, std::string doc) {
+  return PortSpec{std::move(name), PortKind::kStream, TypeKey<T>(),
+                  std::move(doc)};
+}
+template <typename T>
+PortSpec SidePort(std::string name, std::string doc) {
+  return PortSpec{std::move(name), PortKind::kSide, TypeKey<T>(),
+                  std::move(doc)};
+}
+// A port of any payload type (e.g. a generic writer).
+PortSpec AnyStreamPort(std::string name, std::string doc);
+PortSpec AnySidePort(std::string name, std::string doc);
+
+enum class NodeRole { kSource, kStream, kCollector, kSide };
+const char* NodeRoleName(NodeRole role);
+
+struct NodeContract {
+  NodeContract() = default;
+  NodeContract(std::string type_name, std::string doc_line)
+      : type(std::move(type_name)), doc(std::move(doc_line)) {}
+
+  std::string type;  // "domain/CamelCase"
+  std::string doc;   // one line
+  std::vector<PortSpec> inputs;
+  std::vector<PortSpec> outputs;
+  ParamSpec params;
+  Concurrency concurrency = Concurrency::kSerial;
+
+  NodeContract& Input(PortSpec port) {
+    inputs.push_back(std::move(port));
+    return *this;
+  }
+  NodeContract& Output(PortSpec port) {
+    outputs.push_back(std::move(port));
+    return *this;
+  }
+  const PortSpec* FindInput(const std::string& name) const;
+  const PortSpec* FindOutput(const std::string& name) const;
+  NodeRole Role() const;
+  // Structural checks of the contract itself (names unique, collect only on
+  // stream inputs, collectors have no stream outputs, sources are serial).
+  Status Check() const;
+};
+
+// What a node sees of the run during Open, Process and Close. One context
+// per call; not shared between threads.
+class NodeContext {
+ public:
+  virtual ~NodeContext() = default;
+
+  virtual const Params& params() const = 0;
+  virtual const std::string& node_name() const = 0;
+  // Current tick and timestamp (sources: the tick to produce; kSideTick in
+  // Open, Close and for collectors/side nodes).
+  virtual int64_t tick() const = 0;
+  virtual double timestamp_s() const = 0;
+
+  // This tick's packet on stream input `port`, or a side input's value.
+  // Empty packet when an optional port is unconnected or has no packet for
+  // this tick.
+  virtual Packet InputPacket(const std::string& port) const = 0;
+  // All packets of a collect input, in tick order.
+  virtual const std::vector<Packet>& Collected(
+      const std::string& port) const = 0;
+  // True when the input port is connected in the graph.
+  virtual bool IsConnected(const std::string& port) const = 0;
+
+  // Emits on an output port. Stream outputs take the packet's tick as given
+  // (sources and stream nodes must emit at the current tick); side outputs
+  // may be set once.
+  virtual Status EmitPacket(const std::string& port, Packet packet) = 0;
+
+  // Sources: total number of ticks when known (for progress and ETA).
+  virtual void SetExpectedTicks(int64_t total) = 0;
+  // Free-form counters that end up in the run report under the node.
+  virtual void AddCounter(const std::string& name, double delta) = 0;
+
+  // Typed helpers.
+  template <typename T>
+  StatusOr<const T*> Input(const std::string& port) const {
+    Packet p = InputPacket(port);
+    if (p.IsEmpty()) {
+      return FailedPreconditionError("input port " + port +
+                                     " has no packet");
+    }
+    StatusOr<const T*> value = p.Get<T>();
+    if (!value.ok()) return value.status().WithContext("input port " + port);
+    return value;
+  }
+  template <typename T>
+  Status Emit(const std::string& port, T value) {
+    return EmitPacket(port, Packet::Make<T>(std::move(value), tick(),
+                                            timestamp_s()));
+  }
+  // Emits at an explicit tick (sources).
+  template <typename T>
+  Status EmitAt(const std::string& port, T value, int64_t tick_index,
+                double stamp_s) {
+    return EmitPacket(port,
+                      Packet::Make<T>(std::move(value), tick_index, stamp_s));
+  }
+};
+
+class Node {
+ public:
+  virtual ~Node() = default;
+  virtual Status Open(NodeContext& ctx) { return Status::Ok(); }
+  virtual Status Process(NodeContext& ctx) = 0;
+  virtual Status Close(NodeContext& ctx) { return Status::Ok(); }
+};
+
+using NodeFactory = std::function<std::unique_ptr<Node>()>;
+
+}  // namespace rir

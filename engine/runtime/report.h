@@ -1,0 +1,51 @@
+#pragma once
+// RunReport: what a run leaves behind, as JSON (see docs/graphs.md).
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/runtime/status.h"
+
+namespace rir {
+
+struct NodeStats {
+  std::string name;
+  std::string type;
+  int64_t calls = 0;
+  double total_s = 0, median_s = 0, p95_s = 0, max_s = 0;
+  int64_t packets_in = 0;
+  int64_t packets_out = 0;
+  int64_t dropped_ticks = 0;
+  std::map<std::string, double> counters;  // NodeContext::AddCounter
+};
+
+struct RunReport {
+  std::string graph_name;
+  std::string graph_file;
+  std::string status = "not run";  // "ok" or the failure message
+  double wall_s = 0;
+  int64_t peak_rss_bytes = 0;
+  int threads = 0;
+  int64_t ticks = 0;
+  std::map<std::string, std::string> args;
+  std::map<std::string, std::map<std::string, std::string>> params;
+  std::vector<NodeStats> nodes;  // graph order
+
+  std::string ToJson() const;
+  // Per-node timing table for the terminal.
+  std::string TimingTable() const;
+  // Writes ToJson() atomically (temp file + rename).
+  Status WriteJson(const std::string& path) const;
+};
+
+// Peak resident set size of this process, in bytes (0 if unknown).
+int64_t PeakRssBytes();
+
+// Writes `contents` to `path` atomically: a temp file in the same folder,
+// flushed, then renamed over `path`. Creates missing parent folders.
+Status WriteFileAtomically(const std::string& path,
+                           const std::string& contents);
+
+}  // namespace rir

@@ -1,0 +1,47 @@
+#pragma once
+// The scheduler: runs a validated graph.
+//
+// Order of work:
+//  1. side nodes (only side ports) in topological order, independent
+//     branches concurrently;
+//  2. the streams as a pipeline over a worker pool: sources produce ticks in
+//     order, serial nodes see ticks in order, parallel nodes run several
+//     ticks at once; at most `max_ticks_in_flight` ticks are between a source
+//     and the end of the pipeline (back-pressure keeps memory flat);
+//  3. collectors, once the streams they collect have ended, in topological
+//     order of their side dependencies.
+// Output order of every stream is by tick, whatever the thread count.
+//
+// A stream node whose side input is produced by a collector cannot run (its
+// side value would arrive after its stream ended); ValidateGraph reports it.
+//
+// Errors: an exception thrown by a node becomes kInternal naming the node,
+// tick and call. A failing tick of a node with `on_error: drop_tick` is
+// dropped for every downstream node and counted; otherwise the run stops:
+// sources stop producing, in-flight ticks drain, Close is called on every
+// opened node, worker threads are joined, and the report is still filled.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "engine/runtime/graph.h"
+#include "engine/runtime/report.h"
+#include "engine/runtime/status.h"
+
+namespace rir {
+
+struct RunOptions {
+  int threads = 0;                // 0 = number of cores
+  int max_ticks_in_flight = 0;    // 0 = 2 * threads + 2
+  std::string trace_path;         // Chrome trace JSON; "" = none
+  bool progress = false;          // live progress line on stderr
+  // Called (from any thread, serialised) after every completed tick.
+  std::function<void(int64_t ticks_done, int64_t expected_ticks)> on_tick;
+};
+
+// Runs `graph`. Fills `report` (never null) whether or not the run succeeds.
+Status RunGraph(const ValidatedGraph& graph, const RunOptions& options,
+                RunReport* report);
+
+}  // namespace rir

@@ -1,0 +1,11 @@
+# The `rir` command line: main.cc dispatches to one rir_<command>.cc each.
+file(GLOB rir_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER rir_cli_sources EXCLUDE REGEX "_test\\.cc$")
+if(rir_cli_sources)
+  add_executable(rir ${rir_cli_sources})
+  target_link_libraries(rir PRIVATE rir_runtime)
+  if(TARGET rir_vision)
+    target_link_libraries(rir PRIVATE rir_vision)
+  endif()
+  set_target_properties(rir PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()
