@@ -15,5 +15,6 @@ int CmdDot(int argc, char** argv);       // rir_dot.cc
 int CmdNewPlugin(int argc, char** argv); // rir_new_plugin.cc
 int CmdInfo(int argc, char** argv);      // rir_info.cc (vision layer)
 int CmdConvert(int argc, char** argv);   // rir_convert.cc (vision layer)
+int CmdSim(int argc, char** argv);       // rir_sim.cc (simulator)
 
 }  // namespace rir::cli
