@@ -71,7 +71,6 @@ enable_testing()
 include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(engine/runtime)
-add_subdirectory(tests)
 if(NOT RIR_ENGINE_ONLY)
   add_subdirectory(engine/vision)
   add_subdirectory(tools)
@@ -84,3 +83,6 @@ if(NOT RIR_ENGINE_ONLY)
     endif()
   endforeach()
 endif()
+
+# Integration tests last, so they can refer to every target above.
+add_subdirectory(tests)
