@@ -62,7 +62,12 @@ enum class OnError { kFail, kDropTick };
 struct ParamSetting {
   std::string text;  // as written (after ${arg} substitution)
   SourceLocation where;
-  bool from_command_line = false;
+  bool from_command_line = false;  // set by --set node.param=value
+  std::string raw_text;  // as written, before ${arg} substitution
+  // True when the text came from the command line (--set of the param, or of
+  // an arg it uses): relative paths then resolve against the current
+  // directory instead of the graph file's folder.
+  bool relative_to_cwd = false;
 };
 
 struct NodeConfig {
@@ -83,6 +88,7 @@ struct GraphArg {
   std::string value;  // default, or the --set value
   std::string doc;
   SourceLocation where;
+  bool from_command_line = false;  // value set by --set name=value
 };
 
 struct GraphConfig {
@@ -99,6 +105,18 @@ struct GraphConfig {
 GraphConfig ParseGraphString(const std::string& yaml_text,
                              const std::string& file_name, Diagnostics* diags);
 GraphConfig ParseGraphFile(const std::string& path, Diagnostics* diags);
+
+// Parses one node entry (a YAML map as under `nodes:`, e.g. for NodeRunner).
+// `name` is optional here (it defaults to the type); ${arg} is not allowed.
+NodeConfig ParseNodeString(const std::string& yaml_text,
+                           const std::string& file_name, Diagnostics* diags);
+
+// Parses and checks the params of `node` against `contract` (unknown names,
+// bad values, missing required params), exactly as ValidateGraph does.
+// Relative kPath values resolve against the folder of `graph_file` (when not
+// empty) unless they exist from the current directory.
+Params ResolveNodeParams(const NodeConfig& node, const NodeContract& contract,
+                         const std::string& graph_file, Diagnostics* diags);
 
 // Applies "--set k=v" overrides (k = arg, or node.param). Unknown args,
 // nodes or malformed settings go to `diags`.
