@@ -1,14 +1,16 @@
 #pragma once
 // The plugin ABI: what every plugin library exports, and how.
 //
-// A plugin library exports exactly two symbols through Boost.DLL aliases:
+// A plugin library exports exactly two symbols, as Boost.DLL aliases (only
+// alias names are stable across compilers; see <boost/dll/alias.hpp>):
 //   rir_plugin_header    -> const RirPluginHeader* ()   plain C, read first
 //   rir_plugin_register  -> rir::Status (rir::NodeRegistry&)
 // The host loads the library, calls the header function, compares every
-// field with its own build (see plugin_loader.h) and only then calls the
-// registration function. A library is never unloaded.
+// field with its own build (CheckPluginHeader in plugin_loader.h) and only
+// then calls the registration function. A library is never unloaded.
 //
-// Write a plugin's entry point with the macro at the end of this file:
+// Write a plugin's entry point with the macro at the end of this file, at
+// global namespace scope of exactly one source file of the plugin:
 //
 //   RIR_PLUGIN("sources: dataset readers and writers") {
 //     RIR_RETURN_IF_ERROR(registry.Register<RigSequenceSource>());
@@ -19,6 +21,7 @@
 // the top-level CMakeLists.txt sets for every target (one set of flags for
 // the whole build), so this header includes none of them.
 
+#include <boost/dll/alias.hpp>
 #include <cstdint>
 
 #include "engine/runtime/node_registry.h"
@@ -56,7 +59,7 @@
 #if defined(__clang__)
 #define RIR_COMPILER_ID "clang " __clang_version__
 #elif defined(__GNUC__)
-#define RIR_COMPILER_ID                                               \
+#define RIR_COMPILER_ID \
   "gcc " RIR_STRINGIFY(__GNUC__) "." RIR_STRINGIFY(__GNUC_MINOR__)
 #else
 #define RIR_COMPILER_ID "unknown"
@@ -94,16 +97,18 @@ typedef const RirPluginHeader* (*RirPluginHeaderFn)();
 
 namespace rir {
 using PluginRegisterFn = Status (*)(NodeRegistry&);
+// The alias names the loader looks up.
+inline constexpr const char kPluginHeaderSymbol[] = "rir_plugin_header";
+inline constexpr const char kPluginRegisterSymbol[] = "rir_plugin_register";
 // The header of the running host, built with the same macros.
 const RirPluginHeader& HostPluginHeader();
 }  // namespace rir
 
-#define RIR_PLUGIN_VISIBLE __attribute__((visibility("default")))
-
-// Defines the two exported entry points. The body that follows the macro is
-// the registration function; it sees `registry` (rir::NodeRegistry&).
-#define RIR_PLUGIN(description_text)                                         \
-  extern "C" RIR_PLUGIN_VISIBLE const RirPluginHeader* rir_plugin_header() { \
+// Defines and exports only the header function (alias rir_plugin_header).
+// RIR_PLUGIN uses it; on its own it is for tests of the loader. Functions
+// are static (internal linkage): only the aliases are visible outside.
+#define RIR_PLUGIN_HEADER(description_text)                                  \
+  static const RirPluginHeader* RirPluginHeaderImpl() {                      \
     static const RirPluginHeader header = {                                  \
         sizeof(RirPluginHeader), RIR_PLUGIN_ABI_VERSION, RIR_ENGINE_VERSION, \
         RIR_COMPILER_ID,         RIR_STDLIB_ABI,         RIR_EIGEN_VERSION,  \
@@ -111,9 +116,13 @@ const RirPluginHeader& HostPluginHeader();
         RIR_OCTOMAP_VERSION,     RIR_BUILD_TYPE,         description_text};  \
     return &header;                                                          \
   }                                                                          \
+  BOOST_DLL_ALIAS(RirPluginHeaderImpl, rir_plugin_header)
+
+// Defines the two exported entry points. The body that follows the macro is
+// the registration function; it sees `registry` (rir::NodeRegistry&). The
+// loader catches exceptions thrown from it.
+#define RIR_PLUGIN(description_text)                                         \
+  RIR_PLUGIN_HEADER(description_text)                                        \
   static ::rir::Status RirPluginRegisterImpl(::rir::NodeRegistry& registry); \
-  extern "C" RIR_PLUGIN_VISIBLE ::rir::Status rir_plugin_register(           \
-      ::rir::NodeRegistry& registry) {                                       \
-    return RirPluginRegisterImpl(registry);                                  \
-  }                                                                          \
+  BOOST_DLL_ALIAS(RirPluginRegisterImpl, rir_plugin_register)                \
   static ::rir::Status RirPluginRegisterImpl(::rir::NodeRegistry& registry)

@@ -11,8 +11,20 @@
 // calling anything else, a library whose ABI version, engine version,
 // compiler, standard-library ABI, third-party versions or build type differ
 // from the host's; the message names the library and both values. Then it
-// calls the registration function. Libraries stay loaded for the lifetime of
-// the process. Loading the same library twice is a no-op.
+// calls the registration function (with NodeRegistry::SetCurrentLibrary set
+// to the library path, so entries record where they came from). Libraries
+// stay loaded for the lifetime of the process, also after a failed
+// registration (some of its types may already be registered). Loading the
+// same library twice into the same registry is a no-op that returns the
+// first result; loading it into another registry registers it there too.
+//
+// Every error names the library path (or, for kNotFound, the folders tried):
+//   kNotFound            no such plugin / missing rir_plugin_header or
+//                        rir_plugin_register symbol
+//   kInvalidArgument     not a loadable library (with the dlerror text)
+//   kFailedPrecondition  header mismatch (field, plugin value, host value)
+//   kAlreadyExists etc.  the registration function's own error
+//   kInternal            the registration function threw
 
 #include <memory>
 #include <mutex>
@@ -49,8 +61,10 @@ class PluginLoader {
   StatusOr<const PluginInfo*> Load(const std::string& name_or_path,
                                    NodeRegistry& registry);
   // Loads every librir_*.so found on the search path (first hit per name).
+  // Tries all of them; the status lists every failure.
   Status LoadAll(NodeRegistry& registry);
 
+  // Libraries loaded successfully, in load order (one entry per registry).
   std::vector<const PluginInfo*> loaded() const;
 
  private:
