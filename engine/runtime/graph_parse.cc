@@ -1,0 +1,406 @@
+// Graph files: YAML -> GraphConfig, ${arg} substitution, --set overrides.
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "engine/runtime/closest_name.h"
+#include "engine/runtime/graph.h"
+#include "engine/runtime/graph_substitute.h"
+
+namespace rir {
+
+namespace {
+
+const char* const kCommandLine = "<command line>";
+
+class Parser {
+ public:
+  Parser(std::string file, Diagnostics* diags)
+      : file_(std::move(file)), diags_(diags) {}
+
+  SourceLocation Where(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    if (m.is_null()) return SourceLocation{file_, 0, 0};
+    return SourceLocation{file_, m.line + 1, m.column + 1};
+  }
+  SourceLocation Where(const YAML::Mark& m) const {
+    return SourceLocation{file_, m.line + 1, m.column + 1};
+  }
+  void Error(const YAML::Node& n, std::string message) {
+    diags_->Add(Where(n), std::move(message));
+  }
+
+  // Unknown `key` among `known` in `context` ("the graph", "node 'sfm'").
+  void UnknownKey(const YAML::Node& key_node, const std::string& context,
+                  const std::vector<std::string>& known) {
+    const std::string key = key_node.Scalar();
+    std::string message = "unknown key '" + key + "' in " + context;
+    const std::string closest = ClosestName(key, known);
+    if (!closest.empty()) message += "; did you mean '" + closest + "'?";
+    message += " (known keys: " + JoinNames(known) + ")";
+    Error(key_node, message);
+  }
+
+  // A scalar's text; false (with an error) for maps and sequences.
+  bool Scalar(const YAML::Node& n, const std::string& what, std::string* out) {
+    if (n.IsNull()) {
+      *out = "";
+      return true;
+    }
+    if (!n.IsScalar()) {
+      Error(n, what + " must be a single value, not a " +
+                   (n.IsMap() ? "map" : "list"));
+      return false;
+    }
+    *out = n.Scalar();
+    return true;
+  }
+
+  void Ports(const YAML::Node& map, const std::string& context,
+             std::map<std::string, std::string>* ports,
+             std::map<std::string, SourceLocation>* locations) {
+    if (!map.IsMap()) {
+      if (!map.IsNull()) Error(map, context + " must be a map PORT: stream");
+      return;
+    }
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string port = it->first.Scalar();
+      std::string stream;
+      if (!Scalar(it->second, context + " port " + port, &stream)) continue;
+      if (stream.empty()) {
+        Error(it->first, context + " port " + port + " names no stream");
+        continue;
+      }
+      if (ports->count(port)) {
+        Error(it->first, context + " port " + port + " is connected twice");
+        continue;
+      }
+      (*ports)[port] = stream;
+      (*locations)[port] = Where(it->first);
+    }
+  }
+
+  void Params(const YAML::Node& map, const std::string& context,
+              std::map<std::string, ParamSetting>* params) {
+    if (!map.IsMap()) {
+      if (!map.IsNull()) Error(map, context + ": params must be a map");
+      return;
+    }
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string name = it->first.Scalar();
+      if (params->count(name)) {
+        Error(it->first, context + ": parameter '" + name + "' is set twice");
+        continue;
+      }
+      ParamSetting s;
+      const YAML::Node& v = it->second;
+      if (v.IsScalar()) {
+        s.raw_text = v.Scalar();
+      } else if (!v.IsNull()) {
+        // Lists (and maps, which the value parser rejects) keep their YAML
+        // text so that ParseParamValue sees what the user wrote.
+        YAML::Emitter e;
+        e << YAML::Flow << v;
+        s.raw_text = e.c_str();
+      }
+      s.text = s.raw_text;
+      s.where = Where(v.IsNull() ? it->first : v);
+      (*params)[name] = std::move(s);
+    }
+  }
+
+  NodeConfig Node(const YAML::Node& n, bool require_name) {
+    NodeConfig node;
+    node.where = Where(n);
+    if (!n.IsMap()) {
+      Error(n, "a node entry must be a map with keys name, type, ...");
+      return node;
+    }
+    static const std::vector<std::string> kKeys = {
+        "name", "type", "inputs", "outputs", "params", "on_error"};
+    if (n["name"]) Scalar(n["name"], "node name", &node.name);
+    const std::string context =
+        node.name.empty() ? "node entry" : "node '" + node.name + "'";
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      const YAML::Node& v = it->second;
+      if (key == "name") {
+        continue;
+      } else if (key == "type") {
+        Scalar(v, context + ": type", &node.type);
+        node.type_where = Where(v);
+      } else if (key == "inputs") {
+        Ports(v, context + ": input", &node.inputs, &node.input_locations);
+      } else if (key == "outputs") {
+        Ports(v, context + ": output", &node.outputs, &node.output_locations);
+      } else if (key == "params") {
+        Params(v, context, &node.params);
+      } else if (key == "on_error") {
+        std::string value;
+        if (!Scalar(v, context + ": on_error", &value)) continue;
+        if (value == "fail") {
+          node.on_error = OnError::kFail;
+        } else if (value == "drop_tick") {
+          node.on_error = OnError::kDropTick;
+        } else {
+          Error(v, context + ": on_error = " + value +
+                       " violates on_error in {fail, drop_tick}");
+        }
+      } else {
+        UnknownKey(it->first, context, kKeys);
+      }
+    }
+    if (node.name.empty() && require_name) {
+      Error(n, "node entry has no 'name'");
+    }
+    if (node.type.empty()) {
+      Error(n, context + " has no 'type'");
+    } else if (node.name.empty() && !require_name) {
+      node.name = node.type;
+    }
+    return node;
+  }
+
+  void Args(const YAML::Node& map, GraphConfig* config) {
+    if (!map.IsMap()) {
+      if (!map.IsNull()) Error(map, "args must be a map name: {default, doc}");
+      return;
+    }
+    static const std::vector<std::string> kKeys = {"default", "doc"};
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      GraphArg arg;
+      arg.name = it->first.Scalar();
+      arg.where = Where(it->first);
+      const YAML::Node& v = it->second;
+      if (arg.name.empty() || arg.name.find_first_of(".=${}") !=
+                                  std::string::npos) {
+        Error(it->first, "graph argument name '" + arg.name +
+                             "' must be non-empty without . = $ { }");
+        continue;
+      }
+      if (v.IsMap()) {
+        for (auto kv = v.begin(); kv != v.end(); ++kv) {
+          const std::string key = kv->first.Scalar();
+          const std::string what = "graph argument '" + arg.name + "'";
+          if (key == "default") {
+            Scalar(kv->second, what + ": default", &arg.value);
+          } else if (key == "doc") {
+            Scalar(kv->second, what + ": doc", &arg.doc);
+          } else {
+            UnknownKey(kv->first, what, kKeys);
+          }
+        }
+      } else {
+        // Shorthand "name: default".
+        Scalar(v, "graph argument '" + arg.name + "'", &arg.value);
+      }
+      config->args[arg.name] = std::move(arg);
+    }
+  }
+
+  void Graph(const YAML::Node& root, GraphConfig* config) {
+    if (!root.IsMap()) {
+      Error(root, "a graph file must be a YAML map with keys graph, "
+                  "description, plugins, args, nodes");
+      return;
+    }
+    static const std::vector<std::string> kKeys = {
+        "graph", "description", "plugins", "args", "nodes"};
+    bool has_nodes = false;
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      const YAML::Node& v = it->second;
+      if (key == "graph") {
+        Scalar(v, "graph", &config->name);
+      } else if (key == "description") {
+        Scalar(v, "description", &config->description);
+      } else if (key == "plugins") {
+        if (v.IsSequence()) {
+          for (const YAML::Node& p : v) {
+            std::string name;
+            if (Scalar(p, "plugin name", &name)) config->plugins.push_back(name);
+          }
+        } else {
+          std::string name;
+          if (Scalar(v, "plugins", &name) && !name.empty()) {
+            config->plugins.push_back(name);
+          }
+        }
+      } else if (key == "args") {
+        Args(v, config);
+      } else if (key == "nodes") {
+        has_nodes = true;
+        if (!v.IsSequence()) {
+          Error(v, "nodes must be a list of node entries (- name: ...)");
+          continue;
+        }
+        for (const YAML::Node& n : v) config->nodes.push_back(Node(n, true));
+      } else {
+        UnknownKey(it->first, "the graph", kKeys);
+      }
+    }
+    if (!has_nodes) Error(root, "the graph has no 'nodes'");
+  }
+
+  Diagnostics* diags() { return diags_; }
+
+ private:
+  std::string file_;
+  Diagnostics* diags_;
+};
+
+// Sets the text of every param from its raw text and the current args.
+// Errors are reported only for settings selected by `report`.
+template <typename Pred>
+void SubstituteAll(GraphConfig* config, Diagnostics* diags, Pred report) {
+  for (NodeConfig& node : config->nodes) {
+    for (auto& [name, setting] : node.params) {
+      bool used_command_line = false;
+      std::string error;
+      std::string text;
+      if (SubstituteArgs(setting.raw_text, config->args, &text,
+                         &used_command_line, &error)) {
+        setting.text = std::move(text);
+        setting.relative_to_cwd =
+            setting.from_command_line || used_command_line;
+      } else if (report(setting)) {
+        std::string prefix =
+            setting.from_command_line
+                ? "--set " + node.name + "." + name + "=" + setting.raw_text +
+                      ": "
+                : "";
+        diags->Add(setting.where, prefix + "node '" + node.name +
+                                      "': parameter " + name + ": " + error);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+GraphConfig ParseGraphString(const std::string& yaml_text,
+                             const std::string& file_name,
+                             Diagnostics* diags) {
+  GraphConfig config;
+  config.file = file_name;
+  Parser parser(file_name, diags);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    diags->Add(parser.Where(e.mark), "YAML syntax error: " + e.msg);
+    return config;
+  } catch (const YAML::Exception& e) {
+    diags->Add(SourceLocation{file_name, 0, 0}, "YAML error: " + e.msg);
+    return config;
+  }
+  if (root.IsNull()) {
+    diags->Add(SourceLocation{file_name, 0, 0}, "the graph file is empty");
+    return config;
+  }
+  parser.Graph(root, &config);
+  SubstituteAll(&config, diags, [](const ParamSetting&) { return true; });
+  return config;
+}
+
+GraphConfig ParseGraphFile(const std::string& path, Diagnostics* diags) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    diags->Add(SourceLocation{path, 0, 0},
+               "cannot open the graph file (does it exist and is it "
+               "readable?)");
+    GraphConfig config;
+    config.file = path;
+    return config;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseGraphString(text.str(), path, diags);
+}
+
+NodeConfig ParseNodeString(const std::string& yaml_text,
+                           const std::string& file_name, Diagnostics* diags) {
+  Parser parser(file_name, diags);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    diags->Add(parser.Where(e.mark), "YAML syntax error: " + e.msg);
+    return NodeConfig();
+  } catch (const YAML::Exception& e) {
+    diags->Add(SourceLocation{file_name, 0, 0}, "YAML error: " + e.msg);
+    return NodeConfig();
+  }
+  NodeConfig node = parser.Node(root, /*require_name=*/false);
+  GraphConfig holder;  // no args: any ${x} is an error
+  holder.nodes.push_back(std::move(node));
+  SubstituteAll(&holder, diags, [](const ParamSetting&) { return true; });
+  return std::move(holder.nodes.front());
+}
+
+void ApplyOverrides(const std::vector<std::string>& settings,
+                    GraphConfig* config, Diagnostics* diags) {
+  const SourceLocation where{kCommandLine, 0, 0};
+  std::vector<std::string> arg_names, node_names;
+  for (const auto& [name, arg] : config->args) arg_names.push_back(name);
+  for (const NodeConfig& n : config->nodes) node_names.push_back(n.name);
+  for (const std::string& setting : settings) {
+    const std::string prefix = "--set " + setting + ": ";
+    const size_t eq = setting.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      diags->Add(where, prefix + "expected ARG=VALUE or NODE.PARAM=VALUE");
+      continue;
+    }
+    const std::string key = setting.substr(0, eq);
+    const std::string value = setting.substr(eq + 1);
+    const size_t dot = key.find('.');
+    if (dot == std::string::npos) {
+      auto it = config->args.find(key);
+      if (it == config->args.end()) {
+        std::string message = prefix + "unknown graph argument '" + key + "'";
+        const std::string closest = ClosestName(key, arg_names);
+        if (!closest.empty()) message += "; did you mean '" + closest + "'?";
+        message += " (graph arguments: " + JoinNames(arg_names) +
+                   "; set a node parameter with NODE.PARAM=VALUE)";
+        diags->Add(where, message);
+        continue;
+      }
+      it->second.value = value;
+      it->second.from_command_line = true;
+      continue;
+    }
+    const std::string node_name = key.substr(0, dot);
+    const std::string param = key.substr(dot + 1);
+    NodeConfig* node = nullptr;
+    for (NodeConfig& n : config->nodes) {
+      if (n.name == node_name) node = &n;
+    }
+    if (node == nullptr) {
+      std::string message = prefix + "unknown node '" + node_name + "'";
+      const std::string closest = ClosestName(node_name, node_names);
+      if (!closest.empty()) message += "; did you mean '" + closest + "'?";
+      message += " (nodes: " + JoinNames(node_names) + ")";
+      diags->Add(where, message);
+      continue;
+    }
+    if (param.empty()) {
+      diags->Add(where, prefix + "no parameter name after '" + node_name +
+                            ".'");
+      continue;
+    }
+    // Unknown parameter names are reported by validation, which knows the
+    // node's contract.
+    ParamSetting& s = node->params[param];
+    s.raw_text = value;
+    s.text = value;
+    s.where = where;
+    s.from_command_line = true;
+  }
+  SubstituteAll(config, diags,
+                [](const ParamSetting& s) { return s.from_command_line; });
+}
+
+}  // namespace rir
