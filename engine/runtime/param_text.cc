@@ -35,6 +35,9 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
+// A value that failed to parse, for messages: as written, or '' when empty.
+std::string Shown(const std::string& t) { return t.empty() ? "''" : t; }
+
 bool IsPlainSafe(const std::string& s) {
   if (s.empty()) return false;
   for (char c : s) {
@@ -77,7 +80,7 @@ Status ParseBool(const ParamDef& def, const std::string& text, bool* out) {
   } else if (t == "false" || t == "False" || t == "FALSE") {
     *out = false;
   } else {
-    return InvalidArgumentError(def.name + " = " + QuoteIfNeeded(t) +
+    return InvalidArgumentError(def.name + " = " + Shown(t) +
                                 " is not a bool (write true or false)");
   }
   return Status::Ok();
@@ -89,7 +92,7 @@ Status ParseInt(const ParamDef& def, const std::string& text, int64_t* out) {
   errno = 0;
   const long long v = std::strtoll(t.c_str(), &end, 10);
   if (t.empty() || *end != '\0') {
-    return InvalidArgumentError(def.name + " = " + QuoteIfNeeded(t) +
+    return InvalidArgumentError(def.name + " = " + Shown(t) +
                                 " is not an integer");
   }
   if (errno == ERANGE) {
@@ -112,7 +115,7 @@ Status ParseDouble(const std::string& name, const std::string& text,
   } else {
     v = std::strtod(t.c_str(), &end);
     if (t.empty() || *end != '\0' || std::isnan(v)) {
-      return InvalidArgumentError(name + " = " + QuoteIfNeeded(t) +
+      return InvalidArgumentError(name + " = " + Shown(t) +
                                   " is not a number");
     }
   }
