@@ -16,6 +16,12 @@
 // Params are validated exactly as in a graph file. Run() calls Open, then
 // Process per input tick (sources: until Stop or `max_source_ticks`;
 // collectors: once with all inputs), then Close, all on the calling thread.
+//
+// Per tick the node sees what it would see in a graph: a stream node is
+// called only for ticks where every connected required stream input has a
+// packet; a port given no packets counts as unconnected. Errors (including
+// exceptions) name node, tick and call as in a run. `node_yaml` may omit
+// `name` (it defaults to the type).
 
 #include <map>
 #include <string>
@@ -50,9 +56,12 @@ class NodeRunner {
   const std::map<std::string, double>& counters() const { return counters_; }
 
  private:
+  Status RunNode(Node* node, const NodeTypeEntry& entry);
+
   const NodeRegistry& registry_;
   Status status_;
   std::string type_;
+  std::string name_;
   Params params_;
   std::map<std::string, std::vector<Packet>> inputs_;
   std::map<std::string, Packet> sides_;
