@@ -49,17 +49,113 @@ Status Mismatch(const std::string& library_path, const std::string& field,
       "build type");
 }
 
+// One registration of a library into one registry.
+struct Registration {
+  const NodeRegistry* registry = nullptr;
+  PluginInfo info;  // header fields plus the types registered here
+  Status status;
+  bool superseded = false;  // the registry was gone; registered again
+};
+
 }  // namespace
 
-// One loaded library. The shared_library object is never destroyed (the
-// global loader is never destroyed), so the code of registered factories
-// stays mapped for the whole process.
+// One mapped library. Never destroyed (the global loader is never
+// destroyed), so the code of registered factories stays mapped for the
+// whole process, also after a failed registration.
 struct PluginLoader::Library {
+  std::string path;
   boost::dll::shared_library library;
-  const NodeRegistry* registry = nullptr;
-  PluginInfo info;
-  Status status;  // result of the load, returned again on a repeated load
+  PluginInfo header_info;  // name, path and header fields
+  Status status;           // of loading and the header check
+  std::vector<std::unique_ptr<Registration>> registrations;
 };
+
+namespace {
+
+// True when `registry` still holds the types `reg` registered. Registries
+// are compared by address, and a destroyed registry's address can be reused
+// by a new one (tests do this); such a new registry lacks the types.
+bool StillRegistered(const Registration& reg, const NodeRegistry& registry) {
+  if (reg.info.node_types.empty()) return false;
+  for (const std::string& type : reg.info.node_types) {
+    const NodeTypeEntry* entry = registry.Find(type);
+    if (entry == nullptr || entry->library != reg.info.path) return false;
+  }
+  return true;
+}
+
+// Maps the library and checks its header; the result goes to lib.status.
+void OpenLibrary(const std::string& path, PluginInfo& info,
+                 boost::dll::shared_library& library, Status& status) {
+  auto fail = [&status](Status error) { status = std::move(error); };
+  try {
+    library.load(path, boost::dll::load_mode::rtld_now |
+                           boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    return fail(InvalidArgumentError(
+        "plugin library " + path + " is not a loadable library: " + e.what()));
+  }
+  if (!library.has(kPluginHeaderSymbol)) {
+    return fail(NotFoundError(
+        "plugin library " + path + " does not export the symbol " +
+        kPluginHeaderSymbol +
+        " (not a rir plugin, or its source lacks RIR_PLUGIN(...))"));
+  }
+  const RirPluginHeader* header = nullptr;
+  try {
+    header = library.get_alias<const RirPluginHeader*()>(kPluginHeaderSymbol)();
+  } catch (const std::exception& e) {
+    return fail(InternalError("plugin library " + path + ": " +
+                              kPluginHeaderSymbol + " failed: " + e.what()));
+  }
+  if (header == nullptr) {
+    return fail(FailedPreconditionError("plugin library " + path + ": " +
+                                        kPluginHeaderSymbol +
+                                        " returned a null header"));
+  }
+  Status check = CheckPluginHeader(*header, HostPluginHeader(), path);
+  if (!check.ok()) return fail(check);
+  info.abi_version = header->abi_version;
+  info.engine_version = OrNull(header->engine_version);
+  info.compiler = OrNull(header->compiler);
+  info.stdlib_abi = OrNull(header->stdlib_abi);
+  info.eigen_version = OrNull(header->eigen_version);
+  info.opencv_version = OrNull(header->opencv_version);
+  info.pcl_version = OrNull(header->pcl_version);
+  info.ceres_version = OrNull(header->ceres_version);
+  info.octomap_version = OrNull(header->octomap_version);
+  info.build_type = OrNull(header->build_type);
+  info.description = OrNull(header->description);
+  if (!library.has(kPluginRegisterSymbol)) {
+    return fail(NotFoundError(
+        "plugin library " + path + " does not export the symbol " +
+        kPluginRegisterSymbol + " (its source lacks RIR_PLUGIN(...))"));
+  }
+}
+
+// Calls the registration function with the registry's current library set.
+Status CallRegister(boost::dll::shared_library& library,
+                    const std::string& path, NodeRegistry& registry) {
+  auto& register_fn =
+      library.get_alias<Status(NodeRegistry&)>(kPluginRegisterSymbol);
+  Status registered;
+  registry.SetCurrentLibrary(path);
+  try {
+    registered = register_fn(registry);
+  } catch (const std::exception& e) {
+    registered = InternalError(std::string("exception: ") + e.what());
+  } catch (...) {
+    registered = InternalError("unknown exception");
+  }
+  registry.SetCurrentLibrary("");
+  if (!registered.ok()) {
+    return registered.WithContext("plugin library " + path +
+                                  ": registration failed");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 PluginLoader& PluginLoader::Global() {
   // Leaked on purpose: unloading plugins at exit would run before the
@@ -121,102 +217,45 @@ StatusOr<const PluginInfo*> PluginLoader::Load(const std::string& name_or_path,
                                                NodeRegistry& registry) {
   RIR_ASSIGN_OR_RETURN(const std::string path, Find(name_or_path));
   std::lock_guard<std::mutex> lock(mu_);
+  Library* lib = nullptr;
   for (const auto& existing : libraries_) {
-    if (existing->info.path == path && existing->registry == &registry) {
-      if (!existing->status.ok()) return existing->status;
-      return &existing->info;
+    if (existing->path == path) lib = existing.get();
+  }
+  if (lib == nullptr) {
+    auto record = std::make_unique<Library>();
+    record->path = path;
+    record->header_info.name = PluginNameFromPath(path);
+    record->header_info.path = path;
+    OpenLibrary(path, record->header_info, record->library, record->status);
+    lib = record.get();
+    libraries_.push_back(std::move(record));
+  }
+  if (!lib->status.ok()) return lib->status;
+
+  for (const auto& reg : lib->registrations) {
+    if (reg->superseded || reg->registry != &registry) continue;
+    if (StillRegistered(*reg, registry)) {
+      if (!reg->status.ok()) return reg->status;
+      return &reg->info;
     }
+    reg->superseded = true;
   }
 
-  boost::dll::shared_library library;
-  try {
-    library.load(path, boost::dll::load_mode::rtld_now |
-                           boost::dll::load_mode::rtld_local);
-  } catch (const std::exception& e) {
-    // Nothing was mapped, so there is nothing to keep alive.
-    return InvalidArgumentError("plugin library " + path +
-                                " is not a loadable library: " + e.what());
-  }
-
-  auto record = std::make_unique<Library>();
-  record->registry = &registry;
-  record->info.name = PluginNameFromPath(path);
-  record->info.path = path;
-  record->library = std::move(library);
-  Library& lib = *record;
-  // From here on the library is mapped: keep it whatever happens, since a
-  // failing registration may have registered some of its types already.
-  libraries_.push_back(std::move(record));
-
-  auto fail = [&lib](Status status) -> Status {
-    lib.status = std::move(status);
-    return lib.status;
-  };
-
-  if (!lib.library.has(kPluginHeaderSymbol)) {
-    return fail(NotFoundError(
-        "plugin library " + path + " does not export the symbol " +
-        kPluginHeaderSymbol +
-        " (not a rir plugin, or its source lacks RIR_PLUGIN(...))"));
-  }
-  const RirPluginHeader* header = nullptr;
-  try {
-    header =
-        lib.library.get_alias<const RirPluginHeader*()>(kPluginHeaderSymbol)();
-  } catch (const std::exception& e) {
-    return fail(InternalError("plugin library " + path + ": " +
-                              kPluginHeaderSymbol + " failed: " + e.what()));
-  }
-  if (header == nullptr) {
-    return fail(FailedPreconditionError("plugin library " + path + ": " +
-                                        kPluginHeaderSymbol +
-                                        " returned a null header"));
-  }
-  Status check = CheckPluginHeader(*header, HostPluginHeader(), path);
-  if (!check.ok()) return fail(check);
-
-  PluginInfo& info = lib.info;
-  info.abi_version = header->abi_version;
-  info.engine_version = OrNull(header->engine_version);
-  info.compiler = OrNull(header->compiler);
-  info.stdlib_abi = OrNull(header->stdlib_abi);
-  info.eigen_version = OrNull(header->eigen_version);
-  info.opencv_version = OrNull(header->opencv_version);
-  info.pcl_version = OrNull(header->pcl_version);
-  info.ceres_version = OrNull(header->ceres_version);
-  info.octomap_version = OrNull(header->octomap_version);
-  info.build_type = OrNull(header->build_type);
-  info.description = OrNull(header->description);
-
-  if (!lib.library.has(kPluginRegisterSymbol)) {
-    return fail(NotFoundError(
-        "plugin library " + path + " does not export the symbol " +
-        kPluginRegisterSymbol + " (its source lacks RIR_PLUGIN(...))"));
-  }
-  auto& register_fn =
-      lib.library.get_alias<Status(NodeRegistry&)>(kPluginRegisterSymbol);
-  Status registered;
-  registry.SetCurrentLibrary(path);
-  try {
-    registered = register_fn(registry);
-  } catch (const std::exception& e) {
-    registered = InternalError(std::string("exception: ") + e.what());
-  } catch (...) {
-    registered = InternalError("unknown exception");
-  }
-  registry.SetCurrentLibrary("");
-  if (!registered.ok()) {
-    return fail(registered.WithContext("plugin library " + path +
-                                       ": registration failed"));
-  }
-
+  auto reg = std::make_unique<Registration>();
+  reg->registry = &registry;
+  reg->info = lib->header_info;
+  reg->status = CallRegister(lib->library, path, registry);
+  // Also after a failure: the types registered before it stay registered.
   for (const std::string& type : registry.TypeNames()) {
     const NodeTypeEntry* entry = registry.Find(type);
     if (entry != nullptr && entry->library == path) {
-      info.node_types.push_back(type);
+      reg->info.node_types.push_back(type);
     }
   }
-  return &info;
+  lib->registrations.push_back(std::move(reg));
+  const Registration& done = *lib->registrations.back();
+  if (!done.status.ok()) return done.status;
+  return &done.info;
 }
 
 Status PluginLoader::LoadAll(NodeRegistry& registry) {
@@ -260,7 +299,12 @@ std::vector<const PluginInfo*> PluginLoader::loaded() const {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<const PluginInfo*> result;
   for (const auto& lib : libraries_) {
-    if (lib->status.ok()) result.push_back(&lib->info);
+    for (const auto& reg : lib->registrations) {
+      if (reg->status.ok() && !reg->superseded) {
+        result.push_back(&reg->info);
+        break;  // one entry per library
+      }
+    }
   }
   return result;
 }
