@@ -1,0 +1,193 @@
+#include "engine/vision/sift.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+
+#include "engine/vision/camera_model.h"
+
+namespace rir {
+namespace {
+
+template <typename T>
+Status Violated(const char* options, const char* field, T value,
+                const char* rule) {
+  std::ostringstream m;
+  m << "Invalid " << options << ". " << field << " = " << value
+    << ". Violated constraint: " << rule;
+  return InvalidArgumentError(m.str());
+}
+
+// Depth at the keypoint, or 0 when missing or on a depth edge.
+float ReliableDepth(const cv::Mat& depth_m, const cv::Point2f& pt,
+                    float max_spread) {
+  const int u = static_cast<int>(std::lround(pt.x));
+  const int v = static_cast<int>(std::lround(pt.y));
+  if (u < 0 || v < 0 || u >= depth_m.cols || v >= depth_m.rows) return 0.0f;
+  const float d = depth_m.at<float>(v, u);
+  if (!(d > 0.0f) || !std::isfinite(d)) return 0.0f;
+  for (int y = std::max(0, v - 1); y <= std::min(depth_m.rows - 1, v + 1);
+       ++y) {
+    const float* row = depth_m.ptr<float>(y);
+    for (int x = std::max(0, u - 1); x <= std::min(depth_m.cols - 1, u + 1);
+         ++x) {
+      if (row[x] > 0.0f && std::abs(row[x] - d) > max_spread * d) return 0.0f;
+    }
+  }
+  return d;
+}
+
+// k = 2 nearest neighbours of each query row (k = 1 for the reverse check).
+void KnnMatch(const cv::Mat& query, const cv::Mat& train, int k,
+              MatchOptions::Method method,
+              std::vector<std::vector<cv::DMatch>>* matches) {
+  if (method == MatchOptions::Method::kFlann) {
+    cv::FlannBasedMatcher matcher;  // 4 kd-trees, 32 checks
+    matcher.knnMatch(query, train, *matches, k);
+  } else {
+    cv::BFMatcher matcher(cv::NORM_L2, /*crossCheck=*/false);
+    matcher.knnMatch(query, train, *matches, k);
+  }
+}
+
+}  // namespace
+
+Status SiftOptions::Check() const {
+  if (max_features < 0) {
+    return Violated("SiftOptions", "max_features", max_features,
+                    "max_features >= 0");
+  }
+  if (num_octave_layers < 1) {
+    return Violated("SiftOptions", "num_octave_layers", num_octave_layers,
+                    "num_octave_layers >= 1");
+  }
+  if (!(contrast_threshold > 0)) {
+    return Violated("SiftOptions", "contrast_threshold", contrast_threshold,
+                    "contrast_threshold > 0");
+  }
+  if (!(edge_threshold > 0)) {
+    return Violated("SiftOptions", "edge_threshold", edge_threshold,
+                    "edge_threshold > 0");
+  }
+  if (!(sigma_px > 0)) {
+    return Violated("SiftOptions", "sigma_px", sigma_px, "sigma_px > 0");
+  }
+  if (!(max_relative_depth_spread > 0)) {
+    return Violated("SiftOptions", "max_relative_depth_spread",
+                    max_relative_depth_spread, "max_relative_depth_spread > 0");
+  }
+  return Status::Ok();
+}
+
+StatusOr<LiftedFeatures> ExtractLiftedSift(const Camera& camera,
+                                           const cv::Mat& color,
+                                           const cv::Mat& depth_m,
+                                           const SiftOptions& options) {
+  RIR_RETURN_IF_ERROR(options.Check());
+  RIR_RETURN_IF_ERROR(CheckDepthImage(camera, depth_m));
+  if (color.empty() || (color.type() != CV_8UC3 && color.type() != CV_8UC1) ||
+      color.size() != depth_m.size()) {
+    std::ostringstream m;
+    m << "colour image for camera '" << camera.name << "' is " << color.cols
+      << "x" << color.rows << " of OpenCV type " << color.type()
+      << ", expected " << depth_m.cols << "x" << depth_m.rows
+      << " CV_8UC3 (BGR) or CV_8UC1";
+    return InvalidArgumentError(m.str());
+  }
+  cv::Mat gray;
+  if (color.channels() == 3) {
+    cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    gray = color;
+  }
+  cv::Mat mask;
+  if (options.detect_on_valid_depth_only) mask = depth_m > 0.0f;
+
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(
+      options.max_features, options.num_octave_layers,
+      options.contrast_threshold, options.edge_threshold, options.sigma_px);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  sift->detectAndCompute(gray, mask, keypoints, descriptors);
+
+  LiftedFeatures out;
+  out.num_detected = static_cast<int>(keypoints.size());
+  const float spread = static_cast<float>(options.max_relative_depth_spread);
+  std::vector<int> kept;
+  kept.reserve(keypoints.size());
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const float d = ReliableDepth(depth_m, keypoints[i].pt, spread);
+    if (d <= 0.0f) continue;
+    kept.push_back(static_cast<int>(i));
+    out.keypoints.push_back(keypoints[i]);
+    out.points_camera.push_back(
+        BackProject(camera, keypoints[i].pt.x, keypoints[i].pt.y, d));
+  }
+  out.descriptors.create(static_cast<int>(kept.size()), descriptors.cols,
+                         CV_32F);
+  for (size_t i = 0; i < kept.size(); ++i) {
+    descriptors.row(kept[i]).copyTo(out.descriptors.row(static_cast<int>(i)));
+  }
+  return out;
+}
+
+Status MatchOptions::Check() const {
+  if (!(max_ratio > 0 && max_ratio <= 1)) {
+    return Violated("MatchOptions", "max_ratio", max_ratio,
+                    "0 < max_ratio <= 1");
+  }
+  if (!(max_distance > 0)) {
+    return Violated("MatchOptions", "max_distance", max_distance,
+                    "max_distance > 0");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::vector<cv::DMatch>> MatchDescriptors(
+    const cv::Mat& query, const cv::Mat& train, const MatchOptions& options) {
+  RIR_RETURN_IF_ERROR(options.Check());
+  std::vector<cv::DMatch> result;
+  if (query.empty() || train.empty()) return result;
+  if (query.type() != CV_32F || train.type() != CV_32F ||
+      query.cols != train.cols) {
+    std::ostringstream m;
+    m << "descriptors must be CV_32F with equal columns; query is "
+      << query.rows << "x" << query.cols << " type " << query.type()
+      << ", train is " << train.rows << "x" << train.cols << " type "
+      << train.type();
+    return InvalidArgumentError(m.str());
+  }
+  std::vector<std::vector<cv::DMatch>> forward;
+  KnnMatch(query, train, 2, options.method, &forward);
+  std::vector<int> reverse_best;
+  if (options.cross_check) {
+    std::vector<std::vector<cv::DMatch>> reverse;
+    KnnMatch(train, query, 1, options.method, &reverse);
+    reverse_best.assign(train.rows, -1);
+    for (const auto& m : reverse) {
+      if (!m.empty()) reverse_best[m[0].queryIdx] = m[0].trainIdx;
+    }
+  }
+  for (const auto& knn : forward) {
+    if (knn.empty()) continue;
+    const cv::DMatch& best = knn[0];
+    if (best.distance > options.max_distance) continue;
+    // With a single train row there is no second neighbour to compare.
+    if (options.max_ratio < 1 && knn.size() > 1 &&
+        best.distance >= options.max_ratio * knn[1].distance)
+      continue;
+    if (options.cross_check && reverse_best[best.trainIdx] != best.queryIdx)
+      continue;
+    result.push_back(best);
+  }
+  std::sort(result.begin(), result.end(),
+            [](const cv::DMatch& a, const cv::DMatch& b) {
+              return a.queryIdx < b.queryIdx;
+            });
+  return result;
+}
+
+}  // namespace rir
