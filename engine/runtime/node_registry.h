@@ -37,7 +37,8 @@ class NodeRegistry {
   // nullptr when unknown.
   const NodeTypeEntry* Find(const std::string& type) const;
   std::vector<std::string> TypeNames() const;  // sorted
-  // The registered name closest to `type` (edit distance), or "".
+  // The registered name closest to `type` (case-insensitive edit distance),
+  // or "" when none is within max(2, type.size() / 3) edits.
   std::string ClosestName(const std::string& type) const;
 
   StatusOr<std::unique_ptr<Node>> Create(const std::string& type) const;

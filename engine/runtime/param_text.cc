@@ -18,6 +18,11 @@ std::string FormatNumber(double x) {
   if (std::isnan(x)) return ".nan";
   if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
   char buf[64];
+  // Whole numbers read best without an exponent ("1000000", not "1e+06").
+  if (x == std::floor(x) && std::fabs(x) < 1e15) {
+    std::snprintf(buf, sizeof(buf), "%.0f", x);
+    return buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof(buf), "%.*g", precision, x);
     if (std::strtod(buf, nullptr) == x) break;
