@@ -1,0 +1,155 @@
+// Reader of our own rig sequence format (design §5, rig_sequence_writer.h).
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "engine/vision/dataset.h"
+#include "engine/vision/image_io.h"
+#include "engine/vision/instance_io.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/trajectory_io.h"
+
+namespace rir {
+namespace {
+namespace fs = std::filesystem;
+
+class RigSequenceReader : public DatasetReader {
+ public:
+  std::string format() const override { return "rig_sequence"; }
+
+  Status Open(const std::string& path, const DatasetOptions& options) {
+    path_ = path;
+    std::error_code ec;
+    if (!fs::is_directory(path, ec)) {
+      return NotFoundError(path + ": no such rig sequence folder");
+    }
+    RIR_ASSIGN_OR_RETURN(full_rig_, ReadRigYaml(path + "/rig.yaml"));
+    if (fs::exists(path + "/rig_groundtruth.yaml", ec)) {
+      RIR_ASSIGN_OR_RETURN(Rig true_rig,
+                           ReadRigYaml(path + "/rig_groundtruth.yaml"));
+      if (true_rig.cameras.size() != full_rig_.cameras.size()) {
+        return InvalidArgumentError(
+            path + "/rig_groundtruth.yaml: has " +
+            std::to_string(true_rig.cameras.size()) + " cameras, rig.yaml " +
+            std::to_string(full_rig_.cameras.size()));
+      }
+      true_rig_ = true_rig;
+      full_true_rig_ = true_rig;
+      ground_truth_.true_rig = true;
+    }
+    std::vector<double> stamps;
+    RIR_RETURN_IF_ERROR(ReadFramesTxt(path + "/frames.txt", &stamps));
+    if (fs::exists(path + "/groundtruth.txt", ec)) {
+      RIR_ASSIGN_OR_RETURN(Trajectory gt,
+                           ReadTumTrajectory(path + "/groundtruth.txt"));
+      for (const Trajectory::Entry& e : gt.entries) {
+        poses_[std::llround(e.timestamp_s * 1e6)] = e.pose;
+      }
+      ground_truth_.poses = !poses_.empty();
+    }
+    ground_truth_.labels = fs::is_directory(path + "/labels", ec);
+    if (fs::exists(path + "/instances.yaml", ec)) {
+      RIR_ASSIGN_OR_RETURN(instances_,
+                           ReadInstanceTable(path + "/instances.yaml"));
+      ground_truth_.instances = true;
+    }
+    return Finish(full_rig_, stamps, options);
+  }
+
+ protected:
+  StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
+    RigFrame frame;
+    const std::string stem = TickFileStem(ticks_[index]) + ".png";
+    const Rig& geometry = full_true_rig_ ? *full_true_rig_ : full_rig_;
+    auto pose = poses_.find(std::llround(stamps_[index] * 1e6));
+    if (pose != poses_.end()) frame.world_from_base = pose->second;
+    for (size_t c = 0; c < full_rig_.cameras.size(); ++c) {
+      const Camera& cam = full_rig_.cameras[c];
+      const ImageSize size{cam.width, cam.height};
+      const std::string dir = path_ + "/" + cam.name;
+      RgbdImage image;
+      image.camera_index = static_cast<int>(c);
+      RIR_ASSIGN_OR_RETURN(image.color,
+                           ReadColorImage(dir + "/color/" + stem, size));
+      RIR_ASSIGN_OR_RETURN(image.depth,
+                           ReadDepthImage(dir + "/depth/" + stem,
+                                          full_rig_.depth_png_scale, size));
+      frame.images.push_back(std::move(image));
+      frame.world_from_camera.push_back(
+          frame.world_from_base
+              ? std::optional<Rigid3d>(*frame.world_from_base *
+                                       geometry.cameras[c].base_from_camera)
+              : std::nullopt);
+      std::optional<LabelMap> labels;
+      const std::string label_path =
+          path_ + "/labels/" + cam.name + "/" + stem;
+      std::error_code ec;
+      if (ground_truth_.labels && fs::exists(label_path, ec)) {
+        RIR_ASSIGN_OR_RETURN(cv::Mat ids, ReadLabelImage(label_path, size));
+        labels = LabelMap{ids};
+      }
+      frame.labels.push_back(std::move(labels));
+    }
+    return frame;
+  }
+
+ private:
+  Status ReadFramesTxt(const std::string& file, std::vector<double>* stamps) {
+    StatusOr<std::string> text = ReadTextFile(file);
+    if (!text.ok()) {
+      return NotFoundError(file + ": missing frames.txt (one line per tick: "
+                           "\"tick timestamp_s\")");
+    }
+    std::istringstream is(*text);
+    std::string line;
+    for (int line_no = 1; std::getline(is, line); ++line_no) {
+      const size_t start = line.find_first_not_of(" \t\r");
+      if (start == std::string::npos || line[start] == '#') continue;
+      std::istringstream ls(line);
+      long long tick = 0;
+      double stamp = 0;
+      std::string extra;
+      const std::string where = file + ":" + std::to_string(line_no) + ": ";
+      if (!(ls >> tick >> stamp) || (ls >> extra) || !std::isfinite(stamp)) {
+        return InvalidArgumentError(where +
+                                    "expected \"tick timestamp_s\", got '" +
+                                    line + "'");
+      }
+      if (!ticks_.empty() && tick <= ticks_.back()) {
+        return InvalidArgumentError(where + "tick " + std::to_string(tick) +
+                                    " is not after tick " +
+                                    std::to_string(ticks_.back()));
+      }
+      if (tick < 0) return InvalidArgumentError(where + "negative tick");
+      if (!stamps->empty() && !(stamp > stamps->back())) {
+        return InvalidArgumentError(
+            where + "timestamp " + std::to_string(stamp) +
+            " is not after the previous one; timestamps must increase "
+            "strictly");
+      }
+      ticks_.push_back(tick);
+      stamps->push_back(stamp);
+    }
+    stamps_ = *stamps;
+    return Status::Ok();
+  }
+
+  Rig full_rig_;
+  std::optional<Rig> full_true_rig_;
+  std::vector<int64_t> ticks_;
+  std::vector<double> stamps_;
+  std::map<long long, Rigid3d> poses_;  // by timestamp in microseconds
+};
+
+}  // namespace
+
+StatusOr<std::unique_ptr<DatasetReader>> OpenRigSequence(
+    const std::string& path, const DatasetOptions& options) {
+  auto reader = std::make_unique<RigSequenceReader>();
+  RIR_RETURN_IF_ERROR(reader->Open(path, options));
+  return std::unique_ptr<DatasetReader>(std::move(reader));
+}
+
+}  // namespace rir

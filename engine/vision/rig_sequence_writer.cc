@@ -1,0 +1,138 @@
+#include "engine/vision/rig_sequence_writer.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/runtime/report.h"
+#include "engine/vision/image_io.h"
+#include "engine/vision/instance_io.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
+
+namespace rir {
+namespace fs = std::filesystem;
+
+std::string TickFileStem(int64_t tick) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%06lld", static_cast<long long>(tick));
+  return buf;
+}
+
+StatusOr<std::unique_ptr<RigSequenceWriter>> RigSequenceWriter::Create(
+    const std::string& path, const Rig& rig, const std::optional<Rig>& true_rig,
+    const RigSequenceWriterOptions& options) {
+  Status check = CheckRig(rig);
+  if (!check.ok()) return check.WithContext(path + "/rig.yaml");
+  if (true_rig && true_rig->cameras.size() != rig.cameras.size()) {
+    return InvalidArgumentError(path +
+                                ": the ground-truth rig must have as many "
+                                "cameras as the rig");
+  }
+  if (options.flush_every < 1) {
+    return InvalidArgumentError(path + ": flush_every must be >= 1");
+  }
+  std::error_code ec;
+  if (!options.overwrite && fs::exists(fs::path(path) / "rig.yaml", ec)) {
+    return AlreadyExistsError(path +
+                              " already holds a rig sequence (rig.yaml); "
+                              "choose another folder or allow overwriting");
+  }
+  fs::create_directories(path, ec);
+  if (ec) {
+    return NotFoundError(path + ": cannot create folder: " + ec.message());
+  }
+  std::unique_ptr<RigSequenceWriter> writer(new RigSequenceWriter());
+  writer->path_ = path;
+  writer->rig_ = rig;
+  writer->options_ = options;
+  RIR_RETURN_IF_ERROR(WriteRigYaml(rig, path + "/rig.yaml"));
+  if (true_rig) {
+    RIR_RETURN_IF_ERROR(
+        WriteRigYaml(*true_rig, path + "/rig_groundtruth.yaml"));
+  } else {
+    fs::remove(fs::path(path) / "rig_groundtruth.yaml", ec);
+  }
+  // Optional files of an overwritten sequence would otherwise be taken for
+  // this one's ground truth.
+  fs::remove(fs::path(path) / "groundtruth.txt", ec);
+  fs::remove(fs::path(path) / "instances.yaml", ec);
+  // Start with an empty index so the folder is a valid (empty) sequence
+  // from the beginning, and a stale index from an overwritten run is gone.
+  RIR_RETURN_IF_ERROR(writer->WriteIndexFiles());
+  return writer;
+}
+
+Status RigSequenceWriter::WriteInstances(const InstanceTable& table) {
+  return WriteInstanceTable(table, path_ + "/instances.yaml");
+}
+
+Status RigSequenceWriter::Write(const RigFrame& frame) {
+  const int64_t tick = frames_written();
+  const std::string where = path_ + ": frame " + std::to_string(tick) +
+                            " (input tick " + std::to_string(frame.tick) + ")";
+  if (frame.images.size() != rig_.cameras.size()) {
+    return InvalidArgumentError(where + ": has " +
+                                std::to_string(frame.images.size()) +
+                                " images, the rig has " +
+                                std::to_string(rig_.cameras.size()) +
+                                " cameras");
+  }
+  if (!stamps_.empty() && !(frame.timestamp_s > stamps_.back())) {
+    return InvalidArgumentError(where + ": timestamp " +
+                                std::to_string(frame.timestamp_s) +
+                                " is not after the previous frame's");
+  }
+  const std::string stem = TickFileStem(tick) + ".png";
+  for (size_t c = 0; c < rig_.cameras.size(); ++c) {
+    const Camera& cam = rig_.cameras[c];
+    const RgbdImage& image = frame.images[c];
+    if (image.color.cols != cam.width || image.color.rows != cam.height ||
+        image.depth.size() != image.color.size()) {
+      return InvalidArgumentError(
+          where + ": camera " + cam.name + " images are " +
+          std::to_string(image.color.cols) + "x" +
+          std::to_string(image.color.rows) + " (depth " +
+          std::to_string(image.depth.cols) + "x" +
+          std::to_string(image.depth.rows) + "), the rig says " +
+          std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    }
+    const std::string dir = path_ + "/" + cam.name;
+    RIR_RETURN_IF_ERROR(WriteColorImage(dir + "/color/" + stem, image.color));
+    RIR_RETURN_IF_ERROR(
+        WriteDepthImage(dir + "/depth/" + stem, image.depth,
+                        rig_.depth_png_scale));
+    if (options_.write_labels && c < frame.labels.size() && frame.labels[c]) {
+      RIR_RETURN_IF_ERROR(WriteLabelImage(
+          path_ + "/labels/" + cam.name + "/" + stem, frame.labels[c]->ids));
+    }
+  }
+  std::optional<Rigid3d> world_from_base = frame.world_from_base;
+  if (!world_from_base && !frame.world_from_camera.empty() &&
+      frame.world_from_camera[0]) {
+    world_from_base = *frame.world_from_camera[0] *
+                      rig_.cameras[0].base_from_camera.Inverse();
+  }
+  stamps_.push_back(frame.timestamp_s);
+  if (world_from_base) {
+    groundtruth_.entries.push_back({frame.timestamp_s, *world_from_base});
+  }
+  if (frames_written() % options_.flush_every == 0) return WriteIndexFiles();
+  return Status::Ok();
+}
+
+Status RigSequenceWriter::WriteIndexFiles() {
+  std::string frames = "# tick timestamp_s\n";
+  char line[64];
+  for (size_t i = 0; i < stamps_.size(); ++i) {
+    std::snprintf(line, sizeof(line), "%zu %.6f\n", i, stamps_[i]);
+    frames += line;
+  }
+  RIR_RETURN_IF_ERROR(WriteFileAtomically(path_ + "/frames.txt", frames));
+  if (groundtruth_.entries.empty()) return Status::Ok();
+  return WriteTumTrajectory(groundtruth_, path_ + "/groundtruth.txt",
+                            "world_from_base, one pose per tick");
+}
+
+Status RigSequenceWriter::Finish() { return WriteIndexFiles(); }
+
+}  // namespace rir
