@@ -33,13 +33,21 @@ bool ParseThreads(const std::string& text, int* threads) {
 
 // The report goes where --report says; otherwise into the graph's `output`
 // folder when it has a non-empty `output` arg (design §5); otherwise nowhere.
+// A relative default resolves against the graph file's folder, a relative
+// --set value against the current directory: the same rule as kPath params.
 std::string ReportPath(const GraphConfig& config, const std::string& flag,
                        bool no_report) {
+  namespace fs = std::filesystem;
   if (no_report) return "";
   if (!flag.empty()) return flag;
   auto it = config.args.find("output");
   if (it == config.args.end() || it->second.value.empty()) return "";
-  return (std::filesystem::path(it->second.value) / kReportFileName).string();
+  fs::path output(it->second.value);
+  if (output.is_relative() && !it->second.from_command_line &&
+      !config.file.empty()) {
+    output = fs::path(config.file).parent_path() / output;
+  }
+  return (output / kReportFileName).lexically_normal().string();
 }
 
 }  // namespace
