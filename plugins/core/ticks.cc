@@ -1,0 +1,67 @@
+// core/Ticks — a source of N ticks at a fixed rate.
+//
+// Inputs:  none.
+// Outputs: TICKS (stream, std.int64): the tick index 0..count-1; packet
+//          timestamps are start_s + tick / rate_hz.
+// Params:  count   (int, ticks, >= 0, default 10)  number of ticks
+//          rate_hz (double, Hz, > 0, default 30)    tick rate of the stamps
+//          start_s (double, s, default 0)           timestamp of tick 0
+// The source does not sleep: the rate only sets timestamps, so graphs run as
+// fast as their nodes allow (what benchmarks want).
+//
+// Example:
+//   - name: clock
+//     type: core/Ticks
+//     outputs: {TICKS: ticks}
+//     params: {count: 300, rate_hz: 30}
+
+#include <cstdint>
+
+#include "engine/runtime/node.h"
+#include "plugins/core/core_nodes.h"
+
+namespace rir::core {
+namespace {
+
+class Ticks : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("core/Ticks", "Emits count ticks (the tick index, int64).");
+    c.Output(StreamPort<int64_t>("TICKS", "tick index, from 0"));
+    c.params.Int("count", 10, "number of ticks to emit").Min(0).Units("ticks");
+    c.params.Double("rate_hz", 30.0, "tick rate used for the timestamps")
+        .Range(1e-6, 1e9)
+        .Units("Hz");
+    c.params.Double("start_s", 0.0, "timestamp of tick 0").Units("s");
+    return c;
+  }
+
+  Status Open(NodeContext& ctx) override {
+    count_ = ctx.params().GetInt("count");
+    period_s_ = 1.0 / ctx.params().GetDouble("rate_hz");
+    start_s_ = ctx.params().GetDouble("start_s");
+    ctx.SetExpectedTicks(count_);
+    return Status::Ok();
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const int64_t tick = ctx.tick();
+    if (tick >= count_) return Status::Stop();
+    // Multiplying (not accumulating) keeps late stamps free of drift.
+    const double stamp_s = start_s_ + static_cast<double>(tick) * period_s_;
+    return ctx.EmitAt<int64_t>("TICKS", tick, tick, stamp_s);
+  }
+
+ private:
+  int64_t count_ = 0;
+  double period_s_ = 0.0;
+  double start_s_ = 0.0;
+};
+
+}  // namespace
+
+Status RegisterTicks(NodeRegistry& registry) {
+  return registry.Register<Ticks>();
+}
+
+}  // namespace rir::core

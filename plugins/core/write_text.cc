@@ -1,0 +1,169 @@
+// core/WriteText — writes values as lines of a text file.
+//
+// Inputs:  VALUES (stream, optional): std.string, std.int64, std.double or
+//                 std.bool; one line per packet, in tick order.
+//          VALUE  (side, optional): one value of the same types; written as
+//                 the first line.
+//          At least one of them must be connected.
+// Outputs: none. The file is written once, atomically, at Close (also when
+//          the run failed, with the lines received so far), so a reader
+//          never sees half a file.
+// Params:  path      (path, required)            file to write
+//          append    (bool, default false)       keep the file's current
+//                                                content and add the lines
+//          with_tick (bool, default false)       prefix stream lines with
+//                                                "<tick> "
+//          precision (int, digits, 1..17, default 10) significant digits
+//                                                of doubles
+// Counters: "lines" written.
+// Newlines inside strings are written as "\n" so one value stays one line.
+//
+// Example:
+//   - name: write_count
+//     type: core/WriteText
+//     inputs: {VALUE: key_frame_count}
+//     params: {path: "${output}/count.txt"}
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/report.h"
+#include "plugins/core/core_nodes.h"
+
+namespace rir::core {
+namespace {
+
+std::string EscapeNewlines(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+StatusOr<std::string> FormatValue(const Packet& packet, int precision) {
+  const std::string& key = packet.type_key();
+  if (key == TypeKey<std::string>()) {
+    return EscapeNewlines(*packet.Get<std::string>().value());
+  }
+  if (key == TypeKey<int64_t>()) {
+    return std::to_string(*packet.Get<int64_t>().value());
+  }
+  if (key == TypeKey<double>()) {
+    std::ostringstream out;
+    out << std::setprecision(precision) << *packet.Get<double>().value();
+    return out.str();
+  }
+  if (key == TypeKey<bool>()) {
+    return std::string(*packet.Get<bool>().value() ? "true" : "false");
+  }
+  return InvalidArgumentError(
+      "core/WriteText writes std.string, std.int64, std.double or std.bool "
+      "values, got " +
+      key);
+}
+
+class WriteText : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("core/WriteText",
+                   "Writes string/int64/double/bool values as text lines.");
+    c.Input(AnyStreamPort("VALUES", "one line per packet").Optional());
+    c.Input(AnySidePort("VALUE", "one value, the first line").Optional());
+    c.params.Path("path", "", "text file to write").Required();
+    c.params.Bool("append", false,
+                  "keep the file's current content and add the lines");
+    c.params.Bool("with_tick", false, "prefix stream lines with the tick");
+    c.params.Int("precision", 10, "significant digits of doubles")
+        .Range(1, 17)
+        .Units("digits");
+    return c;
+  }
+
+  Status Open(NodeContext& ctx) override {
+    const Params& p = ctx.params();
+    path_ = p.GetString("path");
+    precision_ = static_cast<int>(p.GetInt("precision"));
+    with_tick_ = p.GetBool("with_tick");
+    text_.clear();
+    if (path_.empty()) return InvalidArgumentError("path must not be empty");
+    if (!ctx.IsConnected("VALUES") && !ctx.IsConnected("VALUE")) {
+      return FailedPreconditionError(
+          "nothing to write: connect VALUES (stream) or VALUE (side)");
+    }
+    if (p.GetBool("append")) {
+      // Read at Open so an unreadable file fails before the run, instead
+      // of being silently replaced at Close.
+      std::error_code ec;
+      if (std::filesystem::exists(path_, ec)) {
+        std::ifstream in(path_, std::ios::binary);
+        if (!in) {
+          return FailedPreconditionError("append = true but cannot read " +
+                                         path_);
+        }
+        std::ostringstream existing;
+        existing << in.rdbuf();
+        text_ = existing.str();
+        if (!text_.empty() && text_.back() != '\n') text_ += '\n';
+      }
+    }
+    if (ctx.IsConnected("VALUE")) {
+      Packet side = ctx.InputPacket("VALUE");
+      if (side.IsEmpty()) {
+        return FailedPreconditionError("side input VALUE has no value");
+      }
+      StatusOr<std::string> line = FormatValue(side, precision_);
+      if (!line.ok()) return line.status().WithContext("side input VALUE");
+      AddLine(*line, ctx);
+    }
+    return Status::Ok();
+  }
+
+  Status Process(NodeContext& ctx) override {
+    Packet packet = ctx.InputPacket("VALUES");
+    if (packet.IsEmpty()) return Status::Ok();
+    StatusOr<std::string> line = FormatValue(packet, precision_);
+    if (!line.ok()) return line.status().WithContext("input VALUES");
+    AddLine(with_tick_ ? std::to_string(packet.tick()) + " " + *line : *line,
+            ctx);
+    return Status::Ok();
+  }
+
+  Status Close(NodeContext&) override {
+    Status status = WriteFileAtomically(path_, text_);
+    if (!status.ok()) return status.WithContext("writing " + path_);
+    return Status::Ok();
+  }
+
+ private:
+  void AddLine(const std::string& line, NodeContext& ctx) {
+    text_ += line;
+    text_ += '\n';
+    ctx.AddCounter("lines", 1.0);
+  }
+
+  std::string path_;
+  int precision_ = 10;
+  bool with_tick_ = false;
+  std::string text_;  // whole file content, written at Close
+};
+
+}  // namespace
+
+Status RegisterWriteText(NodeRegistry& registry) {
+  return registry.Register<WriteText>();
+}
+
+}  // namespace rir::core
