@@ -28,11 +28,10 @@ void Diagnostics::Add(SourceLocation where, std::string message) {
     return std::make_pair(w.line > 0 ? w.line : INT_MAX, w.col);
   };
   Diagnostic d{std::move(where), std::move(message)};
-  auto it = std::upper_bound(
-      items_.begin(), items_.end(), d,
-      [&](const Diagnostic& a, const Diagnostic& b) {
-        return key(a.where) < key(b.where);
-      });
+  auto it = std::upper_bound(items_.begin(), items_.end(), d,
+                             [&](const Diagnostic& a, const Diagnostic& b) {
+                               return key(a.where) < key(b.where);
+                             });
   items_.insert(it, std::move(d));
 }
 

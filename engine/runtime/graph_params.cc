@@ -40,8 +40,8 @@ std::string SettingPrefix(const NodeConfig& node, const std::string& name,
 Params ResolveNodeParams(const NodeConfig& node, const NodeContract& contract,
                          const std::string& graph_file, Diagnostics* diags) {
   Params params = Params::Defaults(contract.params);
-  const std::string context = "node '" + node.name + "' (" + contract.type +
-                              ")";
+  const std::string context =
+      "node '" + node.name + "' (" + contract.type + ")";
   std::vector<std::string> names;
   for (const ParamDef& d : contract.params.defs()) names.push_back(d.name);
   for (const auto& [name, setting] : node.params) {
@@ -61,21 +61,21 @@ Params ResolveNodeParams(const NodeConfig& node, const NodeContract& contract,
       std::string rule = std::string(" (") + ParamTypeName(def->type);
       if (!def->units.empty()) rule += ", " + def->units;
       rule += ": " + def->doc + ")";
-      diags->Add(setting.where, prefix + context + ": " +
-                                    value.status().message() + rule);
+      diags->Add(setting.where,
+                 prefix + context + ": " + value.status().message() + rule);
       continue;
     }
     if (def->type == ParamType::kPath) {
-      value = ParamValue(ResolvePath(std::get<std::string>(*value), setting,
-                                     graph_file));
+      value = ParamValue(
+          ResolvePath(std::get<std::string>(*value), setting, graph_file));
     }
     params.Set(name, std::move(value).value());
   }
   for (const ParamDef& d : contract.params.defs()) {
     if (!d.required || node.params.count(d.name)) continue;
     diags->Add(node.where, context + ": required parameter '" + d.name +
-                               "' is not set (" + ParamTypeName(d.type) +
-                               ": " + d.doc + ")");
+                               "' is not set (" + ParamTypeName(d.type) + ": " +
+                               d.doc + ")");
   }
   return params;
 }

@@ -175,8 +175,8 @@ class Parser {
       arg.name = it->first.Scalar();
       arg.where = Where(it->first);
       const YAML::Node& v = it->second;
-      if (arg.name.empty() || arg.name.find_first_of(".=${}") !=
-                                  std::string::npos) {
+      if (arg.name.empty() ||
+          arg.name.find_first_of(".=${}") != std::string::npos) {
         Error(it->first, "graph argument name '" + arg.name +
                              "' must be non-empty without . = $ { }");
         continue;
@@ -203,12 +203,13 @@ class Parser {
 
   void Graph(const YAML::Node& root, GraphConfig* config) {
     if (!root.IsMap()) {
-      Error(root, "a graph file must be a YAML map with keys graph, "
-                  "description, plugins, args, nodes");
+      Error(root,
+            "a graph file must be a YAML map with keys graph, "
+            "description, plugins, args, nodes");
       return;
     }
-    static const std::vector<std::string> kKeys = {
-        "graph", "description", "plugins", "args", "nodes"};
+    static const std::vector<std::string> kKeys = {"graph", "description",
+                                                   "plugins", "args", "nodes"};
     bool has_nodes = false;
     for (auto it = root.begin(); it != root.end(); ++it) {
       const std::string key = it->first.Scalar();
@@ -221,7 +222,8 @@ class Parser {
         if (v.IsSequence()) {
           for (const YAML::Node& p : v) {
             std::string name;
-            if (Scalar(p, "plugin name", &name)) config->plugins.push_back(name);
+            if (Scalar(p, "plugin name", &name))
+              config->plugins.push_back(name);
           }
         } else {
           std::string name;
@@ -267,11 +269,10 @@ void SubstituteAll(GraphConfig* config, Diagnostics* diags, Pred report) {
         setting.relative_to_cwd =
             setting.from_command_line || used_command_line;
       } else if (report(setting)) {
-        std::string prefix =
-            setting.from_command_line
-                ? "--set " + node.name + "." + name + "=" + setting.raw_text +
-                      ": "
-                : "";
+        std::string prefix = setting.from_command_line
+                                 ? "--set " + node.name + "." + name + "=" +
+                                       setting.raw_text + ": "
+                                 : "";
         diags->Add(setting.where, prefix + "node '" + node.name +
                                       "': parameter " + name + ": " + error);
       }
@@ -282,8 +283,7 @@ void SubstituteAll(GraphConfig* config, Diagnostics* diags, Pred report) {
 }  // namespace
 
 GraphConfig ParseGraphString(const std::string& yaml_text,
-                             const std::string& file_name,
-                             Diagnostics* diags) {
+                             const std::string& file_name, Diagnostics* diags) {
   GraphConfig config;
   config.file = file_name;
   Parser parser(file_name, diags);
@@ -387,8 +387,8 @@ void ApplyOverrides(const std::vector<std::string>& settings,
       continue;
     }
     if (param.empty()) {
-      diags->Add(where, prefix + "no parameter name after '" + node_name +
-                            ".'");
+      diags->Add(where,
+                 prefix + "no parameter name after '" + node_name + ".'");
       continue;
     }
     // Unknown parameter names are reported by validation, which knows the

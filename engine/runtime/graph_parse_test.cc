@@ -106,8 +106,9 @@ TEST(GraphParseTest, YamlSyntaxErrorHasItsLine) {
 TEST(GraphParseTest, UnknownTopLevelKeySuggestsClosest) {
   Diagnostics diags;
   ParseGraphString("graph: x\nnodez: []\nnodes: []\n", "g.yaml", &diags);
-  EXPECT_TRUE(OneErrorAt(diags, 2, "unknown key 'nodez' in the graph; did "
-                                   "you mean 'nodes'?"));
+  EXPECT_TRUE(OneErrorAt(diags, 2,
+                         "unknown key 'nodez' in the graph; did "
+                         "you mean 'nodes'?"));
 }
 
 TEST(GraphParseTest, UnknownNodeKeySuggestsClosest) {
@@ -115,8 +116,9 @@ TEST(GraphParseTest, UnknownNodeKeySuggestsClosest) {
   ParseGraphString(
       "nodes:\n  - name: a\n    type: test/Numbers\n    param: {count: 1}\n",
       "g.yaml", &diags);
-  EXPECT_TRUE(OneErrorAt(diags, 4, "unknown key 'param' in node 'a'; did you "
-                                   "mean 'params'?"));
+  EXPECT_TRUE(OneErrorAt(diags, 4,
+                         "unknown key 'param' in node 'a'; did you "
+                         "mean 'params'?"));
 }
 
 TEST(GraphParseTest, MissingNameAndType) {

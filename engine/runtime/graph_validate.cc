@@ -73,22 +73,20 @@ class Validator {
     }
     const NodeTypeEntry* entry = registry_.Find(node.type);
     if (entry == nullptr) {
-      std::string message = "node '" + node.name + "': unknown node type '" +
-                            node.type + "'";
+      std::string message =
+          "node '" + node.name + "': unknown node type '" + node.type + "'";
       const std::string closest = registry_.ClosestName(node.type);
       if (!closest.empty()) message += "; did you mean '" + closest + "'?";
       const std::vector<std::string> types = registry_.TypeNames();
-      message += types.empty()
-                     ? " (no node types are loaded: check 'plugins')"
-                     : " (loaded types: " + JoinNames(types) + ")";
+      message += types.empty() ? " (no node types are loaded: check 'plugins')"
+                               : " (loaded types: " + JoinNames(types) + ")";
       diags_->Add(node.type_where, message);
       return;
     }
     entries_[i] = entry;
     const NodeContract& c = entry->contract;
     CheckPortNames(i, node.inputs, node.input_locations, c.inputs, "input");
-    CheckPortNames(i, node.outputs, node.output_locations, c.outputs,
-                   "output");
+    CheckPortNames(i, node.outputs, node.output_locations, c.outputs, "output");
     for (const PortSpec& p : c.inputs) {
       if (p.optional || node.inputs.count(p.name)) continue;
       diags_->Add(node.where, Context(i) + ": required input port " + p.name +
@@ -104,12 +102,11 @@ class Validator {
     for (const PortSpec& p : ports) names.push_back(p.name);
     for (const auto& [port, stream] : used) {
       if (std::find(names.begin(), names.end(), port) != names.end()) continue;
-      std::string message =
-          Context(i) + " has no " + what + " port " + port;
+      std::string message = Context(i) + " has no " + what + " port " + port;
       const std::string closest = ClosestName(port, names);
       if (!closest.empty()) message += "; did you mean " + closest + "?";
-      message += std::string(" (its ") + what + " ports: " +
-                 PortNames(ports) + ")";
+      message +=
+          std::string(" (its ") + what + " ports: " + PortNames(ports) + ")";
       diags_->Add(where.at(port), message);
     }
   }
@@ -159,8 +156,7 @@ class Validator {
       const Producer& p = it->second;
       edges_[p.node].push_back(i);
       if (spec == nullptr || p.spec == nullptr) continue;
-      const std::string from =
-          "'" + config_.nodes[p.node].name + "'." + p.port;
+      const std::string from = "'" + config_.nodes[p.node].name + "'." + p.port;
       if (spec->kind != p.spec->kind) {
         diags_->Add(where, Context(i) + ": input " + port + " is a " +
                                Describe(*spec) + ", but stream '" + stream +
@@ -171,11 +167,10 @@ class Validator {
       if (spec->type_key != "*" && p.spec->type_key != "*" &&
           spec->type_key != p.spec->type_key) {
         const TypeRegistry& types = TypeRegistry::Global();
-        diags_->Add(where, "type mismatch on stream '" + stream + "': " +
-                               from + " produces " +
-                               types.Describe(p.spec->type_key) + ", but '" +
-                               node.name + "'." + port + " expects " +
-                               types.Describe(spec->type_key));
+        diags_->Add(where, "type mismatch on stream '" + stream + "': " + from +
+                               " produces " + types.Describe(p.spec->type_key) +
+                               ", but '" + node.name + "'." + port +
+                               " expects " + types.Describe(spec->type_key));
       }
     }
   }
@@ -185,9 +180,9 @@ class Validator {
       std::string path;
       for (int v : cycle) path += "'" + config_.nodes[v].name + "' -> ";
       path += "'" + config_.nodes[cycle.front()].name + "'";
-      diags_->Add(config_.nodes[cycle.front()].where,
-                  "cycle: " + path +
-                      " (a node cannot depend on its own outputs)");
+      diags_->Add(
+          config_.nodes[cycle.front()].where,
+          "cycle: " + path + " (a node cannot depend on its own outputs)");
     }
   }
 
@@ -225,7 +220,8 @@ class Validator {
           role == NodeRole::kStream) {
         continue;
       }
-      for (const auto& [port, stream] : node.outputs) late[stream] = late_origin;
+      for (const auto& [port, stream] : node.outputs)
+        late[stream] = late_origin;
     }
   }
 
@@ -260,8 +256,7 @@ class Validator {
 }  // namespace
 
 ValidatedGraph ValidateGraph(const GraphConfig& config,
-                             const NodeRegistry& registry,
-                             Diagnostics* diags) {
+                             const NodeRegistry& registry, Diagnostics* diags) {
   return Validator(config, registry, diags).Run();
 }
 

@@ -28,12 +28,11 @@ class GraphValidationTest : public ::testing::Test {
   }
 
   // Exactly one diagnostic, at `line`, containing every needle.
-  ::testing::AssertionResult OneError(
-      int line, const std::vector<std::string>& needles) {
+  ::testing::AssertionResult OneError(int line,
+                                      const std::vector<std::string>& needles) {
     if (diags_.items().size() != 1) {
       return ::testing::AssertionFailure()
-             << "expected 1 diagnostic, got " << diags_.items().size()
-             << ":\n"
+             << "expected 1 diagnostic, got " << diags_.items().size() << ":\n"
              << diags_.ToString();
     }
     const Diagnostic& d = diags_.items()[0];
@@ -92,9 +91,9 @@ TEST_F(GraphValidationTest, ValidGraphIsSortedStably) {
 
 TEST_F(GraphValidationTest, UnknownNodeTypeListsTypesAndClosest) {
   Validate("nodes:\n  - name: n\n    type: test/Numbrs\n");
-  EXPECT_TRUE(OneError(3, {"unknown node type 'test/Numbrs'",
-                           "did you mean 'test/Numbers'?",
-                           "loaded types: test/Negate, test/Numbers"}));
+  EXPECT_TRUE(OneError(
+      3, {"unknown node type 'test/Numbrs'", "did you mean 'test/Numbers'?",
+          "loaded types: test/Negate, test/Numbers"}));
 }
 
 TEST_F(GraphValidationTest, DuplicateNodeName) {
@@ -108,15 +107,14 @@ TEST_F(GraphValidationTest, UnknownPortListsPorts) {
   Validate(
       "nodes:\n  - name: n\n    type: test/Numbers\n    outputs: {OUT: a}\n"
       "  - name: s\n    type: test/Scale\n    inputs: {IN: a, OFSET: a}\n");
-  EXPECT_TRUE(OneError(7, {"node 's' (test/Scale) has no input port OFSET",
-                           "did you mean OFFSET?",
-                           "its input ports: IN, OFFSET"}));
+  EXPECT_TRUE(
+      OneError(7, {"node 's' (test/Scale) has no input port OFSET",
+                   "did you mean OFFSET?", "its input ports: IN, OFFSET"}));
 }
 
 TEST_F(GraphValidationTest, RequiredInputNotConnected) {
   Validate("nodes:\n  - name: s\n    type: test/Scale\n");
-  EXPECT_TRUE(OneError(2, {"node 's' (test/Scale)",
-                           "required input port IN",
+  EXPECT_TRUE(OneError(2, {"node 's' (test/Scale)", "required input port IN",
                            "std.double", "is not connected"}));
 }
 
@@ -133,17 +131,17 @@ TEST_F(GraphValidationTest, StreamWithTwoProducersNamesBoth) {
   Validate(
       "nodes:\n  - name: a\n    type: test/Numbers\n    outputs: {OUT: x}\n"
       "  - name: b\n    type: test/Numbers\n    outputs: {OUT: x}\n");
-  EXPECT_TRUE(OneError(7, {"stream 'x' has two producers: 'a'.OUT",
-                           "g.yaml:4", "and 'b'.OUT"}));
+  EXPECT_TRUE(OneError(
+      7, {"stream 'x' has two producers: 'a'.OUT", "g.yaml:4", "and 'b'.OUT"}));
 }
 
 TEST_F(GraphValidationTest, TypeMismatchNamesBothTypes) {
   Validate(
       "nodes:\n  - name: n\n    type: test/Numbers\n    outputs: {OUT: x}\n"
       "  - name: u\n    type: test/Upper\n    inputs: {TEXT: x}\n");
-  EXPECT_TRUE(OneError(7, {"type mismatch on stream 'x'",
-                           "'n'.OUT produces std.double",
-                           "'u'.TEXT expects std.string"}));
+  EXPECT_TRUE(
+      OneError(7, {"type mismatch on stream 'x'", "'n'.OUT produces std.double",
+                   "'u'.TEXT expects std.string"}));
 }
 
 TEST_F(GraphValidationTest, AnyTypeMatchesEverything) {
@@ -194,9 +192,9 @@ TEST_F(GraphValidationTest, UnknownParamSuggestsClosest) {
   Validate(
       "nodes:\n  - name: n\n    type: test/Numbers\n"
       "    params: {cuont: 3}\n");
-  EXPECT_TRUE(OneError(4, {"node 'n' (test/Numbers) has no parameter 'cuont'",
-                           "did you mean 'count'?",
-                           "its parameters: count, start"}));
+  EXPECT_TRUE(
+      OneError(4, {"node 'n' (test/Numbers) has no parameter 'cuont'",
+                   "did you mean 'count'?", "its parameters: count, start"}));
 }
 
 TEST_F(GraphValidationTest, BadParamValueNamesNodeParamValueAndRule) {
@@ -321,9 +319,12 @@ TEST_F(GraphValidationTest, ReportsAllErrorsAtOnceInFileOrder) {
   ASSERT_EQ(diags_.items().size(), 6u) << diags_.ToString();
   const std::vector<int> lines = {5, 7, 9, 11, 14, 15};
   const std::vector<std::string> needles = {
-      "count = 1.5 is not an integer", "unknown node type 'test/Scal'",
-      "duplicate node name 'n'", "type mismatch on stream 'x'",
-      "reads stream 'nothing'", "weights[1] = -2 violates weights[i] >= 0"};
+      "count = 1.5 is not an integer",
+      "unknown node type 'test/Scal'",
+      "duplicate node name 'n'",
+      "type mismatch on stream 'x'",
+      "reads stream 'nothing'",
+      "weights[1] = -2 violates weights[i] >= 0"};
   for (size_t i = 0; i < lines.size(); ++i) {
     EXPECT_EQ(diags_.items()[i].where.line, lines[i]) << diags_.ToString();
     EXPECT_NE(diags_.items()[i].message.find(needles[i]), std::string::npos)

@@ -15,10 +15,14 @@ PortSpec AnySidePort(std::string name, std::string doc) {
 
 const char* NodeRoleName(NodeRole role) {
   switch (role) {
-    case NodeRole::kSource: return "source";
-    case NodeRole::kStream: return "stream";
-    case NodeRole::kCollector: return "collector";
-    case NodeRole::kSide: return "side";
+    case NodeRole::kSource:
+      return "source";
+    case NodeRole::kStream:
+      return "stream";
+    case NodeRole::kCollector:
+      return "collector";
+    case NodeRole::kSide:
+      return "side";
   }
   return "unknown";
 }

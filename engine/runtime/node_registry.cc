@@ -42,16 +42,15 @@ Status NodeRegistry::Register(NodeContract contract, NodeFactory factory) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = entries_.find(contract.type);
   if (it != entries_.end()) {
-    return AlreadyExistsError("node type " + contract.type +
-                              " is already registered by " +
-                              LibraryName(it->second.library) +
-                              "; cannot register it again from " +
-                              LibraryName(current_library_));
+    return AlreadyExistsError(
+        "node type " + contract.type + " is already registered by " +
+        LibraryName(it->second.library) + "; cannot register it again from " +
+        LibraryName(current_library_));
   }
   std::string type = contract.type;
-  entries_.emplace(std::move(type),
-                   NodeTypeEntry{std::move(contract), std::move(factory),
-                                 current_library_});
+  entries_.emplace(
+      std::move(type),
+      NodeTypeEntry{std::move(contract), std::move(factory), current_library_});
   return Status::Ok();
 }
 

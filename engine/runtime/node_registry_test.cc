@@ -119,10 +119,10 @@ TEST(NodeRegistryTest, RejectsUnregisteredTypeKeysAndBadContracts) {
 TEST(NodeRegistryTest, TypeNamesSortedAndClosestName) {
   NodeRegistry registry;
   testing::RegisterTestNodes(&registry);
-  EXPECT_EQ(registry.TypeNames(),
-            (std::vector<std::string>{"test/Negate", "test/Numbers",
-                                      "test/Scale", "test/Sum", "test/Upper",
-                                      "test/Write"}));
+  EXPECT_EQ(
+      registry.TypeNames(),
+      (std::vector<std::string>{"test/Negate", "test/Numbers", "test/Scale",
+                                "test/Sum", "test/Upper", "test/Write"}));
   EXPECT_EQ(registry.ClosestName("test/scale"), "test/Scale");
   EXPECT_EQ(registry.ClosestName("test/Sums"), "test/Sum");
   EXPECT_EQ(registry.ClosestName("Numbers"), "");  // too far: no guess

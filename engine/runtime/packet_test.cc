@@ -32,9 +32,9 @@ class PacketTest : public ::testing::Test {
   static void SetUpTestSuite() {
     // Human names make messages readable; the global registry is where
     // Packet looks them up.
-    ASSERT_TRUE(
-        TypeRegistry::Global().Register({"test.Rig", "camera rig", {}, {}})
-            .ok());
+    ASSERT_TRUE(TypeRegistry::Global()
+                    .Register({"test.Rig", "camera rig", {}, {}})
+                    .ok());
   }
 };
 
@@ -125,8 +125,7 @@ TEST(TypeRegistryTest, SaveAndLoadRoundTrip) {
   };
   ASSERT_TRUE(types.Register(info).ok());
   const std::string path =
-      (std::filesystem::temp_directory_path() / "rir_packet_test.txt")
-          .string();
+      (std::filesystem::temp_directory_path() / "rir_packet_test.txt").string();
   ASSERT_TRUE(types.Save(Packet::Make(0.125, 3), path).ok());
   StatusOr<Packet> back = types.Load("std.double", path);
   ASSERT_TRUE(back.ok()) << back.status();
@@ -143,8 +142,7 @@ TEST(TypeRegistryTest, SaveAndLoadRoundTrip) {
             StatusCode::kUnimplemented);
   EXPECT_EQ(types.Load("a.Unknown", path).status().code(),
             StatusCode::kNotFound);
-  EXPECT_EQ(types.Save(Packet(), path).code(),
-            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(types.Save(Packet(), path).code(), StatusCode::kFailedPrecondition);
   EXPECT_EQ(types.Save(Packet::Make(std::string("x")), path).code(),
             StatusCode::kNotFound);
 }

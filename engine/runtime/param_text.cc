@@ -52,10 +52,9 @@ bool IsPlainSafe(const std::string& s) {
   }
   if (s[0] == '-' || s[0] == '~') return false;
   // Words YAML would read as another type must stay strings.
-  static const char* const kReserved[] = {"true", "false", "True",  "False",
-                                          "TRUE", "FALSE", "null",  "Null",
-                                          "NULL", "yes",   "no",    "on",
-                                          "off",  "y",     "n"};
+  static const char* const kReserved[] = {
+      "true", "false", "True", "False", "TRUE", "FALSE", "null", "Null",
+      "NULL", "yes",   "no",   "on",    "off",  "y",     "n"};
   for (const char* r : kReserved) {
     if (s == r) return false;
   }
@@ -120,8 +119,7 @@ Status ParseDouble(const std::string& name, const std::string& text,
   } else {
     v = std::strtod(t.c_str(), &end);
     if (t.empty() || *end != '\0' || std::isnan(v)) {
-      return InvalidArgumentError(name + " = " + Shown(t) +
-                                  " is not a number");
+      return InvalidArgumentError(name + " = " + Shown(t) + " is not a number");
     }
   }
   *out = v;
@@ -150,8 +148,8 @@ Status ListItems(const ParamDef& def, const std::string& text,
   }
   for (size_t i = 0; i < n.size(); ++i) {
     if (!n[i].IsScalar()) {
-      return InvalidArgumentError(def.name + "[" + std::to_string(i) +
-                                  "] in " + text + " is not a scalar");
+      return InvalidArgumentError(def.name + "[" + std::to_string(i) + "] in " +
+                                  text + " is not a scalar");
     }
     items->push_back(n[i].Scalar());
   }

@@ -10,14 +10,22 @@ namespace rir {
 
 const char* ParamTypeName(ParamType type) {
   switch (type) {
-    case ParamType::kBool: return "bool";
-    case ParamType::kInt: return "int";
-    case ParamType::kDouble: return "double";
-    case ParamType::kString: return "string";
-    case ParamType::kPath: return "path";
-    case ParamType::kEnum: return "enum";
-    case ParamType::kNumberList: return "number list";
-    case ParamType::kStringList: return "string list";
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "int";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kPath:
+      return "path";
+    case ParamType::kEnum:
+      return "enum";
+    case ParamType::kNumberList:
+      return "number list";
+    case ParamType::kStringList:
+      return "string list";
   }
   return "unknown";
 }
@@ -27,22 +35,27 @@ namespace {
 // The variant alternative a parameter type stores its value in.
 size_t StorageIndex(ParamType type) {
   switch (type) {
-    case ParamType::kBool: return 0;
-    case ParamType::kInt: return 1;
-    case ParamType::kDouble: return 2;
+    case ParamType::kBool:
+      return 0;
+    case ParamType::kInt:
+      return 1;
+    case ParamType::kDouble:
+      return 2;
     case ParamType::kString:
     case ParamType::kPath:
-    case ParamType::kEnum: return 3;
-    case ParamType::kNumberList: return 4;
-    case ParamType::kStringList: return 5;
+    case ParamType::kEnum:
+      return 3;
+    case ParamType::kNumberList:
+      return 4;
+    case ParamType::kStringList:
+      return 5;
   }
   return 3;
 }
 
 const char* StorageName(size_t index) {
-  static const char* const kNames[] = {"bool",        "int",
-                                       "double",      "string",
-                                       "number list", "string list"};
+  static const char* const kNames[] = {"bool",   "int",         "double",
+                                       "string", "number list", "string list"};
   return index < 6 ? kNames[index] : "unknown";
 }
 
@@ -66,10 +79,14 @@ Status CheckRange(const ParamDef& def, const std::string& what,
 
 std::string ParamValueToString(const ParamValue& value) {
   switch (value.index()) {
-    case 0: return std::get<bool>(value) ? "true" : "false";
-    case 1: return std::to_string(std::get<int64_t>(value));
-    case 2: return FormatNumber(std::get<double>(value));
-    case 3: return QuoteIfNeeded(std::get<std::string>(value));
+    case 0:
+      return std::get<bool>(value) ? "true" : "false";
+    case 1:
+      return std::to_string(std::get<int64_t>(value));
+    case 2:
+      return FormatNumber(std::get<double>(value));
+    case 3:
+      return QuoteIfNeeded(std::get<std::string>(value));
     case 4: {
       std::string out = "[";
       for (double x : std::get<std::vector<double>>(value)) {
@@ -127,10 +144,9 @@ Status ParamDef::Check(const ParamValue& value) const {
     case ParamType::kNumberList: {
       const auto& xs = std::get<std::vector<double>>(value);
       for (size_t i = 0; i < xs.size(); ++i) {
-        RIR_RETURN_IF_ERROR(CheckRange(*this,
-                                       name + "[" + std::to_string(i) + "]",
-                                       name + "[i]", xs[i],
-                                       FormatNumber(xs[i])));
+        RIR_RETURN_IF_ERROR(
+            CheckRange(*this, name + "[" + std::to_string(i) + "]",
+                       name + "[i]", xs[i], FormatNumber(xs[i])));
       }
       return Status::Ok();
     }

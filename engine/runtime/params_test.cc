@@ -64,13 +64,11 @@ TEST(ParamCheckTest, MessagesReadLikeCeres) {
   const ParamSpec spec = Spec();
   EXPECT_EQ(Def(spec, "factor").Check(ParamValue(-3.0)).message(),
             "factor = -3 violates factor >= 0");
-  EXPECT_EQ(Def(spec, "segment_frames").Check(ParamValue(int64_t{0}))
-                .message(),
+  EXPECT_EQ(Def(spec, "segment_frames").Check(ParamValue(int64_t{0})).message(),
             "segment_frames = 0 violates segment_frames >= 1");
-  EXPECT_EQ(Def(spec, "segment_frames")
-                .Check(ParamValue(int64_t{2000000}))
-                .message(),
-            "segment_frames = 2000000 violates segment_frames <= 1000000");
+  EXPECT_EQ(
+      Def(spec, "segment_frames").Check(ParamValue(int64_t{2000000})).message(),
+      "segment_frames = 2000000 violates segment_frames <= 1000000");
   EXPECT_EQ(Def(spec, "mode").Check(ParamValue(std::string("fre"))).message(),
             "mode = fre violates mode in {planar, free}");
   EXPECT_EQ(Def(spec, "sizes_m")

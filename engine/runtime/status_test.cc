@@ -20,7 +20,8 @@ TEST(StatusTest, OkAndStop) {
 }
 
 TEST(StatusTest, ContextGrowsOutwards) {
-  Status s = InvalidArgumentError("bad value").WithContext("Process")
+  Status s = InvalidArgumentError("bad value")
+                 .WithContext("Process")
                  .WithContext("tick 12")
                  .WithContext("node sfm");
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);

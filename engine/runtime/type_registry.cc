@@ -39,9 +39,10 @@ TypeRegistry& TypeRegistry::Global() {
 
 Status TypeRegistry::Register(TypeInfo info) {
   if (info.key.empty()) {
-    return InvalidArgumentError("cannot register a payload type with an "
-                                "empty key (human name '" +
-                                info.human_name + "')");
+    return InvalidArgumentError(
+        "cannot register a payload type with an "
+        "empty key (human name '" +
+        info.human_name + "')");
   }
   if (info.key == "*") {
     return InvalidArgumentError(
@@ -51,11 +52,10 @@ Status TypeRegistry::Register(TypeInfo info) {
   auto it = types_.find(info.key);
   if (it != types_.end()) {
     if (it->second.human_name != info.human_name) {
-      return AlreadyExistsError("payload type " + info.key +
-                                " is already registered as '" +
-                                it->second.human_name +
-                                "'; cannot register it again as '" +
-                                info.human_name + "'");
+      return AlreadyExistsError(
+          "payload type " + info.key + " is already registered as '" +
+          it->second.human_name + "'; cannot register it again as '" +
+          info.human_name + "'");
     }
     // Same type from another plugin: keep the first, but fill in save/load
     // functions the first registration did not have.
@@ -104,8 +104,8 @@ Status TypeRegistry::Save(const Packet& packet, const std::string& path) const {
     return UnimplementedError("cannot save " + Describe(packet.type_key()) +
                               " to " + path + ": the type has no saver");
   }
-  return info->save(packet, path).WithContext("saving " + packet.type_key() +
-                                              " to " + path);
+  return info->save(packet, path)
+      .WithContext("saving " + packet.type_key() + " to " + path);
 }
 
 StatusOr<Packet> TypeRegistry::Load(const std::string& key,
@@ -116,8 +116,8 @@ StatusOr<Packet> TypeRegistry::Load(const std::string& key,
                          ": the payload type is not registered");
   }
   if (!info->load) {
-    return UnimplementedError("cannot load " + Describe(key) + " from " +
-                              path + ": the type has no loader");
+    return UnimplementedError("cannot load " + Describe(key) + " from " + path +
+                              ": the type has no loader");
   }
   StatusOr<Packet> packet = info->load(path);
   if (!packet.ok()) {
