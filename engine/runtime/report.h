@@ -40,6 +40,10 @@ struct RunReport {
   Status WriteJson(const std::string& path) const;
 };
 
+// Sets calls, total_s, median_s, p95_s (nearest rank) and max_s of `stats`
+// from per-call durations in seconds (all zero when empty).
+void FillTimings(std::vector<double> durations_s, NodeStats* stats);
+
 // Peak resident set size of this process, in bytes (0 if unknown).
 int64_t PeakRssBytes();
 

@@ -21,22 +21,11 @@ void FillNodeStats(const RunState& rs, RunReport* report) {
     NodeStats stats;
     stats.name = pn.name;
     stats.type = pn.type;
-    stats.calls = a.calls;
     stats.packets_in = a.packets_in;
     stats.packets_out = a.packets_out;
     stats.dropped_ticks = a.dropped_ticks;
     stats.counters = a.counters;
-    std::vector<double> d = a.durations_s;
-    if (!d.empty()) {
-      std::sort(d.begin(), d.end());
-      for (double x : d) stats.total_s += x;
-      const size_t n = d.size();
-      stats.median_s = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
-      // Nearest-rank percentile: the smallest value >= 95% of the calls.
-      size_t rank = (95 * n + 99) / 100;
-      stats.p95_s = d[std::max<size_t>(rank, 1) - 1];
-      stats.max_s = d.back();
-    }
+    FillTimings(a.durations_s, &stats);
     report->nodes.push_back(std::move(stats));
   }
 }
