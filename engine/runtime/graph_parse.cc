@@ -1,4 +1,4 @@
-// Graph files: YAML -> GraphConfig, ${arg} substitution, --set overrides.
+// Graph files: YAML -> GraphConfig.
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,8 +13,6 @@
 namespace rir {
 
 namespace {
-
-const char* const kCommandLine = "<command line>";
 
 class Parser {
  public:
@@ -254,32 +252,6 @@ class Parser {
   Diagnostics* diags_;
 };
 
-// Sets the text of every param from its raw text and the current args.
-// Errors are reported only for settings selected by `report`.
-template <typename Pred>
-void SubstituteAll(GraphConfig* config, Diagnostics* diags, Pred report) {
-  for (NodeConfig& node : config->nodes) {
-    for (auto& [name, setting] : node.params) {
-      bool used_command_line = false;
-      std::string error;
-      std::string text;
-      if (SubstituteArgs(setting.raw_text, config->args, &text,
-                         &used_command_line, &error)) {
-        setting.text = std::move(text);
-        setting.relative_to_cwd =
-            setting.from_command_line || used_command_line;
-      } else if (report(setting)) {
-        std::string prefix = setting.from_command_line
-                                 ? "--set " + node.name + "." + name + "=" +
-                                       setting.raw_text + ": "
-                                 : "";
-        diags->Add(setting.where, prefix + "node '" + node.name +
-                                      "': parameter " + name + ": " + error);
-      }
-    }
-  }
-}
-
 }  // namespace
 
 GraphConfig ParseGraphString(const std::string& yaml_text,
@@ -302,7 +274,7 @@ GraphConfig ParseGraphString(const std::string& yaml_text,
     return config;
   }
   parser.Graph(root, &config);
-  SubstituteAll(&config, diags, [](const ParamSetting&) { return true; });
+  SubstituteParams(&config, /*only_command_line=*/false, diags);
   return config;
 }
 
@@ -337,70 +309,8 @@ NodeConfig ParseNodeString(const std::string& yaml_text,
   NodeConfig node = parser.Node(root, /*require_name=*/false);
   GraphConfig holder;  // no args: any ${x} is an error
   holder.nodes.push_back(std::move(node));
-  SubstituteAll(&holder, diags, [](const ParamSetting&) { return true; });
+  SubstituteParams(&holder, /*only_command_line=*/false, diags);
   return std::move(holder.nodes.front());
-}
-
-void ApplyOverrides(const std::vector<std::string>& settings,
-                    GraphConfig* config, Diagnostics* diags) {
-  const SourceLocation where{kCommandLine, 0, 0};
-  std::vector<std::string> arg_names, node_names;
-  for (const auto& [name, arg] : config->args) arg_names.push_back(name);
-  for (const NodeConfig& n : config->nodes) node_names.push_back(n.name);
-  for (const std::string& setting : settings) {
-    const std::string prefix = "--set " + setting + ": ";
-    const size_t eq = setting.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      diags->Add(where, prefix + "expected ARG=VALUE or NODE.PARAM=VALUE");
-      continue;
-    }
-    const std::string key = setting.substr(0, eq);
-    const std::string value = setting.substr(eq + 1);
-    const size_t dot = key.find('.');
-    if (dot == std::string::npos) {
-      auto it = config->args.find(key);
-      if (it == config->args.end()) {
-        std::string message = prefix + "unknown graph argument '" + key + "'";
-        const std::string closest = ClosestName(key, arg_names);
-        if (!closest.empty()) message += "; did you mean '" + closest + "'?";
-        message += " (graph arguments: " + JoinNames(arg_names) +
-                   "; set a node parameter with NODE.PARAM=VALUE)";
-        diags->Add(where, message);
-        continue;
-      }
-      it->second.value = value;
-      it->second.from_command_line = true;
-      continue;
-    }
-    const std::string node_name = key.substr(0, dot);
-    const std::string param = key.substr(dot + 1);
-    NodeConfig* node = nullptr;
-    for (NodeConfig& n : config->nodes) {
-      if (n.name == node_name) node = &n;
-    }
-    if (node == nullptr) {
-      std::string message = prefix + "unknown node '" + node_name + "'";
-      const std::string closest = ClosestName(node_name, node_names);
-      if (!closest.empty()) message += "; did you mean '" + closest + "'?";
-      message += " (nodes: " + JoinNames(node_names) + ")";
-      diags->Add(where, message);
-      continue;
-    }
-    if (param.empty()) {
-      diags->Add(where,
-                 prefix + "no parameter name after '" + node_name + ".'");
-      continue;
-    }
-    // Unknown parameter names are reported by validation, which knows the
-    // node's contract.
-    ParamSetting& s = node->params[param];
-    s.raw_text = value;
-    s.text = value;
-    s.where = where;
-    s.from_command_line = true;
-  }
-  SubstituteAll(config, diags,
-                [](const ParamSetting& s) { return s.from_command_line; });
 }
 
 }  // namespace rir

@@ -54,4 +54,28 @@ bool SubstituteArgs(const std::string& raw,
   return true;
 }
 
+void SubstituteParams(GraphConfig* config, bool only_command_line,
+                      Diagnostics* diags) {
+  for (NodeConfig& node : config->nodes) {
+    for (auto& [name, setting] : node.params) {
+      bool used_command_line = false;
+      std::string error;
+      std::string text;
+      if (SubstituteArgs(setting.raw_text, config->args, &text,
+                         &used_command_line, &error)) {
+        setting.text = std::move(text);
+        setting.relative_to_cwd =
+            setting.from_command_line || used_command_line;
+      } else if (!only_command_line || setting.from_command_line) {
+        std::string prefix = setting.from_command_line
+                                 ? "--set " + node.name + "." + name + "=" +
+                                       setting.raw_text + ": "
+                                 : "";
+        diags->Add(setting.where, prefix + "node '" + node.name +
+                                      "': parameter " + name + ": " + error);
+      }
+    }
+  }
+}
+
 }  // namespace rir

@@ -17,4 +17,11 @@ bool SubstituteArgs(const std::string& raw,
                     std::string* out, bool* used_command_line,
                     std::string* error);
 
+// Sets ParamSetting::text (and relative_to_cwd) of every node parameter from
+// its raw_text and the current arg values. Failures are reported to `diags`
+// for every setting, or only for --set ones when `only_command_line` (file
+// settings were reported when the file was parsed).
+void SubstituteParams(GraphConfig* config, bool only_command_line,
+                      Diagnostics* diags);
+
 }  // namespace rir
