@@ -1,13 +1,15 @@
 // core/WriteText — writes values as lines of a text file.
 //
-// Inputs:  VALUES (stream, optional): std.string, std.int64, std.double or
-//                 std.bool; one line per packet, in tick order.
+// Inputs:  VALUES (stream, collected, optional): std.string, std.int64,
+//                 std.double or std.bool; one line per packet, in tick order.
 //          VALUE  (side, optional): one value of the same types; written as
-//                 the first line.
+//                 the first line. May come from a collector (e.g. a count).
 //          At least one of them must be connected.
-// Outputs: none. The file is written once, atomically, at Close (also when
-//          the run failed, with the lines received so far), so a reader
-//          never sees half a file.
+// Outputs: none. The node is a collector: it runs once, after the stream
+//          ended, so its side input may be another collector's result. The
+//          file is written once, atomically, at Close, and only when every
+//          value was formatted: a reader never sees half a file, and a
+//          failed run leaves an existing file untouched.
 // Params:  path      (path, required)            file to write
 //          append    (bool, default false)       keep the file's current
 //                                                content and add the lines
@@ -80,7 +82,8 @@ class WriteText : public Node {
   static NodeContract Contract() {
     NodeContract c("core/WriteText",
                    "Writes string/int64/double/bool values as text lines.");
-    c.Input(AnyStreamPort("VALUES", "one line per packet").Optional());
+    c.Input(
+        AnyStreamPort("VALUES", "one line per packet").Collect().Optional());
     c.Input(AnySidePort("VALUE", "one value, the first line").Optional());
     c.params.Path("path", "", "text file to write").Required();
     c.params.Bool("append", false,
@@ -98,6 +101,8 @@ class WriteText : public Node {
     precision_ = static_cast<int>(p.GetInt("precision"));
     with_tick_ = p.GetBool("with_tick");
     text_.clear();
+    lines_ = 0;
+    complete_ = false;
     if (path_.empty()) return InvalidArgumentError("path must not be empty");
     if (!ctx.IsConnected("VALUES") && !ctx.IsConnected("VALUE")) {
       return FailedPreconditionError(
@@ -119,6 +124,10 @@ class WriteText : public Node {
         if (!text_.empty() && text_.back() != '\n') text_ += '\n';
       }
     }
+    return Status::Ok();
+  }
+
+  Status Process(NodeContext& ctx) override {
     if (ctx.IsConnected("VALUE")) {
       Packet side = ctx.InputPacket("VALUE");
       if (side.IsEmpty()) {
@@ -126,38 +135,44 @@ class WriteText : public Node {
       }
       StatusOr<std::string> line = FormatValue(side, precision_);
       if (!line.ok()) return line.status().WithContext("side input VALUE");
-      AddLine(*line, ctx);
+      AddLine(*line);
     }
-    return Status::Ok();
-  }
-
-  Status Process(NodeContext& ctx) override {
-    Packet packet = ctx.InputPacket("VALUES");
-    if (packet.IsEmpty()) return Status::Ok();
-    StatusOr<std::string> line = FormatValue(packet, precision_);
-    if (!line.ok()) return line.status().WithContext("input VALUES");
-    AddLine(with_tick_ ? std::to_string(packet.tick()) + " " + *line : *line,
-            ctx);
+    if (ctx.IsConnected("VALUES")) {
+      for (const Packet& packet : ctx.Collected("VALUES")) {
+        StatusOr<std::string> line = FormatValue(packet, precision_);
+        if (!line.ok()) {
+          return line.status().WithContext("input VALUES: tick " +
+                                           std::to_string(packet.tick()));
+        }
+        AddLine(with_tick_ ? std::to_string(packet.tick()) + " " + *line
+                           : *line);
+      }
+    }
+    ctx.AddCounter("lines", static_cast<double>(lines_));
+    complete_ = true;
     return Status::Ok();
   }
 
   Status Close(NodeContext&) override {
+    if (!complete_) return Status::Ok();  // keep any earlier file intact
     Status status = WriteFileAtomically(path_, text_);
     if (!status.ok()) return status.WithContext("writing " + path_);
     return Status::Ok();
   }
 
  private:
-  void AddLine(const std::string& line, NodeContext& ctx) {
+  void AddLine(const std::string& line) {
     text_ += line;
     text_ += '\n';
-    ctx.AddCounter("lines", 1.0);
+    ++lines_;
   }
 
   std::string path_;
   int precision_ = 10;
   bool with_tick_ = false;
   std::string text_;  // whole file content, written at Close
+  int64_t lines_ = 0;
+  bool complete_ = false;  // Process formatted every value
 };
 
 }  // namespace

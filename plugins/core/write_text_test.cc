@@ -105,7 +105,9 @@ TEST_F(WriteTextTest, SideValueIsWrittenAsFirstLine) {
   EXPECT_EQ(ReadFile(out()), "42\n");
 }
 
-TEST_F(WriteTextTest, UnsupportedTypeFailsButKeepsEarlierLines) {
+TEST_F(WriteTextTest, UnsupportedTypeFailsAndLeavesTheFileUntouched) {
+  fs::create_directories(dir_);
+  std::ofstream(out()) << "previous result\n";
   NodeRunner runner(Yaml(""));
   ASSERT_TRUE(runner.status().ok()) << runner.status();
   runner.AddInput("VALUES", Packet::Make<int64_t>(1, 0, 0.0));
@@ -114,11 +116,21 @@ TEST_F(WriteTextTest, UnsupportedTypeFailsButKeepsEarlierLines) {
   Status run = runner.Run();
   ASSERT_FALSE(run.ok());
   EXPECT_EQ(run.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(run.ToString().find("std.vector<double>"), std::string::npos)
-      << run;
-  EXPECT_NE(run.ToString().find("VALUES"), std::string::npos) << run;
-  // Close still ran: the lines before the failure are on disk, complete.
-  EXPECT_EQ(ReadFile(out()), "1\n");
+  const std::string message = run.ToString();
+  EXPECT_NE(message.find("std.vector<double>"), std::string::npos) << run;
+  EXPECT_NE(message.find("VALUES: tick 1"), std::string::npos) << run;
+  // No half-written result replaced the earlier one.
+  EXPECT_EQ(ReadFile(out()), "previous result\n");
+}
+
+TEST_F(WriteTextTest, SideValueComesBeforeStreamLines) {
+  NodeRunner runner(Yaml(""));
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  runner.SetSide("VALUE", Packet::Make<std::string>("header"));
+  runner.AddInput("VALUES", Packet::Make<double>(0.5, 0, 0.0));
+  ASSERT_TRUE(runner.Run().ok());
+  EXPECT_EQ(ReadFile(out()), "header\n0.5\n");
+  EXPECT_DOUBLE_EQ(runner.counters().at("lines"), 2.0);
 }
 
 TEST_F(WriteTextTest, NothingConnectedFailsInOpen) {
