@@ -1,0 +1,164 @@
+// Engine overhead and scaling.
+//
+//   BM_Chain/threads:T      a source and 10 trivial serial nodes over 100k
+//                           ticks; `per_node_tick` is wall time per node per
+//                           tick (goal < 5 us).
+//   BM_CpuParallel/threads:T a CPU-bound parallel node over 64 ticks; compare
+//                           the real times of T=1 and T=2 (goal >= 1.8x).
+//
+//   engine_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "engine/runtime/graph.h"
+#include "engine/runtime/node_registry.h"
+#include "engine/runtime/scheduler.h"
+
+namespace rir {
+namespace {
+
+class Ticks : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("bench/Ticks", "Emits the tick number.");
+    c.Output(StreamPort<int64_t>("OUT", "tick numbers"));
+    c.params.Int("count", 1000, "ticks").Min(0);
+    return c;
+  }
+  Status Process(NodeContext& ctx) override {
+    if (ctx.tick() >= ctx.params().GetInt("count")) return Status::Stop();
+    return ctx.EmitAt<int64_t>("OUT", ctx.tick(), ctx.tick(), 0.0);
+  }
+};
+
+// Forwards the input packet (no copy of the payload).
+class Pass : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("bench/Pass", "Forwards its input.");
+    c.Input(StreamPort<int64_t>("IN", "numbers"));
+    c.Output(StreamPort<int64_t>("OUT", "the same numbers"));
+    return c;
+  }
+  Status Process(NodeContext& ctx) override {
+    return ctx.EmitPacket("OUT", ctx.InputPacket("IN"));
+  }
+};
+
+// CPU-bound and stateless: a fixed amount of integer work per tick.
+class Spin : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("bench/Spin", "Burns CPU.");
+    c.Input(StreamPort<int64_t>("IN", "numbers"));
+    c.Output(StreamPort<int64_t>("OUT", "a hash of the work"));
+    c.params.Int("iterations", 2000000, "loop iterations per tick").Min(1);
+    c.concurrency = Concurrency::kParallel;
+    return c;
+  }
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const int64_t* x, ctx.Input<int64_t>("IN"));
+    uint64_t h = static_cast<uint64_t>(*x) + 1469598103934665603ull;
+    const int64_t n = ctx.params().GetInt("iterations");
+    for (int64_t i = 0; i < n; ++i) h = (h ^ (h >> 7)) * 1099511628211ull;
+    return ctx.Emit<int64_t>("OUT", static_cast<int64_t>(h));
+  }
+};
+
+NodeRegistry& BenchRegistry() {
+  static NodeRegistry* registry = [] {
+    auto* r = new NodeRegistry();
+    for (Status s :
+         {r->Register<Ticks>(), r->Register<Pass>(), r->Register<Spin>()}) {
+      if (!s.ok()) {
+        std::fprintf(stderr, "engine_bench: %s\n", s.ToString().c_str());
+        std::exit(1);
+      }
+    }
+    return r;
+  }();
+  return *registry;
+}
+
+// A validated graph with its config kept alive.
+struct Graph {
+  GraphConfig config;
+  ValidatedGraph graph;
+};
+
+std::unique_ptr<Graph> Build(const std::string& yaml) {
+  auto g = std::make_unique<Graph>();
+  Diagnostics diags;
+  g->config = ParseGraphString(yaml, "bench.yaml", &diags);
+  if (diags.empty())
+    g->graph = ValidateGraph(g->config, BenchRegistry(), &diags);
+  if (!diags.empty()) {
+    std::fprintf(stderr, "engine_bench: %s\n", diags.ToString().c_str());
+    std::exit(1);
+  }
+  return g;
+}
+
+void Run(benchmark::State& state, const Graph& g, int threads) {
+  RunOptions options;
+  options.threads = threads;
+  RunReport report;
+  Status status = RunGraph(g.graph, options, &report);
+  if (!status.ok()) state.SkipWithError(status.ToString().c_str());
+}
+
+constexpr int kChainNodes = 10;
+constexpr int64_t kChainTicks = 100000;
+
+void BM_Chain(benchmark::State& state) {
+  std::string yaml =
+      "nodes:\n  - {name: src, type: bench/Ticks, outputs: "
+      "{OUT: s0}, params: {count: " +
+      std::to_string(kChainTicks) + "}}\n";
+  for (int i = 1; i <= kChainNodes; ++i) {
+    yaml += "  - {name: n" + std::to_string(i) +
+            ", type: bench/Pass, inputs: {IN: s" + std::to_string(i - 1) +
+            "}, outputs: {OUT: s" + std::to_string(i) + "}}\n";
+  }
+  auto g = Build(yaml);
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) Run(state, *g, threads);
+  // Seconds per (node, tick): the source counts as a node too.
+  state.counters["per_node_tick"] =
+      benchmark::Counter(static_cast<double>((kChainNodes + 1) * kChainTicks),
+                         benchmark::Counter::kIsIterationInvariantRate |
+                             benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Chain)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_CpuParallel(benchmark::State& state) {
+  auto g = Build(R"(nodes:
+  - {name: src, type: bench/Ticks, outputs: {OUT: raw}, params: {count: 64}}
+  - {name: spin, type: bench/Spin, inputs: {IN: raw}, outputs: {OUT: h}}
+  - {name: end, type: bench/Pass, inputs: {IN: h}}
+)");
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) Run(state, *g, threads);
+  state.counters["ticks_per_s"] =
+      benchmark::Counter(64, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_CpuParallel)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace rir
+
+BENCHMARK_MAIN();
