@@ -16,3 +16,9 @@ foreach(test_src ${core_tests})
     LABELS plugins)
   add_dependencies(core_${test_name} rir_plugin_core)
 endforeach()
+
+# Scheduler overhead per tick on a core-only pipeline.
+rir_benchmark(core_graph_bench SOURCES core_graph_bench.cc DEPS rir_runtime)
+if(TARGET core_graph_bench)
+  add_dependencies(core_graph_bench rir_plugin_core)
+endif()
