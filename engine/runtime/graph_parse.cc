@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <utility>
 
@@ -25,6 +26,7 @@ class Parser {
     return SourceLocation{file_, m.line + 1, m.column + 1};
   }
   SourceLocation Where(const YAML::Mark& m) const {
+    if (m.is_null()) return SourceLocation{file_, 0, 0};
     return SourceLocation{file_, m.line + 1, m.column + 1};
   }
   void Error(const YAML::Node& n, std::string message) {
@@ -40,6 +42,16 @@ class Parser {
     if (!closest.empty()) message += "; did you mean '" + closest + "'?";
     message += " (known keys: " + JoinNames(known) + ")";
     Error(key_node, message);
+  }
+
+  // True (with an error) when `key_node` was seen before in this map:
+  // yaml-cpp keeps both entries and one would silently win.
+  bool Repeated(std::set<std::string>* seen, const YAML::Node& key_node,
+                const std::string& context) {
+    if (seen->insert(key_node.Scalar()).second) return false;
+    Error(key_node,
+          "key '" + key_node.Scalar() + "' appears twice in " + context);
+    return true;
   }
 
   // A scalar's text; false (with an error) for maps and sequences.
@@ -97,9 +109,14 @@ class Parser {
       const YAML::Node& v = it->second;
       if (v.IsScalar()) {
         s.raw_text = v.Scalar();
+      } else if (v.IsMap()) {
+        Error(v, context + ": parameter " + name +
+                     " is a map; parameter values are single values or "
+                     "lists [a, b]");
+        continue;
       } else if (!v.IsNull()) {
-        // Lists (and maps, which the value parser rejects) keep their YAML
-        // text so that ParseParamValue sees what the user wrote.
+        // Lists keep their YAML text so that ParseParamValue sees what the
+        // user wrote.
         YAML::Emitter e;
         e << YAML::Flow << v;
         s.raw_text = e.c_str();
@@ -119,15 +136,20 @@ class Parser {
     }
     static const std::vector<std::string> kKeys = {
         "name", "type", "inputs", "outputs", "params", "on_error"};
-    if (n["name"]) Scalar(n["name"], "node name", &node.name);
+    const bool has_name = static_cast<bool>(n["name"]);
+    bool has_type = false;
+    if (has_name) Scalar(n["name"], "node name", &node.name);
     const std::string context =
         node.name.empty() ? "node entry" : "node '" + node.name + "'";
+    std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       const std::string key = it->first.Scalar();
       const YAML::Node& v = it->second;
+      if (Repeated(&seen, it->first, context)) continue;
       if (key == "name") {
         continue;
       } else if (key == "type") {
+        has_type = true;
         Scalar(v, context + ": type", &node.type);
         node.type_where = Where(v);
       } else if (key == "inputs") {
@@ -151,11 +173,12 @@ class Parser {
         UnknownKey(it->first, context, kKeys);
       }
     }
-    if (node.name.empty() && require_name) {
-      Error(n, "node entry has no 'name'");
-    }
-    if (node.type.empty()) {
+    if (!has_name && require_name) Error(n, "node entry has no 'name'");
+    if (!has_type) {
       Error(n, context + " has no 'type'");
+    } else if (node.type.empty() && !n["type"].IsMap() &&
+               !n["type"].IsSequence()) {
+      Error(n["type"], context + ": type is empty");
     } else if (node.name.empty() && !require_name) {
       node.name = node.type;
     }
@@ -168,7 +191,9 @@ class Parser {
       return;
     }
     static const std::vector<std::string> kKeys = {"default", "doc"};
+    std::set<std::string> seen_args;
     for (auto it = map.begin(); it != map.end(); ++it) {
+      if (Repeated(&seen_args, it->first, "args")) continue;
       GraphArg arg;
       arg.name = it->first.Scalar();
       arg.where = Where(it->first);
@@ -180,9 +205,11 @@ class Parser {
         continue;
       }
       if (v.IsMap()) {
+        std::set<std::string> seen;
         for (auto kv = v.begin(); kv != v.end(); ++kv) {
           const std::string key = kv->first.Scalar();
           const std::string what = "graph argument '" + arg.name + "'";
+          if (Repeated(&seen, kv->first, what)) continue;
           if (key == "default") {
             Scalar(kv->second, what + ": default", &arg.value);
           } else if (key == "doc") {
@@ -209,9 +236,11 @@ class Parser {
     static const std::vector<std::string> kKeys = {"graph", "description",
                                                    "plugins", "args", "nodes"};
     bool has_nodes = false;
+    std::set<std::string> seen;
     for (auto it = root.begin(); it != root.end(); ++it) {
       const std::string key = it->first.Scalar();
       const YAML::Node& v = it->second;
+      if (Repeated(&seen, it->first, "the graph")) continue;
       if (key == "graph") {
         Scalar(v, "graph", &config->name);
       } else if (key == "description") {

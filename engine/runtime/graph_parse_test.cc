@@ -133,6 +133,54 @@ TEST(GraphParseTest, MissingNameAndType) {
             std::string::npos);
 }
 
+TEST(GraphParseTest, DuplicateKeysAreErrors) {
+  Diagnostics diags;
+  ParseGraphString("nodes:\n  - name: a\n    type: test/Numbers\n    name: b\n",
+                   "g.yaml", &diags);
+  EXPECT_TRUE(OneErrorAt(diags, 4, "key 'name' appears twice in node 'a'"));
+}
+
+TEST(GraphParseTest, MapAsParamValueIsAnError) {
+  Diagnostics diags;
+  ParseGraphString(
+      "nodes:\n  - name: w\n    type: test/Write\n"
+      "    params:\n      folder: {a: 1}\n",
+      "g.yaml", &diags);
+  EXPECT_TRUE(OneErrorAt(diags, 5, "node 'w': parameter folder is a map"));
+}
+
+// Malformed shapes never crash and always point at a line.
+TEST(GraphParseTest, MalformedShapesAreReportedWithLines) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"nodes: [1, 2]\n", "a node entry must be a map"},
+      {"nodes:\n  - name: [a]\n    type: test/Numbers\n",
+       "node name must be a single value, not a list"},
+      {"nodes:\n  - name: a\n    type: {x: 1}\n",
+       "type must be a single value, not a map"},
+      {"nodes:\n  - name: a\n    type: t\n    inputs: [A]\n",
+       "input must be a map PORT: stream"},
+      {"nodes:\n  - name: a\n    type: t\n    outputs: {OUT: }\n",
+       "output port OUT names no stream"},
+      {"args: [a]\nnodes: []\n", "args must be a map"},
+      {"nodes: {}\n", "nodes must be a list"},
+      {"- a\n- b\n", "a graph file must be a YAML map"},
+      {"graph: x\n", "the graph has no 'nodes'"},
+      {"nodes:\n\t- name: a\n", "YAML syntax error"},
+  };
+  for (const auto& [yaml, needle] : cases) {
+    Diagnostics diags;
+    ParseGraphString(yaml, "g.yaml", &diags);
+    ASSERT_FALSE(diags.empty()) << yaml;
+    EXPECT_GT(diags.items()[0].where.line, 0) << yaml;
+    EXPECT_NE(diags.ToString().find(needle), std::string::npos)
+        << yaml << "\n"
+        << diags.ToString();
+  }
+  Diagnostics empty;
+  ParseGraphString("  \n", "g.yaml", &empty);
+  EXPECT_TRUE(OneErrorAt(empty, 0, "the graph file is empty"));
+}
+
 TEST(GraphParseTest, BadOnErrorListsChoices) {
   Diagnostics diags;
   ParseGraphString(
