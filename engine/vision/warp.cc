@@ -1,5 +1,6 @@
 #include "engine/vision/warp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -38,10 +39,10 @@ inline int32_t KeyIndex(ZKey key) {
 // tile exactly do not leave rounding gaps between them.
 constexpr float kSplatMargin_px = 0.05f;
 
-// floor() for |x| < 2^31 without a libm call on baseline x86-64.
-inline int FastFloor(float x) {
-  const int i = static_cast<int>(x);
-  return x < static_cast<float>(i) ? i - 1 : i;
+// floor(x) for x > -offset, without a libm call or a branch on baseline
+// x86-64: truncation of a positive number is its floor.
+inline int FastFloor(float x, float offset, int int_offset) {
+  return static_cast<int>(x + offset) - int_offset;
 }
 
 Status CheckCamera(const Camera& camera, const char* role) {
@@ -70,9 +71,11 @@ Status CheckOptional(const cv::Mat& image, int type, const char* type_name,
 }
 
 // Step 1 + 2: splat every valid source pixel into the z-buffer.
-void Splat(const Camera& src, const cv::Mat& depth_m, const Camera& dst,
-           const Rigid3d& target_from_source, const WarpOptions& options,
-           std::vector<ZKey>* zbuf) {
+__attribute__((noinline)) void Splat(const Camera& src, const cv::Mat& depth_m,
+                                     const Camera& dst,
+                                     const Rigid3d& target_from_source,
+                                     const WarpOptions& options,
+                                     std::vector<ZKey>* zbuf) {
   const Eigen::Matrix3f r =
       target_from_source.rotation.toRotationMatrix().cast<float>();
   const Eigen::Vector3f t = target_from_source.translation.cast<float>();
@@ -90,6 +93,12 @@ void Splat(const Camera& src, const cv::Mat& depth_m, const Camera& dst,
   const float min_z = static_cast<float>(options.min_depth_m);
   const int w = dst.width, h = dst.height;
   const float u_hi = w - 0.5f, v_hi = h - 0.5f;
+  // Every coordinate reaching FastFloor is > -1 - max_splat_px; a small
+  // power of two keeps the float rounding of x + offset below 1e-3 px for
+  // images up to 8k.
+  int int_offset = 16;
+  while (int_offset < options.max_splat_px + 2) int_offset *= 2;
+  const float offset = static_cast<float>(int_offset);
   ZKey* buf = zbuf->data();
 
   for (int v = 0; v < src.height; ++v) {
@@ -99,7 +108,10 @@ void Splat(const Camera& src, const cv::Mat& depth_m, const Camera& dst,
     const uint32_t row_index = static_cast<uint32_t>(v) * src.width;
     for (int u = 0; u < src.width; ++u) {
       const float z_s = d_row[u];
-      if (!(z_s > 0.0f) || !std::isfinite(z_s)) continue;
+      // Also rejects NaN and +inf.
+      if (!(z_s > 0.0f && z_s < std::numeric_limits<float>::infinity())) {
+        continue;
+      }
       const Eigen::Vector3f p = z_s * (col_part[u] + row_part) + t;
       if (!(p.z() >= min_z)) continue;
       const float inv_z = 1.0f / p.z();
@@ -114,15 +126,24 @@ void Splat(const Camera& src, const cv::Mat& depth_m, const Camera& dst,
         continue;
       }
       // Pixel centres c with |c - ut| <= half_u; the nearest if none.
-      int u0 = -FastFloor(half_u - ut), u1 = FastFloor(ut + half_u);
-      int v0 = -FastFloor(half_v - vt), v1 = FastFloor(vt + half_v);
-      if (u0 > u1) u0 = u1 = FastFloor(ut + 0.5f);
-      if (v0 > v1) v0 = v1 = FastFloor(vt + 0.5f);
+      // ceil(a) = floor(a) + 1 unless a is an integer; the margin makes the
+      // difference immaterial, so ceil(ut - half_u) = floor(...) + 1.
+      int u0 = FastFloor(ut - half_u, offset, int_offset) + 1;
+      int u1 = FastFloor(ut + half_u, offset, int_offset);
+      int v0 = FastFloor(vt - half_v, offset, int_offset) + 1;
+      int v1 = FastFloor(vt + half_v, offset, int_offset);
+      if (u0 > u1) u0 = u1 = FastFloor(ut + 0.5f, offset, int_offset);
+      if (v0 > v1) v0 = v1 = FastFloor(vt + 0.5f, offset, int_offset);
       u0 = std::max(u0, 0);
       v0 = std::max(v0, 0);
       u1 = std::min(u1, w - 1);
       v1 = std::min(v1, h - 1);
       const ZKey key = MakeKey(p.z(), row_index + u);
+      if (u0 == u1 && v0 == v1) {  // the common case, without loop set-up
+        ZKey& cell = buf[static_cast<size_t>(v0) * w + u0];
+        if (key < cell) cell = key;
+        continue;
+      }
       for (int y = v0; y <= v1; ++y) {
         ZKey* line = buf + static_cast<size_t>(y) * w;
         for (int x = u0; x <= u1; ++x) {
@@ -215,8 +236,34 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
     result->labels.release();
 
   const float jump = static_cast<float>(options.max_relative_depth_jump);
+  const float inv_one_plus_jump = 1.0f / (1.0f + jump);
   const bool fill = options.fill_holes && w >= 3 && h >= 3;
-  const int src_w = source_camera.width;
+  // Flat source arrays: source_index is row * width + col of them.
+  const cv::Mat color_flat = has_color && !source_color.isContinuous()
+                                 ? source_color.clone()
+                                 : source_color;
+  const cv::Mat labels_flat = has_labels && !source_labels.isContinuous()
+                                  ? source_labels.clone()
+                                  : source_labels;
+  const cv::Vec3b* color_in = has_color ? color_flat.ptr<cv::Vec3b>() : nullptr;
+  const int32_t* labels_in = has_labels ? labels_flat.ptr<int32_t>() : nullptr;
+  // Row minima over three columns of the rows above and below, so that the
+  // nearest of the 8 neighbours costs 4 loads instead of 8.
+  std::vector<ZKey> hmin_storage(fill ? 3 * static_cast<size_t>(w) : 0);
+  auto hmin_row = [&](int row) {
+    return hmin_storage.data() + static_cast<size_t>(row % 3) * w;
+  };
+  auto compute_hmin = [&](int row) {
+    const ZKey* z = zbuf.data() + static_cast<size_t>(row) * w;
+    ZKey* out = hmin_row(row);
+    for (int u = 1; u < w - 1; ++u) {
+      out[u] = std::min(std::min(z[u - 1], z[u]), z[u + 1]);
+    }
+  };
+  if (fill) {
+    compute_hmin(0);
+    compute_hmin(1);
+  }
   int num_valid = 0;
   for (int v = 0; v < h; ++v) {
     const ZKey* line = zbuf.data() + static_cast<size_t>(v) * w;
@@ -227,13 +274,26 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
         has_color ? result->color.ptr<cv::Vec3b>(v) : nullptr;
     int32_t* label_out = has_labels ? result->labels.ptr<int32_t>(v) : nullptr;
     const bool interior_row = fill && v > 0 && v < h - 1;
+    if (interior_row) compute_hmin(v + 1);
+    const ZKey* hmin_up = interior_row ? hmin_row(v - 1) : nullptr;
+    const ZKey* hmin_down = interior_row ? hmin_row(v + 1) : nullptr;
     for (int u = 0; u < w; ++u) {
       ZKey key = line[u];
       if (interior_row && u > 0 && u < w - 1) {
-        const ZKey pair = BestPair(line + u, w, jump);
-        if (pair != kEmpty &&
-            (key == kEmpty || KeyDepth(key) > KeyDepth(pair) * (1.0f + jump))) {
-          key = pair;
+        // A pair can only win if both of its pixels are nearer than
+        // depth / (1 + jump): test that on the nearest neighbour first,
+        // with integer compares, so that most pixels skip BestPair.
+        const ZKey nearest = std::min(std::min(hmin_up[u], hmin_down[u]),
+                                      std::min(line[u - 1], line[u + 1]));
+        if (nearest != kEmpty &&
+            (key == kEmpty ||
+             nearest < MakeKey(KeyDepth(key) * inv_one_plus_jump, 0))) {
+          const ZKey pair = BestPair(line + u, w, jump);
+          if (pair != kEmpty &&
+              (key == kEmpty ||
+               KeyDepth(key) > KeyDepth(pair) * (1.0f + jump))) {
+            key = pair;
+          }
         }
       }
       if (key == kEmpty) {
@@ -249,9 +309,8 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
       valid_out[u] = 255;
       index_out[u] = index;
       ++num_valid;
-      const int su = index % src_w, sv = index / src_w;
-      if (has_color) color_out[u] = source_color.at<cv::Vec3b>(sv, su);
-      if (has_labels) label_out[u] = source_labels.at<int32_t>(sv, su);
+      if (has_color) color_out[u] = color_in[index];
+      if (has_labels) label_out[u] = labels_in[index];
     }
   }
   result->num_valid = num_valid;

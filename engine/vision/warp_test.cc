@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "engine/vision/camera_model.h"
 
@@ -258,6 +262,69 @@ TEST(WarpTest, RejectsBadInputWithClearErrors) {
   WarpOptions bad;
   bad.max_splat_px = 0;
   EXPECT_FALSE(bad.Check().ok());
+}
+
+// Real Kinect data: 7-Scenes frame 8 warped into frame 20 with the
+// ground-truth poses must agree with frame 20's own depth on most pixels
+// seen by both (wrong units or a pose used backwards fail this badly).
+TEST(WarpTest, SevenScenesFrame8Into20AgreesWithMeasuredDepth) {
+  const char* root = std::getenv("RIR_DATA_DIR");
+  const std::string dir =
+      root ? std::string(root) + "/7scenes-redkitchen-a/" : std::string();
+  auto read = [&](const char* stem, cv::Mat* depth_m, Rigid3d* pose) {
+    const cv::Mat mm =
+        cv::imread(dir + stem + ".depth.png", cv::IMREAD_UNCHANGED);
+    std::ifstream in(dir + stem + ".pose.txt");
+    Eigen::Matrix4d m;
+    for (int i = 0; i < 16; ++i) {
+      if (!(in >> m(i / 4, i % 4))) return false;
+    }
+    if (mm.type() != CV_16UC1) return false;
+    mm.convertTo(*depth_m, CV_32F, 1e-3);
+    *pose = Rigid3d::FromMatrix(m);
+    return true;
+  };
+  cv::Mat depth8, depth20;
+  Rigid3d world_from_8, world_from_20;
+  if (dir.empty() || !read("frame-000008", &depth8, &world_from_8) ||
+      !read("frame-000020", &depth20, &world_from_20)) {
+    GTEST_SKIP() << "7-Scenes frames 8 and 20 not found under RIR_DATA_DIR ("
+                 << (dir.empty() ? "unset" : dir) << ")";
+  }
+  const Camera camera = Kinect();
+  WarpResult r;
+  ASSERT_TRUE(WarpView(camera, world_from_8, depth8, cv::Mat(), cv::Mat(),
+                       camera, world_from_20, WarpOptions(), &r)
+                  .ok());
+  int both = 0, agree = 0;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const float measured = depth20.at<float>(v, u);
+      if (!r.valid.at<uint8_t>(v, u) || !(measured > 0)) continue;
+      ++both;
+      agree +=
+          std::abs(r.depth_m.at<float>(v, u) - measured) < 0.05f * measured;
+    }
+  }
+  ASSERT_GT(both, camera.width * camera.height / 3);
+  EXPECT_GE(agree, 0.9 * both) << agree << " / " << both;
+  // The same warp with the pose direction confused must disagree.
+  ASSERT_TRUE(WarpView(camera, world_from_8.Inverse(), depth8, cv::Mat(),
+                       cv::Mat(), camera, world_from_20.Inverse(),
+                       WarpOptions(), &r)
+                  .ok());
+  int wrong_both = 0, wrong_agree = 0;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const float measured = depth20.at<float>(v, u);
+      if (!r.valid.at<uint8_t>(v, u) || !(measured > 0)) continue;
+      ++wrong_both;
+      wrong_agree +=
+          std::abs(r.depth_m.at<float>(v, u) - measured) < 0.05f * measured;
+    }
+  }
+  EXPECT_LT(wrong_agree, 0.9 * wrong_both)
+      << wrong_agree << " / " << wrong_both;
 }
 
 }  // namespace
