@@ -4,7 +4,7 @@
 set(RIR_FIXTURE_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 
 set(rir_fixture_names good wrong_abi no_register no_header duplicate
-                      throw_open)
+                      throw_open throw_register)
 set(rir_fixture_targets)
 foreach(fixture ${rir_fixture_names})
   set(target rir_fixture_${fixture})

@@ -111,6 +111,7 @@ TEST(PluginLoaderTest, FindsByNameOnPluginPathInOrder) {
   EXPECT_EQ(search[0], missing_dir);  // empty entries are skipped
   EXPECT_EQ(search[1], RIR_FIXTURE_PLUGIN_DIR);
   EXPECT_EQ(search[2], RIR_PLUGIN_BUILD_DIR);
+  EXPECT_EQ(search.back(), RIR_PLUGIN_INSTALL_DIR);
 
   StatusOr<std::string> found = PluginLoader::Global().Find("fixture_good");
   ASSERT_TRUE(found.ok()) << found.status();
@@ -233,6 +234,29 @@ TEST(PluginLoaderTest, DuplicateNodeTypeFailsRegistration) {
   EXPECT_EQ(entry->library, fs::canonical(FixturePath("good")).string());
 }
 
+TEST(PluginLoaderTest, ThrowingRegistrationBecomesInternalError) {
+  NodeRegistry registry;
+  const std::string path = FixturePath("throw_register");
+  StatusOr<const PluginInfo*> info =
+      PluginLoader::Global().Load(path, registry);
+  ASSERT_FALSE(info.ok());
+  EXPECT_EQ(info.status().code(), StatusCode::kInternal);
+  const std::string message = info.status().ToString();
+  EXPECT_TRUE(Contains(message, fs::canonical(path).string())) << message;
+  EXPECT_TRUE(Contains(message, "fixture: registration exploded")) << message;
+  // The type registered before the throw stays usable: the library was kept.
+  const NodeTypeEntry* entry = registry.Find("fixture/BeforeThrow");
+  ASSERT_NE(entry, nullptr);
+  EXPECT_EQ(entry->library, fs::canonical(path).string());
+  StatusOr<std::unique_ptr<Node>> node = registry.Create("fixture/BeforeThrow");
+  ASSERT_TRUE(node.ok()) << node.status();
+  // A repeated load returns the same error instead of registering twice.
+  StatusOr<const PluginInfo*> again =
+      PluginLoader::Global().Load(path, registry);
+  ASSERT_FALSE(again.ok());
+  EXPECT_EQ(again.status().ToString(), message);
+}
+
 TEST(PluginLoaderTest, LoadAllReportsEveryBadLibraryAndLoadsTheRest) {
   ScopedPluginPath env(RIR_FIXTURE_PLUGIN_DIR);
   NodeRegistry registry;
@@ -242,6 +266,7 @@ TEST(PluginLoaderTest, LoadAllReportsEveryBadLibraryAndLoadsTheRest) {
   EXPECT_TRUE(Contains(message, "librir_fixture_wrong_abi.so")) << message;
   EXPECT_TRUE(Contains(message, "librir_fixture_no_register.so")) << message;
   EXPECT_TRUE(Contains(message, "librir_fixture_no_header.so")) << message;
+  EXPECT_TRUE(Contains(message, "librir_fixture_throw_register.so")) << message;
   // duplicate and good both register fixture/Counter: exactly one loses.
   const bool dup_failed =
       Contains(message, "librir_fixture_duplicate.so: registration failed");
