@@ -12,6 +12,15 @@
 //     order of their side dependencies.
 // Output order of every stream is by tick, whatever the thread count.
 //
+// Ticks: tick t exists while at least one source is still producing; a
+// source that returned Stop is not called again (packets it emitted in that
+// call are discarded). A stream node is called for tick t only when every
+// connected required stream input has a packet at t, and at least one
+// stream input has; otherwise the tick is absent on its outputs. Side
+// inputs of sources and stream nodes are fixed when they are opened: a side
+// value produced by a source or stream node must be emitted in its Open to
+// be seen by other stream nodes (collectors see every side value).
+//
 // A stream node whose side input is produced by a collector cannot run (its
 // side value would arrive after its stream ended); ValidateGraph reports it.
 //
@@ -20,6 +29,11 @@
 // dropped for every downstream node and counted; otherwise the run stops:
 // sources stop producing, in-flight ticks drain, Close is called on every
 // opened node, worker threads are joined, and the report is still filled.
+// Draining: ticks before the failing tick finish normally (so writers keep
+// a consistent prefix); later ticks are not processed further. The run's
+// error is the failure at the lowest tick (ties: the first node in
+// topological order among those that ran), so a failure does not depend on
+// which worker happened to get there first.
 
 #include <cstdint>
 #include <functional>
