@@ -17,6 +17,10 @@ namespace {
 std::string Quote(const std::string& text) {
   std::string out = "\"";
   for (char ch : text) {
+    if (ch == '\n') {
+      out += "\\n";  // DOT's own line break inside a label
+      continue;
+    }
     if (ch == '"' || ch == '\\') out += '\\';
     out += ch;
   }

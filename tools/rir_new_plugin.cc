@@ -167,9 +167,9 @@ int CmdNewPlugin(int argc, char** argv) {
       InsertBefore(&h, templates::kDeclMarker, "", decl);
       plan.push_back({header, h, true});
     } else if (h.find("Register" + name + "(") != std::string::npos) {
-      std::cerr << "rir new-plugin: " << header.string() << " already declares "
-                << "Register" << name << ": node " << what[0]
-                << " exists; nothing written\n";
+      std::cerr << "rir new-plugin: node " << what[0] << " already exists ("
+                << header.string() << " declares Register" << name
+                << "); nothing written\n";
       return kExitUsage;
     } else if (InsertBefore(&h, templates::kDeclMarker,
                             "}  // namespace rir::" + domain, decl)) {

@@ -42,9 +42,14 @@ json ValueToJson(const ParamValue& value) {
 
 json ParamSchema(const ParamDef& def) {
   json typed;
-  auto bounds = [&def](json& s) {
-    if (def.min) s["minimum"] = *def.min;
-    if (def.max) s["maximum"] = *def.max;
+  // Integer params get integer bounds ("minimum": 0, not 0.0).
+  auto bound = [&def](double v) {
+    return def.type == ParamType::kInt ? json(static_cast<int64_t>(v))
+                                       : json(v);
+  };
+  auto bounds = [&def, &bound](json& s) {
+    if (def.min) s["minimum"] = bound(*def.min);
+    if (def.max) s["maximum"] = bound(*def.max);
   };
   switch (def.type) {
     case ParamType::kBool:
@@ -210,12 +215,14 @@ json GraphSchema(const std::vector<std::string>& types) {
       {"graph", {{"type", "string"}, {"description", "graph name"}}},
       {"description", {{"type", "string"}, {"description", "one line"}}},
       {"plugins",
-       {{"type", "array"},
-        {"items", {{"type", "string"}, {"minLength", 1}}},
+       {{"anyOf",
+         json::array({{{"type", "array"},
+                       {"items", {{"type", "string"}, {"minLength", 1}}}},
+                      {{"type", "string"}, {"minLength", 1}}})},
         {"description", "plugin libraries to load (librir_<name>.so)"}}},
       {"args",
        {{"type", "object"},
-        {"propertyNames", {{"pattern", "^[A-Za-z_][A-Za-z0-9_]*$"}}},
+        {"propertyNames", {{"pattern", "^[^.=${}]+$"}}},
         {"additionalProperties", {{"$ref", "#/$defs/arg"}}},
         {"description", "arguments settable with --set name=value"}}},
       {"nodes", {{"type", "array"}, {"items", {{"$ref", "#/$defs/node"}}}}}};
