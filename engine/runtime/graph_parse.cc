@@ -106,7 +106,7 @@ class Parser {
         continue;
       }
       ParamSetting s;
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> is a temporary
       if (v.IsScalar()) {
         s.raw_text = v.Scalar();
       } else if (v.IsMap()) {
@@ -144,7 +144,7 @@ class Parser {
     std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       const std::string key = it->first.Scalar();
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> is a temporary
       if (Repeated(&seen, it->first, context)) continue;
       if (key == "name") {
         continue;
@@ -197,7 +197,7 @@ class Parser {
       GraphArg arg;
       arg.name = it->first.Scalar();
       arg.where = Where(it->first);
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> is a temporary
       if (arg.name.empty() ||
           arg.name.find_first_of(".=${}") != std::string::npos) {
         Error(it->first, "graph argument name '" + arg.name +
@@ -239,7 +239,7 @@ class Parser {
     std::set<std::string> seen;
     for (auto it = root.begin(); it != root.end(); ++it) {
       const std::string key = it->first.Scalar();
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> is a temporary
       if (Repeated(&seen, it->first, "the graph")) continue;
       if (key == "graph") {
         Scalar(v, "graph", &config->name);
