@@ -1,0 +1,21 @@
+# plugins/sfm: panoramic RGB-D structure from motion (issue 5, paper §4.3).
+# The algorithms live in a static library (rir_sfm_core) so that unit tests,
+# benchmarks and the plugin module link the same code; Ceres stays private
+# to its .cc files.
+if(NOT Ceres_FOUND)
+  message(WARNING "plugins/sfm needs Ceres (libceres-dev); sfm not built")
+  return()
+endif()
+
+add_library(rir_sfm_core STATIC
+  bundle_adjustment.cc)
+target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
+
+# Synthetic scenes with known ground truth, for tests and benchmarks only.
+add_library(rir_sfm_testing STATIC testing/synthetic_scene.cc)
+target_link_libraries(rir_sfm_testing PUBLIC rir_sfm_core)
+
+foreach(test_name bundle_adjustment_test)
+  rir_test(sfm_${test_name} SOURCES ${test_name}.cc
+    DEPS rir_sfm_core rir_sfm_testing LABELS sfm)
+endforeach()
