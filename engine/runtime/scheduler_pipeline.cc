@@ -91,6 +91,7 @@ class Pipeline {
       initial_pending_[i] = static_cast<int>(pn.stream_preds.size());
       if (pn.role == NodeRole::kSource) {
         source_active_[i] = 1;
+        sources_.push_back(i);
         ++active_sources_;
       }
     }
@@ -282,7 +283,11 @@ class Pipeline {
       auto it = slots_.find(s->tick + 1);
       if (it != slots_.end()) TryEnqueue(it->second, n);
     }
-    if (--s->remaining == 0) FinishTick(s);
+    if (--s->remaining == 0) {
+      FinishTick(s);
+    } else if (pn.role == NodeRole::kSource) {
+      Admit();
+    }
   }
 
   void TryEnqueue(Slot* s, int n) {
@@ -292,13 +297,25 @@ class Pipeline {
     ready_.push_back({s, n});
   }
 
+  // Admits ticks up to the bound, but only one tick ahead of the sources:
+  // a huge bound then costs no memory for ticks nobody produces yet.
   void Admit() {
-    while (!ended_ && !failed_ && in_flight_ < max_in_flight_) {
+    while (!ended_ && !failed_ && in_flight_ < max_in_flight_ &&
+           next_tick_ <= SourceFrontier()) {
       Slot* s = Acquire(next_tick_++);
       slots_[s->tick] = s;
       ++in_flight_;
       for (int n : stage_) TryEnqueue(s, n);
     }
+  }
+
+  // The lowest tick any active source has yet to produce.
+  int64_t SourceFrontier() const {
+    int64_t frontier = std::numeric_limits<int64_t>::max();
+    for (int src : sources_) {
+      if (source_active_[src]) frontier = std::min(frontier, next_serial_[src]);
+    }
+    return frontier;
   }
 
   void FinishTick(Slot* s) {
@@ -351,6 +368,7 @@ class Pipeline {
   std::vector<int64_t> next_serial_;
   std::vector<uint8_t> source_active_;
   std::vector<size_t> collected_streams_;
+  std::vector<int> sources_;
   int active_sources_ = 0;
   int max_in_flight_ = 1;
 
