@@ -1,0 +1,167 @@
+// ValidatePlace: the checks that make a place file physically sensible.
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "plugins/sim/place.h"
+#include "plugins/sim/scene.h"
+
+namespace rir::sim {
+namespace {
+
+using Eigen::Vector2d;
+
+double Cross(const Vector2d& a, const Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+bool SegmentsIntersect(const Vector2d& p1, const Vector2d& p2,
+                       const Vector2d& q1, const Vector2d& q2) {
+  const double d1 = Cross(q2 - q1, p1 - q1), d2 = Cross(q2 - q1, p2 - q1);
+  const double d3 = Cross(p2 - p1, q1 - p1), d4 = Cross(p2 - p1, q2 - p1);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) &&
+         std::abs(d1) + std::abs(d2) > 1e-12 && std::abs(d3) + std::abs(d4) > 1e-12;
+}
+
+// Distance from p to the polygon outline, negative inside.
+double SignedDistance(const std::vector<Vector2d>& poly, const Vector2d& p) {
+  bool inside = false;
+  double best = 1e18;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vector2d& a = poly[j];
+    const Vector2d& b = poly[i];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      inside = !inside;
+    }
+    const Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + ab * t - p).norm());
+  }
+  return inside ? -best : best;
+}
+
+std::string At(const Place& place, int line) {
+  return place.file + ":" + std::to_string(line) + ": ";
+}
+
+Status CheckRooms(const Place& place) {
+  for (const Room& r : place.rooms) {
+    const auto& p = r.polygon_m;
+    const size_t n = p.size();
+    for (size_t i = 0; i < n; ++i) {
+      if ((p[i] - p[(i + 1) % n]).norm() < 1e-6) {
+        return InvalidArgumentError(At(place, r.line) + "room '" + r.name +
+                                    "': polygon point " + std::to_string(i) +
+                                    " repeats the next one");
+      }
+      for (size_t j = i + 2; j < n; ++j) {
+        if (i == 0 && j == n - 1) continue;  // neighbours through the wrap
+        if (SegmentsIntersect(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n])) {
+          return InvalidArgumentError(
+              At(place, r.line) + "room '" + r.name +
+              "': polygon self-intersects (edge " + std::to_string(i) + "-" +
+              std::to_string((i + 1) % n) + " crosses edge " + std::to_string(j) +
+              "-" + std::to_string((j + 1) % n) + ")");
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckObjects(const Place& place, Phase phase,
+                    const std::vector<PlacedObject>& objects) {
+  const std::string phase_name = PhaseName(phase);
+  for (const PlacedObject& o : objects) {
+    const ModelInfo* info = FindModel(o.spec.model);
+    const double tol = info->wall_mounted ? 0.08 : 0.02;
+    for (const Part& part : o.parts) {
+      const WorldBox box = PartBox(o, part);
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d corner =
+            box.world_from_box *
+            Eigen::Vector3d((c & 1 ? 1 : -1) * box.half_m.x(),
+                            (c & 2 ? 1 : -1) * box.half_m.y(),
+                            (c & 4 ? 1 : -1) * box.half_m.z());
+        bool inside = false;
+        for (const Room& r : place.rooms) {
+          if (SignedDistance(r.polygon_m, corner.head<2>()) < tol &&
+              corner.z() < r.wall_height_m + 0.01) {
+            inside = true;
+          }
+        }
+        if (!inside) {
+          std::ostringstream os;
+          os << At(place, o.spec.line) << "object '" << o.spec.id << "' ("
+             << o.spec.model << ") is outside every room in the " << phase_name
+             << " phase: its corner (" << corner.x() << ", " << corner.y()
+             << ", " << corner.z() << ") m is in no room";
+          return InvalidArgumentError(os.str());
+        }
+      }
+    }
+  }
+  // Pairs of objects whose parts interpenetrate by more than 5 mm.
+  for (size_t i = 0; i < objects.size(); ++i) {
+    for (size_t j = i + 1; j < objects.size(); ++j) {
+      const PlacedObject& a = objects[i];
+      const PlacedObject& b = objects[j];
+      const double reach = a.spec.size_m.norm() + b.spec.size_m.norm();
+      if ((a.world_from_object.translation() - b.world_from_object.translation())
+              .norm() > reach) {
+        continue;
+      }
+      for (const Part& pa : a.parts) {
+        for (const Part& pb : b.parts) {
+          if (BoxesOverlap(PartBox(a, pa), PartBox(b, pb), 0.005)) {
+            return InvalidArgumentError(
+                At(place, std::max(a.spec.line, b.spec.line)) + "objects '" +
+                a.spec.id + "' (line " + std::to_string(a.spec.line) + ") and '" +
+                b.spec.id + "' (line " + std::to_string(b.spec.line) +
+                ") overlap in the " + phase_name + " phase");
+          }
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidatePlace(const Place& place) {
+  RIR_RETURN_IF_ERROR(CheckRooms(place));
+  std::set<std::string> ids;
+  auto unique = [&](const PlaceObject& o) -> Status {
+    if (!ids.insert(o.id).second) {
+      return InvalidArgumentError(At(place, o.line) + "object id '" + o.id +
+                                  "' is used twice");
+    }
+    return Status::Ok();
+  };
+  for (const PlaceObject& o : place.objects) RIR_RETURN_IF_ERROR(unique(o));
+  for (const PlaceObject& o : place.test.added) RIR_RETURN_IF_ERROR(unique(o));
+  for (const auto& m : place.test.moved) {
+    if (place.FindObject(m.id) == nullptr) {
+      return InvalidArgumentError(At(place, m.line) + "test_changes.moved: '" +
+                                  m.id + "' is not an object of the place");
+    }
+  }
+  for (size_t i = 0; i < place.test.removed.size(); ++i) {
+    const int line = i < place.test.removed_lines.size() ? place.test.removed_lines[i] : 0;
+    if (place.FindObject(place.test.removed[i]) == nullptr) {
+      return InvalidArgumentError(At(place, line) + "test_changes.removed: '" +
+                                  place.test.removed[i] +
+                                  "' is not an object of the place");
+    }
+  }
+  for (Phase phase : {Phase::kTrain, Phase::kTest}) {
+    RIR_ASSIGN_OR_RETURN(const std::vector<PlacedObject> objects, LayOut(place, phase));
+    RIR_RETURN_IF_ERROR(CheckObjects(place, phase, objects));
+  }
+  return Status::Ok();
+}
+
+}  // namespace rir::sim

@@ -1,0 +1,34 @@
+#pragma once
+// Writes what `rir sim` leaves in its output folder:
+//   a rig sequence (design §5) through RigSequenceWriter: rig.yaml
+//   (nominal), rig_groundtruth.yaml (true), frames.txt, colour, depth,
+//   groundtruth.txt (true world_from_base), labels/, instances.yaml (with
+//   test status); plus place_mesh.ply (the ground-truth mesh of this phase,
+//   coloured by instance, with a per-face instance id) and top_view.png
+//   (floor plan, objects, path). Same simulator options -> identical bytes.
+
+#include <functional>
+#include <string>
+
+#include "engine/runtime/status.h"
+#include "plugins/sim/simulator.h"
+
+namespace rir::sim {
+
+struct OutputOptions {
+  bool overwrite = false;
+  int threads = 1;  // frames rendered in parallel
+  // Called after every written frame with (written, total).
+  std::function<void(int64_t, int64_t)> progress;
+};
+
+Status WriteSimulation(const Simulator& sim, const std::string& out_dir,
+                       const OutputOptions& options);
+
+// The mesh as binary little-endian PLY (vertex x y z red green blue, face
+// vertex_indices + instance).
+std::string FormatPly(const Scene& scene);
+// 8-bit BGR top view at `px_per_m`.
+cv::Mat DrawTopView(const Simulator& sim, double px_per_m = 100);
+
+}  // namespace rir::sim
