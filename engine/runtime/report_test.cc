@@ -214,5 +214,32 @@ TEST(ProgressTest, ThrottlesAndClearsTheLine) {
   std::fclose(quiet);
 }
 
+TEST(ProgressTest, RunDrawsOnStderrOnlyWhenAsked) {
+  Harness h;
+  RunOptions options;
+  options.threads = 2;
+  std::vector<std::pair<int64_t, int64_t>> calls;
+  options.on_tick = [&](int64_t done, int64_t expected) {
+    calls.emplace_back(done, expected);
+  };
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(h.Run(kGraph, options).ok()) << h.report.status;
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  ASSERT_EQ(calls.size(), 25u);
+  for (size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].first, static_cast<int64_t>(i + 1));
+    EXPECT_EQ(calls[i].second, 25);  // the source's SetExpectedTicks
+  }
+  options.on_tick = nullptr;
+  options.progress = true;
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(h.Run(kGraph, options).ok()) << h.report.status;
+  std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err.rfind("\r1/25 ticks", 0), 0u) << err;
+  ASSERT_GE(err.size(), 4u);
+  EXPECT_EQ(err.substr(err.size() - 4), "\r\033[K")
+      << "line cleared at the end";
+}
+
 }  // namespace
 }  // namespace rir::sched_test
