@@ -166,8 +166,10 @@ Status NodeRunner::RunNode(Node* node, const NodeTypeEntry& entry) {
   RunnerSink sink(ports, &outputs_);
   auto call = [&](const char* what, int64_t tick, double stamp_s, bool streams,
                   auto&& fn) {
+    // As in a run, only collectors see whole streams.
     CallContext ctx(params_, name_, ports, tick, stamp_s, inputs.data(),
-                    collected.data(), &sink);
+                    role == NodeRole::kCollector ? collected.data() : nullptr,
+                    &sink);
     ctx.set_streams_allowed(streams);
     sink.StartCall();
     Status status = GuardedCall(label, tick, what, [&]() { return fn(ctx); });
