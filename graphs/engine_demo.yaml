@@ -1,14 +1,16 @@
 # The engine demo: every role of node the core plugin offers, in one graph.
 #
-#   clock (source) ──ticks──► subsample (parallel stream node) ──kept_ticks──► write_kept (writer)
-#                     │                                           └──────────► count_kept (collector)
-#                     └─────────────────────────────────────────────────────► count_all  (collector)
+#   clock (source) ──ticks──► subsample (parallel) ──kept_ticks──► write_kept  (writer)
+#          │                                │
+#          │                                └──kept_ticks──► count_kept (collector) ┄┄kept_count┄┄► write_count (writer)
+#          └──ticks──► count_all (collector)
 #
 #   rir run graphs/engine_demo.yaml --set output=/tmp/demo --set ticks=1000
 #
-# Leaves OUTPUT/kept_ticks.txt ("<tick> <value>" per kept tick) and
+# Leaves OUTPUT/kept_ticks.txt ("<tick> <value>" per kept tick),
+# OUTPUT/kept_count.txt (ceil(ticks / every), a side value written once) and
 # OUTPUT/run_report.json, whose count_all / count_kept nodes carry the
-# "packets" counters (ticks and ceil(ticks / every)).
+# "packets" counters.
 #
 # `input` is unused by design: the source is synthetic (core/Ticks reads no
 # dataset). The arg is declared so that this graph takes
@@ -43,3 +45,7 @@ nodes:
     type: core/CountPackets
     inputs: {IN: kept_ticks}
     outputs: {COUNT: kept_count}
+  - name: write_count
+    type: core/WriteText
+    inputs: {VALUE: kept_count}
+    params: {path: "${output}/kept_count.txt"}

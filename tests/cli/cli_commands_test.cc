@@ -122,6 +122,8 @@ TEST_F(CliTest, RunDemoGraphWritesOutputsAndReport) {
     expected += std::to_string(tick) + " " + std::to_string(tick) + "\n";
   }
   EXPECT_EQ(ReadFileOrEmpty(out + "/kept_ticks.txt"), expected);
+  // A collector's side value, written by a writer after the streams ended.
+  EXPECT_EQ(ReadFileOrEmpty(out + "/kept_count.txt"), "10\n");
   EXPECT_NO_THROW(json::parse(ReadFileOrEmpty(trace))) << trace;
 
   // --report overrides the location.
