@@ -5,6 +5,10 @@
 // error when they are missing instead of timing something else.
 //
 //   geometry_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+//
+// CPU time is the whole process's (MeasureProcessCPUTime), so that OpenCV's
+// worker threads in SIFT and matching are counted; on a shared machine it is
+// the better figure, wall time includes waiting for a core.
 
 #include <benchmark/benchmark.h>
 
@@ -97,7 +101,9 @@ void BM_WarpDepthColorLabels(benchmark::State& state) {
   }
   state.counters["valid_px"] = result.num_valid;
 }
-BENCHMARK(BM_WarpDepthColorLabels)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WarpDepthColorLabels)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 void BM_WarpDepthOnly(benchmark::State& state) {
   const Frame& src = CachedFrame(8);
@@ -116,7 +122,9 @@ void BM_WarpDepthOnly(benchmark::State& state) {
     if (!s.ok()) state.SkipWithError(s.ToString().c_str());
   }
 }
-BENCHMARK(BM_WarpDepthOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WarpDepthOnly)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 void BM_SiftExtractLifted(benchmark::State& state) {
   const Frame& f = CachedFrame(8);
@@ -134,7 +142,9 @@ void BM_SiftExtractLifted(benchmark::State& state) {
   }
   state.counters["lifted"] = static_cast<double>(lifted);
 }
-BENCHMARK(BM_SiftExtractLifted)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SiftExtractLifted)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 // 1000 real SIFT descriptors from each of frames 8 and 9 (all keypoints,
 // the strongest 1000 kept).
@@ -145,7 +155,7 @@ bool RealDescriptors(cv::Mat* a, cv::Mat* b) {
     const Frame& fb = CachedFrame(9);
     if (!fa.ok || !fb.ok) return false;
     SiftOptions options;
-    options.max_features = 1000;
+    options.max_features = 1400;  // some are dropped for lack of depth
     options.detect_on_valid_depth_only = false;
     options.max_relative_depth_spread = 1e9;  // keep every keypoint with depth
     const Camera camera = SevenScenesCamera();
@@ -154,8 +164,9 @@ bool RealDescriptors(cv::Mat* a, cv::Mat* b) {
     StatusOr<LiftedFeatures> lb =
         ExtractLiftedSift(camera, fb.color, fb.depth_m, options);
     if (!la.ok() || !lb.ok()) return false;
-    da = la->descriptors;
-    db = lb->descriptors;
+    if (la->descriptors.rows < 1000 || lb->descriptors.rows < 1000) return false;
+    da = la->descriptors.rowRange(0, 1000).clone();
+    db = lb->descriptors.rowRange(0, 1000).clone();
   }
   *a = da;
   *b = db;
@@ -182,7 +193,11 @@ void BM_Match1000x1000(benchmark::State& state) {
   state.counters["train"] = b.rows;
   state.counters["matches"] = static_cast<double>(matches);
 }
-BENCHMARK(BM_Match1000x1000)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Match1000x1000)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 // 1000 correspondences, 50 % outliers, 2 mm noise, 1 cm threshold.
 void BM_Ransac1000HalfOutliers(benchmark::State& state) {
@@ -212,7 +227,9 @@ void BM_Ransac1000HalfOutliers(benchmark::State& state) {
   state.counters["inliers"] =
       static_cast<double>(result.report.support.num_inliers);
 }
-BENCHMARK(BM_Ransac1000HalfOutliers)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Ransac1000HalfOutliers)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace rir
