@@ -249,7 +249,8 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
   const int32_t* labels_in = has_labels ? labels_flat.ptr<int32_t>() : nullptr;
   // Row minima over three columns of the rows above and below, so that the
   // nearest of the 8 neighbours costs 4 loads instead of 8.
-  std::vector<ZKey> hmin_storage(fill ? 3 * static_cast<size_t>(w) : 0);
+  thread_local std::vector<ZKey> hmin_storage;
+  hmin_storage.resize(fill ? 3 * static_cast<size_t>(w) : 0);
   auto hmin_row = [&](int row) {
     return hmin_storage.data() + static_cast<size_t>(row % 3) * w;
   };

@@ -33,7 +33,9 @@
 // have moved): comparing with the target's own depth is the caller's job.
 //
 // Speed: one pass over the source, one over the target, no allocation when
-// a WarpResult is reused with the same sizes (see geometry_bench).
+// a WarpResult is reused with the same sizes (see geometry_bench). Each
+// calling thread keeps its own z-buffer (8 bytes per target pixel) between
+// calls, so WarpView is safe to call from several threads at once.
 
 #include <opencv2/core.hpp>
 
