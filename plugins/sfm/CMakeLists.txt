@@ -8,14 +8,15 @@ if(NOT Ceres_FOUND)
 endif()
 
 add_library(rir_sfm_core STATIC
-  bundle_adjustment.cc)
+  bundle_adjustment.cc keypoints.cc panoramic_sfm.cc sfm_report.cc
+  vocabulary.cc)
 target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
 
 # Synthetic scenes with known ground truth, for tests and benchmarks only.
 add_library(rir_sfm_testing STATIC testing/synthetic_scene.cc)
 target_link_libraries(rir_sfm_testing PUBLIC rir_sfm_core)
 
-foreach(test_name bundle_adjustment_test)
+foreach(test_name bundle_adjustment_test panoramic_sfm_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc
     DEPS rir_sfm_core rir_sfm_testing LABELS sfm)
 endforeach()

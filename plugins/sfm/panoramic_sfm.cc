@@ -1,0 +1,434 @@
+#include "plugins/sfm/panoramic_sfm.h"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+#include <set>
+
+#include "plugins/sfm/vocabulary.h"
+
+namespace rir::sfm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+struct Edge {
+  PairRecord record;
+  Rigid3d a_from_b;  // camera frames
+  std::vector<std::pair<int, int>> inliers;
+};
+
+Rigid3d ProjectPlanar(const Rigid3d& pose, double height_m) {
+  return Pose2d{pose.translation.x(), pose.translation.y(),
+                YawOf(pose.rotation)}
+      .ToRigid3d(height_m);
+}
+
+class Pipeline {
+ public:
+  Pipeline(const Rig& rig, const std::vector<FrameKeypoints>& frames,
+           const SfmOptions& options)
+      : rig_(rig), frames_(frames), options_(options) {
+    num_frames_ = static_cast<int>(frames.size());
+    num_cameras_ = static_cast<int>(rig.cameras.size());
+  }
+
+  StatusOr<SfmResult> Run();
+
+ private:
+  const LiftedFeatures& F(int frame, int camera) const {
+    return frames_[frame].images[camera];
+  }
+  StatusOr<Edge> Align(int fa, int ca, int fb, int cb, bool loop) const;
+  Status ConsecutivePairs();
+  void ChainInitialPoses();
+  void PlaceFrames();
+  Status LoopPairs();
+  Rigid3d Predict(const Edge& e, const Rigid3d& world_from_base_a) const;
+  std::vector<PointMatch> Matches(int first, int last) const;
+  Status Adjust();
+  void FlagBadFrames();
+
+  const Rig& rig_;
+  const std::vector<FrameKeypoints>& frames_;
+  SfmOptions options_;
+  int num_frames_ = 0, num_cameras_ = 0;
+  std::vector<Edge> edges_;
+  std::vector<std::optional<Rigid3d>> poses_;
+  std::vector<std::string> reasons_;
+  BundleState state_;
+  SfmResult result_;
+};
+
+StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
+                               bool loop) const {
+  RIR_ASSIGN_OR_RETURN(PairwiseAlignment p,
+                       AlignPair(F(fa, ca), F(fb, cb), options_.pairwise));
+  Edge e;
+  e.record = {fa, ca, fb, cb, loop, p.success, p.num_inliers(), p.rmse_m, 0};
+  if (p.success) {
+    e.a_from_b = p.a_from_b;
+    e.inliers = std::move(p.inliers);
+  }
+  return e;
+}
+
+Status Pipeline::ConsecutivePairs() {
+  // One job per (frame, camera): its fallback chain is sequential.
+  std::vector<std::vector<Edge>> per_job(num_frames_ * num_cameras_);
+  std::vector<Status> errors(per_job.size());
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(per_job.size())),
+      [&](const cv::Range& range) {
+        for (int job = range.start; job < range.end; ++job) {
+          const int n = job / num_cameras_, c = job % num_cameras_;
+          for (int back = 1; back <= options_.max_back_frames && n - back >= 0;
+               ++back) {
+            StatusOr<Edge> e = Align(n - back, c, n, c, false);
+            if (!e.ok()) {
+              errors[job] = e.status();
+              break;
+            }
+            const bool ok = e->record.accepted;
+            per_job[job].push_back(std::move(*e));
+            if (ok) break;
+          }
+        }
+      },
+      options_.num_threads);
+  for (const Status& s : errors) RIR_RETURN_IF_ERROR(s);
+  for (auto& job : per_job) {
+    for (Edge& e : job) edges_.push_back(std::move(e));
+  }
+  return Status::Ok();
+}
+
+Rigid3d Pipeline::Predict(const Edge& e,
+                          const Rigid3d& world_from_base_a) const {
+  const Rigid3d& ba = rig_.cameras[e.record.camera_a].base_from_camera;
+  const Rigid3d& bb = rig_.cameras[e.record.camera_b].base_from_camera;
+  Rigid3d w = world_from_base_a * ba * e.a_from_b * bb.Inverse();
+  return options_.planar ? ProjectPlanar(w, options_.base_height_m) : w;
+}
+
+// Places unplaced frames through accepted edges (either direction) to
+// placed ones, best edge (most inliers) first, until nothing changes.
+void Pipeline::PlaceFrames() {
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int n = 0; n < num_frames_; ++n) {
+      if (poses_[n]) continue;
+      const Edge* best = nullptr;
+      for (const Edge& e : edges_) {
+        if (!e.record.accepted) continue;
+        const bool forward = e.record.frame_b == n && poses_[e.record.frame_a];
+        const bool backward = e.record.frame_a == n && poses_[e.record.frame_b];
+        if (!forward && !backward) continue;
+        if (!best || e.record.inliers > best->record.inliers) best = &e;
+      }
+      if (!best) continue;
+      if (best->record.frame_b == n) {
+        poses_[n] = Predict(*best, *poses_[best->record.frame_a]);
+      } else {
+        const Rigid3d& ba =
+            rig_.cameras[best->record.camera_a].base_from_camera;
+        const Rigid3d& bb =
+            rig_.cameras[best->record.camera_b].base_from_camera;
+        Rigid3d w = *poses_[best->record.frame_b] * bb *
+                    best->a_from_b.Inverse() * ba.Inverse();
+        poses_[n] =
+            options_.planar ? ProjectPlanar(w, options_.base_height_m) : w;
+      }
+      reasons_[n].clear();
+      changed = true;
+    }
+  }
+}
+
+void Pipeline::ChainInitialPoses() {
+  poses_.assign(num_frames_, std::nullopt);
+  reasons_.assign(num_frames_, "");
+  // The anchor is the first frame with keypoints in any camera.
+  int anchor = -1;
+  for (int n = 0; n < num_frames_ && anchor < 0; ++n) {
+    for (int c = 0; c < num_cameras_; ++c) {
+      if (F(n, c).points_camera.size() >= 3) anchor = n;
+    }
+  }
+  for (int n = 0; n < num_frames_; ++n) {
+    reasons_[n] = "no camera aligned to a placed frame (consecutive, up to " +
+                  std::to_string(options_.max_back_frames) + " back, or loop)";
+  }
+  if (anchor < 0) return;
+  poses_[anchor] =
+      Pose2d{}.ToRigid3d(options_.planar ? options_.base_height_m : 0.0);
+  reasons_[anchor].clear();
+  PlaceFrames();
+}
+
+Status Pipeline::LoopPairs() {
+  std::vector<cv::Mat> descriptors;
+  for (int n = 0; n < num_frames_; ++n) {
+    for (int c = 0; c < num_cameras_; ++c) {
+      descriptors.push_back(F(n, c).descriptors);
+    }
+  }
+  int total = 0;
+  for (const cv::Mat& d : descriptors) total += d.rows;
+  if (total < options_.vocabulary_words) return Status::Ok();
+  RIR_ASSIGN_OR_RETURN(
+      Vocabulary vocabulary,
+      Vocabulary::Train(descriptors, options_.vocabulary_words));
+  std::vector<BowVector> bow(descriptors.size());
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(bow.size())),
+      [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) {
+          bow[i] = vocabulary.Transform(descriptors[i]);
+        }
+      },
+      options_.num_threads);
+  std::set<std::tuple<int, int, int, int>> tried;
+  for (const Edge& e : edges_) {
+    tried.insert({e.record.frame_a, e.record.camera_a, e.record.frame_b,
+                  e.record.camera_b});
+  }
+  struct Candidate {
+    int fa, ca, fb, cb;
+    double score;
+  };
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < static_cast<int>(bow.size()); ++i) {
+    const int fb = i / num_cameras_, cb = i % num_cameras_;
+    std::vector<Candidate> mine;
+    for (int j = 0; j < i; ++j) {
+      const int fa = j / num_cameras_, ca = j % num_cameras_;
+      if (fa == fb) continue;
+      if (ca == cb && fb - fa < options_.min_loop_frame_gap) continue;
+      const double s = BowScore(bow[j], bow[i]);
+      if (s >= options_.min_loop_score) mine.push_back({fa, ca, fb, cb, s});
+    }
+    const size_t k =
+        std::min<size_t>(mine.size(), options_.loop_candidates_per_image);
+    std::partial_sort(mine.begin(), mine.begin() + k, mine.end(),
+                      [](const Candidate& a, const Candidate& b) {
+                        return a.score > b.score;
+                      });
+    for (size_t q = 0; q < k; ++q) {
+      if (tried.insert({mine[q].fa, mine[q].ca, mine[q].fb, mine[q].cb})
+              .second) {
+        candidates.push_back(mine[q]);
+      }
+    }
+  }
+  std::vector<StatusOr<Edge>> verified(candidates.size(),
+                                       StatusOr<Edge>(InternalError("unset")));
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(candidates.size())),
+      [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) {
+          const Candidate& c = candidates[i];
+          verified[i] = Align(c.fa, c.ca, c.fb, c.cb, true);
+        }
+      },
+      options_.num_threads);
+  for (size_t i = 0; i < verified.size(); ++i) {
+    RIR_RETURN_IF_ERROR(verified[i].status());
+    Edge e = std::move(*verified[i]);
+    e.record.score = candidates[i].score;
+    edges_.push_back(std::move(e));
+  }
+  // A loop may place frames the chain could not (after a gap).
+  PlaceFrames();
+  return Status::Ok();
+}
+
+std::vector<PointMatch> Pipeline::Matches(int first, int last) const {
+  std::vector<PointMatch> out;
+  for (const Edge& e : edges_) {
+    const PairRecord& r = e.record;
+    if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
+    if (r.frame_a < first || r.frame_b < first || r.frame_a > last ||
+        r.frame_b > last) {
+      continue;
+    }
+    const int step = std::max<int>(
+        1, static_cast<int>(e.inliers.size()) / options_.max_matches_per_pair);
+    for (size_t i = 0; i < e.inliers.size(); i += step) {
+      PointMatch m;
+      m.frame_a = r.frame_a - first;
+      m.camera_a = r.camera_a;
+      m.frame_b = r.frame_b - first;
+      m.camera_b = r.camera_b;
+      m.point_a_m = F(r.frame_a, r.camera_a).points_camera[e.inliers[i].first];
+      m.point_b_m = F(r.frame_b, r.camera_b).points_camera[e.inliers[i].second];
+      m.weight = MatchWeight(m.point_a_m.z(), m.point_b_m.z());
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+Status Pipeline::Adjust() {
+  state_.base_from_camera.clear();
+  for (const Camera& c : rig_.cameras) {
+    state_.base_from_camera.push_back(c.base_from_camera);
+  }
+  state_.world_from_base.assign(num_frames_, Rigid3d());
+  int anchor = -1;
+  for (int n = 0; n < num_frames_; ++n) {
+    if (poses_[n]) {
+      state_.world_from_base[n] = *poses_[n];
+      if (anchor < 0) anchor = n;
+    }
+  }
+  if (anchor < 0) return Status::Ok();
+  BundleOptions bo = options_.bundle;
+  bo.planar = options_.planar;
+  bo.base_height_m = options_.base_height_m;
+  bo.num_threads = options_.num_threads;
+  bo.fix_first_frame = false;
+  const int seg = options_.segment_frames;
+  if (num_frames_ > seg) {
+    for (int s0 = 0; s0 < num_frames_; s0 += seg) {
+      const int s1 = std::min(num_frames_, s0 + seg) - 1;
+      int first = -1;
+      for (int n = s0; n <= s1 && first < 0; ++n) {
+        if (poses_[n]) first = n;
+      }
+      if (first < 0) continue;
+      BundleState local;
+      local.base_from_camera = state_.base_from_camera;
+      local.world_from_base.assign(state_.world_from_base.begin() + s0,
+                                   state_.world_from_base.begin() + s1 + 1);
+      BundleOptions so = bo;
+      so.optimize_extrinsics = false;  // shared by all segments: global BA
+      so.fixed_frames = {first - s0};
+      RIR_ASSIGN_OR_RETURN(BundleSummary summary,
+                           BundleAdjust(so, Matches(s0, s1), &local));
+      result_.segment_summaries.push_back(summary);
+      // Link: re-place the segment through its best alignment to a frame
+      // of the (already adjusted) segments before it.
+      const Edge* link = nullptr;
+      for (const Edge& e : edges_) {
+        const PairRecord& r = e.record;
+        if (!r.accepted || r.frame_a >= s0 || r.frame_b < s0 || r.frame_b > s1)
+          continue;
+        if (!poses_[r.frame_a] || !poses_[r.frame_b]) continue;
+        if (!link || r.inliers > link->record.inliers) link = &e;
+      }
+      Rigid3d correction;
+      if (link) {
+        const int b = link->record.frame_b;
+        const Rigid3d predicted =
+            Predict(*link, state_.world_from_base[link->record.frame_a]);
+        correction = predicted * local.world_from_base[b - s0].Inverse();
+      }
+      for (int n = s0; n <= s1; ++n) {
+        Rigid3d w = correction * local.world_from_base[n - s0];
+        if (options_.planar) w = ProjectPlanar(w, options_.base_height_m);
+        state_.world_from_base[n] = w;
+      }
+    }
+  }
+  bo.fixed_frames = {anchor};
+  RIR_ASSIGN_OR_RETURN(result_.global_summary,
+                       BundleAdjust(bo, Matches(0, num_frames_ - 1), &state_));
+  return Status::Ok();
+}
+
+void Pipeline::FlagBadFrames() {
+  const std::vector<PointMatch> matches = Matches(0, num_frames_ - 1);
+  const std::vector<double> d = MatchDistancesM(matches, state_);
+  std::vector<std::vector<double>> per_frame(num_frames_);
+  for (size_t i = 0; i < matches.size(); ++i) {
+    per_frame[matches[i].frame_a].push_back(d[i]);
+    per_frame[matches[i].frame_b].push_back(d[i]);
+  }
+  for (int n = 0; n < num_frames_; ++n) {
+    if (!poses_[n]) continue;
+    std::vector<double>& v = per_frame[n];
+    if (v.empty()) {
+      poses_[n].reset();
+      reasons_[n] = "no verified matches";
+      continue;
+    }
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    const double median = v[v.size() / 2];
+    if (median > options_.max_frame_median_error_m) {
+      poses_[n].reset();
+      reasons_[n] = "median match error " + std::to_string(median) +
+                    " m after adjustment > max_frame_median_error_m";
+    }
+  }
+}
+
+StatusOr<SfmResult> Pipeline::Run() {
+  RIR_RETURN_IF_ERROR(options_.Check());
+  if (num_cameras_ == 0)
+    return InvalidArgumentError("RunPanoramicSfm: empty rig");
+  for (const FrameKeypoints& f : frames_) {
+    if (static_cast<int>(f.images.size()) != num_cameras_) {
+      return InvalidArgumentError(
+          "RunPanoramicSfm: tick " + std::to_string(f.tick) + " has " +
+          std::to_string(f.images.size()) + " keypoint sets, the rig has " +
+          std::to_string(num_cameras_) + " cameras");
+    }
+  }
+  auto t0 = Clock::now();
+  RIR_RETURN_IF_ERROR(ConsecutivePairs());
+  ChainInitialPoses();
+  result_.time_pairwise_s = Seconds(t0);
+  t0 = Clock::now();
+  if (options_.loop_closure) RIR_RETURN_IF_ERROR(LoopPairs());
+  result_.time_loops_s = Seconds(t0);
+  t0 = Clock::now();
+  RIR_RETURN_IF_ERROR(Adjust());
+  FlagBadFrames();
+  result_.time_bundle_s = Seconds(t0);
+
+  result_.calibrated_rig = rig_;
+  for (int c = 0; c < num_cameras_; ++c) {
+    if (!state_.base_from_camera.empty()) {
+      result_.calibrated_rig.cameras[c].base_from_camera =
+          state_.base_from_camera[c];
+    }
+  }
+  result_.world_from_base.assign(num_frames_, std::nullopt);
+  for (int n = 0; n < num_frames_; ++n) {
+    if (poses_[n]) result_.world_from_base[n] = state_.world_from_base[n];
+  }
+  result_.flag_reason = reasons_;
+  for (const Edge& e : edges_) {
+    result_.pairs.push_back(e.record);
+    const PairRecord& r = e.record;
+    if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
+    const Rigid3d world_from_camera =
+        state_.world_from_base[r.frame_a] * state_.base_from_camera[r.camera_a];
+    const auto& colors = frames_[r.frame_a].colors;
+    for (const auto& [ia, ib] : e.inliers) {
+      result_.map_points_world.push_back(
+          world_from_camera * F(r.frame_a, r.camera_a).points_camera[ia]);
+      const bool has_color = r.camera_a < static_cast<int>(colors.size()) &&
+                             ia < static_cast<int>(colors[r.camera_a].size());
+      result_.map_colors.push_back(has_color ? colors[r.camera_a][ia]
+                                             : cv::Vec3b(200, 200, 200));
+    }
+  }
+  return std::move(result_);
+}
+
+}  // namespace
+
+StatusOr<SfmResult> RunPanoramicSfm(const Rig& rig,
+                                    const std::vector<FrameKeypoints>& frames,
+                                    const SfmOptions& options) {
+  Pipeline pipeline(rig, frames, options);
+  return pipeline.Run();
+}
+
+}  // namespace rir::sfm

@@ -1,0 +1,91 @@
+#pragma once
+// Panoramic RGB-D SfM (paper §4.3), from the lifted keypoints of every image
+// to a calibrated, globally adjusted trajectory:
+//  1. consecutive frames of each camera are aligned pairwise (falling back
+//     to up to `max_back_frames` earlier frames when a pair fails);
+//  2. initial base poses chain those alignments through the nominal rig,
+//     taking per frame the camera with the most inliers; a frame no camera
+//     can link is flagged, never guessed;
+//  3. loop candidates: bag-of-words (tf-idf) scores across all cameras and
+//     times, the best `loop_candidates_per_image` per image verified by
+//     pairwise alignment (which may also place a flagged frame);
+//  4. segments of `segment_frames`: each adjusted alone, re-linked to its
+//     predecessor through a boundary alignment, then all adjusted together;
+//  5. frames whose matches do not fit after adjustment are flagged.
+// Memory: holds keypoints, never images.
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/runtime/status.h"
+#include "engine/vision/pairwise_alignment.h"
+#include "engine/vision/sift.h"
+#include "engine/vision/types.h"
+#include "plugins/sfm/bundle_adjustment.h"
+
+namespace rir::sfm {
+
+// The keypoints of one rig frame (the payload of sfm/Keypoints).
+struct FrameKeypoints {
+  int64_t tick = 0;
+  double timestamp_s = 0;
+  std::vector<LiftedFeatures> images;          // one per rig camera
+  std::vector<std::vector<cv::Vec3b>> colors;  // BGR per keypoint, per image
+};
+
+struct SfmOptions {
+  bool planar = true;  // base (x, y, yaw) at base_height_m
+  double base_height_m = 0.0;
+  int max_back_frames = 3;    // consecutive alignment fallback depth (>= 1)
+  int segment_frames = 1000;  // frames per segment (>= 2)
+  bool loop_closure = true;
+  int vocabulary_words = 500;  // >= 2
+  int loop_candidates_per_image = 2;
+  double min_loop_score = 0.05;    // tf-idf cosine similarity
+  int min_loop_frame_gap = 5;      // same-camera pairs closer are not loops
+  int max_matches_per_pair = 150;  // inliers kept per pair for BA
+  // After adjustment a frame whose matches' median distance exceeds this is
+  // flagged (its pose is not trusted).
+  double max_frame_median_error_m = 0.03;
+  PairwiseOptions pairwise;
+  BundleOptions bundle;  // planar / base_height_m are set from above
+  int num_threads = 2;
+
+  Status Check() const;
+};
+
+struct PairRecord {
+  int frame_a, camera_a, frame_b, camera_b;
+  bool loop = false;  // a loop candidate (else consecutive or link)
+  bool accepted = false;
+  int inliers = 0;
+  double rmse_m = 0;
+  double score = 0;  // bag-of-words score for loop candidates
+};
+
+struct SfmResult {
+  // world_from_base per frame; nullopt for a flagged frame.
+  std::vector<std::optional<Rigid3d>> world_from_base;
+  std::vector<std::string> flag_reason;  // per frame, "" when placed
+  Rig calibrated_rig;
+  std::vector<PairRecord> pairs;
+  std::vector<BundleSummary> segment_summaries;
+  BundleSummary global_summary;
+  // Sparse map: world points of the matched keypoints with their colour.
+  std::vector<Eigen::Vector3d> map_points_world;
+  std::vector<cv::Vec3b> map_colors;
+  double time_pairwise_s = 0, time_loops_s = 0, time_bundle_s = 0;
+
+  int num_flagged() const;
+  // report.json contents (pairs tried/accepted, loop pairs, summaries).
+  std::string ReportJson() const;
+};
+
+StatusOr<SfmResult> RunPanoramicSfm(const Rig& rig,
+                                    const std::vector<FrameKeypoints>& frames,
+                                    const SfmOptions& options);
+
+}  // namespace rir::sfm

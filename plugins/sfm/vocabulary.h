@@ -1,0 +1,42 @@
+#pragma once
+// Bag of visual words for loop candidates (paper §4.3): a flat k-means
+// vocabulary learned from the place's own SIFT descriptors, and tf-idf
+// vectors per image compared by dot product (cosine similarity).
+
+#include <cstdint>
+#include <map>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "engine/runtime/status.h"
+
+namespace rir::sfm {
+
+// A sparse, L2-normalised tf-idf vector: word -> weight.
+using BowVector = std::map<int, float>;
+
+// Cosine similarity of two normalised vectors, in [0, 1].
+double BowScore(const BowVector& a, const BowVector& b);
+
+class Vocabulary {
+ public:
+  // Learns `num_words` words by k-means++ (cv::kmeans) on at most
+  // `max_training_descriptors` descriptors drawn evenly from all images, and
+  // the inverse document frequency of every word over those images.
+  // Errors: no descriptors, descriptors not CV_32F x 128, num_words < 2.
+  static StatusOr<Vocabulary> Train(const std::vector<cv::Mat>& images,
+                                    int num_words,
+                                    int max_training_descriptors = 40000,
+                                    uint64_t seed = 1);
+
+  int num_words() const { return centers_.rows; }
+  // tf-idf vector of one image's descriptors (empty for no descriptors).
+  BowVector Transform(const cv::Mat& descriptors) const;
+
+ private:
+  std::vector<int> Assign(const cv::Mat& descriptors) const;
+  cv::Mat centers_;         // CV_32F, words x 128
+  std::vector<float> idf_;  // per word
+};
+
+}  // namespace rir::sfm
