@@ -26,21 +26,20 @@ Status DatasetReader::Finish(const Rig& full_rig,
   const int64_t n = static_cast<int64_t>(timestamps_s.size());
   if (n == 0) return InvalidArgumentError(path_ + ": the sequence is empty");
   if (options.stride < 1) {
-    return InvalidArgumentError(path_ + ": stride = " +
-                                std::to_string(options.stride) +
+    return InvalidArgumentError(path_ +
+                                ": stride = " + std::to_string(options.stride) +
                                 " violates stride >= 1");
   }
   const int64_t last = options.last < 0 ? n - 1 : options.last;
   if (options.first < 0 || options.first >= n) {
-    return OutOfRangeError(path_ + ": first = " +
-                           std::to_string(options.first) +
-                           " is outside the dataset's frames 0.." +
-                           std::to_string(n - 1));
+    return OutOfRangeError(
+        path_ + ": first = " + std::to_string(options.first) +
+        " is outside the dataset's frames 0.." + std::to_string(n - 1));
   }
   if (last < options.first) {
-    return OutOfRangeError(path_ + ": last = " + std::to_string(options.last) +
-                           " is before first = " +
-                           std::to_string(options.first));
+    return OutOfRangeError(
+        path_ + ": last = " + std::to_string(options.last) +
+        " is before first = " + std::to_string(options.first));
   }
   frames_.clear();
   for (int64_t i = options.first; i <= std::min(last, n - 1);
@@ -90,13 +89,14 @@ Status DatasetReader::Finish(const Rig& full_rig,
 StatusOr<RigFrame> DatasetReader::ReadFrame(int64_t i) const {
   if (i < 0 || i >= num_frames()) {
     return OutOfRangeError(path_ + ": frame " + std::to_string(i) +
-                           " is outside 0.." + std::to_string(num_frames() - 1));
+                           " is outside 0.." +
+                           std::to_string(num_frames() - 1));
   }
   StatusOr<RigFrame> full = ReadDatasetFrame(frames_[i]);
   if (!full.ok()) {
-    return full.status().WithContext(
-        "frame " + std::to_string(i) + " (dataset frame " +
-        std::to_string(frames_[i]) + ")");
+    return full.status().WithContext("frame " + std::to_string(i) +
+                                     " (dataset frame " +
+                                     std::to_string(frames_[i]) + ")");
   }
   RigFrame frame;
   frame.tick = i;
@@ -138,12 +138,11 @@ std::vector<NumberedFile> ListNumberedFiles(const std::string& dir,
     const std::string name = e.path().filename().string();
     if (name.size() <= prefix.size() + suffix.size() ||
         name.compare(0, prefix.size(), prefix) != 0 ||
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) !=
-            0) {
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
       continue;
     }
-    const std::string digits = name.substr(
-        prefix.size(), name.size() - prefix.size() - suffix.size());
+    const std::string digits =
+        name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
     if (digits.empty() || digits.size() > 12 ||
         digits.find_first_not_of("0123456789") != std::string::npos) {
       continue;
@@ -196,9 +195,10 @@ StatusOr<std::string> DetectDatasetFormat(const std::string& path) {
     }
   }
   return InvalidArgumentError(
-      path + ": not a known dataset folder (looked for rig.yaml [rig "
-             "sequence], rgb.txt [TUM], cam.info.txt [APC], image/ + depth/ "
-             "[ICL/Open3D], frame-NNNNNN.color.png [7-Scenes/SUN3D])");
+      path +
+      ": not a known dataset folder (looked for rig.yaml [rig "
+      "sequence], rgb.txt [TUM], cam.info.txt [APC], image/ + depth/ "
+      "[ICL/Open3D], frame-NNNNNN.color.png [7-Scenes/SUN3D])");
 }
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenDataset(

@@ -74,6 +74,12 @@ class DatasetReader {
   const GroundTruthInfo& ground_truth() const { return ground_truth_; }
   const std::optional<InstanceTable>& instances() const { return instances_; }
 
+  // Ground-truth world_from_base of selected frame i, without reading
+  // images (nullopt when the frame has none).
+  std::optional<Rigid3d> world_from_base(int64_t i) const {
+    return DatasetWorldFromBase(frames_.at(i));
+  }
+
   // Reads selected frame i in [0, num_frames()); tick = i.
   StatusOr<RigFrame> ReadFrame(int64_t i) const;
 
@@ -82,6 +88,7 @@ class DatasetReader {
   // dataset's camera order before selection) without tick; the base class
   // applies the camera selection and fills tick and timestamp.
   virtual StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const = 0;
+  virtual std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const = 0;
 
   // For subclasses' Open: sets the full rig and per-frame timestamps, then
   // applies `options` (range, stride, cameras). Fails on an empty selection,
@@ -117,10 +124,10 @@ StatusOr<std::unique_ptr<DatasetReader>> OpenTumRgbd(
     const std::string& path, const DatasetOptions& options);
 StatusOr<std::unique_ptr<DatasetReader>> OpenFrameFolder(
     const std::string& path, const DatasetOptions& options);
-StatusOr<std::unique_ptr<DatasetReader>> OpenApc(
-    const std::string& path, const DatasetOptions& options);
-StatusOr<std::unique_ptr<DatasetReader>> OpenIcl(
-    const std::string& path, const DatasetOptions& options);
+StatusOr<std::unique_ptr<DatasetReader>> OpenApc(const std::string& path,
+                                                 const DatasetOptions& options);
+StatusOr<std::unique_ptr<DatasetReader>> OpenIcl(const std::string& path,
+                                                 const DatasetOptions& options);
 
 // Ground-truth world_from_camera of one camera: the frame's per-camera pose
 // if set, else world_from_base * base_from_camera of `rig`.

@@ -3,12 +3,12 @@
 // dataset that fails on wrong depth units, decoding or pose direction.
 #include "engine/vision/dataset.h"
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "engine/vision/image_io.h"
 #include "engine/vision/warp.h"
@@ -21,11 +21,12 @@ std::string DataDir() {
   return dir ? dir : "";
 }
 
-#define REQUIRE_DATA(sub)                                                   \
-  const std::string data_path = DataDir() + "/" + (sub);                    \
-  if (DataDir().empty() || !std::filesystem::exists(data_path)) {           \
-    GTEST_SKIP() << "real data not found: set RIR_DATA_DIR to "             \
-                    "shared/data/real (looked for " << data_path << ")";    \
+#define REQUIRE_DATA(sub)                                         \
+  const std::string data_path = DataDir() + "/" + (sub);          \
+  if (DataDir().empty() || !std::filesystem::exists(data_path)) { \
+    GTEST_SKIP() << "real data not found: set RIR_DATA_DIR to "   \
+                    "shared/data/real (looked for "               \
+                 << data_path << ")";                             \
   }
 
 // Fraction of pixels valid in both the warped source depth and the target
@@ -102,7 +103,8 @@ TEST(FrameFolderReader, SevenScenesDepthWarpsOntoLaterFrame) {
   REQUIRE_DATA("7scenes-redkitchen-a");
   auto reader = OpenDataset(data_path, {});
   ASSERT_TRUE(reader.ok()) << reader.status();
-  const int64_t a = FrameWithNumber(**reader, 8), b = FrameWithNumber(**reader, 20);
+  const int64_t a = FrameWithNumber(**reader, 8),
+                b = FrameWithNumber(**reader, 20);
   ASSERT_GE(a, 0);
   ASSERT_GE(b, 0);
   RigFrame fa = (*reader)->ReadFrame(a).value();
@@ -230,8 +232,7 @@ TEST(DatasetSelection, FirstLastStrideAndCameras) {
   options.cameras = {"left"};
   auto bad = OpenDataset(data_path, options);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().ToString().find("no camera 'left'"),
-            std::string::npos)
+  EXPECT_NE(bad.status().ToString().find("no camera 'left'"), std::string::npos)
       << bad.status();
   options = {};
   options.first = 60;

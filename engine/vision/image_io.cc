@@ -3,11 +3,10 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
-#include <vector>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
 
 #include "engine/runtime/report.h"
 
@@ -16,14 +15,22 @@ namespace {
 
 const char* DepthName(int depth) {
   switch (depth) {
-    case CV_8U: return "8-bit";
-    case CV_8S: return "8-bit signed";
-    case CV_16U: return "16-bit";
-    case CV_16S: return "16-bit signed";
-    case CV_32S: return "32-bit integer";
-    case CV_32F: return "32-bit float";
-    case CV_64F: return "64-bit float";
-    default: return "unknown bit depth";
+    case CV_8U:
+      return "8-bit";
+    case CV_8S:
+      return "8-bit signed";
+    case CV_16U:
+      return "16-bit";
+    case CV_16S:
+      return "16-bit signed";
+    case CV_32S:
+      return "32-bit integer";
+    case CV_32F:
+      return "32-bit float";
+    case CV_64F:
+      return "64-bit float";
+    default:
+      return "unknown bit depth";
   }
 }
 
@@ -105,9 +112,15 @@ StatusOr<cv::Mat> ReadColorImage(const std::string& path, ImageSize expected) {
   }
   cv::Mat bgr;
   switch (image.channels()) {
-    case 1: cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR); break;
-    case 3: bgr = image; break;
-    case 4: cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR); break;
+    case 1:
+      cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+      break;
+    case 3:
+      bgr = image;
+      break;
+    case 4:
+      cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+      break;
     default:
       return InvalidArgumentError(path + ": colour image is " +
                                   Describe(image) + ", expected 3 channels");
@@ -171,8 +184,8 @@ Status WriteImageAtomically(const std::string& path, const cv::Mat& image) {
     params = {cv::IMWRITE_JPEG_QUALITY, 95};
   }
   try {
-    if (!cv::imencode(png ? ".png" : path.substr(path.rfind('.')), image,
-                      bytes, params)) {
+    if (!cv::imencode(png ? ".png" : path.substr(path.rfind('.')), image, bytes,
+                      params)) {
       return InvalidArgumentError(path + ": cannot encode " + Describe(image));
     }
   } catch (const cv::Exception& e) {
@@ -180,8 +193,8 @@ Status WriteImageAtomically(const std::string& path, const cv::Mat& image) {
                                 ": " + e.what());
   }
   return WriteFileAtomically(
-      path, std::string(reinterpret_cast<const char*>(bytes.data()),
-                        bytes.size()));
+      path,
+      std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 Status WriteColorImage(const std::string& path, const cv::Mat& color_bgr) {
@@ -236,8 +249,8 @@ Status WriteLabelImage(const std::string& path, const cv::Mat& ids) {
   cv::minMaxLoc(ids, &min_id, &max_id);
   if (min_id < 0 || max_id > 65535) {
     return OutOfRangeError(path + ": instance ids range " +
-                           std::to_string(static_cast<int64_t>(min_id)) +
-                           ".." + std::to_string(static_cast<int64_t>(max_id)) +
+                           std::to_string(static_cast<int64_t>(min_id)) + ".." +
+                           std::to_string(static_cast<int64_t>(max_id)) +
                            " do not fit a 16-bit label PNG (0..65535)");
   }
   cv::Mat stored;

@@ -9,9 +9,8 @@
 // image with an OK status. Every writer writes atomically (encode in memory,
 // write a temp file, rename), so an interrupted run leaves no half image.
 
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "engine/runtime/status.h"
 

@@ -1,8 +1,8 @@
 #include "engine/vision/image_io.h"
 
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/vision/io_test_util.h"

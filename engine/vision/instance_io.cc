@@ -1,9 +1,9 @@
 #include "engine/vision/instance_io.h"
 
-#include <cmath>
-
-#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "engine/runtime/report.h"
 #include "engine/vision/rig_io.h"
@@ -40,7 +40,8 @@ StatusOr<InstanceTable> ParseInstanceTable(const std::string& text,
     const YAML::Node item = list[i];
     const std::string where =
         YamlWhere(source, item) + "instances[" + std::to_string(i) + "]";
-    if (!item.IsMap()) return InvalidArgumentError(where + " must be a mapping");
+    if (!item.IsMap())
+      return InvalidArgumentError(where + " must be a mapping");
     InstanceInfo info;
     try {
       if (!item["id"]) return InvalidArgumentError(where + ".id is missing");
@@ -73,7 +74,8 @@ StatusOr<InstanceTable> ParseInstanceTable(const std::string& text,
         for (int k = 0; k < 3; ++k) {
           const int v = c[k].as<int>();
           if (v < 0 || v > 255) {
-            return InvalidArgumentError(where + ".color_bgr values must be "
+            return InvalidArgumentError(where +
+                                        ".color_bgr values must be "
                                         "in 0..255");
           }
           info.color_bgr[k] = static_cast<uchar>(v);

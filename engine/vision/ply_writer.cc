@@ -12,10 +12,9 @@ Status WritePly(const std::string& path, const ColoredCloud& cloud,
                 PlyEncoding encoding) {
   const size_t n = cloud.points.size();
   if (!cloud.colors_bgr.empty() && cloud.colors_bgr.size() != n) {
-    return InvalidArgumentError(path + ": " + std::to_string(n) +
-                                " points but " +
-                                std::to_string(cloud.colors_bgr.size()) +
-                                " colours");
+    return InvalidArgumentError(
+        path + ": " + std::to_string(n) + " points but " +
+        std::to_string(cloud.colors_bgr.size()) + " colours");
   }
   const bool binary = encoding == PlyEncoding::kBinary;
   std::string out = "ply\nformat ";
@@ -34,8 +33,8 @@ Status WritePly(const std::string& path, const ColoredCloud& cloud,
                             static_cast<float>(cloud.points[i].y()),
                             static_cast<float>(cloud.points[i].z())};
       std::memcpy(p, xyz, 12);  // x86/ARM little-endian hosts only
-      const cv::Vec3b bgr =
-          cloud.colors_bgr.empty() ? cv::Vec3b(255, 255, 255) : cloud.colors_bgr[i];
+      const cv::Vec3b bgr = cloud.colors_bgr.empty() ? cv::Vec3b(255, 255, 255)
+                                                     : cloud.colors_bgr[i];
       p[12] = static_cast<char>(bgr[2]);
       p[13] = static_cast<char>(bgr[1]);
       p[14] = static_cast<char>(bgr[0]);
@@ -44,8 +43,8 @@ Status WritePly(const std::string& path, const ColoredCloud& cloud,
   } else {
     char line[128];
     for (size_t i = 0; i < n; ++i) {
-      const cv::Vec3b bgr =
-          cloud.colors_bgr.empty() ? cv::Vec3b(255, 255, 255) : cloud.colors_bgr[i];
+      const cv::Vec3b bgr = cloud.colors_bgr.empty() ? cv::Vec3b(255, 255, 255)
+                                                     : cloud.colors_bgr[i];
       std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %d %d %d\n",
                     cloud.points[i].x(), cloud.points[i].y(),
                     cloud.points[i].z(), bgr[2], bgr[1], bgr[0]);
@@ -60,9 +59,9 @@ Status AppendRgbdToCloud(const Camera& camera, const Rigid3d& world_from_camera,
                          const InstanceTable* instances, CloudColoring coloring,
                          int pixel_stride, ColoredCloud* cloud) {
   if (pixel_stride < 1) {
-    return InvalidArgumentError("pixel_stride = " +
-                                std::to_string(pixel_stride) +
-                                " violates pixel_stride >= 1");
+    return InvalidArgumentError(
+        "pixel_stride = " + std::to_string(pixel_stride) +
+        " violates pixel_stride >= 1");
   }
   if (image.depth.type() != CV_32FC1 || image.color.type() != CV_8UC3 ||
       image.depth.size() != image.color.size() ||

@@ -1,8 +1,8 @@
 #include "engine/vision/ply_writer.h"
 
-#include <cstring>
-
 #include <gtest/gtest.h>
+
+#include <cstring>
 
 #include "engine/vision/io_test_util.h"
 #include "engine/vision/trajectory_io.h"
@@ -30,8 +30,8 @@ TEST(PlyWriter, AsciiAndBinaryHoldTheSamePoints) {
   const Rigid3d world_from_camera(Eigen::Quaterniond::Identity(),
                                   Eigen::Vector3d(1, 0, 0));
   ColoredCloud cloud;
-  ASSERT_TRUE(AppendRgbdToCloud(cam, world_from_camera, image, nullptr,
-                                nullptr, CloudColoring::kRgb, 1, &cloud)
+  ASSERT_TRUE(AppendRgbdToCloud(cam, world_from_camera, image, nullptr, nullptr,
+                                CloudColoring::kRgb, 1, &cloud)
                   .ok());
   ASSERT_EQ(cloud.points.size(), 47u);
   TempDir dir;

@@ -88,10 +88,9 @@ StatusOr<CamInfo> ParseCamInfo(const std::string& path) {
     for (int r = 0; r < rows && start + r < lines.size(); ++r) {
       body += lines[start + r] + "\n";
     }
-    return ParseMatrix(body,
-                       path + ":" + std::to_string(start + 1) + " (" + what +
-                           ")",
-                       rows, cols);
+    return ParseMatrix(
+        body, path + ":" + std::to_string(start + 1) + " (" + what + ")", rows,
+        cols);
   };
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::string& line = lines[i];
@@ -123,8 +122,7 @@ StatusOr<CamInfo> ParseCamInfo(const std::string& path) {
         return InvalidArgumentError(path + ":" + std::to_string(i + 1) +
                                     ": pose header names no frame-NNNNNN");
       }
-      const int64_t number =
-          std::strtoll(line.c_str() + at + 6, nullptr, 10);
+      const int64_t number = std::strtoll(line.c_str() + at + 6, nullptr, 10);
       RIR_ASSIGN_OR_RETURN(Eigen::MatrixXd m, block(i + 1, 4, 4, "pose"));
       RIR_ASSIGN_OR_RETURN(
           Rigid3d pose,
@@ -177,8 +175,9 @@ class ApcReader : public DatasetReader {
     ground_truth_.instances = true;
     color_ = ListNumberedFiles(path, "frame-", ".color.png");
     if (color_.empty()) {
-      return InvalidArgumentError(path + ": the sequence is empty (no "
-                                         "frame-NNNNNN.color.png files)");
+      return InvalidArgumentError(path +
+                                  ": the sequence is empty (no "
+                                  "frame-NNNNNN.color.png files)");
     }
     ground_truth_.labels = fs::is_directory(path + "/segm", ec);
     ground_truth_.poses = !info_.world_from_camera.empty();
@@ -193,6 +192,12 @@ class ApcReader : public DatasetReader {
   }
 
  protected:
+  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
+    auto pose = info_.world_from_camera.find(color_[index].number);
+    if (pose == info_.world_from_camera.end()) return std::nullopt;
+    return pose->second;
+  }
+
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const NumberedFile& f = color_[index];
     const std::string stem = f.path.substr(0, f.path.rfind(".color."));
@@ -214,14 +219,11 @@ class ApcReader : public DatasetReader {
     }
     image.depth = DepthToMetres(decoded, 10000.0);
     frame.images.push_back(std::move(image));
-    auto pose = info_.world_from_camera.find(f.number);
-    if (pose != info_.world_from_camera.end()) {
-      frame.world_from_base = pose->second;
-    }
+    frame.world_from_base = DatasetWorldFromBase(index);
     frame.world_from_camera.push_back(frame.world_from_base);
     std::optional<LabelMap> labels;
-    const std::string segm = path_ + "/segm/" +
-                             fs::path(stem).filename().string() + ".segm.png";
+    const std::string segm =
+        path_ + "/segm/" + fs::path(stem).filename().string() + ".segm.png";
     std::error_code ec;
     if (ground_truth_.labels && fs::exists(segm, ec)) {
       RIR_ASSIGN_OR_RETURN(cv::Mat values, ReadLabelImage(segm, size));

@@ -28,7 +28,8 @@ class FrameFolderReader : public DatasetReader {
       return NotFoundError(path + ": no such frame folder");
     }
     color_ = ListNumberedFiles(path, "frame-", ".color.png");
-    if (color_.empty()) color_ = ListNumberedFiles(path, "frame-", ".color.jpg");
+    if (color_.empty())
+      color_ = ListNumberedFiles(path, "frame-", ".color.jpg");
     if (color_.empty()) {
       return InvalidArgumentError(path +
                                   ": the sequence is empty (no "
@@ -66,12 +67,16 @@ class FrameFolderReader : public DatasetReader {
       }
       poses_.push_back(pose);
     }
-    return Finish(OneCameraRig(Eigen::Matrix3d(k), first.cols, first.rows,
-                               1000.0),
-                  stamps, options);
+    return Finish(
+        OneCameraRig(Eigen::Matrix3d(k), first.cols, first.rows, 1000.0),
+        stamps, options);
   }
 
  protected:
+  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
+    return poses_[index];
+  }
+
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const NumberedFile& f = color_[index];
     const Camera& cam = rig().cameras[0];
@@ -79,9 +84,9 @@ class FrameFolderReader : public DatasetReader {
     RigFrame frame;
     RgbdImage image;
     RIR_ASSIGN_OR_RETURN(image.color, ReadColorImage(f.path, size));
-    RIR_ASSIGN_OR_RETURN(image.depth, ReadDepthImage(Stem(f) + ".depth.png",
-                                                     1000.0, size,
-                                                     kInvalidDepth));
+    RIR_ASSIGN_OR_RETURN(
+        image.depth,
+        ReadDepthImage(Stem(f) + ".depth.png", 1000.0, size, kInvalidDepth));
     frame.images.push_back(std::move(image));
     frame.world_from_base = poses_[index];
     frame.world_from_camera.push_back(poses_[index]);

@@ -33,8 +33,9 @@ class IclReader : public DatasetReader {
     color_ = ListNumberedFiles(path + "/image", "", ".jpg");
     if (color_.empty()) color_ = ListNumberedFiles(path + "/image", "", ".png");
     if (color_.empty()) {
-      return InvalidArgumentError(path + "/image: the sequence is empty (no "
-                                         "NNNNN.jpg or .png files)");
+      return InvalidArgumentError(path +
+                                  "/image: the sequence is empty (no "
+                                  "NNNNN.jpg or .png files)");
     }
     std::map<int64_t, Rigid3d> log_poses;
     for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
@@ -54,14 +55,16 @@ class IclReader : public DatasetReader {
     for (size_t i = 0; i < color_.size(); ++i) {
       stamps.push_back(static_cast<double>(i) / 30.0);
       auto it = log_poses.find(static_cast<int64_t>(i));
-      poses_.push_back(it == log_poses.end() ? std::nullopt
-                                             : std::optional<Rigid3d>(it->second));
+      poses_.push_back(it == log_poses.end()
+                           ? std::nullopt
+                           : std::optional<Rigid3d>(it->second));
     }
     Eigen::Matrix3d k;
     k << 525.0, 0, 319.5, 0, 525.0, 239.5, 0, 0, 1;
     if (fs::exists(path + "/camera-intrinsics.txt", ec)) {
-      RIR_ASSIGN_OR_RETURN(Eigen::MatrixXd m,
-                           ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
+      RIR_ASSIGN_OR_RETURN(
+          Eigen::MatrixXd m,
+          ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
       k = m;
     }
     RIR_ASSIGN_OR_RETURN(cv::Mat first, ReadColorImage(color_[0].path));
@@ -70,6 +73,10 @@ class IclReader : public DatasetReader {
   }
 
  protected:
+  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
+    return poses_[index];
+  }
+
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const Camera& cam = rig().cameras[0];
     const ImageSize size{cam.width, cam.height};

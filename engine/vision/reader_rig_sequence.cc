@@ -30,10 +30,10 @@ class RigSequenceReader : public DatasetReader {
       RIR_ASSIGN_OR_RETURN(Rig true_rig,
                            ReadRigYaml(path + "/rig_groundtruth.yaml"));
       if (true_rig.cameras.size() != full_rig_.cameras.size()) {
-        return InvalidArgumentError(
-            path + "/rig_groundtruth.yaml: has " +
-            std::to_string(true_rig.cameras.size()) + " cameras, rig.yaml " +
-            std::to_string(full_rig_.cameras.size()));
+        return InvalidArgumentError(path + "/rig_groundtruth.yaml: has " +
+                                    std::to_string(true_rig.cameras.size()) +
+                                    " cameras, rig.yaml " +
+                                    std::to_string(full_rig_.cameras.size()));
       }
       true_rig_ = true_rig;
       full_true_rig_ = true_rig;
@@ -59,12 +59,17 @@ class RigSequenceReader : public DatasetReader {
   }
 
  protected:
+  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
+    auto pose = poses_.find(std::llround(stamps_[index] * 1e6));
+    if (pose == poses_.end()) return std::nullopt;
+    return pose->second;
+  }
+
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     RigFrame frame;
     const std::string stem = TickFileStem(ticks_[index]) + ".png";
     const Rig& geometry = full_true_rig_ ? *full_true_rig_ : full_rig_;
-    auto pose = poses_.find(std::llround(stamps_[index] * 1e6));
-    if (pose != poses_.end()) frame.world_from_base = pose->second;
+    frame.world_from_base = DatasetWorldFromBase(index);
     for (size_t c = 0; c < full_rig_.cameras.size(); ++c) {
       const Camera& cam = full_rig_.cameras[c];
       const ImageSize size{cam.width, cam.height};
@@ -83,8 +88,7 @@ class RigSequenceReader : public DatasetReader {
                                        geometry.cameras[c].base_from_camera)
               : std::nullopt);
       std::optional<LabelMap> labels;
-      const std::string label_path =
-          path_ + "/labels/" + cam.name + "/" + stem;
+      const std::string label_path = path_ + "/labels/" + cam.name + "/" + stem;
       std::error_code ec;
       if (ground_truth_.labels && fs::exists(label_path, ec)) {
         RIR_ASSIGN_OR_RETURN(cv::Mat ids, ReadLabelImage(label_path, size));
@@ -99,7 +103,8 @@ class RigSequenceReader : public DatasetReader {
   Status ReadFramesTxt(const std::string& file, std::vector<double>* stamps) {
     StatusOr<std::string> text = ReadTextFile(file);
     if (!text.ok()) {
-      return NotFoundError(file + ": missing frames.txt (one line per tick: "
+      return NotFoundError(file +
+                           ": missing frames.txt (one line per tick: "
                            "\"tick timestamp_s\")");
     }
     std::istringstream is(*text);
@@ -113,9 +118,8 @@ class RigSequenceReader : public DatasetReader {
       std::string extra;
       const std::string where = file + ":" + std::to_string(line_no) + ": ";
       if (!(ls >> tick >> stamp) || (ls >> extra) || !std::isfinite(stamp)) {
-        return InvalidArgumentError(where +
-                                    "expected \"tick timestamp_s\", got '" +
-                                    line + "'");
+        return InvalidArgumentError(
+            where + "expected \"tick timestamp_s\", got '" + line + "'");
       }
       if (!ticks_.empty() && tick <= ticks_.back()) {
         return InvalidArgumentError(where + "tick " + std::to_string(tick) +

@@ -112,8 +112,9 @@ class TumReader : public DatasetReader {
     Eigen::Matrix3d k;
     k << 525.0, 0, 319.5, 0, 525.0, 239.5, 0, 0, 1;
     if (fs::exists(path + "/camera-intrinsics.txt", ec)) {
-      RIR_ASSIGN_OR_RETURN(Eigen::MatrixXd m,
-                           ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
+      RIR_ASSIGN_OR_RETURN(
+          Eigen::MatrixXd m,
+          ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
       k = m;
     }
     int width = 640, height = 480;
@@ -126,6 +127,10 @@ class TumReader : public DatasetReader {
   }
 
  protected:
+  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
+    return poses_[index];
+  }
+
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const Camera& cam = rig().cameras[0];
     const ImageSize size{cam.width, cam.height};

@@ -54,8 +54,8 @@ bool IsFolderName(const std::string& name) {
     return false;
   }
   for (char c : name) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' ||
-          c == '-' || c == '.')) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+          c == '.')) {
       return false;
     }
   }
@@ -194,29 +194,29 @@ StatusOr<Rig> ParseRigYaml(const std::string& text, const std::string& source) {
                                 ": not valid YAML: " + e.msg);
   }
   if (!root.IsMap()) {
-    return InvalidArgumentError(source + ": expected a mapping with "
+    return InvalidArgumentError(source +
+                                ": expected a mapping with "
                                 "depth_png_scale and cameras");
   }
   Rig rig;
-  RIR_ASSIGN_OR_RETURN(rig.depth_png_scale,
-                       GetNumber(root, "depth_png_scale",
-                                 YamlWhere(source, root) + "rig"));
+  RIR_ASSIGN_OR_RETURN(
+      rig.depth_png_scale,
+      GetNumber(root, "depth_png_scale", YamlWhere(source, root) + "rig"));
   if (!(rig.depth_png_scale > 0)) {
     return InvalidArgumentError(YamlWhere(source, root["depth_png_scale"]) +
                                 "depth_png_scale must be > 0");
   }
   const YAML::Node cameras = root["cameras"];
   if (!cameras || !cameras.IsSequence() || cameras.size() == 0) {
-    return InvalidArgumentError(source +
-                                ": cameras must be a non-empty list");
+    return InvalidArgumentError(source + ": cameras must be a non-empty list");
   }
   for (size_t i = 0; i < cameras.size(); ++i) {
     const std::string where =
         YamlWhere(source, cameras[i]) + "cameras[" + std::to_string(i) + "]";
     RIR_ASSIGN_OR_RETURN(Camera c, CameraFromYaml(cameras[i], where));
     if (rig.FindCamera(c.name) >= 0) {
-      return InvalidArgumentError(where + ": duplicate camera name '" +
-                                  c.name + "'");
+      return InvalidArgumentError(where + ": duplicate camera name '" + c.name +
+                                  "'");
     }
     rig.cameras.push_back(c);
   }

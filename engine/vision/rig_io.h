@@ -22,9 +22,9 @@
 // are valid folder names) and report "file:line: cameras[1].fx: ...".
 // Writers write atomically and round-trip exactly (17 significant digits).
 
-#include <string>
-
 #include <yaml-cpp/yaml.h>
+
+#include <string>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"

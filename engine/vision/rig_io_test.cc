@@ -91,8 +91,8 @@ TEST(RigYaml, BadFieldsNameFileLineAndField) {
       "    fy: 570\n    cx: 320\n    cy: 240\n    depth_min_m: 0.5\n"
       "    depth_max_m: 4.5\n    base_from_camera:\n"
       "      translation_m: [0, 0, 1]\n      quaternion_xyzw: [0, 0, 0, 1]\n";
-  std::string text = "depth_png_scale: 1000\ncameras:\n" + good_camera +
-                     good_camera;
+  std::string text =
+      "depth_png_scale: 1000\ncameras:\n" + good_camera + good_camera;
   StatusOr<Rig> rig = ParseRigYaml(text, "rig.yaml");
   ASSERT_FALSE(rig.ok());
   EXPECT_TRUE(Contains(rig.status().ToString(), "duplicate camera name"));

@@ -1,8 +1,8 @@
 // Rig sequence writer + reader round trips, and the readers' errors on bad
 // dataset folders built in a temp dir.
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include "engine/vision/dataset.h"
 #include "engine/vision/image_io.h"
@@ -25,9 +25,9 @@ Rig TwoCameraRig() {
     c.fx = c.fy = 30;
     c.cx = 15.5;
     c.cy = 11.5;
-    c.base_from_camera = Rigid3d(
-        Eigen::Quaterniond(Eigen::AngleAxisd(i * M_PI, Eigen::Vector3d::UnitZ())),
-        Eigen::Vector3d(0, 0, 1.2));
+    c.base_from_camera = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
+                                     i * M_PI, Eigen::Vector3d::UnitZ())),
+                                 Eigen::Vector3d(0, 0, 1.2));
     rig.cameras.push_back(c);
   }
   return rig;
@@ -83,7 +83,8 @@ TEST(RigSequence, MultiCameraRoundTripWithGroundTruth) {
   {
     RigSequenceWriterOptions options;
     options.flush_every = 2;
-    auto writer = RigSequenceWriter::Create(dir / "seq", rig, true_rig, options);
+    auto writer =
+        RigSequenceWriter::Create(dir / "seq", rig, true_rig, options);
     ASSERT_TRUE(writer.ok()) << writer.status();
     ASSERT_TRUE((*writer)->WriteInstances(table).ok());
     for (int k = 0; k < 5; ++k) {
@@ -112,16 +113,19 @@ TEST(RigSequence, MultiCameraRoundTripWithGroundTruth) {
     EXPECT_NEAR(got->timestamp_s, want.timestamp_s, 1e-6);
     ExpectSameImages(want, *got);
     ASSERT_TRUE(got->world_from_base);
-    EXPECT_LT((got->world_from_base->translation -
-               want.world_from_base->translation).norm(), 1e-8);
+    EXPECT_LT(
+        (got->world_from_base->translation - want.world_from_base->translation)
+            .norm(),
+        1e-8);
     ASSERT_TRUE(got->labels[1]);
     EXPECT_EQ(cv::norm(got->labels[1]->ids, want.labels[1]->ids, cv::NORM_INF),
               0);
     // Per-camera ground truth uses the true rig.
     const Rigid3d expected =
         *want.world_from_base * true_rig.cameras[1].base_from_camera;
-    EXPECT_LT((got->world_from_camera[1]->translation - expected.translation)
-                  .norm(), 1e-8);
+    EXPECT_LT(
+        (got->world_from_camera[1]->translation - expected.translation).norm(),
+        1e-8);
   }
   DatasetOptions only_back;
   only_back.cameras = {"back"};
@@ -169,7 +173,8 @@ TEST(RigSequence, SevenScenesClipConvertsAndReadsBackIdentically) {
     ExpectSameImages(a, b);
     ASSERT_TRUE(b.world_from_base);
     EXPECT_LT((a.world_from_base->translation - b.world_from_base->translation)
-                  .norm(), 1e-8);
+                  .norm(),
+              1e-8);
     EXPECT_LT(RotationDistanceDeg(*a.world_from_base, *b.world_from_base),
               1e-5);
   }
@@ -185,7 +190,8 @@ class BadInput : public ::testing::Test {
     }
     ASSERT_TRUE((*writer)->Finish().ok());
   }
-  std::string Error(const std::string& path, const std::string& format = "auto") {
+  std::string Error(const std::string& path,
+                    const std::string& format = "auto") {
     auto reader = OpenDataset(path, {}, format);
     return reader.ok() ? "opened" : reader.status().ToString();
   }
@@ -196,7 +202,8 @@ TEST_F(BadInput, EmptySequence) {
   WriteSequence(0);
   EXPECT_TRUE(Contains(Error(dir_ / "seq"), "the sequence is empty"));
   fs::create_directories(dir_ / "ff");
-  testing::WriteText(dir_ / "ff/camera-intrinsics.txt", "1 0 0\n0 1 0\n0 0 1\n");
+  testing::WriteText(dir_ / "ff/camera-intrinsics.txt",
+                     "1 0 0\n0 1 0\n0 0 1\n");
   EXPECT_TRUE(Contains(Error(dir_ / "ff", "frame_folder"), "empty"));
 }
 

@@ -71,11 +71,10 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
   const std::string where = path_ + ": frame " + std::to_string(tick) +
                             " (input tick " + std::to_string(frame.tick) + ")";
   if (frame.images.size() != rig_.cameras.size()) {
-    return InvalidArgumentError(where + ": has " +
-                                std::to_string(frame.images.size()) +
-                                " images, the rig has " +
-                                std::to_string(rig_.cameras.size()) +
-                                " cameras");
+    return InvalidArgumentError(
+        where + ": has " + std::to_string(frame.images.size()) +
+        " images, the rig has " + std::to_string(rig_.cameras.size()) +
+        " cameras");
   }
   if (!stamps_.empty() && !(frame.timestamp_s > stamps_.back())) {
     return InvalidArgumentError(where + ": timestamp " +
@@ -98,9 +97,8 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
     }
     const std::string dir = path_ + "/" + cam.name;
     RIR_RETURN_IF_ERROR(WriteColorImage(dir + "/color/" + stem, image.color));
-    RIR_RETURN_IF_ERROR(
-        WriteDepthImage(dir + "/depth/" + stem, image.depth,
-                        rig_.depth_png_scale));
+    RIR_RETURN_IF_ERROR(WriteDepthImage(dir + "/depth/" + stem, image.depth,
+                                        rig_.depth_png_scale));
     if (options_.write_labels && c < frame.labels.size() && frame.labels[c]) {
       RIR_RETURN_IF_ERROR(WriteLabelImage(
           path_ + "/labels/" + cam.name + "/" + stem, frame.labels[c]->ids));

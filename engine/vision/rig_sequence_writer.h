@@ -51,7 +51,9 @@ class RigSequenceWriter {
   // Writes frames.txt and groundtruth.txt. Idempotent.
   Status Finish();
 
-  int64_t frames_written() const { return static_cast<int64_t>(stamps_.size()); }
+  int64_t frames_written() const {
+    return static_cast<int64_t>(stamps_.size());
+  }
   const std::string& path() const { return path_; }
 
  private:

@@ -76,9 +76,8 @@ StatusOr<Trajectory> ParseTumTrajectory(const std::string& text,
     }
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-2) {
-      return InvalidArgumentError(Where(source, line_no) +
-                                  "quaternion norm " + std::to_string(q.norm()) +
-                                  " is not 1");
+      return InvalidArgumentError(Where(source, line_no) + "quaternion norm " +
+                                  std::to_string(q.norm()) + " is not 1");
     }
     if (!trajectory.entries.empty() &&
         v[0] <= trajectory.entries.back().timestamp_s) {
@@ -147,10 +146,9 @@ StatusOr<Eigen::MatrixXd> ParseMatrix(const std::string& text,
                                   "' is not a number");
     }
     if (row >= rows) {
-      return InvalidArgumentError(source + ": expected " +
-                                  std::to_string(rows) + " rows of " +
-                                  std::to_string(cols) +
-                                  " numbers, found more rows");
+      return InvalidArgumentError(
+          source + ": expected " + std::to_string(rows) + " rows of " +
+          std::to_string(cols) + " numbers, found more rows");
     }
     if (static_cast<int>(v.size()) != cols) {
       return InvalidArgumentError(Where(source, line_no) + "expected " +
@@ -186,7 +184,8 @@ StatusOr<Rigid3d> PoseFromMatrix(const Eigen::Matrix4d& m,
   }
   if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() >
       1e-6) {
-    return InvalidArgumentError(source + ": last row of a 4x4 pose must be "
+    return InvalidArgumentError(source +
+                                ": last row of a 4x4 pose must be "
                                 "0 0 0 1");
   }
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
@@ -219,8 +218,10 @@ StatusOr<std::vector<Open3dLogEntry>> ReadOpen3dLog(const std::string& path) {
   }
   if (lines.size() % 5 != 0) {
     return InvalidArgumentError(
-        path + ": expected blocks of 5 lines (\"id id n\" and a 4x4 "
-               "matrix), found " + std::to_string(lines.size()) + " lines");
+        path +
+        ": expected blocks of 5 lines (\"id id n\" and a 4x4 "
+        "matrix), found " +
+        std::to_string(lines.size()) + " lines");
   }
   std::vector<Open3dLogEntry> entries;
   std::vector<double> v;

@@ -13,10 +13,9 @@
 // Matrix text files (7-Scenes pose.txt, camera-intrinsics.txt): whitespace
 // separated numbers, an exact number of rows and columns.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"

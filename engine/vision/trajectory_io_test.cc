@@ -25,9 +25,10 @@ TEST(TumTrajectory, RoundTripKeepsPosesAndTimestamps) {
   ASSERT_EQ(back->entries.size(), t.entries.size());
   for (size_t i = 0; i < t.entries.size(); ++i) {
     EXPECT_NEAR(back->entries[i].timestamp_s, t.entries[i].timestamp_s, 1e-6);
-    EXPECT_LT((back->entries[i].pose.translation - t.entries[i].pose.translation)
-                  .norm(),
-              1e-8);
+    EXPECT_LT(
+        (back->entries[i].pose.translation - t.entries[i].pose.translation)
+            .norm(),
+        1e-8);
     EXPECT_LT(RotationDistanceDeg(back->entries[i].pose, t.entries[i].pose),
               1e-6);
   }
@@ -51,9 +52,10 @@ TEST(TumTrajectory, BadLinesNameFileAndLine) {
   EXPECT_TRUE(Contains(t.status().ToString(), "gt.txt:3:")) << t.status();
   EXPECT_TRUE(Contains(t.status().ToString(), "8 columns")) << t.status();
 
-  t = ParseTumTrajectory("1.0 1 2 3 0 0 0 1\n2.0 1 2 3 0 0 0 1\n"
-                         "1.5 1 2 3 0 0 0 1\n",
-                         "gt.txt");
+  t = ParseTumTrajectory(
+      "1.0 1 2 3 0 0 0 1\n2.0 1 2 3 0 0 0 1\n"
+      "1.5 1 2 3 0 0 0 1\n",
+      "gt.txt");
   ASSERT_FALSE(t.ok());
   EXPECT_TRUE(Contains(t.status().ToString(), "gt.txt:3:")) << t.status();
   EXPECT_TRUE(Contains(t.status().ToString(), "increase")) << t.status();

@@ -1,8 +1,8 @@
 #include "engine/vision/vision_types_io.h"
 
-#include <filesystem>
-
 #include <yaml-cpp/yaml.h>
+
+#include <filesystem>
 
 #include "engine/runtime/report.h"
 #include "engine/vision/image_io.h"
@@ -114,9 +114,9 @@ StatusOr<RigFrame> LoadRigFrame(const std::string& dir) {
     frame.timestamp_s = root["timestamp_s"].as<double>();
     const int cameras = root["cameras"].as<int>();
     if (root["world_from_base"]) {
-      RIR_ASSIGN_OR_RETURN(frame.world_from_base,
-                           Rigid3dFromYaml(root["world_from_base"],
-                                           file + ": world_from_base"));
+      RIR_ASSIGN_OR_RETURN(
+          frame.world_from_base,
+          Rigid3dFromYaml(root["world_from_base"], file + ": world_from_base"));
     }
     const YAML::Node poses = root["world_from_camera"];
     for (int i = 0; i < cameras; ++i) {
@@ -178,8 +178,10 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
           return Pose2d{root["x_m"].as<double>(), root["y_m"].as<double>(),
                         root["yaw_rad"].as<double>()};
         } catch (const YAML::Exception& e) {
-          return InvalidArgumentError(path + ": needs numbers x_m, y_m, "
-                                             "yaw_rad: " + e.msg);
+          return InvalidArgumentError(path +
+                                      ": needs numbers x_m, y_m, "
+                                      "yaw_rad: " +
+                                      e.msg);
         }
       }));
   infos.push_back(MakeInfo<Camera>("pinhole RGB-D camera", WriteCameraYaml,
@@ -205,8 +207,8 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
         try {
           camera_index = root["camera_index"].as<int>();
         } catch (const YAML::Exception& e) {
-          return InvalidArgumentError(dir + "/rgbd.yaml: camera_index: " +
-                                      e.msg);
+          return InvalidArgumentError(dir +
+                                      "/rgbd.yaml: camera_index: " + e.msg);
         }
         return LoadRgbd(dir, ".png", camera_index);
       }));
@@ -219,8 +221,8 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
         RIR_ASSIGN_OR_RETURN(cv::Mat ids, ReadLabelImage(path));
         return LabelMap{ids};
       }));
-  infos.push_back(MakeInfo<RigFrame>(
-      "rig frame (one RGB-D image per camera)", SaveRigFrame, LoadRigFrame));
+  infos.push_back(MakeInfo<RigFrame>("rig frame (one RGB-D image per camera)",
+                                     SaveRigFrame, LoadRigFrame));
   infos.push_back(MakeInfo<Trajectory>(
       "trajectory (timestamped poses)",
       [](const Trajectory& t, const std::string& path) {

@@ -22,9 +22,9 @@ TEST(VisionTypesIo, RegistersEveryKeyIdempotently) {
   TypeRegistry registry;
   ASSERT_TRUE(RegisterVisionTypes(registry).ok());
   ASSERT_TRUE(RegisterVisionTypes(registry).ok());
-  for (const char* key :
-       {"rir.Rigid3d", "rir.Pose2d", "rir.Camera", "rir.Rig", "rir.RgbdImage",
-        "rir.LabelMap", "rir.RigFrame", "rir.Trajectory", "rir.InstanceTable"}) {
+  for (const char* key : {"rir.Rigid3d", "rir.Pose2d", "rir.Camera", "rir.Rig",
+                          "rir.RgbdImage", "rir.LabelMap", "rir.RigFrame",
+                          "rir.Trajectory", "rir.InstanceTable"}) {
     const TypeInfo* info = registry.Find(key);
     ASSERT_NE(info, nullptr) << key;
     EXPECT_FALSE(info->human_name.empty());

@@ -1,0 +1,69 @@
+#include "plugins/sources/dataset_source.h"
+
+namespace rir::sources {
+
+NodeContract DatasetSource::MakeContract(const std::string& type,
+                                         const std::string& doc) {
+  NodeContract c(type, doc);
+  c.Output(StreamPort<RigFrame>("FRAMES", "one rig frame per selected frame"));
+  c.Output(SidePort<Rig>("RIG", "the rig (after camera selection)"));
+  c.Output(SidePort<InstanceTable>("INSTANCES",
+                                   "instance table, when the dataset has one")
+               .Optional());
+  c.Output(
+      SidePort<Trajectory>(
+          "GROUNDTRUTH", "ground-truth world_from_base of the selected frames")
+          .Optional());
+  c.params.Path("path", "", "dataset folder").Required();
+  c.params.Int("first", 0, "first frame of the dataset to read")
+      .Min(0)
+      .Units("frames");
+  c.params.Int("last", -1, "last frame to read, inclusive (-1 = the end)")
+      .Min(-1)
+      .Units("frames");
+  c.params.Int("stride", 1, "read every stride-th frame")
+      .Min(1)
+      .Units("frames");
+  c.params.StringList("cameras", {},
+                      "camera names to keep, in this order (empty = all)");
+  return c;
+}
+
+Status DatasetSource::Open(NodeContext& ctx) {
+  DatasetOptions options;
+  options.first = ctx.params().GetInt("first");
+  options.last = ctx.params().GetInt("last");
+  options.stride = ctx.params().GetInt("stride");
+  options.cameras = ctx.params().GetStrings("cameras");
+  StatusOr<std::unique_ptr<DatasetReader>> reader =
+      OpenDataset(ctx.params().GetString("path"), options, format_);
+  if (!reader.ok()) return reader.status().WithContext("param path");
+  reader_ = std::move(reader).value();
+  ctx.SetExpectedTicks(reader_->num_frames());
+  RIR_RETURN_IF_ERROR(ctx.EmitPacket("RIG", Packet::Make<Rig>(reader_->rig())));
+  if (reader_->instances()) {
+    RIR_RETURN_IF_ERROR(ctx.EmitPacket(
+        "INSTANCES", Packet::Make<InstanceTable>(*reader_->instances())));
+  }
+  if (reader_->ground_truth().poses) {
+    Trajectory gt;
+    for (int64_t i = 0; i < reader_->num_frames(); ++i) {
+      if (std::optional<Rigid3d> pose = reader_->world_from_base(i)) {
+        gt.entries.push_back({reader_->timestamp_s(i), *pose});
+      }
+    }
+    RIR_RETURN_IF_ERROR(
+        ctx.EmitPacket("GROUNDTRUTH", Packet::Make<Trajectory>(std::move(gt))));
+  }
+  return Status::Ok();
+}
+
+Status DatasetSource::Process(NodeContext& ctx) {
+  const int64_t tick = ctx.tick();
+  if (tick >= reader_->num_frames()) return Status::Stop();
+  RIR_ASSIGN_OR_RETURN(RigFrame frame, reader_->ReadFrame(tick));
+  const double stamp = frame.timestamp_s;
+  return ctx.EmitAt<RigFrame>("FRAMES", std::move(frame), tick, stamp);
+}
+
+}  // namespace rir::sources

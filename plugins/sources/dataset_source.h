@@ -1,0 +1,48 @@
+#pragma once
+// The shared body of the five dataset source nodes (sources/RigSequence,
+// TumRgbd, FrameFolder, Apc, Icl): each opens a DatasetReader of one format
+// and emits its frames as a stream of rir.RigFrame, ground truth attached.
+//
+// Outputs: FRAMES      (stream, rir.RigFrame) one per selected frame,
+//                      tick = index in the selection, dataset timestamps
+//          RIG         (side, rir.Rig) the rig after camera selection
+//          INSTANCES   (side, rir.InstanceTable) when the dataset has one
+//          GROUNDTRUTH (side, rir.Trajectory) world_from_base of the
+//                      selected frames that have a ground-truth pose
+// Params:  path (path, required), first, last, stride (frames), cameras.
+
+#include <memory>
+#include <string>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/node_registry.h"
+#include "engine/vision/dataset.h"
+
+namespace rir::sources {
+
+class DatasetSource : public Node {
+ public:
+  // The contract every dataset source shares; `type` and `doc` name it.
+  static NodeContract MakeContract(const std::string& type,
+                                   const std::string& doc);
+
+  explicit DatasetSource(std::string format) : format_(std::move(format)) {}
+  Status Open(NodeContext& ctx) override;
+  Status Process(NodeContext& ctx) override;
+
+ private:
+  std::string format_;
+  std::unique_ptr<DatasetReader> reader_;
+};
+
+// Registration functions, one per node file.
+Status RegisterRigSequence(NodeRegistry& registry);
+Status RegisterTumRgbd(NodeRegistry& registry);
+Status RegisterFrameFolder(NodeRegistry& registry);
+Status RegisterApc(NodeRegistry& registry);
+Status RegisterIcl(NodeRegistry& registry);
+Status RegisterWriteRigSequence(NodeRegistry& registry);
+Status RegisterWriteTrajectory(NodeRegistry& registry);
+Status RegisterWritePointCloud(NodeRegistry& registry);
+
+}  // namespace rir::sources

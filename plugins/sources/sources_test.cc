@@ -1,0 +1,141 @@
+// The sources plugin's nodes through NodeRunner, on the real samples.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "engine/runtime/node_runner.h"
+#include "engine/runtime/plugin_loader.h"
+#include "engine/vision/dataset.h"
+#include "engine/vision/io_test_util.h"
+#include "engine/vision/trajectory_io.h"
+
+namespace rir {
+namespace {
+namespace fs = std::filesystem;
+using testing::Contains;
+using testing::TempDir;
+
+class SourcesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    StatusOr<const PluginInfo*> info =
+        PluginLoader::Global().Load("sources", NodeRegistry::Global());
+    ASSERT_TRUE(info.ok()) << info.status();
+  }
+  void SetUp() override {
+    seven_ = testing::DataDir() + "/7scenes-redkitchen-a";
+    if (testing::DataDir().empty() || !fs::exists(seven_)) {
+      GTEST_SKIP() << "real data not found (RIR_DATA_DIR): " << seven_;
+    }
+  }
+  std::string seven_;
+};
+
+TEST_F(SourcesTest, RegistersVisionTypesAndAllNodes) {
+  EXPECT_TRUE(TypeRegistry::Global().Has("rir.RigFrame"));
+  for (const char* type :
+       {"sources/RigSequence", "sources/TumRgbd", "sources/FrameFolder",
+        "sources/Apc", "sources/Icl", "sources/WriteRigSequence",
+        "sources/WriteTrajectory", "sources/WritePointCloud"}) {
+    EXPECT_NE(NodeRegistry::Global().Find(type), nullptr) << type;
+  }
+}
+
+TEST_F(SourcesTest, FrameFolderEmitsFramesRigAndGroundTruth) {
+  NodeRunner runner("type: sources/FrameFolder\nparams: {path: " + seven_ +
+                    ", first: 10, stride: 10}\n");
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  ASSERT_TRUE(runner.Run().ok());
+  const std::vector<Packet>& frames = runner.Outputs("FRAMES");
+  ASSERT_EQ(frames.size(), 4u);  // dataset frames 10, 20, 30, 40
+  const RigFrame* f = frames[1].Get<RigFrame>().value();
+  EXPECT_EQ(frames[1].tick(), 1);
+  EXPECT_NEAR(frames[1].timestamp_s(), (8 + 20) / 30.0, 1e-9);
+  EXPECT_EQ(f->images[0].depth.type(), CV_32FC1);
+  ASSERT_EQ(runner.Outputs("RIG").size(), 1u);
+  EXPECT_EQ(runner.Outputs("RIG")[0].Get<Rig>().value()->cameras[0].fx, 585);
+  ASSERT_EQ(runner.Outputs("GROUNDTRUTH").size(), 1u);
+  const Trajectory* gt =
+      runner.Outputs("GROUNDTRUTH")[0].Get<Trajectory>().value();
+  ASSERT_EQ(gt->entries.size(), 4u);
+  EXPECT_LT((gt->entries[1].pose.translation - f->world_from_base->translation)
+                .norm(),
+            1e-12);
+}
+
+TEST_F(SourcesTest, ApcEmitsInstances) {
+  const std::string apc =
+      testing::DataDir() + "/apc2016-shelf-scene0000/scene-0000";
+  NodeRunner runner("type: sources/Apc\nparams: {path: " + apc +
+                    ", last: 1}\n");
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  ASSERT_TRUE(runner.Run().ok());
+  EXPECT_EQ(runner.Outputs("FRAMES").size(), 2u);
+  ASSERT_EQ(runner.Outputs("INSTANCES").size(), 1u);
+  EXPECT_EQ(runner.Outputs("INSTANCES")[0]
+                .Get<InstanceTable>()
+                .value()
+                ->instances.size(),
+            4u);
+}
+
+TEST_F(SourcesTest, BadPathAndMissingParamAreClearErrors) {
+  NodeRunner missing("type: sources/FrameFolder\n");
+  EXPECT_FALSE(missing.status().ok());
+  EXPECT_TRUE(Contains(missing.status().ToString(), "path"))
+      << missing.status();
+  NodeRunner bad("type: sources/TumRgbd\nparams: {path: /nonexistent/tum}\n");
+  ASSERT_TRUE(bad.status().ok()) << bad.status();
+  const Status run = bad.Run();
+  ASSERT_FALSE(run.ok());
+  EXPECT_TRUE(Contains(run.ToString(), "/nonexistent/tum")) << run;
+}
+
+TEST_F(SourcesTest, WritersProduceReadableSequenceTrajectoryAndCloud) {
+  NodeRunner source("type: sources/FrameFolder\nparams: {path: " + seven_ +
+                    ", last: 5}\n");
+  ASSERT_TRUE(source.Run().ok());
+  TempDir dir;
+  NodeRunner seq("type: sources/WriteRigSequence\nparams: {path: " +
+                 (dir / "seq") + "}\n");
+  ASSERT_TRUE(seq.status().ok()) << seq.status();
+  seq.SetSide("RIG", source.Outputs("RIG")[0]);
+  for (const Packet& p : source.Outputs("FRAMES")) seq.AddInput("FRAMES", p);
+  Status run = seq.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  auto copy = OpenDataset(dir / "seq", {});
+  ASSERT_TRUE(copy.ok()) << copy.status();
+  EXPECT_EQ((*copy)->num_frames(), 6);
+  EXPECT_TRUE((*copy)->ground_truth().poses);
+
+  NodeRunner traj("type: sources/WriteTrajectory\nparams: {path: " +
+                  (dir / "traj.txt") + "}\n");
+  traj.SetSide("TRAJECTORY", source.Outputs("GROUNDTRUTH")[0]);
+  ASSERT_TRUE(traj.Run().ok());
+  EXPECT_EQ(ReadTumTrajectory(dir / "traj.txt").value().entries.size(), 6u);
+
+  NodeRunner cloud("type: sources/WritePointCloud\nparams: {path: " +
+                   (dir / "cloud.ply") + ", voxel_m: 0.05, pixel_stride: 4}\n");
+  ASSERT_TRUE(cloud.status().ok()) << cloud.status();
+  cloud.SetSide("RIG", source.Outputs("RIG")[0]);
+  for (const Packet& p : source.Outputs("FRAMES")) cloud.AddInput("FRAMES", p);
+  run = cloud.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  const std::string ply = ReadTextFile(dir / "cloud.ply").value();
+  EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  const double points = cloud.counters().at("points_written");
+  // Six overlapping views of a kitchen, 5 cm voxels: thousands of points,
+  // far fewer than the 6 * 160 * 120 samples.
+  EXPECT_GT(points, 1000);
+  EXPECT_LT(points, 6 * 160 * 120 / 2);
+  NodeRunner by_label("type: sources/WritePointCloud\nparams: {path: " +
+                      (dir / "l.ply") + ", color_by: instance}\n");
+  by_label.SetSide("RIG", source.Outputs("RIG")[0]);
+  by_label.AddInput("FRAMES", source.Outputs("FRAMES")[0]);
+  run = by_label.Run();
+  EXPECT_FALSE(run.ok());
+  EXPECT_TRUE(Contains(run.ToString(), "no label map")) << run;
+}
+
+}  // namespace
+}  // namespace rir

@@ -1,0 +1,47 @@
+// sources/WriteTrajectory — writes a trajectory as TUM text
+// ("timestamp tx ty tz qx qy qz qw", one pose per line), atomically.
+//
+// Inputs:  TRAJECTORY (side, rir.Trajectory), e.g. world_from_base.
+// Outputs: none (the file).
+// Params:  path (path, required) output file, e.g. out/trajectory.txt;
+//          comment (string, "") a header comment line.
+//
+// Example:
+//   - name: save_trajectory
+//     type: sources/WriteTrajectory
+//     inputs: {TRAJECTORY: world_from_base}
+//     params: {path: out/trajectory.txt}
+
+#include "engine/vision/trajectory_io.h"
+#include "plugins/sources/dataset_source.h"
+
+namespace rir::sources {
+namespace {
+
+class WriteTrajectory : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("sources/WriteTrajectory",
+                   "Writes a trajectory as a TUM text file.");
+    c.Input(SidePort<Trajectory>("TRAJECTORY", "poses to write"));
+    c.params.Path("path", "", "output file (TUM format)").Required();
+    c.params.String("comment", "", "header comment line");
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const Trajectory* t,
+                         ctx.Input<Trajectory>("TRAJECTORY"));
+    ctx.AddCounter("poses_written", static_cast<double>(t->entries.size()));
+    return WriteTumTrajectory(*t, ctx.params().GetString("path"),
+                              ctx.params().GetString("comment"));
+  }
+};
+
+}  // namespace
+
+Status RegisterWriteTrajectory(NodeRegistry& registry) {
+  return registry.Register<WriteTrajectory>();
+}
+
+}  // namespace rir::sources
