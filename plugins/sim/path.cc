@@ -33,6 +33,29 @@ double SegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) 
 
 constexpr double kRigTopM = 1.5;  // parts lower than this block the robot
 
+// Number of lattice stops reachable from `start` through free moves.
+size_t ReachableStops(const FreeSpace& free, const Vector2d& start, double step) {
+  std::map<std::pair<int, int>, bool> seen;
+  std::queue<std::pair<int, int>> q;
+  q.push({0, 0});
+  seen[{0, 0}] = true;
+  const int d[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  while (!q.empty()) {
+    const auto k = q.front();
+    q.pop();
+    const Vector2d a = start + Vector2d(k.first, k.second) * step;
+    for (const auto& dd : d) {
+      const std::pair<int, int> n{k.first + dd[0], k.second + dd[1]};
+      const Vector2d b = start + Vector2d(n.first, n.second) * step;
+      if (!seen.count(n) && free.Free(b) && free.SegmentFree(a, b)) {
+        seen[n] = true;
+        q.push(n);
+      }
+    }
+  }
+  return seen.size();
+}
+
 }  // namespace
 
 FreeSpace::FreeSpace(const Place& place, const std::vector<PlacedObject>& objects,
@@ -151,16 +174,33 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
   const double step = s.move_step_m;
   Vector2d start = s.start_m;
   if (std::isnan(start.x())) {
-    // Default start: the free cell nearest the first room's centroid.
+    // Default start: among lattice offsets (6 cm apart), the free point
+    // nearest the first room's centroid whose lattice reaches most stops.
     Vector2d c = Vector2d::Zero();
     for (const auto& p : place.rooms[0].polygon_m) c += p;
     c /= place.rooms[0].polygon_m.size();
-    double best = std::numeric_limits<double>::max();
-    for (int y = 0; y < free.height(); ++y) {
-      for (int x = 0; x < free.width(); ++x) {
-        if (free.CellFree(x, y) && (free.CellCenter(x, y) - c).norm() < best) {
-          best = (free.CellCenter(x, y) - c).norm();
-          start = free.CellCenter(x, y);
+    size_t best_reach = 0;
+    for (int ox = 0; ox < 5; ++ox) {
+      for (int oy = 0; oy < 5; ++oy) {
+        const Vector2d origin = c + Vector2d(ox, oy) * (step / 5);
+        double best = std::numeric_limits<double>::max();
+        Vector2d cand = origin;
+        bool any = false;
+        for (int i = -20; i <= 20; ++i) {
+          for (int j = -20; j <= 20; ++j) {
+            const Vector2d p = origin + Vector2d(i, j) * step;
+            if (free.Free(p) && (p - origin).norm() < best) {
+              best = (p - origin).norm();
+              cand = p;
+              any = true;
+            }
+          }
+        }
+        if (!any) continue;
+        const size_t reach = ReachableStops(free, cand, step);
+        if (reach > best_reach) {
+          best_reach = reach;
+          start = cand;
         }
       }
     }
@@ -174,7 +214,7 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
   }
   // Lattice nodes reachable from the start through free moves.
   using Key = std::pair<int, int>;
-  auto pos = [&](const Key& k) { return start + Vector2d(k.first * step, k.second * step); };
+  auto pos = [&](const Key& k) -> Vector2d { return start + Vector2d(k.first * step, k.second * step); };
   const Key dirs[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   std::map<Key, bool> visited;  // reachable nodes -> visited flag
   std::queue<Key> q;

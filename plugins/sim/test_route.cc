@@ -128,7 +128,7 @@ StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t 
   const double total = arc.back();
   const int n = std::max(2, static_cast<int>(total / s.test_step_m) + 1);
   size_t seg = 0;
-  auto at = [&](double d) {
+  auto at = [&](double d) -> Vector2d {
     d = std::clamp(d, 0.0, total);
     while (seg + 1 < arc.size() - 1 && arc[seg + 1] < d) ++seg;
     while (seg > 0 && arc[seg] > d) --seg;

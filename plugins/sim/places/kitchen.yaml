@@ -57,13 +57,13 @@ objects:
   - {id: tea_box, model: box, size_m: [0.15, 0.25, 0.12], pose: {xy_m: [3.24, 0.55], yaw_deg: 180, on: shelf, level: 2}}
 scan:
   move_step_m: 0.3
-  angle_step_deg: 30
-  clearance_m: 0.3
-  test_step_m: 0.03
+  angle_step_deg: 50
+  clearance_m: 0.25
+  test_step_m: 0.02
   test_waypoint_spacing_m: 0.8
 test_changes:
   moved:
-    - {id: mug1, pose: {xy_m: [1.3, 2.55], on: counter}}
+    - {id: mug1, pose: {xy_m: [1.42, 2.5], on: counter}}
     - {id: chair_b, pose: {xy_m: [1.45, 1.35], yaw_deg: 150}}
     - {id: bottle1, pose: {xy_m: [0.6, 0.75], on: table}}
     # The backpack leaves the wall below the window: a surface unseen in
