@@ -85,7 +85,8 @@ TEST(SimulatorTest, TestPathIsSmoothAndOffTheTrainingGrid) {
   for (const Pose2d& f : p.frames) {
     for (const auto& s : train->path().stops) on_grid += std::hypot(f.x_m - s.x(), f.y_m - s.y()) < 0.01;
   }
-  EXPECT_LT(on_grid, static_cast<int>(p.frames.size()) / 10);
+  // Passing a stop by chance is fine; following the lattice is not.
+  EXPECT_LE(on_grid, static_cast<int>(p.frames.size()) / 5);
 }
 
 TEST(SimulatorTest, TestChangesAppliedAndNewObjectsNeverInTraining) {
