@@ -1,0 +1,20 @@
+# librir_annotation.so: the collective annotation stage of the paper (§4.4).
+rir_plugin(annotation SOURCES
+  plugin.cc
+  frame_views.cc
+  select_views.cc
+  top_view.cc
+  simulated_annotator.cc
+  associate_instances.cc
+  propagate_labels.cc
+  write_results.cc
+  DEPS rir_vision)
+
+# Node tests: each *_test.cc loads librir_annotation.so through NodeRunner.
+file(GLOB annotation_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(test_src ${annotation_tests})
+  get_filename_component(test_name ${test_src} NAME_WE)
+  rir_test(annotation_${test_name} SOURCES ${test_src} test_scene.cc
+    DEPS rir_vision LABELS plugins)
+  add_dependencies(annotation_${test_name} rir_plugin_annotation)
+endforeach()

@@ -1,0 +1,232 @@
+// annotation/AssociateInstances — links the polygons of one object across
+// annotated images (paper §4.4, "Instance association").
+//
+// Inputs:  FRAMES (stream, collected) rir.RigFrame;  RIG (side) rir.Rig
+//          TRAJECTORY (side, optional) world_from_base; unconnected: the
+//          frames' ground-truth poses
+//          ANNOTATIONS (side) rir.AnnotationSet (LabelMe, local ids)
+// Outputs: ASSOCIATION (side) rir.InstanceAssociation: local -> global ids
+//          per image, the global instance table
+//          LABELS (side) rir.LabelMapSet: the annotated images in global ids
+// Params:  min_pixels (px, default 50) a pair needs more co-occurrences
+//          max_relative_depth_diff (default 0.03) a warped pixel counts only
+//                     where its depth agrees with the target image's depth
+//          unmovable (string list) categories that are not movable
+//          one_to_one (bool, default true) false: the naive baseline that
+//                     accepts every pair over min_pixels
+//          path (path, default "") folder for local_to_global.yaml
+// Algorithm, per the paper: for each pair of annotated images (a, b), warp
+// a's label map into b with the poses and a's depth; at pixels where the
+// warped depth agrees with b's depth, count co-occurring (label in a, label
+// in b) pairs whose canonical category names (CanonicalCategory with the
+// set's category list) are equal. Go through the pairs by descending count
+// and accept a pair if its count exceeds min_pixels and neither polygon
+// group is paired yet within this image pair. All accepted pairs are merged
+// by connected components (union-find) into global instances, numbered 1..
+// in order of their first (image, local id).
+//
+// Example:
+//   - name: associate
+//     type: annotation/AssociateInstances
+//     inputs: {FRAMES: frames, RIG: rig, ANNOTATIONS: annotations}
+//     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
+
+#include <algorithm>
+#include <numeric>
+#include <set>
+
+#include "engine/vision/instance_io.h"
+#include "engine/vision/labelme.h"
+#include "engine/vision/warp.h"
+#include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/frame_views.h"
+
+namespace rir::annotation {
+namespace {
+
+struct Annotated {
+  ImageKey key;
+  const View* view = nullptr;
+  RasterizedLabelMe raster;
+  std::map<int32_t, std::string> category;  // local id -> canonical
+  int node_base = 0;                        // union-find index of local id 0
+};
+
+class UnionFind {
+ public:
+  explicit UnionFind(int n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int Find(int x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  void Union(int a, int b) {
+    a = Find(a), b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+class AssociateInstances : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("annotation/AssociateInstances",
+                   "Links annotated polygons across images into instances.");
+    AddViewPorts(c);
+    c.Input(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe annotations"));
+    c.Output(SidePort<InstanceAssociation>("ASSOCIATION",
+                                           "local -> global ids per image"));
+    c.Output(SidePort<LabelMapSet>("LABELS",
+                                   "annotated images in global ids"));
+    c.params.Int("min_pixels", 50, "co-occurrences a pair must exceed")
+        .Range(0, 100000000)
+        .Units("px");
+    c.params.Double("max_relative_depth_diff", 0.03,
+                    "warped vs target depth agreement")
+        .Range(1e-4, 1.0);
+    c.params.StringList("unmovable", {"floor", "wall", "ceiling"},
+                        "categories that are not movable");
+    c.params.Bool("one_to_one", true,
+                  "false: accept every pair over min_pixels (the naive "
+                  "baseline, for ablations)");
+    c.params.Path("path", "", "folder for local_to_global.yaml");
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const Params& p = ctx.params();
+    RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
+    RIR_ASSIGN_OR_RETURN(const AnnotationSet* set,
+                         ctx.Input<AnnotationSet>("ANNOTATIONS"));
+    std::vector<Annotated> images;
+    int num_nodes = 0;
+    for (const auto& [key, doc] : set->images) {
+      const std::string name = ImageKeyName(key, views.camera_names);
+      Annotated a;
+      a.key = key;
+      a.view = views.Find(key);
+      if (a.view == nullptr) {
+        return InvalidArgumentError("ANNOTATIONS: image " + name +
+                                    " is not among the frames");
+      }
+      RIR_ASSIGN_OR_RETURN(a.raster, RasterizeLabelMe(doc, name));
+      if (a.raster.ids.cols != a.view->camera->width ||
+          a.raster.ids.rows != a.view->camera->height) {
+        return InvalidArgumentError("ANNOTATIONS: " + name +
+                                    ": annotation size differs from camera " +
+                                    a.view->camera->name);
+      }
+      for (const auto& [local, label] : a.raster.labels) {
+        a.category[local] = CanonicalCategory(label, set->categories);
+      }
+      a.node_base = num_nodes;
+      num_nodes += static_cast<int>(a.raster.labels.size()) + 1;
+      images.push_back(std::move(a));
+    }
+    UnionFind components(num_nodes);
+    WarpOptions options;
+    WarpResult warped;
+    const double max_diff = p.GetDouble("max_relative_depth_diff");
+    const int64_t min_pixels = p.GetInt("min_pixels");
+    const bool one_to_one = p.GetBool("one_to_one");
+    InstanceAssociation out;
+    out.camera_names = views.camera_names;
+    for (size_t ia = 0; ia < images.size(); ++ia) {
+      for (size_t ib = ia + 1; ib < images.size(); ++ib) {
+        const Annotated& a = images[ia];
+        const Annotated& b = images[ib];
+        RIR_RETURN_IF_ERROR(WarpView(
+            *a.view->camera, a.view->world_from_camera, a.view->image->depth,
+            cv::Mat(), a.raster.ids, *b.view->camera,
+            b.view->world_from_camera, options, &warped));
+        std::map<std::pair<int32_t, int32_t>, int64_t> counts;
+        const cv::Mat& depth_b = b.view->image->depth;
+        for (int r = 0; r < depth_b.rows; ++r) {
+          const float* db = depth_b.ptr<float>(r);
+          const float* dw = warped.depth_m.ptr<float>(r);
+          const int32_t* lw = warped.labels.ptr<int32_t>(r);
+          const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
+          for (int c = 0; c < depth_b.cols; ++c) {
+            if (lw[c] == 0 || lb[c] == 0 || !(db[c] > 0.0f) || !(dw[c] > 0.0f)) {
+              continue;
+            }
+            if (std::abs(dw[c] - db[c]) > max_diff * db[c]) continue;
+            if (a.category.at(lw[c]) != b.category.at(lb[c])) continue;
+            ++counts[{lw[c], lb[c]}];
+          }
+        }
+        if (counts.empty()) continue;
+        ++out.image_pairs;
+        std::vector<std::pair<int64_t, std::pair<int32_t, int32_t>>> sorted;
+        for (const auto& [pair, n] : counts) sorted.emplace_back(-n, pair);
+        std::sort(sorted.begin(), sorted.end());
+        std::set<int32_t> paired_a, paired_b;
+        for (const auto& [neg_n, pair] : sorted) {
+          if (-neg_n <= min_pixels) break;
+          if (one_to_one &&
+              (paired_a.count(pair.first) || paired_b.count(pair.second))) {
+            continue;
+          }
+          paired_a.insert(pair.first);
+          paired_b.insert(pair.second);
+          components.Union(a.node_base + pair.first, b.node_base + pair.second);
+          ++out.accepted_pairs;
+        }
+      }
+    }
+    // Global ids in order of first (image, local id).
+    const std::vector<std::string>& unmovable = p.GetStrings("unmovable");
+    std::map<int, int32_t> root_to_global;
+    LabelMapSet labels;
+    labels.camera_names = views.camera_names;
+    for (const Annotated& a : images) {
+      std::map<int32_t, int32_t>& map = out.local_to_global[a.key];
+      for (const auto& [local, category] : a.category) {
+        const int root = components.Find(a.node_base + local);
+        auto it = root_to_global.find(root);
+        if (it == root_to_global.end()) {
+          const int32_t id = static_cast<int32_t>(root_to_global.size()) + 1;
+          it = root_to_global.emplace(root, id).first;
+          InstanceInfo info;
+          info.id = id;
+          info.category = category;
+          info.movable = std::find(unmovable.begin(), unmovable.end(),
+                                   category) == unmovable.end();
+          info.color_bgr = DefaultInstanceColor(id);
+          out.instances.instances[id] = info;
+        }
+        map[local] = it->second;
+      }
+      cv::Mat global(a.raster.ids.size(), CV_32SC1, cv::Scalar(0));
+      for (int r = 0; r < global.rows; ++r) {
+        const int32_t* src = a.raster.ids.ptr<int32_t>(r);
+        int32_t* dst = global.ptr<int32_t>(r);
+        for (int c = 0; c < global.cols; ++c) {
+          if (src[c] != 0) dst[c] = map.at(src[c]);
+        }
+      }
+      labels.ids[a.key] = global;
+    }
+    labels.instances = out.instances;
+    ctx.AddCounter("global_instances",
+                   static_cast<double>(out.instances.instances.size()));
+    ctx.AddCounter("accepted_pairs", static_cast<double>(out.accepted_pairs));
+    const std::string& dir = p.GetString("path");
+    if (!dir.empty()) {
+      RIR_RETURN_IF_ERROR(WriteLocalToGlobal(out, dir + "/local_to_global.yaml"));
+    }
+    RIR_RETURN_IF_ERROR(ctx.Emit("LABELS", std::move(labels)));
+    return ctx.Emit("ASSOCIATION", std::move(out));
+  }
+};
+
+}  // namespace
+
+Status RegisterAssociateInstances(NodeRegistry& registry) {
+  return registry.Register<AssociateInstances>();
+}
+
+}  // namespace rir::annotation

@@ -1,0 +1,198 @@
+// SimulatedAnnotator -> AssociateInstances -> PropagateLabels on a synthetic
+// scene with a planted merge trap: two adjacent boxes of one category whose
+// front faces are flush, seen by two annotated views, one of them with a
+// 4 cm pose error so that labels of one box spill onto the other.
+
+#include <gtest/gtest.h>
+
+#include "engine/runtime/node_runner.h"
+#include "engine/runtime/plugin_loader.h"
+#include "engine/vision/label_metrics.h"
+#include "engine/vision/labelme.h"
+#include "plugins/annotation/test_scene.h"
+
+namespace rir::annotation {
+namespace {
+
+using testing::Box;
+using testing::LookAt;
+using testing::RenderFrame;
+using testing::TestRig;
+
+InstanceTable Truth() {
+  InstanceTable t;
+  auto add = [&t](int32_t id, const char* category) {
+    InstanceInfo info;
+    info.id = id;
+    info.category = category;
+    t.instances[id] = info;
+  };
+  add(1, "storage_box");
+  add(2, "storage_box");
+  add(3, "coffee_mug");
+  add(10, "wall");
+  return t;
+}
+
+class AssociationTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    StatusOr<const PluginInfo*> info =
+        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
+    ASSERT_TRUE(info.ok()) << info.status();
+  }
+  void SetUp() override {
+    rig_ = TestRig();
+    boxes_ = {Box{{2.0, -0.4, 0.5}, {2.4, 0.0, 1.0}, 1, {60, 120, 200}},
+              Box{{2.0, 0.0, 0.5}, {2.4, 0.4, 1.0}, 2, {60, 120, 200}},
+              Box{{1.9, 0.6, 0.5}, {2.0, 0.7, 0.65}, 3, {30, 30, 30}},
+              Box{{3.0, -4.0, 0.0}, {3.1, 4.0, 2.5}, 10, {200, 200, 200}}};
+    for (int i = 0; i < 6; ++i) {
+      const double y = -0.3 + 0.12 * i;
+      const Rigid3d pose = LookAt({0.2 * (i % 2), y, 1.1}, {2.0, 0.1, 0.8});
+      frames_.push_back(RenderFrame(boxes_, rig_, pose, i));
+    }
+  }
+  void Feed(NodeRunner& runner) const {
+    for (const RigFrame& f : frames_) {
+      runner.AddInput("FRAMES", Packet::Make(f, f.tick, f.timestamp_s));
+    }
+    runner.SetSide("RIG", Packet::Make(rig_));
+  }
+  AnnotationSet Annotate() const {
+    NodeRunner runner(
+        "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 5]}");
+    EXPECT_TRUE(runner.status().ok()) << runner.status();
+    Feed(runner);
+    runner.SetSide("TRUTH", Packet::Make(Truth()));
+    Status run = runner.Run();
+    EXPECT_TRUE(run.ok()) << run;
+    return *runner.Outputs("ANNOTATIONS").at(0).Get<AnnotationSet>().value();
+  }
+  // Trajectory = ground truth, but tick 5 shifted 4 cm sideways.
+  Trajectory Perturbed() const {
+    Trajectory t;
+    for (const RigFrame& f : frames_) {
+      Rigid3d pose = *f.world_from_base;
+      if (f.tick == 5) pose.translation.y() += 0.04;
+      t.entries.push_back({f.timestamp_s, pose});
+    }
+    return t;
+  }
+  StatusOr<InstanceAssociation> Associate(const AnnotationSet& set,
+                                          const std::string& params) const {
+    NodeRunner runner("type: annotation/AssociateInstances\nparams: {" +
+                      params + "}");
+    if (!runner.status().ok()) return runner.status();
+    Feed(runner);
+    runner.SetSide("ANNOTATIONS", Packet::Make(set));
+    runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
+    RIR_RETURN_IF_ERROR(runner.Run());
+    return *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>()
+                .value();
+  }
+  // Ground-truth ids each global id covers in the annotated images.
+  std::map<int32_t, std::set<int32_t>> TruthPerGlobal(
+      const AnnotationSet& set, const InstanceAssociation& a) const {
+    std::map<int32_t, std::set<int32_t>> out;
+    for (const auto& [key, doc] : set.images) {
+      RasterizedLabelMe r = RasterizeLabelMe(doc, "doc").value();
+      const cv::Mat& truth = frames_[key.tick].labels[0]->ids;
+      for (const auto& [local, global] : a.local_to_global.at(key)) {
+        // The ground-truth id under most of the polygon's pixels.
+        std::map<int32_t, int> votes;
+        for (int v = 0; v < truth.rows; ++v) {
+          for (int u = 0; u < truth.cols; ++u) {
+            if (r.ids.at<int32_t>(v, u) == local) ++votes[truth.at<int32_t>(v, u)];
+          }
+        }
+        int32_t best = 0;
+        for (const auto& [id, n] : votes) {
+          if (best == 0 || n > votes[best]) best = id;
+        }
+        out[global].insert(best);
+      }
+    }
+    return out;
+  }
+
+  Rig rig_;
+  std::vector<Box> boxes_;
+  std::vector<RigFrame> frames_;
+};
+
+TEST_F(AssociationTest, AnnotatorDrawsLocalIdsAndLooseNamesCloseToTruth) {
+  AnnotationSet set = Annotate();
+  ASSERT_EQ(set.images.size(), 2u);
+  for (const auto& [key, doc] : set.images) {
+    StatusOr<RasterizedLabelMe> r = RasterizeLabelMe(doc, "doc");
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->labels.size(), 4u);  // two boxes, mug, wall
+    const cv::Mat& truth = frames_[key.tick].labels[0]->ids;
+    // Every polygon, mapped back, agrees with the truth on >= 95% of its
+    // object's pixels (boundary error of about a pixel).
+    int agree = 0, total = 0;
+    for (int v = 0; v < truth.rows; ++v) {
+      for (int u = 0; u < truth.cols; ++u) {
+        if (truth.at<int32_t>(v, u) == 0) continue;
+        ++total;
+        const int32_t local = r->ids.at<int32_t>(v, u);
+        if (local == 0) continue;
+        const std::string cat =
+            CanonicalCategory(r->labels.at(local), set.categories);
+        agree += cat == Truth().instances.at(truth.at<int32_t>(v, u)).category;
+      }
+    }
+    EXPECT_GT(agree, 0.95 * total);
+  }
+}
+
+TEST_F(AssociationTest, MergeTrapIsAvoidedByOneToOneGreedyPairing) {
+  const AnnotationSet set = Annotate();
+  StatusOr<InstanceAssociation> ours = Associate(set, "");
+  ASSERT_TRUE(ours.ok()) << ours.status();
+  EXPECT_EQ(ours->instances.instances.size(), 4u);
+  for (const auto& [global, truths] : TruthPerGlobal(set, *ours)) {
+    EXPECT_EQ(truths.size(), 1u) << "global " << global << " merges objects";
+  }
+  for (const auto& [id, info] : ours->instances.instances) {
+    EXPECT_EQ(info.movable, info.category != "wall");
+  }
+  // The trap is real: accepting every pair over 50 px merges the boxes.
+  StatusOr<InstanceAssociation> naive = Associate(set, "one_to_one: false");
+  ASSERT_TRUE(naive.ok()) << naive.status();
+  EXPECT_LT(naive->instances.instances.size(), 4u);
+}
+
+TEST_F(AssociationTest, PropagationIsPreciseWithExactPoses) {
+  const AnnotationSet set = Annotate();
+  NodeRunner assoc("type: annotation/AssociateInstances");
+  Feed(assoc);
+  assoc.SetSide("ANNOTATIONS", Packet::Make(set));
+  ASSERT_TRUE(assoc.Run().ok());
+  NodeRunner prop(
+      "type: annotation/PropagateLabels\nparams: {include_annotated: false}");
+  Feed(prop);
+  prop.SetSide("LABELS", assoc.Outputs("LABELS").at(0));
+  Status run = prop.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  const LabelMapSet& out =
+      *prop.Outputs("PROPAGATED").at(0).Get<LabelMapSet>().value();
+  ASSERT_EQ(out.ids.size(), 4u);  // ticks 1..4
+  OverlapMatcher matcher;
+  for (const auto& [key, ids] : out.ids) {
+    const RigFrame& f = frames_[key.tick];
+    ASSERT_TRUE(matcher.Add(f.labels[0]->ids, f.images[0].depth, ids).ok());
+  }
+  LabelEvaluator eval(Truth(), out.instances, matcher.Match());
+  LabelScores place;
+  for (const auto& [key, ids] : out.ids) {
+    const RigFrame& f = frames_[key.tick];
+    place += eval.Evaluate(f.labels[0]->ids, f.images[0].depth, ids).value();
+  }
+  EXPECT_GE(place.instance.precision(), 0.99);
+  EXPECT_GE(place.instance.recall(), 0.85);
+}
+
+}  // namespace
+}  // namespace rir::annotation

@@ -1,0 +1,18 @@
+// Entry points of librir_annotation.so (see engine/runtime/plugin_abi.h).
+
+#include "engine/runtime/plugin_abi.h"
+#include "engine/vision/annotation_types.h"
+#include "engine/vision/vision_types_io.h"
+#include "plugins/annotation/annotation_nodes.h"
+
+RIR_PLUGIN("annotation: view selection, simulated annotator, instance "
+           "association, label propagation") {
+  RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
+  RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterSelectViews(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterSimulatedAnnotator(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterAssociateInstances(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterPropagateLabels(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterWriteResults(registry));
+  return rir::Status::Ok();
+}

@@ -1,0 +1,185 @@
+// annotation/PropagateLabels — warps the annotated labels into every
+// training image (paper §4.4, "Label propagation").
+//
+// Inputs:  FRAMES (stream, collected) rir.RigFrame;  RIG (side) rir.Rig
+//          TRAJECTORY (side, optional) world_from_base; unconnected: the
+//          frames' ground-truth poses
+//          LABELS (side) rir.LabelMapSet: annotated images in global ids
+//          (AssociateInstances' LABELS)
+// Outputs: PROPAGATED (side) rir.LabelMapSet: one label map per image, the
+//          instance table of LABELS
+// Params:  max_relative_depth_diff (default 0.03) |d_warped - d| / d
+//          max_color_diff (0..255, default 40) mean absolute BGR difference
+//          min_votes (default 1) agreeing votes a label needs
+//          include_annotated (bool, default true) also output the annotated
+//                     images (their own labels); false: only the others
+//          max_source_distance_m (m, default 0 = any) only warp from
+//                     annotated images whose camera is this close
+// Per target image and annotated source image: WarpView the source's
+// depth, colour and labels into the target. A target pixel gets a vote for
+// the warped label when the target has valid depth there, the warped depth
+// agrees with it (occlusion, moved objects) and so does the colour. The
+// label with most votes wins; a tie between two labels, or fewer than
+// min_votes, leaves the pixel unlabelled (0): precision before recall.
+//
+// Example:
+//   - name: propagate
+//     type: annotation/PropagateLabels
+//     inputs: {FRAMES: frames, RIG: rig, LABELS: annotated_labels}
+//     outputs: {PROPAGATED: labels}
+
+#include <cstdlib>
+
+#include "engine/vision/warp.h"
+#include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/frame_views.h"
+
+namespace rir::annotation {
+namespace {
+
+class PropagateLabels : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("annotation/PropagateLabels",
+                   "Warps annotated labels into every image by voting.");
+    AddViewPorts(c);
+    c.Input(SidePort<LabelMapSet>("LABELS", "annotated images, global ids"));
+    c.Output(SidePort<LabelMapSet>("PROPAGATED", "a label map per image"));
+    c.params.Double("max_relative_depth_diff", 0.03,
+                    "warped vs target depth agreement")
+        .Range(1e-4, 1.0);
+    c.params.Double("max_color_diff", 40.0, "mean absolute BGR difference")
+        .Range(0.0, 255.0);
+    c.params.Int("min_votes", 1, "agreeing votes a label needs")
+        .Range(1, 100000);
+    c.params.Bool("include_annotated", true,
+                  "also output the annotated images");
+    c.params.Double("max_source_distance_m", 0.0,
+                    "only annotated cameras this close; 0: any")
+        .Range(0.0, 1e6)
+        .Units("m");
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const Params& p = ctx.params();
+    RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
+    RIR_ASSIGN_OR_RETURN(const LabelMapSet* annotated,
+                         ctx.Input<LabelMapSet>("LABELS"));
+    std::vector<const View*> sources;
+    for (const auto& [key, ids] : annotated->ids) {
+      const View* v = views.Find(key);
+      if (v == nullptr) {
+        return InvalidArgumentError(
+            "LABELS: image " + ImageKeyName(key, views.camera_names) +
+            " is not among the frames");
+      }
+      if (ids.size() != v->image->depth.size() || ids.type() != CV_32SC1) {
+        return InvalidArgumentError(
+            "LABELS: " + ImageKeyName(key, views.camera_names) +
+            ": label map is not CV_32SC1 of the image's size");
+      }
+      sources.push_back(v);
+    }
+    const double max_depth = p.GetDouble("max_relative_depth_diff");
+    const double max_color_sum = 3.0 * p.GetDouble("max_color_diff");
+    const int min_votes = static_cast<int>(p.GetInt("min_votes"));
+    const double max_dist = p.GetDouble("max_source_distance_m");
+    LabelMapSet out;
+    out.camera_names = views.camera_names;
+    out.instances = annotated->instances;
+    WarpOptions options;
+    WarpResult warped;
+    int64_t labelled = 0;
+    for (const View& target : views.views) {
+      auto own = annotated->ids.find(target.key);
+      if (own != annotated->ids.end()) {
+        if (p.GetBool("include_annotated")) out.ids[target.key] = own->second;
+        continue;
+      }
+      const cv::Mat& depth = target.image->depth;
+      const cv::Mat& color = target.image->color;
+      std::vector<cv::Mat> votes;
+      for (const View* source : sources) {
+        if (max_dist > 0.0 &&
+            (source->world_from_camera.translation -
+             target.world_from_camera.translation)
+                    .norm() > max_dist) {
+          continue;
+        }
+        RIR_RETURN_IF_ERROR(WarpView(
+            *source->camera, source->world_from_camera, source->image->depth,
+            source->image->color, annotated->ids.at(source->key),
+            *target.camera, target.world_from_camera, options, &warped));
+        cv::Mat vote(depth.size(), CV_32SC1, cv::Scalar(0));
+        int n = 0;
+        for (int r = 0; r < depth.rows; ++r) {
+          const float* d = depth.ptr<float>(r);
+          const float* dw = warped.depth_m.ptr<float>(r);
+          const int32_t* lw = warped.labels.ptr<int32_t>(r);
+          const cv::Vec3b* col = color.ptr<cv::Vec3b>(r);
+          const cv::Vec3b* cw = warped.color.ptr<cv::Vec3b>(r);
+          int32_t* out_row = vote.ptr<int32_t>(r);
+          for (int c = 0; c < depth.cols; ++c) {
+            if (lw[c] == 0 || !(d[c] > 0.0f) || !(dw[c] > 0.0f)) continue;
+            if (std::abs(dw[c] - d[c]) > max_depth * d[c]) continue;
+            const int diff = std::abs(col[c][0] - cw[c][0]) +
+                             std::abs(col[c][1] - cw[c][1]) +
+                             std::abs(col[c][2] - cw[c][2]);
+            if (diff > max_color_sum) continue;
+            out_row[c] = lw[c];
+            ++n;
+          }
+        }
+        if (n > 0) votes.push_back(vote);
+      }
+      cv::Mat result(depth.size(), CV_32SC1, cv::Scalar(0));
+      std::vector<int32_t> here(votes.size());
+      for (int r = 0; r < depth.rows; ++r) {
+        int32_t* res = result.ptr<int32_t>(r);
+        for (int c = 0; c < depth.cols; ++c) {
+          int k = 0;
+          for (const cv::Mat& v : votes) {
+            const int32_t l = v.ptr<int32_t>(r)[c];
+            if (l != 0) here[k++] = l;
+          }
+          if (k < min_votes) continue;
+          res[c] = Majority(here.data(), k, min_votes);
+          labelled += res[c] != 0;
+        }
+      }
+      out.ids[target.key] = result;
+    }
+    ctx.AddCounter("images", static_cast<double>(out.ids.size()));
+    ctx.AddCounter("labelled_pixels", static_cast<double>(labelled));
+    return ctx.Emit("PROPAGATED", std::move(out));
+  }
+
+ private:
+  // The label with the most votes among labels[0..n), or 0 on a tie or
+  // when the winner has fewer than min_votes. n is small (one vote per
+  // annotated image at most), so quadratic counting is fine.
+  static int32_t Majority(int32_t* labels, int n, int min_votes) {
+    int best_count = 0;
+    int32_t best = 0;
+    bool tie = false;
+    for (int i = 0; i < n; ++i) {
+      int count = 0;
+      for (int j = 0; j < n; ++j) count += labels[j] == labels[i];
+      if (count > best_count) {
+        best_count = count, best = labels[i], tie = false;
+      } else if (count == best_count && labels[i] != best) {
+        tie = true;
+      }
+    }
+    return tie || best_count < min_votes ? 0 : best;
+  }
+};
+
+}  // namespace
+
+Status RegisterPropagateLabels(NodeRegistry& registry) {
+  return registry.Register<PropagateLabels>();
+}
+
+}  // namespace rir::annotation

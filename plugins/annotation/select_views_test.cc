@@ -1,0 +1,130 @@
+// annotation/SelectViews on a synthetic scene with a known optimal answer:
+// two boxes far apart, each seen whole by one far camera and in part by a
+// near camera. The optimum is the two far cameras; greedy must find exactly
+// them, cover everything, and stop.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "engine/runtime/node_runner.h"
+#include "engine/runtime/plugin_loader.h"
+#include "engine/vision/annotation_types.h"
+#include "engine/vision/image_io.h"
+#include "plugins/annotation/test_scene.h"
+
+namespace rir::annotation {
+namespace {
+
+using testing::Box;
+using testing::RenderFrame;
+using testing::TestRig;
+
+class SelectViewsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    StatusOr<const PluginInfo*> info =
+        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
+    ASSERT_TRUE(info.ok()) << info.status();
+  }
+};
+
+std::vector<Box> TwoBoxes() {
+  // Front faces at x = 2.025 m (a voxel centre for 5 cm voxels, so faces do
+  // not straddle two voxel layers).
+  return {Box{{2.025, -3.4, 0.6}, {2.6, -2.6, 1.4}, 1, {40, 40, 200}},
+          Box{{2.025, 2.6, 0.6}, {2.6, 3.4, 1.4}, 2, {200, 40, 40}}};
+}
+
+TEST_F(SelectViewsTest, PicksTheTwoFarViewsAndStops) {
+  const Rig rig = TestRig();
+  const std::vector<Box> boxes = TwoBoxes();
+  NodeRunner runner(R"(
+    type: annotation/SelectViews
+    params: {voxel_size_m: 0.05, top_view_path: ")" +
+                    (std::filesystem::temp_directory_path() /
+                     ("rir_select_" + std::to_string(::getpid()) + ".png"))
+                        .string() +
+                    "\"}");
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  // tick 0: near view of box 1; 1: far view of box 1; 2: near view of
+  // box 2; 3: far view of box 2; 4: a view of nothing.
+  const std::vector<Rigid3d> poses = {
+      testing::LookAt({1.5, -3.0, 1.0}, {2.1, -3.0, 1.0}),
+      testing::LookAt({0.0, -3.0, 1.0}, {2.1, -3.0, 1.0}),
+      testing::LookAt({1.5, 3.0, 1.0}, {2.1, 3.0, 1.0}),
+      testing::LookAt({0.0, 3.0, 1.0}, {2.1, 3.0, 1.0}),
+      testing::LookAt({0.0, 0.0, 1.0}, {-2.0, 0.0, 1.0})};
+  for (size_t i = 0; i < poses.size(); ++i) {
+    runner.AddInput("FRAMES",
+                    Packet::Make(RenderFrame(boxes, rig, poses[i], i), i,
+                                 i / 30.0));
+  }
+  runner.SetSide("RIG", Packet::Make(rig));
+  Status run = runner.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  const ImageSelection& sel =
+      *runner.Outputs("SELECTION").at(0).Get<ImageSelection>().value();
+  ASSERT_EQ(sel.images.size(), 2u);
+  // Equal gains (symmetric scene): the smaller tick first.
+  EXPECT_EQ(sel.images[0].tick, 1);
+  EXPECT_EQ(sel.images[1].tick, 3);
+  EXPECT_GT(sel.total_surface_voxels, 100);
+  EXPECT_EQ(sel.covered_after.back(), sel.total_surface_voxels);
+  EXPECT_LT(sel.covered_after[0], sel.covered_after[1]);
+  // The top view exists and is a real image.
+  const std::string png = (std::filesystem::temp_directory_path() /
+                           ("rir_select_" + std::to_string(::getpid()) + ".png"))
+                              .string();
+  StatusOr<cv::Mat> image = ReadColorImage(png);
+  ASSERT_TRUE(image.ok()) << image.status();
+  EXPECT_GT(image->cols, 100);
+  std::filesystem::remove(png);
+}
+
+TEST_F(SelectViewsTest, MinGainAndMaxViewsStopEarlier) {
+  const Rig rig = TestRig();
+  const std::vector<Box> boxes = {
+      Box{{2.025, -0.5, 0.6}, {2.6, 0.5, 1.4}, 1, {40, 40, 200}}};
+  // Far view sees the whole face; the near one only its middle.
+  const std::vector<Rigid3d> poses = {
+      testing::LookAt({1.5, 0.0, 1.0}, {2.1, 0.0, 1.0}),
+      testing::LookAt({0.0, 0.0, 1.0}, {2.1, 0.0, 1.0})};
+  for (const char* extra : {"max_views: 1", "min_gain_voxels: 100000"}) {
+    NodeRunner runner(std::string("type: annotation/SelectViews\n"
+                                  "params: {voxel_size_m: 0.05, ") +
+                      extra + "}");
+    ASSERT_TRUE(runner.status().ok()) << runner.status();
+    for (size_t i = 0; i < poses.size(); ++i) {
+      runner.AddInput("FRAMES",
+                      Packet::Make(RenderFrame(boxes, rig, poses[i], i), i, 0.0));
+    }
+    runner.SetSide("RIG", Packet::Make(rig));
+    ASSERT_TRUE(runner.Run().ok());
+    const ImageSelection& sel =
+        *runner.Outputs("SELECTION").at(0).Get<ImageSelection>().value();
+    if (std::string(extra) == "max_views: 1") {
+      ASSERT_EQ(sel.images.size(), 1u);
+      EXPECT_EQ(sel.images[0].tick, 1);  // the far view, larger gain
+    } else {
+      EXPECT_TRUE(sel.images.empty());
+    }
+  }
+}
+
+TEST_F(SelectViewsTest, FrameWithoutPoseIsAnErrorNamingTheTick) {
+  const Rig rig = TestRig();
+  RigFrame frame = RenderFrame(TwoBoxes(), rig,
+                               testing::LookAt({0, 0, 1}, {1, 0, 1}), 7);
+  frame.world_from_base.reset();
+  frame.world_from_camera = {std::nullopt};
+  NodeRunner runner("type: annotation/SelectViews");
+  runner.AddInput("FRAMES", Packet::Make(frame, 7, 0.0));
+  runner.SetSide("RIG", Packet::Make(rig));
+  Status run = runner.Run();
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.ToString().find("tick 7"), std::string::npos) << run;
+}
+
+}  // namespace
+}  // namespace rir::annotation

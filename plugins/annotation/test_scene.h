@@ -1,0 +1,30 @@
+#pragma once
+// A tiny ray-cast scene for the annotation tests: axis-aligned boxes with
+// instance ids and colours, seen by one pinhole camera "cam0" whose
+// base_from_camera is the identity (so world_from_base = world_from_camera).
+// Exact depth, labels and a mild colour texture, with known ground truth.
+
+#include <vector>
+
+#include "engine/vision/types.h"
+
+namespace rir::annotation::testing {
+
+struct Box {
+  Eigen::Vector3d min_m, max_m;
+  int32_t id = 0;  // ground-truth instance id (> 0)
+  cv::Vec3b color_bgr{128, 128, 128};
+};
+
+// 160 x 120, fx = fy = 120, principal point at the centre, depth 0.1..10 m.
+Rig TestRig();
+
+// Camera at `eye` looking at `target` with world z up (image rows down).
+Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
+
+// Renders the boxes into frame `tick` (depth 0 and label 0 where no box is
+// hit), ground-truth pose and labels filled.
+RigFrame RenderFrame(const std::vector<Box>& boxes, const Rig& rig,
+                     const Rigid3d& world_from_camera, int64_t tick);
+
+}  // namespace rir::annotation::testing
