@@ -20,3 +20,8 @@ foreach(test_name bundle_adjustment_test panoramic_sfm_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc
     DEPS rir_sfm_core rir_sfm_testing LABELS sfm)
 endforeach()
+
+# librir_sfm.so: the nodes (sfm/Keypoints, sfm/PanoramicSfm, sfm/WriteSfm).
+rir_plugin(sfm SOURCES
+  plugin.cc keypoints_node.cc panoramic_sfm_node.cc write_sfm_node.cc
+  DEPS rir_sfm_core)

@@ -1,0 +1,115 @@
+// sfm/PanoramicSfm — the whole SfM over the collected keypoint stream.
+//
+// Inputs:  KEYPOINTS (stream, collect, rir.sfm.FrameKeypoints),
+//          RIG (side, rir.Rig: the nominal rig).
+// Outputs: TRAJECTORY (side, rir.Trajectory: world_from_base, placed ticks
+//          only), CALIBRATED_RIG (side, rir.Rig), REPORT (side, std.string:
+//          JSON diagnostics), CLOUD (side, rir.ColoredCloud: sparse map).
+//
+// Example:
+//   - name: sfm
+//     type: sfm/PanoramicSfm
+//     inputs: {KEYPOINTS: keypoints, RIG: rig}
+//     outputs: {TRAJECTORY: world_from_base, CALIBRATED_RIG: calibrated_rig,
+//               REPORT: sfm_report, CLOUD: sparse_map}
+//     params: {planar: true, segment_frames: 1000}
+
+#include "engine/runtime/node.h"
+#include "plugins/sfm/keypoints.h"
+#include "plugins/sfm/nodes.h"
+#include "plugins/sfm/panoramic_sfm.h"
+
+namespace rir::sfm {
+namespace {
+
+class PanoramicSfmNode : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("sfm/PanoramicSfm",
+                   "Panoramic RGB-D SfM: trajectory and calibrated rig.");
+    c.Input(StreamPort<FrameKeypoints>("KEYPOINTS", "keypoints per frame")
+                .Collect());
+    c.Input(SidePort<Rig>("RIG", "nominal rig"));
+    c.Output(SidePort<Trajectory>("TRAJECTORY", "world_from_base per tick"));
+    c.Output(SidePort<Rig>("CALIBRATED_RIG", "rig with adjusted extrinsics"));
+    c.Output(SidePort<std::string>("REPORT", "diagnostics (JSON)"));
+    c.Output(SidePort<ColoredCloud>("CLOUD", "sparse map points"));
+    auto& p = c.params;
+    p.Bool("planar", true, "base (x, y, yaw) at a fixed height; false: 6 DoF");
+    p.Double("base_height_m", 0.0, "fixed base height (planar)").Units("m");
+    p.Bool("optimize_extrinsics", true, "adjust base_from_camera (planar)");
+    p.Int("segment_frames", 1000, "frames per segment")
+        .Range(2, 1e9)
+        .Units("frames");
+    p.Int("max_back_frames", 3, "consecutive-alignment fallback depth")
+        .Range(1, 100)
+        .Units("frames");
+    p.Bool("loop_closure", true, "bag-of-words loop candidates");
+    p.Int("vocabulary_words", 500, "k-means words").Range(2, 100000);
+    p.Int("loop_candidates_per_image", 2, "loop pairs verified per image")
+        .Range(0, 100);
+    p.Double("min_loop_score", 0.05, "tf-idf cosine similarity threshold")
+        .Range(0, 1);
+    p.Double("inlier_threshold_m", 0.03, "RANSAC inlier distance")
+        .Range(1e-4, 1)
+        .Units("m");
+    p.Int("min_inliers", 20, "inliers to accept a pair").Range(3, 100000);
+    p.Enum("loss", "huber", {"huber", "cauchy", "none"}, "BA robust loss");
+    p.Double("loss_scale_m", 0.02, "BA robust loss scale")
+        .Range(1e-5, 10)
+        .Units("m");
+    p.Int("threads", 2, "worker threads of pairwise alignment and BA")
+        .Range(1, 256);
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    std::vector<FrameKeypoints> frames;
+    for (const Packet& p : ctx.Collected("KEYPOINTS")) {
+      RIR_ASSIGN_OR_RETURN(const FrameKeypoints* k, p.Get<FrameKeypoints>());
+      frames.push_back(*k);
+    }
+    const Params& params = ctx.params();
+    SfmOptions o;
+    o.planar = params.GetBool("planar");
+    o.base_height_m = params.GetDouble("base_height_m");
+    o.bundle.optimize_extrinsics = params.GetBool("optimize_extrinsics");
+    o.segment_frames = static_cast<int>(params.GetInt("segment_frames"));
+    o.max_back_frames = static_cast<int>(params.GetInt("max_back_frames"));
+    o.loop_closure = params.GetBool("loop_closure");
+    o.vocabulary_words = static_cast<int>(params.GetInt("vocabulary_words"));
+    o.loop_candidates_per_image =
+        static_cast<int>(params.GetInt("loop_candidates_per_image"));
+    o.min_loop_score = params.GetDouble("min_loop_score");
+    o.pairwise.ransac.max_error = params.GetDouble("inlier_threshold_m");
+    o.pairwise.min_inliers = static_cast<int>(params.GetInt("min_inliers"));
+    o.bundle.loss = params.GetString("loss");
+    o.bundle.loss_scale_m = params.GetDouble("loss_scale_m");
+    o.num_threads = static_cast<int>(params.GetInt("threads"));
+    RIR_ASSIGN_OR_RETURN(SfmResult r, RunPanoramicSfm(*rig, frames, o));
+
+    Trajectory trajectory;
+    for (size_t n = 0; n < frames.size(); ++n) {
+      if (r.world_from_base[n]) {
+        trajectory.entries.push_back(
+            {frames[n].timestamp_s, *r.world_from_base[n]});
+      }
+    }
+    ctx.AddCounter("frames", static_cast<double>(frames.size()));
+    ctx.AddCounter("flagged_frames", r.num_flagged());
+    ColoredCloud cloud{r.map_points_world, r.map_colors};
+    RIR_RETURN_IF_ERROR(ctx.Emit("TRAJECTORY", std::move(trajectory)));
+    RIR_RETURN_IF_ERROR(ctx.Emit("CALIBRATED_RIG", r.calibrated_rig));
+    RIR_RETURN_IF_ERROR(ctx.Emit("REPORT", r.ReportJson()));
+    return ctx.Emit("CLOUD", std::move(cloud));
+  }
+};
+
+}  // namespace
+
+Status RegisterPanoramicSfmNode(NodeRegistry& registry) {
+  return registry.Register<PanoramicSfmNode>();
+}
+
+}  // namespace rir::sfm
