@@ -1,0 +1,118 @@
+// rir convert SRC DST — writes any readable dataset as a rig sequence.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "engine/vision/dataset.h"
+#include "engine/vision/rig_sequence_writer.h"
+#include "tools/cli_util.h"
+#include "tools/commands.h"
+
+namespace rir::cli {
+namespace {
+
+bool ParseInt(const std::string& text, int64_t* value) {
+  char* end = nullptr;
+  *value = std::strtoll(text.c_str(), &end, 10);
+  return !text.empty() && *end == '\0';
+}
+
+}  // namespace
+
+int CmdConvert(int argc, char** argv) {
+  std::vector<std::string> paths;
+  std::string format = "auto", first = "0", last = "-1", stride = "1";
+  std::vector<std::string> cameras;
+  bool overwrite = false, no_labels = false, quiet = false;
+  ArgParser args("convert", "convert [options] SRC DST",
+                 "Reads any supported dataset (rig sequence, TUM RGB-D, "
+                 "7-Scenes/SUN3D frame folder, APC, ICL/Open3D) and writes it "
+                 "as a rig sequence (design §5), with its ground truth.");
+  args.Option("format", "F", &format, "source format (default auto)");
+  args.Option("first", "N", &first, "first frame (default 0)");
+  args.Option("last", "N", &last, "last frame, inclusive (default -1: end)");
+  args.Option("stride", "N", &stride, "every N-th frame (default 1)");
+  args.Repeated("camera", "NAME", &cameras, "keep this camera (repeatable)");
+  args.Flag("overwrite", &overwrite, "write over an existing rig sequence");
+  args.Flag("no-labels", &no_labels, "do not write ground-truth labels");
+  args.Flag("quiet", &quiet, "no progress line");
+  args.Positionals("SRC DST", 2, 2, &paths, "source dataset, output folder");
+  args.Epilog(
+      "Example:\n  rir convert ../shared/data/real/7scenes-redkitchen-a "
+      "/tmp/redkitchen\n");
+  if (std::optional<int> code = args.Parse(argc, argv)) return *code;
+
+  DatasetOptions options;
+  if (!ParseInt(first, &options.first) || !ParseInt(last, &options.last) ||
+      !ParseInt(stride, &options.stride)) {
+    std::cerr << "rir convert: --first, --last and --stride take integers\n";
+    return kExitUsage;
+  }
+  options.cameras = cameras;
+  StatusOr<std::unique_ptr<DatasetReader>> reader =
+      OpenDataset(paths[0], options, format);
+  if (!reader.ok()) {
+    std::cerr << "rir convert: " << reader.status() << "\n";
+    return reader.status().code() == StatusCode::kNotFound ? kExitUsage
+                                                           : kExitRunFailed;
+  }
+  const DatasetReader& r = **reader;
+  RigSequenceWriterOptions write_options;
+  write_options.overwrite = overwrite;
+  write_options.write_labels = !no_labels;
+  StatusOr<std::unique_ptr<RigSequenceWriter>> writer =
+      RigSequenceWriter::Create(paths[1], r.rig(),
+                                r.ground_truth().true_rig
+                                    ? std::optional<Rig>(r.true_rig())
+                                    : std::nullopt,
+                                write_options);
+  if (!writer.ok()) {
+    std::cerr << "rir convert: " << writer.status() << "\n";
+    return kExitRunFailed;
+  }
+  if (r.instances()) {
+    Status s = (*writer)->WriteInstances(*r.instances());
+    if (!s.ok()) {
+      std::cerr << "rir convert: " << s << "\n";
+      return kExitRunFailed;
+    }
+  }
+  const bool progress = !quiet && isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  const int64_t n = r.num_frames();
+  for (int64_t i = 0; i < n; ++i) {
+    StatusOr<RigFrame> frame = r.ReadFrame(i);
+    Status s = frame.ok() ? (*writer)->Write(*frame) : frame.status();
+    if (!s.ok()) {
+      // Keep what was written: the index files cover the frames so far.
+      (void)(*writer)->Finish();
+      std::cerr << "\nrir convert: " << s << "\n";
+      return kExitRunFailed;
+    }
+    if (progress) {
+      const double elapsed_s = std::chrono::duration<double>(
+                                   std::chrono::steady_clock::now() - start)
+                                   .count();
+      const double rate = (i + 1) / std::max(elapsed_s, 1e-9);
+      std::fprintf(stderr, "\r%lld/%lld frames, %.1f frames/s, ETA %.0f s   ",
+                   static_cast<long long>(i + 1), static_cast<long long>(n),
+                   rate, (n - i - 1) / rate);
+    }
+  }
+  Status s = (*writer)->Finish();
+  if (progress) std::fprintf(stderr, "\n");
+  if (!s.ok()) {
+    std::cerr << "rir convert: " << s << "\n";
+    return kExitRunFailed;
+  }
+  std::printf("wrote %lld frames (%s, %zu camera%s) to %s\n",
+              static_cast<long long>(n), r.format().c_str(),
+              r.rig().cameras.size(), r.rig().cameras.size() == 1 ? "" : "s",
+              paths[1].c_str());
+  return kExitOk;
+}
+
+}  // namespace rir::cli
