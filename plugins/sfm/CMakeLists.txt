@@ -25,3 +25,8 @@ endforeach()
 rir_plugin(sfm SOURCES
   plugin.cc keypoints_node.cc panoramic_sfm_node.cc write_sfm_node.cc
   DEPS rir_sfm_core)
+
+# Evaluation of an SfM result against a dataset's ground truth (ATE, RPE,
+# per-camera extrinsic error): rir_eval_sfm DATASET RESULT_DIR.
+add_executable(rir_eval_sfm eval_sfm_main.cc)
+target_link_libraries(rir_eval_sfm PRIVATE rir_vision)

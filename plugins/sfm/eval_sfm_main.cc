@@ -1,0 +1,91 @@
+// rir_eval_sfm DATASET RESULT_DIR — evaluates an SfM result against the
+// dataset's ground truth: ATE RMSE and RPE (TUM definitions,
+// engine/vision/trajectory_metrics.h) of RESULT_DIR/trajectory.txt and, when
+// the dataset has a true rig (simulator), the error of RESULT_DIR/rig.yaml
+// per camera (rotation in degrees, translation in millimetres), next to the
+// error of the nominal rig it started from. Prints JSON; exit 1 on error.
+//
+// The rig's position and heading on the base are not observable from
+// images (bundle_adjustment.h), so extrinsics are compared after expressing
+// every camera relative to the reference camera 0.
+
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "engine/vision/dataset.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
+#include "engine/vision/trajectory_metrics.h"
+
+namespace {
+
+int Fail(const rir::Status& s) {
+  std::cerr << "rir_eval_sfm: " << s << "\n";
+  return 1;
+}
+
+nlohmann::json RigErrors(const rir::Rig& estimate, const rir::Rig& truth) {
+  nlohmann::json out = nlohmann::json::array();
+  const rir::Rigid3d e0 = estimate.cameras[0].base_from_camera;
+  const rir::Rigid3d t0 = truth.cameras[0].base_from_camera;
+  for (size_t c = 0; c < truth.cameras.size() && c < estimate.cameras.size();
+       ++c) {
+    const rir::Rigid3d& e = estimate.cameras[c].base_from_camera;
+    const rir::Rigid3d& t = truth.cameras[c].base_from_camera;
+    const rir::Rigid3d e_rel = e0.Inverse() * e, t_rel = t0.Inverse() * t;
+    out.push_back(
+        {{"camera", truth.cameras[c].name},
+         {"rotation_deg", rir::RotationDistanceDeg(e, t)},
+         {"translation_mm", 1000 * (e.translation - t.translation).norm()},
+         {"relative_to_cam0_rotation_deg",
+          rir::RotationDistanceDeg(e_rel, t_rel)},
+         {"relative_to_cam0_translation_mm",
+          1000 * (e_rel.translation - t_rel.translation).norm()}});
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: rir_eval_sfm DATASET RESULT_DIR\n";
+    return 2;
+  }
+  auto reader = rir::OpenDataset(argv[1], {});
+  if (!reader.ok()) return Fail(reader.status());
+  rir::Trajectory truth;
+  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+    auto frame = (*reader)->ReadFrame(i);
+    if (!frame.ok()) return Fail(frame.status());
+    if (frame->world_from_base) {
+      truth.entries.push_back({frame->timestamp_s, *frame->world_from_base});
+    }
+  }
+  const std::string dir = argv[2];
+  auto estimate = rir::ReadTumTrajectory(dir + "/trajectory.txt");
+  if (!estimate.ok()) return Fail(estimate.status());
+  nlohmann::json j;
+  j["dataset"] = argv[1];
+  j["frames"] = (*reader)->num_frames();
+  j["placed_frames"] = estimate->entries.size();
+  auto ate = rir::ComputeAte(truth, *estimate);
+  if (!ate.ok()) return Fail(ate.status());
+  j["ate_rmse_m"] = ate->rmse_m;
+  j["ate_max_m"] = ate->max_m;
+  auto rpe = rir::ComputeRpe(truth, *estimate);
+  if (rpe.ok()) {
+    j["rpe_translation_rmse_m"] = rpe->translation_rmse_m;
+    j["rpe_rotation_rmse_deg"] = rpe->rotation_rmse_deg;
+  }
+  if ((*reader)->ground_truth().true_rig) {
+    auto rig = rir::ReadRigYaml(dir + "/rig.yaml");
+    if (!rig.ok()) return Fail(rig.status());
+    j["extrinsics_calibrated"] = RigErrors(*rig, (*reader)->true_rig());
+    j["extrinsics_nominal"] =
+        RigErrors((*reader)->rig(), (*reader)->true_rig());
+  }
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
