@@ -16,5 +16,6 @@ int CmdNewPlugin(int argc, char** argv); // rir_new_plugin.cc
 int CmdInfo(int argc, char** argv);      // rir_info.cc (vision layer)
 int CmdConvert(int argc, char** argv);   // rir_convert.cc (vision layer)
 int CmdSim(int argc, char** argv);       // rir_sim.cc (simulator)
+int CmdAnnotate(int argc, char** argv);  // rir_annotate.cc (annotator)
 
 }  // namespace rir::cli

@@ -22,6 +22,7 @@ namespace rir::cli {
 int CmdInfo(int argc, char** argv) __attribute__((weak));
 int CmdConvert(int argc, char** argv) __attribute__((weak));
 int CmdSim(int argc, char** argv) __attribute__((weak));
+int CmdAnnotate(int argc, char** argv) __attribute__((weak));
 }  // namespace rir::cli
 
 namespace {
@@ -47,6 +48,7 @@ const Command* Commands(size_t* count) {
       {"info", CmdInfo, "summarise a dataset folder"},
       {"convert", CmdConvert, "convert a dataset to a rig sequence"},
       {"sim", CmdSim, "simulate a place and render rig sequences"},
+      {"annotate", CmdAnnotate, "export annotation tasks, serve the annotator"},
   };
   *count = sizeof(kCommands) / sizeof(kCommands[0]);
   return kCommands;

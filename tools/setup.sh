@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev liboctomap-dev
   nlohmann-json3-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium nodejs  # annotator browser test (tests/annotator); npm comes with nodejs or Debian's npm
 )
 
 missing=()

@@ -244,7 +244,8 @@ async function go(delta) {
 
 // ---- keyboard ----
 document.addEventListener('keydown', (e) => {
-  if (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT') return;
+  const t = e.target;
+  if ((t.tagName === 'INPUT' && t.type !== 'checkbox') || t.tagName === 'SELECT') return;
   const k = e.key.toLowerCase(), mod = e.ctrlKey || e.metaKey;
   if (mod && k === 'z' && !e.shiftKey) { e.preventDefault(); return undo(); }
   if (mod && (k === 'y' || (k === 'z' && e.shiftKey))) { e.preventDefault(); return redo(); }
@@ -270,7 +271,10 @@ $('save').onclick = () => save();
 $('prev').onclick = () => go(-1);
 $('next').onclick = () => go(1);
 $('task-select').onchange = (e) => { go(+e.target.value - s.index); e.target.blur(); };
-$('join-group').onchange = () => RA.refresh();
+$('join-group').onchange = (e) => { e.target.blur(); RA.refresh(); };
+// Buttons give the focus back, so that Enter closes a polygon instead of
+// pressing the last clicked button again.
+for (const id of ['save', 'prev', 'next']) $(id).addEventListener('click', (e) => e.currentTarget.blur());
 window.addEventListener('beforeunload', (e) => { if (s.dirty) { e.preventDefault(); e.returnValue = ''; } });
 
 (async () => {

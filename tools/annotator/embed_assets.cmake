@@ -25,8 +25,9 @@ foreach(input ${INPUTS})
   string(LENGTH "${hex}" hex_len)
   math(EXPR size "${hex_len} / 2")
   string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
-  # Break the array into lines of 32 bytes for readable compiler errors.
-  string(REGEX REPLACE "((0x[0-9a-f][0-9a-f],){32})" "\\1\n" bytes "${bytes}")
+  # Lines of 16 bytes (CMake regexes have no {n}, so spell the pattern out).
+  string(REPEAT "0x[0-9a-f][0-9a-f]," 16 line_pattern)
+  string(REGEX REPLACE "(${line_pattern})" "\\1\n" bytes "${bytes}")
   string(APPEND body "inline constexpr unsigned char kAsset${n}[] = {\n${bytes}0x00};\n\n")
   string(APPEND table "    {\"${name}\", \"${mime}\", kAsset${n}, ${size}},\n")
   math(EXPR n "${n} + 1")
