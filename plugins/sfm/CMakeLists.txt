@@ -30,3 +30,7 @@ rir_plugin(sfm SOURCES
 # per-camera extrinsic error): rir_eval_sfm DATASET RESULT_DIR.
 add_executable(rir_eval_sfm eval_sfm_main.cc)
 target_link_libraries(rir_eval_sfm PRIVATE rir_vision)
+
+# Node tests load librir_sfm.so through the plugin loader.
+rir_test(sfm_nodes_test SOURCES nodes_test.cc DEPS rir_vision LABELS plugins)
+add_dependencies(sfm_nodes_test rir_plugin_sfm)

@@ -1,0 +1,97 @@
+// The sfm nodes through NodeRunner, with the plugin loaded as a graph would.
+#include "plugins/sfm/nodes.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "engine/runtime/node_runner.h"
+#include "engine/runtime/plugin_loader.h"
+#include "engine/vision/dataset.h"
+#include "engine/vision/trajectory_io.h"
+#include "plugins/sfm/keypoints.h"
+
+namespace rir::sfm {
+namespace {
+
+class SfmNodesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto loaded = PluginLoader::Global().Load("sfm", NodeRegistry::Global());
+    ASSERT_TRUE(loaded.ok()) << loaded.status();
+  }
+};
+
+TEST_F(SfmNodesTest, DefaultParamsAreValid) {
+  for (const char* type : {"sfm/Keypoints", "sfm/PanoramicSfm"}) {
+    NodeRunner runner(std::string("type: ") + type);
+    EXPECT_TRUE(runner.status().ok()) << type << ": " << runner.status();
+  }
+  NodeRunner writer("type: sfm/WriteSfm\nparams: {dir: /tmp/x}");
+  EXPECT_TRUE(writer.status().ok()) << writer.status();
+}
+
+TEST_F(SfmNodesTest, BadParamIsNamed) {
+  NodeRunner runner("type: sfm/PanoramicSfm\nparams: {segment_frames: 1}");
+  ASSERT_FALSE(runner.status().ok());
+  EXPECT_NE(runner.status().ToString().find("segment_frames"),
+            std::string::npos);
+}
+
+TEST_F(SfmNodesTest, KeypointsSfmAndWriterOnRealFrames) {
+  const char* data = std::getenv("RIR_DATA_DIR");
+  const std::string path =
+      std::string(data ? data : "") + "/7scenes-redkitchen-a";
+  if (!data || !std::filesystem::exists(path)) {
+    GTEST_SKIP() << "real data not found at " << path;
+  }
+  DatasetOptions selection;
+  selection.last = 11;
+  auto reader = OpenDataset(path, selection);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  const Rig rig = (*reader)->rig();
+
+  NodeRunner keypoints("type: sfm/Keypoints");
+  ASSERT_TRUE(keypoints.status().ok()) << keypoints.status();
+  keypoints.SetSide("RIG", Packet::Make(rig));
+  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+    auto frame = (*reader)->ReadFrame(i);
+    ASSERT_TRUE(frame.ok()) << frame.status();
+    const double t = frame->timestamp_s;
+    keypoints.AddInput("FRAMES", Packet::Make(std::move(*frame), i, t));
+  }
+  ASSERT_TRUE(keypoints.Run().ok());
+  ASSERT_EQ(keypoints.Outputs("KEYPOINTS").size(), 12u);
+  EXPECT_GT(keypoints.counters().at("keypoints"), 12 * 200.0);
+
+  NodeRunner sfm("type: sfm/PanoramicSfm\nparams: {planar: false}");
+  ASSERT_TRUE(sfm.status().ok()) << sfm.status();
+  sfm.SetSide("RIG", Packet::Make(rig));
+  for (const Packet& p : keypoints.Outputs("KEYPOINTS")) {
+    sfm.AddInput("KEYPOINTS", p);
+  }
+  const Status run = sfm.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  auto trajectory = sfm.Outputs("TRAJECTORY").at(0).Get<Trajectory>();
+  ASSERT_TRUE(trajectory.ok());
+  EXPECT_EQ((*trajectory)->entries.size(), 12u);
+
+  const std::string dir = ::testing::TempDir() + "/sfm_nodes_test";
+  NodeRunner writer("type: sfm/WriteSfm\nparams: {dir: " + dir + "}");
+  ASSERT_TRUE(writer.status().ok()) << writer.status();
+  writer.SetSide("TRAJECTORY", sfm.Outputs("TRAJECTORY").at(0));
+  writer.SetSide("RIG", sfm.Outputs("CALIBRATED_RIG").at(0));
+  writer.SetSide("REPORT", sfm.Outputs("REPORT").at(0));
+  writer.SetSide("CLOUD", sfm.Outputs("CLOUD").at(0));
+  ASSERT_TRUE(writer.Run().ok());
+  auto back = ReadTumTrajectory(dir + "/trajectory.txt");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->entries.size(), 12u);
+  for (const char* f : {"rig.yaml", "cloud.ply", "report.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  }
+}
+
+}  // namespace
+}  // namespace rir::sfm
