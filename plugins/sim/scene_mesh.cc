@@ -231,7 +231,9 @@ StatusOr<Scene> BuildScene(const Place& place, Phase phase) {
           const Vector2d q = a + dir * s;
           return Vector3d(q.x(), q.y(), z);
         };
-        mesh.Quad(p(s0, z0), p(s1, z0), p(s1, z1), p(s0, z1), id, wall_mat, s0);
+        // Wound so the normal points into the room (left of a->b for a
+        // counter-clockwise outline).
+        mesh.Quad(p(s1, z0), p(s0, z0), p(s0, z1), p(s1, z1), id, wall_mat, len - s1);
       };
       double s = 0;
       for (size_t k : order) {

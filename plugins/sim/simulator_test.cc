@@ -170,12 +170,24 @@ void WarpAgreement(const Simulator& sim, int64_t a, int64_t b, double depth_tol,
 TEST(SimulatorTest, WarpedDepthAndLabelsAgreeWithRender) {
   auto ideal = Make(Phase::kTrain, false);
   double d = 0, l = 0;
-  // Consecutive frames of one stop (a turn of one angle step).
-  WarpAgreement(*ideal, 0, 1, 0.01, &d, &l);
+  // The first frame, and the frame of the next stop (0.3 m away) whose yaw
+  // is closest to it: a real baseline, large overlap.
+  const ScanPath& p = ideal->path();
+  int64_t b = -1;
+  double best = 1e9;
+  for (size_t i = 0; i < p.frames.size(); ++i) {
+    const double dyaw = std::abs(std::remainder(p.frames[i].yaw_rad - p.frames[0].yaw_rad, 2 * M_PI));
+    if (p.stop_of_frame[i] == 1 && dyaw < best) {
+      best = dyaw;
+      b = static_cast<int64_t>(i);
+    }
+  }
+  ASSERT_GE(b, 0);
+  WarpAgreement(*ideal, 0, b, 0.01, &d, &l);
   EXPECT_GE(d, 0.99);
   EXPECT_GE(l, 0.99);
   auto noisy = Make(Phase::kTrain, true);
-  WarpAgreement(*noisy, 0, 1, 0.05, &d, &l);
+  WarpAgreement(*noisy, 0, b, 0.05, &d, &l);
   EXPECT_GE(d, 0.90);
 }
 

@@ -26,7 +26,7 @@ objects:
   - {id: plant, model: plant, pose: {xy_m: [0.35, 0.35]}}
 scan:
   move_step_m: 0.3
-  angle_step_deg: 45
+  angle_step_deg: 90
   clearance_m: 0.3
   test_step_m: 0.06
   test_waypoint_spacing_m: 0.6
