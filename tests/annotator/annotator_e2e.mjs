@@ -70,7 +70,7 @@ try {
     const [sx, sy] = window.RA.toScreen([x, y]);
     return [r.left + sx, r.top + sy];
   }, [x, y]);
-  const click = async (x, y, opts = {}) => { const [px, py] = await toPage(x, y); await page.mouse.click(px, py, opts); };
+  const click = async (x, y) => { const [px, py] = await toPage(x, y); await page.mouse.click(px, py); };
   const shapes = () => page.evaluate(() => window.RA.state.shapes);
 
   // 1. The red box of tick 0 (x 60..159, y 60..139), category from the list.
@@ -84,7 +84,10 @@ try {
   for (const [x, y] of [[240, 120], [270, 170], [210, 170]]) await click(x, y);
   await click(240, 120);
   // 3. A second part of the box's instance: select it, G, draw.
-  await click(100, 100, { modifiers: ['Shift'] });
+  await page.keyboard.down('Shift');  // mouse.click takes no modifiers
+  await click(100, 100);
+  await page.keyboard.up('Shift');
+  assert.equal(await page.evaluate(() => window.RA.state.selected), 0);
   await page.keyboard.press('g');
   for (const [x, y] of [[20, 200], [50, 200], [35, 225]]) await click(x, y);
   await page.keyboard.press('Enter');
@@ -92,6 +95,16 @@ try {
   assert.equal(s.length, 3);
   assert.equal(s[2].group_id, s[0].group_id, 'joined instance shares group_id');
   assert.notEqual(s[1].group_id, s[0].group_id);
+  // Picking a category for the next polygon leaves the last one alone, but
+  // relabels a polygon the user selected (undoable).
+  assert.equal(s[0].label, 'box');
+  await page.keyboard.down('Shift');
+  await click(240, 150);
+  await page.keyboard.up('Shift');
+  await page.click('#cat-list li[data-category="mug"]');
+  assert.equal((await shapes())[1].label, 'mug');
+  await page.keyboard.press('Control+z');
+  assert.equal((await shapes())[1].label, 'disc');
   // 4. Drag a vertex, then undo the drag.
   const [vx, vy] = await toPage(159, 139);
   const [tx, ty] = await toPage(175, 150);

@@ -57,7 +57,10 @@ RA.closePolygon = () => {
                   group_id: group, shape_type: 'polygon', flags: {} });
   RA.commit(before);
   s.drawing = null;
+  // Selected for G (join the next polygon), but not for relabelling: the
+  // next category pick is for the next polygon, not this one.
   s.selected = s.shapes.length - 1;
+  s.relabel = false;
   RA.refresh();
 };
 const round2 = (v) => Math.round(v * 100) / 100;
@@ -80,14 +83,15 @@ function deleteShape(i) {
   RA.refresh();
 }
 
-// Picking a category relabels the selected polygon's whole instance: all
-// polygons of one group_id share their label in LabelMe.
+// Picking a category relabels the polygon the user selected (Shift+click,
+// the list, a vertex drag) and the rest of its instance: all polygons of
+// one group_id share their label in LabelMe.
 function pickCategory(name) {
   name = name.trim();
   if (!name) return;
   if (!s.categories.includes(name)) s.categories.push(name);
   s.category = name;
-  if (s.selected >= 0 && !s.drawing && s.shapes[s.selected].label !== name) {
+  if (s.selected >= 0 && s.relabel && !s.drawing && s.shapes[s.selected].label !== name) {
     const group = s.shapes[s.selected].group_id;
     const before = RA.snapshot();
     s.shapes.forEach((sh) => { if (sh.group_id === group) sh.label = name; });
@@ -133,7 +137,7 @@ function renderShapes() {
     li.querySelector('.swatch').style.background = RA.groupColor(sh.group_id);
     li.querySelector('.shape-label').textContent = sh.label;
     li.querySelector('.shape-group').textContent = `#${sh.group_id} · ${sh.points.length} pts`;
-    li.onclick = () => { s.selected = i; RA.refresh(); };
+    li.onclick = () => { s.selected = i; s.relabel = true; RA.refresh(); };
     li.querySelector('.shape-del').onclick = (e) => { e.stopPropagation(); deleteShape(i); };
     list.appendChild(li);
   });

@@ -9,6 +9,7 @@ RA.state = {
   shapes: [],        // LabelMe shapes of the open task
   drawing: null,     // vertices [[x, y], ...] of the polygon being drawn
   selected: -1,      // index into shapes
+  relabel: false,    // the user picked the selection: a category click relabels it
   mouse: null,       // last mouse position, image pixels
   drag: null,        // {shape, vertex, before, moved}
   history: [], future: [], dirty: false,
@@ -180,12 +181,14 @@ canvas.addEventListener('mousedown', (e) => {
   }
   if (e.shiftKey) {
     s.selected = RA.hitShape(p);
+    s.relabel = s.selected >= 0;
     return RA.refresh();
   }
   const hit = hitVertex(p);
   if (hit && e.altKey) return RA.deleteVertex(hit.shape, hit.vertex);
   if (hit) {
     s.selected = hit.shape;
+    s.relabel = true;
     s.drag = { ...hit, before: RA.snapshot(), moved: false };
     canvas.classList.add('grab');
     return RA.refresh();
