@@ -1,0 +1,11 @@
+# Integration test of graphs/eval_propagation.yaml: runs the built `rir`
+# binary on the real APC scene and checks the files and the metric.
+if(NOT TARGET rir)
+  return()
+endif()
+rir_test(annotation_eval_propagation_test SOURCES eval_propagation_test.cc
+         DEPS rir_vision LABELS integration)
+add_dependencies(annotation_eval_propagation_test rir rir_plugin_sources
+                 rir_plugin_annotation rir_plugin_evaluation rir_plugin_core)
+target_compile_definitions(annotation_eval_propagation_test PRIVATE
+  RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
