@@ -139,6 +139,17 @@ try {
   assert.equal(doc.shapes[2].group_id, doc.shapes[0].group_id);
   assert.equal(doc.shapes[1].shape_type, 'polygon');
 
+  // Wheel zooms around the cursor (the image point under it stays put); 0 fits.
+  const fit = await page.evaluate(() => window.RA.state.view.scale);
+  const [cx, cy] = await toPage(160, 120);
+  await page.mouse.move(cx, cy);
+  await page.mouse.wheel(0, -400);
+  await page.waitForFunction((f) => window.RA.state.view.scale > f * 1.5, fit);
+  const [cx2, cy2] = await toPage(160, 120);
+  assert.ok(Math.hypot(cx2 - cx, cy2 - cy) < 1.5, `zoom moved the point to ${cx2},${cy2}`);
+  await page.keyboard.press('0');
+  assert.ok(Math.abs((await page.evaluate(() => window.RA.state.view.scale)) - fit) < 1e-9);
+
   // 6. N opens the next task; nothing was lost on the first.
   await page.keyboard.press('n');
   await page.waitForFunction(() => location.hash === '#cam1_000000');

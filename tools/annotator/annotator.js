@@ -261,6 +261,7 @@ document.addEventListener('keydown', (e) => {
   if (k === 'delete' || k === 'backspace') { e.preventDefault(); return deleteShape(s.selected); }
   if (k === 'n') return go(1);
   if (k === 'p') return go(-1);
+  if (k === '0') return RA.layout();
   if (k === 'g') { $('join-group').checked = !$('join-group').checked; return RA.refresh(); }
   if (/^[1-9]$/.test(k) && s.categories[+k - 1]) return pickCategory(s.categories[+k - 1]);
 });

@@ -217,6 +217,41 @@ window.addEventListener('mouseup', () => {
   RA.refresh();
 });
 
+// Zoom around the cursor (wheel) and pan (middle button, or Space + drag);
+// RA.layout() (key 0, resize, next task) fits the image again.
+canvas.addEventListener('wheel', (e) => {
+  const s = RA.state;
+  if (!s.image) return;
+  e.preventDefault();
+  const r = canvas.getBoundingClientRect();
+  const x = e.clientX - r.left, y = e.clientY - r.top;
+  const [ix, iy] = RA.toImage(x, y);
+  const factor = Math.exp(-e.deltaY * 0.0015);
+  s.view.scale = Math.min(Math.max(s.view.scale * factor, 0.05), 40);
+  s.view.ox = x - ix * s.view.scale;
+  s.view.oy = y - iy * s.view.scale;
+  RA.draw();
+}, { passive: false });
+
+let pan = null, spaceDown = false;
+window.addEventListener('keydown', (e) => { if (e.code === 'Space' && e.target === document.body) { spaceDown = true; e.preventDefault(); } });
+window.addEventListener('keyup', (e) => { if (e.code === 'Space') spaceDown = false; });
+canvas.addEventListener('mousedown', (e) => {
+  if (e.button === 1 || (e.button === 0 && spaceDown)) {
+    e.stopImmediatePropagation();
+    e.preventDefault();
+    pan = { x: e.clientX, y: e.clientY };
+  }
+}, { capture: true });
+window.addEventListener('mousemove', (e) => {
+  if (!pan) return;
+  RA.state.view.ox += e.clientX - pan.x;
+  RA.state.view.oy += e.clientY - pan.y;
+  pan = { x: e.clientX, y: e.clientY };
+  RA.draw();
+});
+window.addEventListener('mouseup', () => { pan = null; });
+
 canvas.addEventListener('mouseleave', () => { RA.state.mouse = null; RA.draw(); });
 canvas.addEventListener('contextmenu', (e) => e.preventDefault());
 window.addEventListener('resize', () => RA.layout());
