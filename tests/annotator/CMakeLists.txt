@@ -25,3 +25,6 @@ if(TARGET rir)
   set_tests_properties(annotator_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                        LABELS browser)
 endif()
+
+rir_benchmark(annotate_server_bench SOURCES annotate_server_bench.cc
+              DEPS rir_annotate rir_annotator_test_data)
