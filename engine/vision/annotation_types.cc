@@ -1,11 +1,10 @@
 #include "engine/vision/annotation_types.h"
 
-#include <cstdio>
-
 #include <yaml-cpp/yaml.h>
 
-#include "engine/runtime/report.h"
+#include <cstdio>
 
+#include "engine/runtime/report.h"
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
 #include "engine/vision/labelme.h"
@@ -15,8 +14,7 @@ namespace rir {
 std::string ImageKeyName(const ImageKey& key,
                          const std::vector<std::string>& camera_names) {
   char tick[32];
-  std::snprintf(tick, sizeof(tick), "%06lld",
-                static_cast<long long>(key.tick));
+  std::snprintf(tick, sizeof(tick), "%06lld", static_cast<long long>(key.tick));
   const std::string camera =
       key.camera >= 0 && key.camera < static_cast<int>(camera_names.size())
           ? camera_names[key.camera]
@@ -40,10 +38,10 @@ Status WriteLocalToGlobal(const InstanceAssociation& association,
       << YAML::BeginSeq;
   for (const auto& [key, map] : association.local_to_global) {
     const std::string name = ImageKeyName(key, association.camera_names);
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "camera"
-        << YAML::Value << name.substr(0, name.find('/')) << YAML::Key
-        << "tick" << YAML::Value << key.tick << YAML::Key
-        << "local_to_global" << YAML::Value << YAML::BeginMap;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "camera" << YAML::Value
+        << name.substr(0, name.find('/')) << YAML::Key << "tick" << YAML::Value
+        << key.tick << YAML::Key << "local_to_global" << YAML::Value
+        << YAML::BeginMap;
     for (const auto& [local, global] : map) {
       out << YAML::Key << local << YAML::Value << global;
     }
@@ -58,8 +56,7 @@ Status RegisterAnnotationTypes(TypeRegistry& registry) {
   association.key = TypeKey<InstanceAssociation>();
   association.human_name = "association of annotated polygons to instances";
   association.save = [](const Packet& packet, const std::string& path) {
-    StatusOr<const InstanceAssociation*> a =
-        packet.Get<InstanceAssociation>();
+    StatusOr<const InstanceAssociation*> a = packet.Get<InstanceAssociation>();
     if (!a.ok()) return a.status();
     return WriteLocalToGlobal(**a, path);
   };

@@ -11,10 +11,9 @@
 
 #include <cstdint>
 #include <map>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/packet.h"
 #include "engine/runtime/status.h"

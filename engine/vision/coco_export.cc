@@ -1,7 +1,6 @@
 // COCO JSON export of an AnnotationSet (declared in labelme.h).
 
 #include <algorithm>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 

@@ -26,13 +26,13 @@ Status CheckInputs(const cv::Mat& truth_ids, const cv::Mat& depth_m,
   }
   if (truth_ids.size() != depth_m.size() ||
       truth_ids.size() != predicted_ids.size()) {
-    return InvalidArgumentError(
-        image + ": sizes differ: ground truth " +
-        std::to_string(truth_ids.cols) + "x" + std::to_string(truth_ids.rows) +
-        ", depth " + std::to_string(depth_m.cols) + "x" +
-        std::to_string(depth_m.rows) + ", predicted " +
-        std::to_string(predicted_ids.cols) + "x" +
-        std::to_string(predicted_ids.rows));
+    return InvalidArgumentError(image + ": sizes differ: ground truth " +
+                                std::to_string(truth_ids.cols) + "x" +
+                                std::to_string(truth_ids.rows) + ", depth " +
+                                std::to_string(depth_m.cols) + "x" +
+                                std::to_string(depth_m.rows) + ", predicted " +
+                                std::to_string(predicted_ids.cols) + "x" +
+                                std::to_string(predicted_ids.rows));
   }
   return Status::Ok();
 }
@@ -89,9 +89,10 @@ LabelEvaluator::LabelEvaluator(InstanceTable truth, InstanceTable predicted,
       match_(std::move(match)),
       new_ids_(NewInstanceIds(truth_)) {}
 
-StatusOr<LabelScores> LabelEvaluator::Evaluate(
-    const cv::Mat& truth_ids, const cv::Mat& depth_m,
-    const cv::Mat& predicted_ids, const std::string& image) const {
+StatusOr<LabelScores> LabelEvaluator::Evaluate(const cv::Mat& truth_ids,
+                                               const cv::Mat& depth_m,
+                                               const cv::Mat& predicted_ids,
+                                               const std::string& image) const {
   RIR_RETURN_IF_ERROR(CheckInputs(truth_ids, depth_m, predicted_ids, image));
   LabelScores scores;
   // Looking categories up per pixel would dominate the cost; ids repeat in

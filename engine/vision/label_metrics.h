@@ -25,10 +25,9 @@
 
 #include <cstdint>
 #include <map>
+#include <opencv2/core.hpp>
 #include <set>
 #include <string>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"

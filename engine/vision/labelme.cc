@@ -3,10 +3,9 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "engine/runtime/report.h"
 #include "engine/vision/trajectory_io.h"
@@ -43,7 +42,8 @@ StatusOr<LabelMeShape> ShapeFromJson(const json& j, const std::string& where) {
     shape.shape_type = j["shape_type"].get<std::string>();
   }
   if (j.contains("group_id") && !j["group_id"].is_null()) {
-    if (!j["group_id"].is_number_integer() || j["group_id"].get<int64_t>() < 0 ||
+    if (!j["group_id"].is_number_integer() ||
+        j["group_id"].get<int64_t>() < 0 ||
         j["group_id"].get<int64_t>() > 1000000000) {
       return InvalidArgumentError(
           where + ": \"group_id\" must be null or a non-negative integer");
@@ -150,14 +150,14 @@ Status CheckLabelMe(const LabelMeDocument& doc, const std::string& source,
             p.y <= doc.image_height - 0.5)) {
         std::ostringstream msg;
         msg << where << ": points[" << k << "] = (" << p.x << ", " << p.y
-            << ") is outside the " << doc.image_width << "x"
-            << doc.image_height << " image";
+            << ") is outside the " << doc.image_width << "x" << doc.image_height
+            << " image";
         return InvalidArgumentError(msg.str());
       }
     }
     if (s.group_id >= 0) {
-      auto [it, inserted] = group_labels.emplace(
-          s.group_id, std::make_pair(s.label, i));
+      auto [it, inserted] =
+          group_labels.emplace(s.group_id, std::make_pair(s.label, i));
       if (!inserted && it->second.first != s.label) {
         return InvalidArgumentError(
             where + ": group_id " + std::to_string(s.group_id) + " is \"" +
@@ -253,8 +253,7 @@ StatusOr<RasterizedLabelMe> RasterizeLabelMe(const LabelMeDocument& doc,
                                              const std::string& source) {
   RIR_RETURN_IF_ERROR(CheckLabelMe(doc, source));
   RasterizedLabelMe out;
-  out.ids = cv::Mat(doc.image_height, doc.image_width, CV_32SC1,
-                    cv::Scalar(0));
+  out.ids = cv::Mat(doc.image_height, doc.image_width, CV_32SC1, cv::Scalar(0));
   std::map<int, int32_t> group_to_local;
   int32_t next = 1;
   constexpr int kShift = 3;  // 1/8 pixel vertex precision

@@ -23,10 +23,9 @@
 // nlohmann-json is an implementation detail: it stays out of this header.
 
 #include <map>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/annotation_types.h"

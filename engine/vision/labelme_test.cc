@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 namespace rir {
@@ -68,9 +67,9 @@ TEST(LabelMeTest, BadJsonNamesTheFile) {
 }
 
 TEST(LabelMeTest, PolygonWithTwoPointsNamesTheShape) {
-  ExpectError(ParseError(WithShape(
-                  R"({"label": "cup", "points": [[1, 1], [2, 2]]})")),
-              "task/a.json: shapes[1]: polygon \"cup\" has 2 points");
+  ExpectError(
+      ParseError(WithShape(R"({"label": "cup", "points": [[1, 1], [2, 2]]})")),
+      "task/a.json: shapes[1]: polygon \"cup\" has 2 points");
 }
 
 TEST(LabelMeTest, UnknownImageIsRefused) {
@@ -94,11 +93,15 @@ TEST(LabelMeTest, CoordinatesOutsideTheImageNameShapeAndPoint) {
 }
 
 TEST(LabelMeTest, OtherMalformedShapes) {
-  ExpectError(ParseError(WithShape(R"({"label": "", "points": [[1,1],[2,1],[2,2]]})")),
-              "shapes[1]: empty label");
-  ExpectError(ParseError(WithShape(R"({"label": "a", "points": [[1,1]], "shape_type": "circle"})")),
-              "shape_type \"circle\" is not supported");
-  ExpectError(ParseError(WithShape(R"({"label": "a", "points": [[1,"x"],[2,1],[2,2]]})")),
+  ExpectError(
+      ParseError(WithShape(R"({"label": "", "points": [[1,1],[2,1],[2,2]]})")),
+      "shapes[1]: empty label");
+  ExpectError(
+      ParseError(WithShape(
+          R"({"label": "a", "points": [[1,1]], "shape_type": "circle"})")),
+      "shape_type \"circle\" is not supported");
+  ExpectError(ParseError(WithShape(
+                  R"({"label": "a", "points": [[1,"x"],[2,1],[2,2]]})")),
               "shapes[1]: points[0] is not [x, y]");
   ExpectError(ParseError(WithShape(R"({"label": "book", "group_id": 0,
       "points": [[1,1],[2,1],[2,2]]}, {"label": "mug", "group_id": 0,
@@ -149,7 +152,7 @@ TEST(LabelMeTest, CocoExportHasOneAnnotationPerInstance) {
   EXPECT_EQ(coco["categories"].size(), 3u);
   ASSERT_EQ(coco["annotations"].size(), 2u);
   const nlohmann::json& mug = coco["annotations"][0];
-  EXPECT_EQ(mug["category_id"], 2);          // "mug" is the 2nd category
+  EXPECT_EQ(mug["category_id"], 2);           // "mug" is the 2nd category
   EXPECT_EQ(mug["segmentation"].size(), 2u);  // two polygons, one instance
   const nlohmann::json& book = coco["annotations"][1];
   EXPECT_EQ(book["category_id"], 1);
@@ -164,7 +167,8 @@ namespace rir {
 namespace {
 
 TEST(LabelMeTest, CanonicalCategoryMapsHumanSpellingsBack) {
-  const std::vector<std::string> list = {"coffee_mug", "box", "kleenex_tissue_box"};
+  const std::vector<std::string> list = {"coffee_mug", "box",
+                                         "kleenex_tissue_box"};
   EXPECT_EQ(CanonicalCategory("Coffee Mug", list), "coffee_mug");
   EXPECT_EQ(CanonicalCategory("  coffee-mugs ", list), "coffee_mug");
   EXPECT_EQ(CanonicalCategory("BOXES", list), "box");

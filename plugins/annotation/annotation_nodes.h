@@ -7,10 +7,12 @@
 
 namespace rir::annotation {
 
-Status RegisterSelectViews(NodeRegistry& registry);         // SelectViews
-Status RegisterSimulatedAnnotator(NodeRegistry& registry);  // SimulatedAnnotator
-Status RegisterAssociateInstances(NodeRegistry& registry);  // AssociateInstances
-Status RegisterPropagateLabels(NodeRegistry& registry);     // PropagateLabels
-Status RegisterWriteResults(NodeRegistry& registry);        // WriteResults
+Status RegisterSelectViews(NodeRegistry& registry);  // SelectViews
+Status RegisterSimulatedAnnotator(
+    NodeRegistry& registry);  // SimulatedAnnotator
+Status RegisterAssociateInstances(
+    NodeRegistry& registry);                             // AssociateInstances
+Status RegisterPropagateLabels(NodeRegistry& registry);  // PropagateLabels
+Status RegisterWriteResults(NodeRegistry& registry);     // WriteResults
 
 }  // namespace rir::annotation

@@ -79,13 +79,13 @@ class AssociateInstances : public Node {
     c.Input(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe annotations"));
     c.Output(SidePort<InstanceAssociation>("ASSOCIATION",
                                            "local -> global ids per image"));
-    c.Output(SidePort<LabelMapSet>("LABELS",
-                                   "annotated images in global ids"));
+    c.Output(SidePort<LabelMapSet>("LABELS", "annotated images in global ids"));
     c.params.Int("min_pixels", 50, "co-occurrences a pair must exceed")
         .Range(0, 100000000)
         .Units("px");
-    c.params.Double("max_relative_depth_diff", 0.03,
-                    "warped vs target depth agreement")
+    c.params
+        .Double("max_relative_depth_diff", 0.03,
+                "warped vs target depth agreement")
         .Range(1e-4, 1.0);
     c.params.StringList("unmovable", {"floor", "wall", "ceiling"},
                         "categories that are not movable");
@@ -140,8 +140,8 @@ class AssociateInstances : public Node {
         const Annotated& b = images[ib];
         RIR_RETURN_IF_ERROR(WarpView(
             *a.view->camera, a.view->world_from_camera, a.view->image->depth,
-            cv::Mat(), a.raster.ids, *b.view->camera,
-            b.view->world_from_camera, options, &warped));
+            cv::Mat(), a.raster.ids, *b.view->camera, b.view->world_from_camera,
+            options, &warped));
         std::map<std::pair<int32_t, int32_t>, int64_t> counts;
         const cv::Mat& depth_b = b.view->image->depth;
         for (int r = 0; r < depth_b.rows; ++r) {
@@ -150,7 +150,8 @@ class AssociateInstances : public Node {
           const int32_t* lw = warped.labels.ptr<int32_t>(r);
           const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
           for (int c = 0; c < depth_b.cols; ++c) {
-            if (lw[c] == 0 || lb[c] == 0 || !(db[c] > 0.0f) || !(dw[c] > 0.0f)) {
+            if (lw[c] == 0 || lb[c] == 0 || !(db[c] > 0.0f) ||
+                !(dw[c] > 0.0f)) {
               continue;
             }
             if (std::abs(dw[c] - db[c]) > max_diff * db[c]) continue;
@@ -216,7 +217,8 @@ class AssociateInstances : public Node {
     ctx.AddCounter("accepted_pairs", static_cast<double>(out.accepted_pairs));
     const std::string& dir = p.GetString("path");
     if (!dir.empty()) {
-      RIR_RETURN_IF_ERROR(WriteLocalToGlobal(out, dir + "/local_to_global.yaml"));
+      RIR_RETURN_IF_ERROR(
+          WriteLocalToGlobal(out, dir + "/local_to_global.yaml"));
     }
     RIR_RETURN_IF_ERROR(ctx.Emit("LABELS", std::move(labels)));
     return ctx.Emit("ASSOCIATION", std::move(out));

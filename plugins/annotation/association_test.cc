@@ -88,7 +88,9 @@ class AssociationTest : public ::testing::Test {
     runner.SetSide("ANNOTATIONS", Packet::Make(set));
     runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
     RIR_RETURN_IF_ERROR(runner.Run());
-    return *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>()
+    return *runner.Outputs("ASSOCIATION")
+                .at(0)
+                .Get<InstanceAssociation>()
                 .value();
   }
   // Ground-truth ids each global id covers in the annotated images.
@@ -103,7 +105,8 @@ class AssociationTest : public ::testing::Test {
         std::map<int32_t, int> votes;
         for (int v = 0; v < truth.rows; ++v) {
           for (int u = 0; u < truth.cols; ++u) {
-            if (r.ids.at<int32_t>(v, u) == local) ++votes[truth.at<int32_t>(v, u)];
+            if (r.ids.at<int32_t>(v, u) == local)
+              ++votes[truth.at<int32_t>(v, u)];
           }
         }
         int32_t best = 0;

@@ -14,8 +14,8 @@ const View* FrameViews::Find(const ImageKey& key) const {
 }
 
 void AddViewPorts(NodeContract& c) {
-  c.Input(StreamPort<RigFrame>("FRAMES", "RGB-D frames of the place")
-              .Collect());
+  c.Input(
+      StreamPort<RigFrame>("FRAMES", "RGB-D frames of the place").Collect());
   c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with"));
   c.Input(SidePort<Trajectory>(
               "TRAJECTORY",
@@ -28,7 +28,8 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   FrameViews out;
   RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
   out.rig = *rig;
-  for (const Camera& cam : out.rig.cameras) out.camera_names.push_back(cam.name);
+  for (const Camera& cam : out.rig.cameras)
+    out.camera_names.push_back(cam.name);
   const Trajectory* trajectory = nullptr;
   if (ctx.IsConnected("TRAJECTORY")) {
     RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>("TRAJECTORY"));
@@ -49,7 +50,8 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
       // pose made up from distant neighbours would warp labels wrongly.
       world_from_base = trajectory->Interpolate(frame->timestamp_s, 0.2);
       if (!world_from_base) {
-        return NotFoundError(where + ": no trajectory pose within 0.2 s of t = " +
+        return NotFoundError(where +
+                             ": no trajectory pose within 0.2 s of t = " +
                              std::to_string(frame->timestamp_s) + " s");
       }
     }

@@ -5,8 +5,9 @@
 #include "engine/vision/vision_types_io.h"
 #include "plugins/annotation/annotation_nodes.h"
 
-RIR_PLUGIN("annotation: view selection, simulated annotator, instance "
-           "association, label propagation") {
+RIR_PLUGIN(
+    "annotation: view selection, simulated annotator, instance "
+    "association, label propagation") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterSelectViews(registry));

@@ -45,8 +45,9 @@ class PropagateLabels : public Node {
     AddViewPorts(c);
     c.Input(SidePort<LabelMapSet>("LABELS", "annotated images, global ids"));
     c.Output(SidePort<LabelMapSet>("PROPAGATED", "a label map per image"));
-    c.params.Double("max_relative_depth_diff", 0.03,
-                    "warped vs target depth agreement")
+    c.params
+        .Double("max_relative_depth_diff", 0.03,
+                "warped vs target depth agreement")
         .Range(1e-4, 1.0);
     c.params.Double("max_color_diff", 40.0, "mean absolute BGR difference")
         .Range(0.0, 255.0);
@@ -54,8 +55,9 @@ class PropagateLabels : public Node {
         .Range(1, 100000);
     c.params.Bool("include_annotated", true,
                   "also output the annotated images");
-    c.params.Double("max_source_distance_m", 0.0,
-                    "only annotated cameras this close; 0: any")
+    c.params
+        .Double("max_source_distance_m", 0.0,
+                "only annotated cameras this close; 0: any")
         .Range(0.0, 1e6)
         .Units("m");
     return c;
@@ -70,9 +72,9 @@ class PropagateLabels : public Node {
     for (const auto& [key, ids] : annotated->ids) {
       const View* v = views.Find(key);
       if (v == nullptr) {
-        return InvalidArgumentError(
-            "LABELS: image " + ImageKeyName(key, views.camera_names) +
-            " is not among the frames");
+        return InvalidArgumentError("LABELS: image " +
+                                    ImageKeyName(key, views.camera_names) +
+                                    " is not among the frames");
       }
       if (ids.size() != v->image->depth.size() || ids.type() != CV_32SC1) {
         return InvalidArgumentError(
@@ -101,10 +103,9 @@ class PropagateLabels : public Node {
       const cv::Mat& color = target.image->color;
       std::vector<cv::Mat> votes;
       for (const View* source : sources) {
-        if (max_dist > 0.0 &&
-            (source->world_from_camera.translation -
-             target.world_from_camera.translation)
-                    .norm() > max_dist) {
+        if (max_dist > 0.0 && (source->world_from_camera.translation -
+                               target.world_from_camera.translation)
+                                      .norm() > max_dist) {
           continue;
         }
         RIR_RETURN_IF_ERROR(WarpView(

@@ -56,9 +56,8 @@ TEST_F(SelectViewsTest, PicksTheTwoFarViewsAndStops) {
       testing::LookAt({0.0, 3.0, 1.0}, {2.1, 3.0, 1.0}),
       testing::LookAt({0.0, 0.0, 1.0}, {-2.0, 0.0, 1.0})};
   for (size_t i = 0; i < poses.size(); ++i) {
-    runner.AddInput("FRAMES",
-                    Packet::Make(RenderFrame(boxes, rig, poses[i], i), i,
-                                 i / 30.0));
+    runner.AddInput("FRAMES", Packet::Make(RenderFrame(boxes, rig, poses[i], i),
+                                           i, i / 30.0));
   }
   runner.SetSide("RIG", Packet::Make(rig));
   Status run = runner.Run();
@@ -73,9 +72,10 @@ TEST_F(SelectViewsTest, PicksTheTwoFarViewsAndStops) {
   EXPECT_EQ(sel.covered_after.back(), sel.total_surface_voxels);
   EXPECT_LT(sel.covered_after[0], sel.covered_after[1]);
   // The top view exists and is a real image.
-  const std::string png = (std::filesystem::temp_directory_path() /
-                           ("rir_select_" + std::to_string(::getpid()) + ".png"))
-                              .string();
+  const std::string png =
+      (std::filesystem::temp_directory_path() /
+       ("rir_select_" + std::to_string(::getpid()) + ".png"))
+          .string();
   StatusOr<cv::Mat> image = ReadColorImage(png);
   ASSERT_TRUE(image.ok()) << image.status();
   EXPECT_GT(image->cols, 100);
@@ -96,8 +96,8 @@ TEST_F(SelectViewsTest, MinGainAndMaxViewsStopEarlier) {
                       extra + "}");
     ASSERT_TRUE(runner.status().ok()) << runner.status();
     for (size_t i = 0; i < poses.size(); ++i) {
-      runner.AddInput("FRAMES",
-                      Packet::Make(RenderFrame(boxes, rig, poses[i], i), i, 0.0));
+      runner.AddInput(
+          "FRAMES", Packet::Make(RenderFrame(boxes, rig, poses[i], i), i, 0.0));
     }
     runner.SetSide("RIG", Packet::Make(rig));
     ASSERT_TRUE(runner.Run().ok());
@@ -114,8 +114,8 @@ TEST_F(SelectViewsTest, MinGainAndMaxViewsStopEarlier) {
 
 TEST_F(SelectViewsTest, FrameWithoutPoseIsAnErrorNamingTheTick) {
   const Rig rig = TestRig();
-  RigFrame frame = RenderFrame(TwoBoxes(), rig,
-                               testing::LookAt({0, 0, 1}, {1, 0, 1}), 7);
+  RigFrame frame =
+      RenderFrame(TwoBoxes(), rig, testing::LookAt({0, 0, 1}, {1, 0, 1}), 7);
   frame.world_from_base.reset();
   frame.world_from_camera = {std::nullopt};
   NodeRunner runner("type: annotation/SelectViews");

@@ -30,10 +30,9 @@
 //     params: {ticks: [0, 5]}
 
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
-
-#include <opencv2/imgproc.hpp>
 
 #include "engine/vision/labelme.h"
 #include "plugins/annotation/annotation_nodes.h"
@@ -81,8 +80,8 @@ class SimulatedAnnotator : public Node {
                    "careful human.");
     AddViewPorts(c);
     c.Input(SidePort<InstanceTable>("TRUTH", "ground-truth instance table"));
-    c.Input(SidePort<ImageSelection>("SELECTION", "images to annotate")
-                .Optional());
+    c.Input(
+        SidePort<ImageSelection>("SELECTION", "images to annotate").Optional());
     c.Output(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents"));
     c.params.NumberList("ticks", {}, "ticks to annotate without SELECTION");
     c.params.Double("simplify_px", 1.0, "polygon simplification tolerance")
@@ -137,7 +136,8 @@ class SimulatedAnnotator : public Node {
     set.categories = p.GetStrings("categories");
     if (set.categories.empty()) {
       std::set<std::string> names;
-      for (const auto& [id, info] : truth->instances) names.insert(info.category);
+      for (const auto& [id, info] : truth->instances)
+        names.insert(info.category);
       set.categories.assign(names.begin(), names.end());
     }
     for (const ImageKey& key : keys) {
@@ -151,8 +151,7 @@ class SimulatedAnnotator : public Node {
         return FailedPreconditionError(
             name + ": no ground-truth labels to annotate from");
       }
-      RIR_ASSIGN_OR_RETURN(LabelMeDocument doc,
-                           Draw(*view, *truth, name, p));
+      RIR_ASSIGN_OR_RETURN(LabelMeDocument doc, Draw(*view, *truth, name, p));
       ctx.AddCounter("shapes", static_cast<double>(doc.shapes.size()));
       set.images[key] = std::move(doc);
     }
@@ -171,7 +170,8 @@ class SimulatedAnnotator : public Node {
     std::mt19937 rng(static_cast<uint32_t>(p.GetInt("seed")) * 7919u +
                      static_cast<uint32_t>(view.key.tick) * 31u +
                      static_cast<uint32_t>(view.key.camera));
-    std::normal_distribution<double> noise(0.0, p.GetDouble("boundary_noise_px"));
+    std::normal_distribution<double> noise(0.0,
+                                           p.GetDouble("boundary_noise_px"));
     const double min_area = static_cast<double>(p.GetInt("min_area_px"));
     // Instances by pixel count, largest first.
     std::map<int32_t, int> area;
@@ -195,9 +195,9 @@ class SimulatedAnnotator : public Node {
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(ids == id, contours, cv::RETR_EXTERNAL,
                        cv::CHAIN_APPROX_NONE);
-      const std::string label =
-          p.GetBool("name_variation") ? VaryName(info->category, rng)
-                                      : info->category;
+      const std::string label = p.GetBool("name_variation")
+                                    ? VaryName(info->category, rng)
+                                    : info->category;
       bool drawn = false;
       for (const std::vector<cv::Point>& contour : contours) {
         if (cv::contourArea(contour) + contour.size() / 2.0 < min_area) {

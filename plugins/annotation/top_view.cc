@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "engine/vision/image_io.h"
@@ -28,7 +27,8 @@ Status WriteTopView(const FrameViews& views, const std::vector<size_t>& picked,
   const double extent_m = std::max(hi.x() - lo.x(), hi.y() - lo.y());
   const double px_per_m = 1000.0 / extent_m;
   const int width = std::max(1, static_cast<int>((hi.x() - lo.x()) * px_per_m));
-  const int height = std::max(1, static_cast<int>((hi.y() - lo.y()) * px_per_m));
+  const int height =
+      std::max(1, static_cast<int>((hi.y() - lo.y()) * px_per_m));
   cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   auto pixel = [&](const Eigen::Vector3d& p) {
     return cv::Point(static_cast<int>((p.x() - lo.x()) * px_per_m),
@@ -56,8 +56,8 @@ Status WriteTopView(const FrameViews& views, const std::vector<size_t>& picked,
   for (size_t i : picked) {
     const View& v = views.views[i];
     const Eigen::Vector3d c = v.world_from_camera.translation;
-    Eigen::Vector3d ahead =
-        c + v.world_from_camera.rotation * Eigen::Vector3d(0, 0, 0.03 * extent_m);
+    Eigen::Vector3d ahead = c + v.world_from_camera.rotation *
+                                    Eigen::Vector3d(0, 0, 0.03 * extent_m);
     cv::line(image, pixel(c), pixel(ahead), cv::Scalar(200, 60, 0), 2,
              cv::LINE_AA);
     cv::circle(image, pixel(c), 4, cv::Scalar(200, 60, 0), cv::FILLED,

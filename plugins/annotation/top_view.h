@@ -5,10 +5,9 @@
 // first camera), and the selected views (blue dots with a line along the
 // viewing direction). North-up: +y of the world is up in the image.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "engine/runtime/status.h"
 #include "plugins/annotation/frame_views.h"

@@ -59,10 +59,10 @@ class WriteResults : public Node {
     c.Input(SidePort<LabelMapSet>("LABELS", "label maps").Optional());
     c.Input(SidePort<InstanceAssociation>("ASSOCIATION", "local -> global")
                 .Optional());
-    c.Input(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents")
-                .Optional());
-    c.Input(SidePort<ImageSelection>("SELECTION", "selected images")
-                .Optional());
+    c.Input(
+        SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents").Optional());
+    c.Input(
+        SidePort<ImageSelection>("SELECTION", "selected images").Optional());
     c.params.Path("path", "", "output folder").Required();
     return c;
   }
@@ -83,7 +83,8 @@ class WriteResults : public Node {
     if (ctx.IsConnected("ASSOCIATION")) {
       RIR_ASSIGN_OR_RETURN(const InstanceAssociation* a,
                            ctx.Input<InstanceAssociation>("ASSOCIATION"));
-      RIR_RETURN_IF_ERROR(WriteLocalToGlobal(*a, dir + "/local_to_global.yaml"));
+      RIR_RETURN_IF_ERROR(
+          WriteLocalToGlobal(*a, dir + "/local_to_global.yaml"));
       cameras = a->camera_names;
       any = true;
     }
@@ -102,7 +103,8 @@ class WriteResults : public Node {
     if (ctx.IsConnected("SELECTION")) {
       RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
                            ctx.Input<ImageSelection>("SELECTION"));
-      RIR_RETURN_IF_ERROR(WriteSelection(*sel, cameras, dir + "/selection.yaml"));
+      RIR_RETURN_IF_ERROR(
+          WriteSelection(*sel, cameras, dir + "/selection.yaml"));
       any = true;
     }
     if (!any) {

@@ -31,7 +31,6 @@
 
 #include <cmath>
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "engine/runtime/node.h"
@@ -117,11 +116,11 @@ class LabelMetrics : public Node {
       const RigFrame& f = *it->second;
       if (static_cast<int>(f.labels.size()) <= key.camera ||
           !f.labels[key.camera]) {
-        return FailedPreconditionError(
-            "PREDICTED: image " + name + " has no ground-truth labels");
+        return FailedPreconditionError("PREDICTED: image " + name +
+                                       " has no ground-truth labels");
       }
-      items.push_back({key, &f.labels[key.camera]->ids,
-                       &f.images[key.camera].depth, &ids});
+      items.push_back(
+          {key, &f.labels[key.camera]->ids, &f.images[key.camera].depth, &ids});
     }
     LabelMatch match;
     if (ctx.params().GetString("match") == "overlap") {
@@ -147,10 +146,10 @@ class LabelMetrics : public Node {
       per_image.push_back(j);
     }
     const std::string summary =
-        "instance recall " + Percent(place.instance.recall()) +
-        " precision " + Percent(place.instance.precision()) +
-        ", category recall " + Percent(place.category.recall()) +
-        " precision " + Percent(place.category.precision()) + " (" +
+        "instance recall " + Percent(place.instance.recall()) + " precision " +
+        Percent(place.instance.precision()) + ", category recall " +
+        Percent(place.category.recall()) + " precision " +
+        Percent(place.category.precision()) + " (" +
         std::to_string(items.size()) + " images, " +
         std::to_string(place.instance.evaluated) + " px)";
     ctx.AddCounter("images", static_cast<double>(items.size()));

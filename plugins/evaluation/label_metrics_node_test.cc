@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "engine/runtime/node_runner.h"
@@ -53,7 +52,8 @@ class LabelMetricsNodeTest : public testing::Test {
     set.camera_names = {rig_.cameras[0].name};
     for (const RigFrame& f : frames_) {
       cv::Mat ids = f.labels[0]->ids.clone();
-      ids.forEach<int32_t>([relabel](int32_t& v, const int*) { v = relabel(v); });
+      ids.forEach<int32_t>(
+          [relabel](int32_t& v, const int*) { v = relabel(v); });
       set.ids[ImageKey{f.tick, 0}] = ids;
     }
     for (const auto& [id, info] : truth_.instances) {
@@ -65,8 +65,9 @@ class LabelMetricsNodeTest : public testing::Test {
   }
   StatusOr<nlohmann::json> Run(const LabelMapSet& predicted,
                                const std::string& match) {
-    const fs::path report = fs::temp_directory_path() /
-                            ("rir_metrics_" + std::to_string(::getpid()) + ".json");
+    const fs::path report =
+        fs::temp_directory_path() /
+        ("rir_metrics_" + std::to_string(::getpid()) + ".json");
     NodeRunner runner("type: evaluation/LabelMetrics\nparams: {match: " +
                       match + ", report_path: \"" + report.string() + "\"}");
     if (!runner.status().ok()) return runner.status();
@@ -107,12 +108,15 @@ TEST_F(LabelMetricsNodeTest, TruthAgainstItselfIsPerfect) {
 TEST_F(LabelMetricsNodeTest, ForeignIdsNeedOverlapMatching) {
   StatusOr<nlohmann::json> identity = Run(FromTruth(Shifted), "identity");
   ASSERT_TRUE(identity.ok()) << identity.status();
-  EXPECT_DOUBLE_EQ((*identity)["place"]["instance"]["recall"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ((*identity)["place"]["instance"]["recall"].get<double>(),
+                   0.0);
   // Categories still match: the category level does not depend on ids.
-  EXPECT_DOUBLE_EQ((*identity)["place"]["category"]["recall"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ((*identity)["place"]["category"]["recall"].get<double>(),
+                   1.0);
   StatusOr<nlohmann::json> overlap = Run(FromTruth(Shifted), "overlap");
   ASSERT_TRUE(overlap.ok()) << overlap.status();
-  EXPECT_DOUBLE_EQ((*overlap)["place"]["instance"]["recall"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ((*overlap)["place"]["instance"]["recall"].get<double>(),
+                   1.0);
 }
 
 TEST_F(LabelMetricsNodeTest, NoPredictionHasZeroRecallAndNoPrecision) {

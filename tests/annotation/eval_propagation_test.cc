@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "engine/vision/image_io.h"
@@ -45,7 +44,8 @@ TEST(EvalPropagationTest, ApcTwoAnnotatedViews) {
     std::snprintf(name, sizeof(name), "labels/cam0/%06d.png", tick);
     EXPECT_EQ(fs::exists(out / name), tick != 0 && tick != 5) << name;
   }
-  StatusOr<cv::Mat> labels = ReadLabelImage((out / "labels/cam0/000001.png").string());
+  StatusOr<cv::Mat> labels =
+      ReadLabelImage((out / "labels/cam0/000001.png").string());
   ASSERT_TRUE(labels.ok()) << labels.status();
   EXPECT_GT(cv::countNonZero(*labels), 10000);
   StatusOr<InstanceTable> table =
