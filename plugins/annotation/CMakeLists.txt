@@ -18,3 +18,9 @@ foreach(test_src ${annotation_tests})
     DEPS rir_vision LABELS plugins)
   add_dependencies(annotation_${test_name} rir_plugin_annotation)
 endforeach()
+
+# Stage cost on the real APC scene (see the file comment for the command).
+rir_benchmark(annotation_bench SOURCES annotation_bench.cc DEPS rir_vision)
+if(TARGET annotation_bench)
+  add_dependencies(annotation_bench rir_plugin_annotation)
+endif()
