@@ -61,9 +61,12 @@ inline Probe& GetProbe() {
 
 // Burns CPU for about `units` * 1 µs-ish of work; never sleeps.
 inline int64_t BusyWork(int64_t units) {
-  volatile int64_t acc = 0;
-  for (int64_t i = 0; i < units * 200; ++i) acc = acc + (i ^ (acc >> 3));
-  return acc;
+  // Unsigned: the mix wraps on purpose (signed overflow would be UB).
+  volatile uint64_t acc = 0;
+  for (int64_t i = 0; i < units * 200; ++i) {
+    acc = acc + (static_cast<uint64_t>(i) ^ (acc >> 3));
+  }
+  return static_cast<int64_t>(acc);
 }
 
 // Source: emits the tick number (int64) for ticks < count, then Stop.
