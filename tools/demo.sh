@@ -46,7 +46,7 @@ fi
 
 echo
 echo "== recall / precision (paper §7 metric, percent) =="
-printf "%-34s %s\n" "demo place, propagated train labels" "$(cat "$OUT/train_result/summary.txt")"
+printf "%-36s %s\n" "demo place, propagated train labels" "$(cat "$OUT/train_result/summary.txt")"
 if [ -f "$OUT/apc/summary.txt" ]; then
-  printf "%-34s %s\n" "APC scene (real), 2 views labelled" "$(cat "$OUT/apc/summary.txt")"
+  printf "%-36s %s\n" "APC scene (real), 2 views labelled" "$(cat "$OUT/apc/summary.txt")"
 fi
