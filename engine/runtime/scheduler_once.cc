@@ -12,24 +12,6 @@ namespace rir::internal {
 
 namespace {
 
-class OnceSink : public EmitSink {
- public:
-  OnceSink(RunState* state, int node) : state_(state), node_(node) {}
-  Status EmitStream(int, Packet) override {
-    return FailedPreconditionError("once-called nodes have no stream outputs");
-  }
-  Status EmitSide(int out, Packet packet) override {
-    return state_->SetSide(node_, out, std::move(packet));
-  }
-  void SetExpectedTicks(int64_t total) override {
-    state_->RaiseExpectedTicks(total);
-  }
-
- private:
-  RunState* state_;
-  int node_;
-};
-
 Status RunOnce(RunState* state, int i) {
   RIR_RETURN_IF_ERROR(state->Open(i));
   const PlanNode& pn = state->plan.nodes[i];
@@ -47,7 +29,7 @@ Status RunOnce(RunState* state, int i) {
       ++packets_in;
     }
   }
-  OnceSink sink(state, i);
+  SideSink sink(state, i);
   CallContext ctx(pn.vn->params, pn.name, pn.ports, kSideTick, 0.0,
                   inputs.data(), collected.data(), &sink);
   ctx.set_streams_allowed(false);

@@ -167,28 +167,12 @@ void RunState::RaiseExpectedTicks(int64_t total) {
   }
 }
 
-namespace {
-
-// Sink of once-called nodes and of Open/Close: side outputs only.
-class SideSink : public EmitSink {
- public:
-  SideSink(RunState* state, int node) : state_(state), node_(node) {}
-  Status EmitStream(int, Packet) override {
-    return FailedPreconditionError("stream output outside Process");
-  }
-  Status EmitSide(int out, Packet packet) override {
-    return state_->SetSide(node_, out, std::move(packet));
-  }
-  void SetExpectedTicks(int64_t total) override {
-    state_->RaiseExpectedTicks(total);
-  }
-
- private:
-  RunState* state_;
-  int node_;
-};
-
-}  // namespace
+Status SideSink::EmitSide(int out, Packet packet) {
+  return state_->SetSide(node_, out, std::move(packet));
+}
+void SideSink::SetExpectedTicks(int64_t total) {
+  state_->RaiseExpectedTicks(total);
+}
 
 std::vector<const Packet*> RunState::SideInputPointers(int node) const {
   const std::vector<Packet>& sides = side_inputs[node];

@@ -108,4 +108,21 @@ Status RunPipeline(RunState* state, int64_t* ticks_done);
 int CurrentThreadIndex();
 void SetCurrentThreadIndex(int index);
 
+// Sink of once-called nodes (side nodes, collectors) and of Open/Close:
+// side outputs only; a stream emission is refused.
+class SideSink : public EmitSink {
+ public:
+  SideSink(RunState* state, int node) : state_(state), node_(node) {}
+  Status EmitStream(int, Packet) override {
+    return FailedPreconditionError(
+        "stream output outside a per-tick Process call");
+  }
+  Status EmitSide(int out, Packet packet) override;
+  void SetExpectedTicks(int64_t total) override;
+
+ private:
+  RunState* state_;
+  int node_;
+};
+
 }  // namespace rir::internal
