@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,6 +117,16 @@ StatusOr<std::string> DetectDatasetFormat(const std::string& path);
 StatusOr<std::unique_ptr<DatasetReader>> OpenDataset(
     const std::string& path, const DatasetOptions& options,
     const std::string& format = "auto");
+
+// For reader implementations: constructs a `Reader` (a DatasetReader with
+// `Status Open(path, options)`) and opens it.
+template <typename Reader>
+StatusOr<std::unique_ptr<DatasetReader>> MakeOpenedReader(
+    const std::string& path, const DatasetOptions& options) {
+  auto reader = std::make_unique<Reader>();
+  RIR_RETURN_IF_ERROR(reader->Open(path, options));
+  return std::unique_ptr<DatasetReader>(std::move(reader));
+}
 
 // The readers, one per format (reader_<format>.cc).
 StatusOr<std::unique_ptr<DatasetReader>> OpenRigSequence(

@@ -273,9 +273,7 @@ class ApcReader : public DatasetReader {
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenApc(
     const std::string& path, const DatasetOptions& options) {
-  auto reader = std::make_unique<ApcReader>();
-  RIR_RETURN_IF_ERROR(reader->Open(path, options));
-  return std::unique_ptr<DatasetReader>(std::move(reader));
+  return MakeOpenedReader<ApcReader>(path, options);
 }
 
 }  // namespace rir

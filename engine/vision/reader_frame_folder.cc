@@ -107,9 +107,7 @@ class FrameFolderReader : public DatasetReader {
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenFrameFolder(
     const std::string& path, const DatasetOptions& options) {
-  auto reader = std::make_unique<FrameFolderReader>();
-  RIR_RETURN_IF_ERROR(reader->Open(path, options));
-  return std::unique_ptr<DatasetReader>(std::move(reader));
+  return MakeOpenedReader<FrameFolderReader>(path, options);
 }
 
 }  // namespace rir

@@ -103,9 +103,7 @@ class IclReader : public DatasetReader {
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenIcl(
     const std::string& path, const DatasetOptions& options) {
-  auto reader = std::make_unique<IclReader>();
-  RIR_RETURN_IF_ERROR(reader->Open(path, options));
-  return std::unique_ptr<DatasetReader>(std::move(reader));
+  return MakeOpenedReader<IclReader>(path, options);
 }
 
 }  // namespace rir

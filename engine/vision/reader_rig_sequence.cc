@@ -151,9 +151,7 @@ class RigSequenceReader : public DatasetReader {
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenRigSequence(
     const std::string& path, const DatasetOptions& options) {
-  auto reader = std::make_unique<RigSequenceReader>();
-  RIR_RETURN_IF_ERROR(reader->Open(path, options));
-  return std::unique_ptr<DatasetReader>(std::move(reader));
+  return MakeOpenedReader<RigSequenceReader>(path, options);
 }
 
 }  // namespace rir

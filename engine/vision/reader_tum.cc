@@ -159,9 +159,7 @@ class TumReader : public DatasetReader {
 
 StatusOr<std::unique_ptr<DatasetReader>> OpenTumRgbd(
     const std::string& path, const DatasetOptions& options) {
-  auto reader = std::make_unique<TumReader>();
-  RIR_RETURN_IF_ERROR(reader->Open(path, options));
-  return std::unique_ptr<DatasetReader>(std::move(reader));
+  return MakeOpenedReader<TumReader>(path, options);
 }
 
 }  // namespace rir
