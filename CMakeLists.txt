@@ -41,13 +41,14 @@ set(RIR_OCTOMAP_VERSION "none")
 if(NOT RIR_ENGINE_ONLY)
   find_package(Eigen3 REQUIRED NO_MODULE)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
-  find_package(Ceres QUIET)
+  # Ceres: sfm plugin (required: a missing install must fail, not skip SfM).
+  find_package(Ceres REQUIRED)
+  # OctoMap: no code uses it yet (background model, paper §5.1); recorded in
+  # the plugin ABI header when present.
   find_package(octomap QUIET)
   set(RIR_EIGEN_VERSION "${Eigen3_VERSION}")
   set(RIR_OPENCV_VERSION "${OpenCV_VERSION}")
-  if(Ceres_FOUND)
-    set(RIR_CERES_VERSION "${Ceres_VERSION}")
-  endif()
+  set(RIR_CERES_VERSION "${Ceres_VERSION}")
   if(octomap_FOUND)
     set(RIR_OCTOMAP_VERSION "${octomap_VERSION}")
   endif()

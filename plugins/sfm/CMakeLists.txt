@@ -2,11 +2,6 @@
 # The algorithms live in a static library (rir_sfm_core) so that unit tests,
 # benchmarks and the plugin module link the same code; Ceres stays private
 # to its .cc files.
-if(NOT Ceres_FOUND)
-  message(WARNING "plugins/sfm needs Ceres (libceres-dev); sfm not built")
-  return()
-endif()
-
 add_library(rir_sfm_core STATIC
   bundle_adjustment.cc keypoints.cc panoramic_sfm.cc sfm_report.cc
   vocabulary.cc)
