@@ -94,18 +94,12 @@ Status RunReport::WriteJson(const std::string& path) const {
   return status.ok() ? status : status.WithContext("writing run report");
 }
 
-void FillTimings(std::vector<double> d, NodeStats* stats) {
-  stats->calls = static_cast<int64_t>(d.size());
-  stats->total_s = stats->median_s = stats->p95_s = stats->max_s = 0;
-  if (d.empty()) return;
-  std::sort(d.begin(), d.end());
-  for (double x : d) stats->total_s += x;
-  const size_t n = d.size();
-  stats->median_s = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
-  // Nearest rank: the smallest duration >= 95% of the calls.
-  const size_t rank = std::max<size_t>((95 * n + 99) / 100, 1);
-  stats->p95_s = d[rank - 1];
-  stats->max_s = d.back();
+void FillTimings(const DurationStats& d, NodeStats* stats) {
+  stats->calls = d.count();
+  stats->total_s = d.total_s();
+  stats->median_s = d.Median();
+  stats->p95_s = d.P95();
+  stats->max_s = d.max_s();
 }
 
 int64_t PeakRssBytes() {

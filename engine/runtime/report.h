@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/runtime/duration_stats.h"
 #include "engine/runtime/status.h"
 
 namespace rir {
@@ -41,8 +42,8 @@ struct RunReport {
 };
 
 // Sets calls, total_s, median_s, p95_s (nearest rank) and max_s of `stats`
-// from per-call durations in seconds (all zero when empty).
-void FillTimings(std::vector<double> durations_s, NodeStats* stats);
+// from the recorded per-call durations (all zero when empty).
+void FillTimings(const DurationStats& durations, NodeStats* stats);
 
 // Peak resident set size of this process, in bytes (0 if unknown).
 int64_t PeakRssBytes();

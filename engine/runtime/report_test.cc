@@ -95,8 +95,8 @@ TEST(ReportTest, JsonHasEveryField) {
 
 TEST(ReportTest, TimingsOfKnownDurations) {
   // 1..100 ms, shuffled: the order of calls must not matter.
-  std::vector<double> d;
-  for (int i = 100; i >= 1; --i) d.push_back(((i * 37) % 100 + 1) * 1e-3);
+  DurationStats d;
+  for (int i = 100; i >= 1; --i) d.Add(((i * 37) % 100 + 1) * 1e-3);
   NodeStats s;
   FillTimings(d, &s);
   EXPECT_EQ(s.calls, 100);
@@ -104,11 +104,13 @@ TEST(ReportTest, TimingsOfKnownDurations) {
   EXPECT_NEAR(s.median_s, 0.0505, 1e-12);
   EXPECT_NEAR(s.p95_s, 0.095, 1e-12);
   EXPECT_NEAR(s.max_s, 0.100, 1e-12);
-  FillTimings({0.2}, &s);
+  DurationStats one;
+  one.Add(0.2);
+  FillTimings(one, &s);
   EXPECT_EQ(s.calls, 1);
   EXPECT_EQ(s.median_s, 0.2);
   EXPECT_EQ(s.p95_s, 0.2);
-  FillTimings({}, &s);
+  FillTimings(DurationStats(), &s);
   EXPECT_EQ(s.calls, 0);
   EXPECT_EQ(s.max_s, 0);
   EXPECT_EQ(nlohmann::json::parse(RunReport().ToJson())["status"], "not run");

@@ -25,7 +25,7 @@ void FillNodeStats(const RunState& rs, RunReport* report) {
     stats.packets_out = a.packets_out;
     stats.dropped_ticks = a.dropped_ticks;
     stats.counters = a.counters;
-    FillTimings(a.durations_s, &stats);
+    FillTimings(a.durations, &stats);
     report->nodes.push_back(std::move(stats));
   }
 }

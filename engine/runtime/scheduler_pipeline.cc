@@ -240,7 +240,7 @@ class Pipeline {
     if (o->called) {
       NodeAccum& a = rs_->accum[n];
       ++a.calls;
-      a.durations_s.push_back(
+      a.durations.Add(
           std::chrono::duration<double>(o->end - o->begin).count());
       a.packets_in += o->packets_in;
       a.packets_out += o->packets_out;

@@ -136,7 +136,7 @@ void RunState::RecordCall(int node, int64_t tick, const char* call,
   NodeAccum& a = accum[node];
   if (std::string_view(call) == "Process") {
     ++a.calls;
-    a.durations_s.push_back(std::chrono::duration<double>(end - begin).count());
+    a.durations.Add(std::chrono::duration<double>(end - begin).count());
     a.packets_in += packets_in;
   }
   a.packets_out += ctx->packets_out();

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/runtime/duration_stats.h"
 #include "engine/runtime/graph.h"
 #include "engine/runtime/node.h"
 #include "engine/runtime/progress.h"
@@ -53,7 +54,7 @@ Status BuildPlan(const ValidatedGraph& graph, Plan* plan);
 // Per-node measurements, merged under RunState::mu.
 struct NodeAccum {
   int64_t calls = 0;
-  std::vector<double> durations_s;  // one per Process call
+  DurationStats durations;  // of the Process calls
   int64_t packets_in = 0, packets_out = 0, dropped_ticks = 0;
   std::map<std::string, double> counters;
 };
