@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "plugins/sim/catalogue.h"
+#include "plugins/sim/place_gen.h"
 
 namespace rir::sim {
 namespace {
@@ -253,7 +254,28 @@ class Parser {
   }
 
   void Test(const YAML::Node& n, TestChanges* t) {
-    Keys(n, "test_changes", {"moved", "removed", "new", "light_gain", "light_tint"});
+    Keys(n, "test_changes",
+         {"generate", "moved", "removed", "new", "light_gain", "light_tint"});
+    if (n["generate"]) {
+      const YAML::Node& g = n["generate"];
+      Keys(g, "generate",
+           {"seed", "moved_fraction", "removed_fraction", "new_fraction"});
+      TestChanges::Generate& gen = t->generate;
+      gen.enabled = true;
+      gen.line = Line(g);
+      if (g["seed"]) gen.seed = static_cast<uint32_t>(Num(g["seed"], "seed"));
+      auto fraction = [&](const char* key, double* v) {
+        if (!g[key]) return;
+        *v = Num(g[key], key);
+        if (*v < 0 || *v > 0.5) {
+          Fail(g[key], std::string(key) + " = " + g[key].Scalar() +
+                           " violates 0 <= " + key + " <= 0.5");
+        }
+      };
+      fraction("moved_fraction", &gen.moved_fraction);
+      fraction("removed_fraction", &gen.removed_fraction);
+      fraction("new_fraction", &gen.new_fraction);
+    }
     if (n["moved"]) {
       for (const auto& m : n["moved"]) {
         Keys(m, "moved entry", {"id", "pose"});
@@ -358,7 +380,13 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
     return InvalidArgumentError(file + ":" + std::to_string(e.mark.line + 1) +
                                 ": YAML error: " + e.msg);
   }
+  // The hand-written file must be valid on its own; the generated changes
+  // are checked again with the same rules.
   RIR_RETURN_IF_ERROR(ValidatePlace(place));
+  if (place.test.generate.enabled) {
+    RIR_RETURN_IF_ERROR(GenerateTestChanges(&place));
+    RIR_RETURN_IF_ERROR(ValidatePlace(place));
+  }
   return place;
 }
 

@@ -86,6 +86,15 @@ struct TestChanges {
   std::vector<std::string> removed;
   std::vector<int> removed_lines;  // file line of each removed entry
   std::vector<PlaceObject> added;  // "new" in the file
+  // Seeded top-up of the listed changes (place_gen.h); off unless the file
+  // has `generate:`. Fractions of the movable objects (moved, removed) and
+  // of all objects (new).
+  struct Generate {
+    bool enabled = false;
+    uint32_t seed = 1;
+    double moved_fraction = 0.2, removed_fraction = 0.05, new_fraction = 0.06;
+    int line = 0;
+  } generate;
   // Lighting change train -> test (sensor realism): gain and colour tint.
   double light_gain = 0.85;
   Eigen::Vector3d light_tint = Eigen::Vector3d(1.0, 0.95, 0.85);

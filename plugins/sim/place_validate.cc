@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "plugins/sim/place.h"
+#include "plugins/sim/place_gen.h"
 #include "plugins/sim/scene.h"
 
 namespace rir::sim {
@@ -71,59 +72,97 @@ Status CheckRooms(const Place& place) {
   return Status::Ok();
 }
 
-Status CheckObjects(const Place& place, Phase phase,
-                    const std::vector<PlacedObject>& objects) {
-  const std::string phase_name = PhaseName(phase);
-  for (const PlacedObject& o : objects) {
-    const ModelInfo* info = FindModel(o.spec.model);
-    const double tol = info->wall_mounted ? 0.08 : 0.02;
-    for (const Part& part : o.parts) {
-      const WorldBox box = PartBox(o, part);
-      for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d corner =
-            box.world_from_box *
-            Eigen::Vector3d((c & 1 ? 1 : -1) * box.half_m.x(),
-                            (c & 2 ? 1 : -1) * box.half_m.y(),
-                            (c & 4 ? 1 : -1) * box.half_m.z());
-        bool inside = false;
-        for (const Room& r : place.rooms) {
-          if (SignedDistance(r.polygon_m, corner.head<2>()) < tol &&
-              corner.z() < r.wall_height_m + 0.01) {
-            inside = true;
-          }
+// Every corner of every part of `o` lies in some room, below its ceiling.
+Status CheckInsideRooms(const Place& place, Phase phase, const PlacedObject& o) {
+  const ModelInfo* info = FindModel(o.spec.model);
+  const double tol = info != nullptr && info->wall_mounted ? 0.08 : 0.02;
+  for (const Part& part : o.parts) {
+    const WorldBox box = PartBox(o, part);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner =
+          box.world_from_box *
+          Eigen::Vector3d((c & 1 ? 1 : -1) * box.half_m.x(),
+                          (c & 2 ? 1 : -1) * box.half_m.y(),
+                          (c & 4 ? 1 : -1) * box.half_m.z());
+      bool inside = false;
+      for (const Room& r : place.rooms) {
+        if (SignedDistance(r.polygon_m, corner.head<2>()) < tol &&
+            corner.z() < r.wall_height_m + 0.01) {
+          inside = true;
         }
-        if (!inside) {
-          std::ostringstream os;
-          os << At(place, o.spec.line) << "object '" << o.spec.id << "' ("
-             << o.spec.model << ") is outside every room in the " << phase_name
-             << " phase: its corner (" << corner.x() << ", " << corner.y()
-             << ", " << corner.z() << ") m is in no room";
-          return InvalidArgumentError(os.str());
-        }
+      }
+      if (!inside) {
+        std::ostringstream os;
+        os << At(place, o.spec.line) << "object '" << o.spec.id << "' ("
+           << o.spec.model << ") is outside every room in the "
+           << PhaseName(phase) << " phase: its corner (" << corner.x() << ", "
+           << corner.y() << ", " << corner.z() << ") m is in no room";
+        return InvalidArgumentError(os.str());
       }
     }
   }
-  // Pairs of objects whose parts interpenetrate by more than 5 mm.
+  return Status::Ok();
+}
+
+// Parts of a and b interpenetrate by more than 5 mm.
+Status CheckPair(const Place& place, Phase phase, const PlacedObject& a,
+                 const PlacedObject& b) {
+  const double reach = a.spec.size_m.norm() + b.spec.size_m.norm();
+  if ((a.world_from_object.translation() - b.world_from_object.translation())
+          .norm() > reach) {
+    return Status::Ok();
+  }
+  for (const Part& pa : a.parts) {
+    for (const Part& pb : b.parts) {
+      if (BoxesOverlap(PartBox(a, pa), PartBox(b, pb), 0.005)) {
+        return InvalidArgumentError(
+            At(place, std::max(a.spec.line, b.spec.line)) + "objects '" +
+            a.spec.id + "' (line " + std::to_string(a.spec.line) + ") and '" +
+            b.spec.id + "' (line " + std::to_string(b.spec.line) +
+            ") overlap in the " + PhaseName(phase) + " phase");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckObjects(const Place& place, Phase phase,
+                    const std::vector<PlacedObject>& objects) {
+  for (const PlacedObject& o : objects) {
+    RIR_RETURN_IF_ERROR(CheckInsideRooms(place, phase, o));
+  }
   for (size_t i = 0; i < objects.size(); ++i) {
     for (size_t j = i + 1; j < objects.size(); ++j) {
-      const PlacedObject& a = objects[i];
-      const PlacedObject& b = objects[j];
-      const double reach = a.spec.size_m.norm() + b.spec.size_m.norm();
-      if ((a.world_from_object.translation() - b.world_from_object.translation())
-              .norm() > reach) {
-        continue;
-      }
-      for (const Part& pa : a.parts) {
-        for (const Part& pb : b.parts) {
-          if (BoxesOverlap(PartBox(a, pa), PartBox(b, pb), 0.005)) {
-            return InvalidArgumentError(
-                At(place, std::max(a.spec.line, b.spec.line)) + "objects '" +
-                a.spec.id + "' (line " + std::to_string(a.spec.line) + ") and '" +
-                b.spec.id + "' (line " + std::to_string(b.spec.line) +
-                ") overlap in the " + phase_name + " phase");
-          }
+      RIR_RETURN_IF_ERROR(CheckPair(place, phase, objects[i], objects[j]));
+    }
+  }
+  return Status::Ok();
+}
+
+// Every opening is a door between rooms (or to the outside): its centre
+// lies on a wall edge of some room and the hole fits inside that edge.
+Status CheckOpenings(const Place& place) {
+  for (const Opening& op : place.openings) {
+    bool on_wall = false;
+    for (const Room& r : place.rooms) {
+      const size_t n = r.polygon_m.size();
+      for (size_t i = 0; i < n; ++i) {
+        const Vector2d a = r.polygon_m[i], b = r.polygon_m[(i + 1) % n];
+        const double len = (b - a).norm();
+        const Vector2d dir = (b - a) / len;
+        const double s = (op.center_m - a).dot(dir);
+        if (std::abs(Cross(dir, op.center_m - a)) < 0.05 &&
+            s - op.width_m / 2 >= -1e-9 && s + op.width_m / 2 <= len + 1e-9) {
+          on_wall = true;
         }
       }
+    }
+    if (!on_wall) {
+      std::ostringstream os;
+      os << At(place, op.line) << "opening at (" << op.center_m.x() << ", "
+         << op.center_m.y() << ") m, " << op.width_m
+         << " m wide, does not lie within a wall edge of any room";
+      return InvalidArgumentError(os.str());
     }
   }
   return Status::Ok();
@@ -131,8 +170,21 @@ Status CheckObjects(const Place& place, Phase phase,
 
 }  // namespace
 
+Status CheckObjectFits(const Place& place, Phase phase,
+                       const std::vector<PlacedObject>& objects,
+                       size_t index) {
+  RIR_RETURN_IF_ERROR(CheckInsideRooms(place, phase, objects[index]));
+  for (size_t j = 0; j < objects.size(); ++j) {
+    if (j != index) {
+      RIR_RETURN_IF_ERROR(CheckPair(place, phase, objects[index], objects[j]));
+    }
+  }
+  return Status::Ok();
+}
+
 Status ValidatePlace(const Place& place) {
   RIR_RETURN_IF_ERROR(CheckRooms(place));
+  RIR_RETURN_IF_ERROR(CheckOpenings(place));
   std::set<std::string> ids;
   auto unique = [&](const PlaceObject& o) -> Status {
     if (!ids.insert(o.id).second) {

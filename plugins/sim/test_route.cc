@@ -52,15 +52,45 @@ std::vector<Vector2d> GridRoute(const FreeSpace& free, const Vector2d& a,
   return route;
 }
 
+// Cells (y * width + x) of the largest 8-connected free region, with the
+// same diagonal rule as GridRoute.
+std::vector<int> LargestFreeComponent(const FreeSpace& free) {
+  const int w = free.width(), h = free.height();
+  std::vector<int> label(w * h, -1);
+  std::vector<int> best;
+  for (int start = 0; start < w * h; ++start) {
+    if (label[start] >= 0 || !free.CellFree(start % w, start / w)) continue;
+    std::vector<int> comp = {start};
+    label[start] = start;
+    for (size_t k = 0; k < comp.size(); ++k) {
+      const int cx = comp[k] % w, cy = comp[k] / w;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = cx + dx, ny = cy + dy;
+          if ((dx || dy) && free.CellFree(nx, ny) && label[ny * w + nx] < 0 &&
+              free.CellFree(cx + dx, cy) && free.CellFree(cx, cy + dy)) {
+            label[ny * w + nx] = start;
+            comp.push_back(ny * w + nx);
+          }
+        }
+      }
+    }
+    if (comp.size() > best.size()) best = std::move(comp);
+  }
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
 }  // namespace
 
 StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t seed) {
   const ScanSettings& s = place.scan;
+  // Waypoints come from the largest connected piece of free floor: a
+  // pocket between furniture cannot be driven to, and a route leg into it
+  // would jump.
   std::vector<Vector2d> cells;
-  for (int y = 0; y < free.height(); ++y) {
-    for (int x = 0; x < free.width(); ++x) {
-      if (free.CellFree(x, y)) cells.push_back(free.CellCenter(x, y));
-    }
+  for (const int c : LargestFreeComponent(free)) {
+    cells.push_back(free.CellCenter(c % free.width(), c / free.width()));
   }
   if (cells.empty()) {
     return FailedPreconditionError(place.file + ": test path: the place has no free floor");
@@ -105,17 +135,19 @@ StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t 
     }
   }
   if (route.size() < 2) route = {way[0], way[0] + Vector2d(1e-3, 0)};
-  // Chaikin corner cutting; a cut that leaves free space is undone.
+  // Chaikin corner cutting. The points a cut adds lie on the old
+  // segments; only the new chord across each corner can leave free space,
+  // so a corner is cut only when that chord is free (checked every 2.5 cm).
   for (int it = 0; it < 4; ++it) {
     std::vector<Vector2d> next = {route.front()};
-    for (size_t i = 0; i + 1 < route.size(); ++i) {
-      const Vector2d q = 0.75 * route[i] + 0.25 * route[i + 1];
-      const Vector2d r = 0.25 * route[i] + 0.75 * route[i + 1];
-      if (free.Free(q) && free.Free(r)) {
-        next.push_back(q);
+    for (size_t j = 1; j + 1 < route.size(); ++j) {
+      const Vector2d r = 0.25 * route[j - 1] + 0.75 * route[j];
+      const Vector2d q = 0.75 * route[j] + 0.25 * route[j + 1];
+      if (free.SegmentFree(r, q)) {
         next.push_back(r);
+        next.push_back(q);
       } else {
-        next.push_back(route[i + 1]);
+        next.push_back(route[j]);
       }
     }
     next.push_back(route.back());
