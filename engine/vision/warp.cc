@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <opencv2/core/hal/intrin.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -39,12 +40,6 @@ inline int32_t KeyIndex(ZKey key) {
 // tile exactly do not leave rounding gaps between them.
 constexpr float kSplatMargin_px = 0.05f;
 
-// floor(x) for x > -offset, without a libm call or a branch on baseline
-// x86-64: truncation of a positive number is its floor.
-inline int FastFloor(float x, float offset, int int_offset) {
-  return static_cast<int>(x + offset) - int_offset;
-}
-
 Status CheckCamera(const Camera& camera, const char* role) {
   if (camera.width <= 0 || camera.height <= 0 || !(camera.fx > 0) ||
       !(camera.fy > 0)) {
@@ -70,87 +65,191 @@ Status CheckOptional(const cv::Mat& image, int type, const char* type_name,
   return Status::Ok();
 }
 
-// Step 1 + 2: splat every valid source pixel into the z-buffer.
-__attribute__((noinline)) void Splat(const Camera& src, const cv::Mat& depth_m,
-                                     const Camera& dst,
-                                     const Rigid3d& target_from_source,
-                                     const WarpOptions& options,
-                                     std::vector<ZKey>* zbuf) {
+// Per-thread buffers kept between calls, so that a warp allocates nothing
+// once the sizes are known. The z-buffer has two guard columns and two guard
+// rows (stride width + 2): the 2x2 splat below may address them, always
+// with kEmpty, so they stay empty. Invariant between calls: every cell of
+// `zbuf` is kEmpty (the resolve pass empties each row once it is done with
+// it, which is cheaper than clearing 8 bytes a pixel in a separate pass).
+struct Scratch {
+  std::vector<ZKey> zbuf;
+  int width = 0, height = 0, stride = 0;
+  // One source row, projected: target depth (0 = no splat) and the
+  // footprint's inclusive pixel bounds.
+  std::vector<float> z_t;
+  std::vector<int32_t> u0, u1, v0, v1;
+  // Source ray parts per column, x / y / z, padded to whole SIMD vectors.
+  std::vector<float> col_x, col_y, col_z, depth_tail;
+  std::vector<ZKey> hmin;  // three rows of horizontal minima
+
+  ZKey* Row(int v) { return zbuf.data() + static_cast<size_t>(v) * stride; }
+  void Prepare(int w, int h) {
+    if (w == width && h == height) return;
+    width = w;
+    height = h;
+    stride = w + 2;
+    zbuf.assign(static_cast<size_t>(stride) * (h + 2), kEmpty);
+  }
+};
+
+constexpr int kLanes = cv::v_float32x4::nlanes;
+
+// Step 1a, vectorised: projects one source row (padded to whole vectors)
+// into the target. Same float operations in the same order as the scalar
+// definition in the header comment, so results do not depend on the lanes.
+struct Projector {
+  cv::v_float32x4 row_x, row_y, row_z, t_x, t_y, t_z, fx, fy, cx, cy;
+  cv::v_float32x4 ratio_u, ratio_v, max_f, min_z, half, margin, lo, u_hi, v_hi,
+      offset, round, inf, zero, one_f;
+  cv::v_int32x4 int_offset, one, w_max, h_max, izero;
+
+  void Row(const float* depth, const float* col_x, const float* col_y,
+           const float* col_z, int n, float* z_out, int32_t* u0_out,
+           int32_t* u1_out, int32_t* v0_out, int32_t* v1_out) const {
+    using cv::v_float32x4;
+    using cv::v_int32x4;
+    for (int u = 0; u < n; u += kLanes) {
+      const v_float32x4 z_s = cv::v_load(depth + u);
+      // Also rejects NaN and +inf.
+      v_float32x4 ok = (z_s > zero) & (z_s < inf);
+      const v_float32x4 px = z_s * (cv::v_load(col_x + u) + row_x) + t_x;
+      const v_float32x4 py = z_s * (cv::v_load(col_y + u) + row_y) + t_y;
+      const v_float32x4 pz = z_s * (cv::v_load(col_z + u) + row_z) + t_z;
+      ok = ok & (pz >= min_z);
+      const v_float32x4 inv_z = one_f / pz;
+      const v_float32x4 ut = fx * px * inv_z + cx;
+      const v_float32x4 vt = fy * py * inv_z + cy;
+      const v_float32x4 hu =
+          half * cv::v_min(max_f, ratio_u * z_s * inv_z) + margin;
+      const v_float32x4 hv =
+          half * cv::v_min(max_f, ratio_v * z_s * inv_z) + margin;
+      ok = ok & (ut + hu >= lo) & (ut - hu < u_hi) & (vt + hv >= lo) &
+           (vt - hv < v_hi);
+      // Pixel centres c with |c - ut| <= hu; the nearest if none. ceil(a)
+      // = floor(a) + 1 unless a is an integer; the margin makes the
+      // difference immaterial. floor = truncation after a positive offset.
+      const cv::v_int32x4 invalid = cv::v_reinterpret_as_s32(ok) == izero;
+      auto bounds = [&](const v_float32x4& c, const v_float32x4& h,
+                        const v_int32x4& max_index, int32_t* lo_out,
+                        int32_t* hi_out) {
+        v_int32x4 a = cv::v_trunc(c - h + offset) - int_offset + one;
+        v_int32x4 b = cv::v_trunc(c + h + offset) - int_offset;
+        const v_int32x4 nearest = cv::v_trunc(c + round + offset) - int_offset;
+        const v_int32x4 none = a > b;
+        a = cv::v_max(cv::v_select(none, nearest, a), izero);
+        b = cv::v_min(cv::v_select(none, nearest, b), max_index);
+        // Invalid lanes get an empty footprint at the origin.
+        cv::v_store(lo_out + u, cv::v_select(invalid, one, a));
+        cv::v_store(hi_out + u, cv::v_select(invalid, izero, b));
+      };
+      bounds(ut, hu, w_max, u0_out, u1_out);
+      bounds(vt, hv, h_max, v0_out, v1_out);
+      cv::v_store(z_out + u, cv::v_select(ok, pz, zero));
+    }
+  }
+};
+
+// Step 1b + 2: writes one projected source row into the z-buffer. Most
+// footprints are at most 2x2 pixels: those take four branch-free min
+// updates (cells outside the footprint get kEmpty, a no-op), which beats
+// data-dependent branches on the footprint's shape.
+inline void SplatRow(const Scratch& s, uint32_t row_index, int n, ZKey* zbuf,
+                     int stride) {
+  for (int u = 0; u < n; ++u) {
+    const float z = s.z_t[u];
+    if (z == 0.0f) continue;
+    const ZKey key = MakeKey(z, row_index + u);
+    const int x0 = s.u0[u], x1 = s.u1[u], y0 = s.v0[u], y1 = s.v1[u];
+    ZKey* c = zbuf + static_cast<size_t>(y0) * stride + x0;
+    if (x1 - x0 <= 1 && y1 - y0 <= 1) {
+      const bool any = x1 >= x0 && y1 >= y0;
+      const bool wide = x1 > x0, tall = y1 > y0;
+      c[0] = std::min(c[0], any ? key : kEmpty);
+      c[1] = std::min(c[1], any && wide ? key : kEmpty);
+      c[stride] = std::min(c[stride], any && tall ? key : kEmpty);
+      c[stride + 1] = std::min(c[stride + 1], wide && tall ? key : kEmpty);
+      continue;
+    }
+    for (int y = y0; y <= y1; ++y, c += stride) {
+      for (int x = 0; x <= x1 - x0; ++x) c[x] = std::min(c[x], key);
+    }
+  }
+}
+
+// Steps 1 + 2 for the whole source image.
+void Splat(const Camera& src, const cv::Mat& depth_m, const Camera& dst,
+           const Rigid3d& target_from_source, const WarpOptions& options,
+           Scratch* s) {
   const Eigen::Matrix3f r =
       target_from_source.rotation.toRotationMatrix().cast<float>();
   const Eigen::Vector3f t = target_from_source.translation.cast<float>();
   // target point = z_s * (R * ray(u, v)) + t, with R * ray split into a
   // column part and a row part so the inner loop is a few multiply-adds.
-  std::vector<Eigen::Vector3f> col_part(src.width);
+  const int n = (src.width + kLanes - 1) / kLanes * kLanes;
+  s->col_x.assign(n, 0.0f);
+  s->col_y.assign(n, 0.0f);
+  s->col_z.assign(n, 0.0f);
   for (int u = 0; u < src.width; ++u) {
-    col_part[u] = r.col(0) * static_cast<float>((u - src.cx) / src.fx);
+    const Eigen::Vector3f c =
+        r.col(0) * static_cast<float>((u - src.cx) / src.fx);
+    s->col_x[u] = c.x();
+    s->col_y[u] = c.y();
+    s->col_z[u] = c.z();
   }
-  const float fx = static_cast<float>(dst.fx), fy = static_cast<float>(dst.fy);
-  const float cx = static_cast<float>(dst.cx), cy = static_cast<float>(dst.cy);
-  const float ratio_u = static_cast<float>(dst.fx / src.fx);
-  const float ratio_v = static_cast<float>(dst.fy / src.fy);
-  const float max_f = static_cast<float>(options.max_splat_px);
-  const float min_z = static_cast<float>(options.min_depth_m);
-  const int w = dst.width, h = dst.height;
-  const float u_hi = w - 0.5f, v_hi = h - 0.5f;
-  // Every coordinate reaching FastFloor is > -1 - max_splat_px; a small
-  // power of two keeps the float rounding of x + offset below 1e-3 px for
-  // images up to 8k.
+  for (auto* v : {&s->u0, &s->u1, &s->v0, &s->v1}) v->resize(n);
+  s->z_t.resize(n);
+  s->depth_tail.assign(n, 0.0f);  // rows padded with invalid depth
+
+  Projector p;
+  p.t_x = cv::v_setall_f32(t.x());
+  p.t_y = cv::v_setall_f32(t.y());
+  p.t_z = cv::v_setall_f32(t.z());
+  p.fx = cv::v_setall_f32(static_cast<float>(dst.fx));
+  p.fy = cv::v_setall_f32(static_cast<float>(dst.fy));
+  p.cx = cv::v_setall_f32(static_cast<float>(dst.cx));
+  p.cy = cv::v_setall_f32(static_cast<float>(dst.cy));
+  p.ratio_u = cv::v_setall_f32(static_cast<float>(dst.fx / src.fx));
+  p.ratio_v = cv::v_setall_f32(static_cast<float>(dst.fy / src.fy));
+  p.max_f = cv::v_setall_f32(static_cast<float>(options.max_splat_px));
+  p.min_z = cv::v_setall_f32(static_cast<float>(options.min_depth_m));
+  p.half = cv::v_setall_f32(0.5f);
+  p.margin = cv::v_setall_f32(kSplatMargin_px);
+  p.lo = cv::v_setall_f32(-0.5f);
+  p.u_hi = cv::v_setall_f32(dst.width - 0.5f);
+  p.v_hi = cv::v_setall_f32(dst.height - 0.5f);
+  p.round = cv::v_setall_f32(0.5f);
+  p.inf = cv::v_setall_f32(std::numeric_limits<float>::infinity());
+  p.zero = cv::v_setzero_f32();
+  p.one_f = cv::v_setall_f32(1.0f);
+  // Every coordinate reaching the truncation is > -1 - max_splat_px; a
+  // small power of two keeps the float rounding of x + offset below 1e-3
+  // px for images up to 8k.
   int int_offset = 16;
   while (int_offset < options.max_splat_px + 2) int_offset *= 2;
-  const float offset = static_cast<float>(int_offset);
-  ZKey* buf = zbuf->data();
+  p.offset = cv::v_setall_f32(static_cast<float>(int_offset));
+  p.int_offset = cv::v_setall_s32(int_offset);
+  p.one = cv::v_setall_s32(1);
+  p.izero = cv::v_setzero_s32();
+  p.w_max = cv::v_setall_s32(dst.width - 1);
+  p.h_max = cv::v_setall_s32(dst.height - 1);
 
+  const bool padded = n != src.width;
   for (int v = 0; v < src.height; ++v) {
-    const float* d_row = depth_m.ptr<float>(v);
     const Eigen::Vector3f row_part =
         r.col(1) * static_cast<float>((v - src.cy) / src.fy) + r.col(2);
-    const uint32_t row_index = static_cast<uint32_t>(v) * src.width;
-    for (int u = 0; u < src.width; ++u) {
-      const float z_s = d_row[u];
-      // Also rejects NaN and +inf.
-      if (!(z_s > 0.0f && z_s < std::numeric_limits<float>::infinity())) {
-        continue;
-      }
-      const Eigen::Vector3f p = z_s * (col_part[u] + row_part) + t;
-      if (!(p.z() >= min_z)) continue;
-      const float inv_z = 1.0f / p.z();
-      const float ut = fx * p.x() * inv_z + cx;
-      const float vt = fy * p.y() * inv_z + cy;
-      const float half_u =
-          0.5f * std::min(max_f, ratio_u * z_s * inv_z) + kSplatMargin_px;
-      const float half_v =
-          0.5f * std::min(max_f, ratio_v * z_s * inv_z) + kSplatMargin_px;
-      if (!(ut + half_u >= -0.5f && ut - half_u < u_hi &&
-            vt + half_v >= -0.5f && vt - half_v < v_hi)) {
-        continue;
-      }
-      // Pixel centres c with |c - ut| <= half_u; the nearest if none.
-      // ceil(a) = floor(a) + 1 unless a is an integer; the margin makes the
-      // difference immaterial, so ceil(ut - half_u) = floor(...) + 1.
-      int u0 = FastFloor(ut - half_u, offset, int_offset) + 1;
-      int u1 = FastFloor(ut + half_u, offset, int_offset);
-      int v0 = FastFloor(vt - half_v, offset, int_offset) + 1;
-      int v1 = FastFloor(vt + half_v, offset, int_offset);
-      if (u0 > u1) u0 = u1 = FastFloor(ut + 0.5f, offset, int_offset);
-      if (v0 > v1) v0 = v1 = FastFloor(vt + 0.5f, offset, int_offset);
-      u0 = std::max(u0, 0);
-      v0 = std::max(v0, 0);
-      u1 = std::min(u1, w - 1);
-      v1 = std::min(v1, h - 1);
-      const ZKey key = MakeKey(p.z(), row_index + u);
-      if (u0 == u1 && v0 == v1) {  // the common case, without loop set-up
-        ZKey& cell = buf[static_cast<size_t>(v0) * w + u0];
-        if (key < cell) cell = key;
-        continue;
-      }
-      for (int y = v0; y <= v1; ++y) {
-        ZKey* line = buf + static_cast<size_t>(y) * w;
-        for (int x = u0; x <= u1; ++x) {
-          if (key < line[x]) line[x] = key;
-        }
-      }
+    p.row_x = cv::v_setall_f32(row_part.x());
+    p.row_y = cv::v_setall_f32(row_part.y());
+    p.row_z = cv::v_setall_f32(row_part.z());
+    const float* depth = depth_m.ptr<float>(v);
+    if (padded) {  // v_load must not read past the row
+      std::copy(depth, depth + src.width, s->depth_tail.begin());
+      depth = s->depth_tail.data();
     }
+    p.Row(depth, s->col_x.data(), s->col_y.data(), s->col_z.data(), n,
+          s->z_t.data(), s->u0.data(), s->u1.data(), s->v0.data(),
+          s->v1.data());
+    SplatRow(*s, static_cast<uint32_t>(v) * src.width, src.width,
+             s->zbuf.data(), s->stride);
   }
 }
 
@@ -214,12 +313,13 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
                                     src_size, "source labels"));
 
   const int w = target_camera.width, h = target_camera.height;
-  thread_local std::vector<ZKey> zbuf;
-  zbuf.assign(static_cast<size_t>(w) * h, kEmpty);
+  thread_local Scratch scratch;
+  scratch.Prepare(w, h);
   const Rigid3d target_from_source =
       world_from_target.Inverse() * world_from_source;
   Splat(source_camera, source_depth_m, target_camera, target_from_source,
-        options, &zbuf);
+        options, &scratch);
+  const int stride = scratch.stride;
 
   result->depth_m.create(h, w, CV_32FC1);
   result->valid.create(h, w, CV_8UC1);
@@ -249,13 +349,12 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
   const int32_t* labels_in = has_labels ? labels_flat.ptr<int32_t>() : nullptr;
   // Row minima over three columns of the rows above and below, so that the
   // nearest of the 8 neighbours costs 4 loads instead of 8.
-  thread_local std::vector<ZKey> hmin_storage;
-  hmin_storage.resize(fill ? 3 * static_cast<size_t>(w) : 0);
+  scratch.hmin.resize(fill ? 3 * static_cast<size_t>(w) : 0);
   auto hmin_row = [&](int row) {
-    return hmin_storage.data() + static_cast<size_t>(row % 3) * w;
+    return scratch.hmin.data() + static_cast<size_t>(row % 3) * w;
   };
   auto compute_hmin = [&](int row) {
-    const ZKey* z = zbuf.data() + static_cast<size_t>(row) * w;
+    const ZKey* z = scratch.Row(row);
     ZKey* out = hmin_row(row);
     for (int u = 1; u < w - 1; ++u) {
       out[u] = std::min(std::min(z[u - 1], z[u]), z[u + 1]);
@@ -267,7 +366,7 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
   }
   int num_valid = 0;
   for (int v = 0; v < h; ++v) {
-    const ZKey* line = zbuf.data() + static_cast<size_t>(v) * w;
+    const ZKey* line = scratch.Row(v);
     float* d_out = result->depth_m.ptr<float>(v);
     uint8_t* valid_out = result->valid.ptr<uint8_t>(v);
     int32_t* index_out = result->source_index.ptr<int32_t>(v);
@@ -289,7 +388,7 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
         if (nearest != kEmpty &&
             (key == kEmpty ||
              nearest < MakeKey(KeyDepth(key) * inv_one_plus_jump, 0))) {
-          const ZKey pair = BestPair(line + u, w, jump);
+          const ZKey pair = BestPair(line + u, stride, jump);
           if (pair != kEmpty &&
               (key == kEmpty ||
                KeyDepth(key) > KeyDepth(pair) * (1.0f + jump))) {
@@ -313,7 +412,11 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
       if (has_color) color_out[u] = color_in[index];
       if (has_labels) label_out[u] = labels_in[index];
     }
+    // Row v - 1 was last read (as a neighbour) by this row: empty it for
+    // the next call (Scratch's invariant).
+    if (v > 0) std::fill_n(scratch.Row(v - 1), w, kEmpty);
   }
+  std::fill_n(scratch.Row(h - 1), w, kEmpty);
   result->num_valid = num_valid;
   return Status::Ok();
 }
