@@ -196,6 +196,7 @@ class Generator {
       ObjectPose to;
       if (!from.on.empty()) {
         const size_t s0 = Find(from.on);
+        if (s0 == cur_.size()) return;  // its support is gone in testing
         const std::vector<size_t> same = Supports(cur_[s0].spec.model);
         const PlacedObject& sup =
             cur_[rng_.Index(2) ? s0 : same[rng_.Index(same.size())]];
@@ -206,11 +207,17 @@ class Generator {
         if ((to.xy_m - from.xy_m).norm() < 0.1 && to.level == from.level)
           continue;
       } else {
+        // Heavy furniture is nudged; chairs, bins and bags wander more.
+        const bool heavy = o.spec.model == "sofa" || o.spec.model == "table" ||
+                           o.spec.model == "desk" ||
+                           o.spec.model == "coffee_table";
         const double a = rng_.Uniform(0, 2 * M_PI);
-        const double d = rng_.Uniform(0.15, 0.6);
+        const double d =
+            heavy ? rng_.Uniform(0.15, 0.3) : rng_.Uniform(0.15, 0.6);
+        const double turn = heavy ? 10 : 40;
         to = from;
         to.xy_m += d * Vector2d(std::cos(a), std::sin(a));
-        to.yaw_deg += rng_.Uniform(-40, 40);
+        to.yaw_deg += rng_.Uniform(-turn, turn);
         if (NearDoor(to.xy_m, r)) continue;
       }
       if (PutIfFits(o, to, false)) {

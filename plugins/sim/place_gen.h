@@ -17,8 +17,9 @@
 // It only touches movable objects that carry nothing in either phase, and
 // moves them the way people do: things on a support go to a free spot on a
 // support of the same kind (mug from one desk to another, book to another
-// shelf board), things on the floor (chairs, bins, bags) shift by 0.1-0.6 m
-// and turn by up to 40°. New objects are small models with textures that
+// shelf board), things on the floor (chairs, bins, bags) shift by 0.15-0.6 m
+// and turn by up to 40°, heavy furniture (sofas, tables, desks, coffee
+// tables) by 0.15-0.3 m and 10°. New objects are small models with textures that
 // no training object has (seeds and colours drawn here), put on free
 // support tops or free floor. Every change is kept only when the object
 // lies inside a room and overlaps nothing in the test phase, so the result

@@ -167,7 +167,7 @@ scan:
   move_step_m: 0.3
   angle_step_deg: 20.5
   clearance_m: 0.25
-  test_step_m: 0.018
+  test_step_m: 0.0215
   test_waypoint_spacing_m: 1.0
 test_changes:
   generate: {seed: 4101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07}
