@@ -84,11 +84,11 @@ scan:
   move_step_m: 0.3
   angle_step_deg: 65
   clearance_m: 0.25
-  test_step_m: 0.0375
+  test_step_m: 0.031
   test_waypoint_spacing_m: 0.8
 test_changes:
   moved:
-    - {id: chair_1, pose: {xy_m: [1.25, 2.3], yaw_deg: 60}}
+    - {id: chair_1, pose: {xy_m: [1.2, 2.45], yaw_deg: 70}}
     - {id: chair_3, pose: {xy_m: [0.45, 1.75], yaw_deg: -30}}
     - {id: mug_1, pose: {xy_m: [0.88, 0.8], on: table}}
     - {id: laptop_2, pose: {xy_m: [1.3, 1.2], yaw_deg: 150, on: table}}
@@ -96,7 +96,7 @@ test_changes:
     - {id: keyboard_2, pose: {xy_m: [2.6, 3.05], yaw_deg: -75, on: desk_2}}
     # The backpack leaves the cabinet: the cabinet doors it hid in training
     # appear (the paper's Fig. 12 case).
-    - {id: backpack, pose: {xy_m: [1.85, 2.65], yaw_deg: 100}}
+    - {id: backpack, pose: {xy_m: [0.14, 2.85], yaw_deg: 0}}
   removed: [can_1, book_5]
   new:
     # A new mug where the can stood.
