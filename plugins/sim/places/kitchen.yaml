@@ -59,7 +59,7 @@ scan:
   move_step_m: 0.3
   angle_step_deg: 50
   clearance_m: 0.25
-  test_step_m: 0.02
+  test_step_m: 0.0151
   test_waypoint_spacing_m: 0.8
 test_changes:
   moved:
