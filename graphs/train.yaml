@@ -1,28 +1,40 @@
 # The training pipeline so far (paper §4.3–4.4, issue 6 item 9):
 #   rig sequence -> panoramic SfM -> view selection -> simulated annotation
-#   -> instance association -> label propagation -> results + §7 metric.
+#   -> instance association -> label propagation -> place directory + §7
+#   metric.
 #
-#   rir run graphs/train.yaml --set input=SEQ --set output=DIR
+#   rir run graphs/train.yaml --set input=SEQ --set output=PLACE
 #
 # SEQ is a rig sequence with ground-truth labels and instances.yaml (e.g.
 # `rir sim demo --phase train --out SEQ`): the ground truth of the selected
 # views plays the human annotator, and the ground truth of every training
 # image scores the propagation. Poses and rig calibration come from SfM, not
-# from the ground truth. Leaves DIR/sfm/{trajectory.txt,rig.yaml,cloud.ply,
-# report.json}, DIR/labels/<camera>/NNNNNN.png, DIR/instances.yaml,
-# DIR/annotations/, DIR/label_metrics.json, DIR/summary.txt and
-# DIR/top_view.png. Not yet: the place directory with place.yaml (design §6).
+# from the ground truth (graphs/train_gt_poses.yaml is the same chain on the
+# ground-truth poses, to tell SfM error from annotation error).
+#
+# PLACE is the place directory (design §6, docs/architecture.md "The place
+# directory"): place.yaml (the manifest, written last), rig.yaml (calibrated),
+# trajectory.txt, selection.yaml, annotations/<camera>/NNNNNN.json (LabelMe)
+# + annotations/coco.json, instances.yaml, local_to_global.yaml,
+# labels/<camera>/NNNNNN.png, sfm/{trajectory.txt,rig.yaml,cloud.ply,
+# report.json}, top_view.png; besides, label_metrics.json and summary.txt.
+#
+# Memory: only the SfM keypoints see the frame stream. The annotation nodes
+# read SEQ again frame by frame (param `dataset`, see plugins/annotation/
+# README.md), so they hold the annotated views and one more frame, not the
+# sequence. `stride` must be the same for the source and those nodes.
 graph: train
-description: SfM, view selection, simulated annotation, association, propagation, metric.
+description: SfM, view selection, simulated annotation, association, propagation, place directory, metric.
 plugins: [sources, sfm, annotation, evaluation, core]
 args:
   input: {default: ../out/demo/train, doc: "rig sequence with ground-truth labels"}
-  output: {default: ../out/demo/train_result, doc: "result folder"}
+  output: {default: ../out/demo/train_result, doc: "place directory to write"}
+  stride: {default: "1", doc: "use every stride-th rig frame"}
 nodes:
   - name: frames
     type: sources/RigSequence
     outputs: {FRAMES: frames, RIG: nominal_rig, INSTANCES: gt_instances}
-    params: {path: "${input}"}
+    params: {path: "${input}", stride: "${stride}"}
   - name: keypoints
     type: sfm/Keypoints
     inputs: {FRAMES: frames, RIG: nominal_rig}
@@ -38,30 +50,33 @@ nodes:
     params: {dir: "${output}/sfm"}
   - name: select
     type: annotation/SelectViews
-    inputs: {FRAMES: frames, RIG: rig, TRAJECTORY: world_from_base}
+    inputs: {RIG: rig, TRAJECTORY: world_from_base}
     outputs: {SELECTION: selection}
-    params: {pixel_stride: 2, top_view_path: "${output}/top_view.png"}
+    params: {dataset: "${input}", dataset_stride: "${stride}", pixel_stride: 2, stop_at_coverage: 0.99, top_view_path: "${output}/top_view.png"}
   - name: annotate
     type: annotation/SimulatedAnnotator
-    inputs: {FRAMES: frames, RIG: rig, TRUTH: gt_instances, SELECTION: selection}
+    inputs: {RIG: rig, TRUTH: gt_instances, SELECTION: selection}
     outputs: {ANNOTATIONS: annotations}
+    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: associate
     type: annotation/AssociateInstances
-    inputs: {FRAMES: frames, RIG: rig, TRAJECTORY: world_from_base, ANNOTATIONS: annotations}
+    inputs: {RIG: rig, TRAJECTORY: world_from_base, ANNOTATIONS: annotations}
     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
+    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: propagate
     type: annotation/PropagateLabels
-    inputs: {FRAMES: frames, RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated_labels}
-    outputs: {PROPAGATED: propagated}
-  - name: write
+    inputs: {RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated_labels}
+    outputs: {PROPAGATED_DIR: labels_dir}
+    params: {dataset: "${input}", dataset_stride: "${stride}", output_dir: "${output}"}
+  - name: place
     type: annotation/WriteResults
-    inputs: {FRAMES: frames, LABELS: propagated, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
-    params: {path: "${output}"}
+    inputs: {RIG: rig, TRAJECTORY: world_from_base, PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
+    params: {path: "${output}", place_manifest: true, sfm_dir: sfm, top_view: top_view.png, made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
-    inputs: {FRAMES: frames, RIG: rig, TRUTH: gt_instances, PREDICTED: propagated}
+    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}
     outputs: {SUMMARY: metrics_summary}
-    params: {report_path: "${output}/label_metrics.json"}
+    params: {dataset: "${input}", dataset_stride: "${stride}", report_path: "${output}/label_metrics.json"}
   - name: write_summary
     type: core/WriteText
     inputs: {VALUE: metrics_summary}

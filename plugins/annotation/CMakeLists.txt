@@ -8,6 +8,7 @@ rir_plugin(annotation SOURCES
   associate_instances.cc
   propagate_labels.cc
   write_results.cc
+  place_manifest.cc
   DEPS rir_vision)
 
 # Node tests: each *_test.cc loads librir_annotation.so through NodeRunner.

@@ -47,6 +47,7 @@ namespace {
 struct Annotated {
   ImageKey key;
   const View* view = nullptr;
+  cv::Mat depth_m;  // a copy: the frame of the other cameras is not kept
   RasterizedLabelMe raster;
   std::map<int32_t, std::string> category;  // local id -> canonical
   int node_base = 0;                        // union-find index of local id 0
@@ -112,6 +113,10 @@ class AssociateInstances : public Node {
         return InvalidArgumentError("ANNOTATIONS: image " + name +
                                     " is not among the frames");
       }
+      {
+        RIR_ASSIGN_OR_RETURN(ViewImages loaded, views.Load(*a.view));
+        a.depth_m = loaded.image->depth;
+      }
       RIR_ASSIGN_OR_RETURN(a.raster, RasterizeLabelMe(doc, name));
       if (a.raster.ids.cols != a.view->camera->width ||
           a.raster.ids.rows != a.view->camera->height) {
@@ -138,12 +143,12 @@ class AssociateInstances : public Node {
       for (size_t ib = ia + 1; ib < images.size(); ++ib) {
         const Annotated& a = images[ia];
         const Annotated& b = images[ib];
-        RIR_RETURN_IF_ERROR(WarpView(
-            *a.view->camera, a.view->world_from_camera, a.view->image->depth,
-            cv::Mat(), a.raster.ids, *b.view->camera, b.view->world_from_camera,
-            options, &warped));
+        RIR_RETURN_IF_ERROR(WarpView(*a.view->camera, a.view->world_from_camera,
+                                     a.depth_m, cv::Mat(), a.raster.ids,
+                                     *b.view->camera, b.view->world_from_camera,
+                                     options, &warped));
         std::map<std::pair<int32_t, int32_t>, int64_t> counts;
-        const cv::Mat& depth_b = b.view->image->depth;
+        const cv::Mat& depth_b = b.depth_m;
         for (int r = 0; r < depth_b.rows; ++r) {
           const float* db = depth_b.ptr<float>(r);
           const float* dw = warped.depth_m.ptr<float>(r);

@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
+#include "engine/vision/dataset.h"
+#include "engine/vision/image_io.h"
 #include "engine/vision/label_metrics.h"
 #include "engine/vision/labelme.h"
+#include "engine/vision/rig_sequence_writer.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {
@@ -195,6 +200,84 @@ TEST_F(AssociationTest, PropagationIsPreciseWithExactPoses) {
   }
   EXPECT_GE(place.instance.precision(), 0.99);
   EXPECT_GE(place.instance.recall(), 0.85);
+}
+
+// Reading the frames from the sequence folder (param dataset, FRAMES
+// unconnected) and writing the maps as they are made (output_dir) gives
+// exactly the maps of the collected stream, and the graph errors name the
+// misuse.
+TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("rir_annot_dataset_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  {
+    auto writer = RigSequenceWriter::Create((dir / "seq").string(), rig_);
+    ASSERT_TRUE(writer.ok()) << writer.status();
+    ASSERT_TRUE((*writer)->WriteInstances(Truth()).ok());
+    for (const RigFrame& f : frames_) ASSERT_TRUE((*writer)->Write(f).ok());
+    ASSERT_TRUE((*writer)->Finish().ok());
+  }
+  // The frames as the disk holds them (depth in mm), for the collected run.
+  auto reader = OpenDataset((dir / "seq").string(), {});
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  frames_.clear();
+  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+    frames_.push_back((*reader)->ReadFrame(i).value());
+  }
+  const AnnotationSet set = Annotate();
+  NodeRunner assoc("type: annotation/AssociateInstances\nparams: {dataset: " +
+                   (dir / "seq").string() + "}");
+  assoc.SetSide("RIG", Packet::Make(rig_));
+  assoc.SetSide("ANNOTATIONS", Packet::Make(set));
+  Status run = assoc.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  const Packet labels = assoc.Outputs("LABELS").at(0);
+
+  NodeRunner collected("type: annotation/PropagateLabels");
+  Feed(collected);
+  collected.SetSide("LABELS", labels);
+  ASSERT_TRUE(collected.Run().ok());
+  const LabelMapSet& expected =
+      *collected.Outputs("PROPAGATED").at(0).Get<LabelMapSet>().value();
+
+  NodeRunner streamed("type: annotation/PropagateLabels\nparams: {dataset: " +
+                      (dir / "seq").string() +
+                      ", output_dir: " + (dir / "out").string() + "}");
+  streamed.SetSide("RIG", Packet::Make(rig_));
+  streamed.SetSide("LABELS", labels);
+  run = streamed.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  EXPECT_EQ(
+      *streamed.Outputs("PROPAGATED_DIR").at(0).Get<std::string>().value(),
+      (dir / "out").string());
+  ASSERT_EQ(expected.ids.size(), frames_.size());
+  for (const auto& [key, ids] : expected.ids) {
+    const std::string name = ImageKeyName(key, expected.camera_names);
+    StatusOr<cv::Mat> disk =
+        ReadLabelImage((dir / "out" / "labels" / (name + ".png")).string());
+    ASSERT_TRUE(disk.ok()) << disk.status();
+    EXPECT_EQ(cv::countNonZero(*disk != ids), 0) << name;
+    EXPECT_GT(cv::countNonZero(ids), 0) << name;
+  }
+  EXPECT_TRUE(fs::exists(dir / "out" / "instances.yaml"));
+
+  NodeRunner both("type: annotation/PropagateLabels\nparams: {dataset: " +
+                  (dir / "seq").string() + "}");
+  Feed(both);
+  both.SetSide("LABELS", labels);
+  run = both.Run();
+  EXPECT_FALSE(run.ok());
+  EXPECT_NE(run.ToString().find("param dataset: set while FRAMES is connected"),
+            std::string::npos)
+      << run;
+  NodeRunner neither("type: annotation/PropagateLabels");
+  neither.SetSide("RIG", Packet::Make(rig_));
+  neither.SetSide("LABELS", labels);
+  run = neither.Run();
+  EXPECT_NE(run.ToString().find("FRAMES is not connected"), std::string::npos)
+      << run;
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -2,9 +2,42 @@
 
 #include <algorithm>
 
-#include "engine/vision/dataset.h"
-
 namespace rir::annotation {
+namespace {
+
+Status CheckFrame(const RigFrame& frame, const Rig& rig) {
+  if (frame.images.size() != rig.cameras.size()) {
+    return InvalidArgumentError(
+        "FRAMES tick " + std::to_string(frame.tick) + ": " +
+        std::to_string(frame.images.size()) + " images for a rig of " +
+        std::to_string(rig.cameras.size()) + " cameras");
+  }
+  return Status::Ok();
+}
+
+// world_from_base of a frame from the trajectory, or nullopt.
+StatusOr<std::optional<Rigid3d>> TrajectoryPose(const Trajectory* trajectory,
+                                                int64_t tick, double stamp_s) {
+  if (trajectory == nullptr) return std::optional<Rigid3d>();
+  // A frame far from every trajectory pose was not reconstructed: a pose
+  // made up from distant neighbours would warp labels wrongly.
+  std::optional<Rigid3d> pose = trajectory->Interpolate(stamp_s, 0.2);
+  if (!pose) {
+    return NotFoundError("FRAMES tick " + std::to_string(tick) +
+                         ": no trajectory pose within 0.2 s of t = " +
+                         std::to_string(stamp_s) + " s");
+  }
+  return pose;
+}
+
+Status NoPose(int64_t tick, const Camera& camera) {
+  return FailedPreconditionError(
+      "FRAMES tick " + std::to_string(tick) + ", camera " + camera.name +
+      ": no pose (connect TRAJECTORY or use a dataset with ground-truth "
+      "poses)");
+}
+
+}  // namespace
 
 const View* FrameViews::Find(const ImageKey& key) const {
   auto it = std::lower_bound(
@@ -13,15 +46,47 @@ const View* FrameViews::Find(const ImageKey& key) const {
   return it != views.end() && it->key == key ? &*it : nullptr;
 }
 
+StatusOr<ViewImages> FrameViews::Load(const View& view) const {
+  ViewImages out;
+  if (dataset == nullptr) {
+    const RigFrame* frame = frames.at(view.index).Get<RigFrame>().value();
+    // The packet in `frames` owns the payload: a non-owning pointer.
+    out.frame = std::shared_ptr<const RigFrame>(std::shared_ptr<void>(), frame);
+  } else {
+    if (view.index != last_index_) {
+      StatusOr<RigFrame> frame = dataset->ReadFrame(view.index);
+      if (!frame.ok()) return frame.status().WithContext("param dataset");
+      RIR_RETURN_IF_ERROR(CheckFrame(*frame, rig));
+      last_frame_ = std::make_shared<const RigFrame>(std::move(frame).value());
+      last_index_ = view.index;
+    }
+    out.frame = last_frame_;
+  }
+  const int c = view.key.camera;
+  out.image = &out.frame->images[c];
+  if (c < static_cast<int>(out.frame->labels.size()) && out.frame->labels[c]) {
+    out.truth = &*out.frame->labels[c];
+  }
+  return out;
+}
+
 void AddViewPorts(NodeContract& c) {
-  c.Input(
-      StreamPort<RigFrame>("FRAMES", "RGB-D frames of the place").Collect());
+  c.Input(StreamPort<RigFrame>("FRAMES",
+                               "RGB-D frames of the place; unconnected: "
+                               "read `dataset` frame by frame")
+              .Collect()
+              .Optional());
   c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with"));
   c.Input(SidePort<Trajectory>(
               "TRAJECTORY",
               "world_from_base per frame (e.g. SfM); unconnected: the "
               "frames' ground-truth poses")
               .Optional());
+  c.params.Path("dataset", "",
+                "dataset folder read frame by frame instead of FRAMES");
+  c.params.Int("dataset_stride", 1, "the source's stride over `dataset`")
+      .Range(1, 1000000)
+      .Units("frames");
 }
 
 StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
@@ -34,49 +99,64 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   if (ctx.IsConnected("TRAJECTORY")) {
     RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>("TRAJECTORY"));
   }
-  out.frames = ctx.Collected("FRAMES");
-  for (const Packet& packet : out.frames) {
-    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, packet.Get<RigFrame>());
-    const std::string where = "FRAMES tick " + std::to_string(frame->tick);
-    if (frame->images.size() != out.rig.cameras.size()) {
-      return InvalidArgumentError(
-          where + ": " + std::to_string(frame->images.size()) +
-          " images for a rig of " + std::to_string(out.rig.cameras.size()) +
-          " cameras");
+  const std::string& path = ctx.params().GetString("dataset");
+  const bool connected = ctx.IsConnected("FRAMES");
+  if (connected == !path.empty()) {
+    return InvalidArgumentError(
+        connected ? "param dataset: set while FRAMES is connected; use one"
+                  : "FRAMES is not connected and param dataset is empty: "
+                    "give the node its frames one way");
+  }
+  auto add_views = [&](int64_t index, int64_t tick, double stamp_s,
+                       const RigFrame* frame) -> Status {
+    RIR_ASSIGN_OR_RETURN(std::optional<Rigid3d> world_from_base,
+                         TrajectoryPose(trajectory, tick, stamp_s));
+    // Ground truth without images: the dataset's base pose and its true
+    // rig (the simulator's perturbed rig), as the frames' per-camera poses.
+    std::optional<Rigid3d> gt_world_from_base;
+    if (!world_from_base && frame == nullptr) {
+      gt_world_from_base = out.dataset->world_from_base(index);
     }
-    std::optional<Rigid3d> world_from_base;
-    if (trajectory != nullptr) {
-      // A frame far from every trajectory pose was not reconstructed: a
-      // pose made up from distant neighbours would warp labels wrongly.
-      world_from_base = trajectory->Interpolate(frame->timestamp_s, 0.2);
-      if (!world_from_base) {
-        return NotFoundError(where +
-                             ": no trajectory pose within 0.2 s of t = " +
-                             std::to_string(frame->timestamp_s) + " s");
-      }
-    }
-    for (size_t c = 0; c < frame->images.size(); ++c) {
+    for (size_t c = 0; c < out.rig.cameras.size(); ++c) {
       View view;
-      view.key = ImageKey{frame->tick, static_cast<int>(c)};
-      view.image = &frame->images[c];
+      view.key = ImageKey{tick, static_cast<int>(c)};
       view.camera = &out.rig.cameras[c];
-      if (c < frame->labels.size() && frame->labels[c]) {
-        view.truth = &*frame->labels[c];
-      }
+      view.index = index;
       std::optional<Rigid3d> pose;
       if (world_from_base) {
         pose = *world_from_base * view.camera->base_from_camera;
-      } else {
+      } else if (frame != nullptr) {
         pose = WorldFromCamera(*frame, out.rig, static_cast<int>(c));
+      } else if (gt_world_from_base) {
+        pose = *gt_world_from_base *
+               out.dataset->true_rig().cameras[c].base_from_camera;
       }
-      if (!pose) {
-        return FailedPreconditionError(
-            where + ", camera " + view.camera->name +
-            ": no pose (connect TRAJECTORY or use a dataset with ground-truth "
-            "poses)");
-      }
+      if (!pose) return NoPose(tick, *view.camera);
       view.world_from_camera = *pose;
       out.views.push_back(view);
+    }
+    return Status::Ok();
+  };
+  if (connected) {
+    out.frames = ctx.Collected("FRAMES");
+    for (size_t i = 0; i < out.frames.size(); ++i) {
+      RIR_ASSIGN_OR_RETURN(const RigFrame* frame,
+                           out.frames[i].Get<RigFrame>());
+      RIR_RETURN_IF_ERROR(CheckFrame(*frame, out.rig));
+      RIR_RETURN_IF_ERROR(add_views(static_cast<int64_t>(i), frame->tick,
+                                    frame->timestamp_s, frame));
+    }
+  } else {
+    DatasetOptions options;
+    options.stride = ctx.params().GetInt("dataset_stride");
+    options.cameras = out.camera_names;
+    StatusOr<std::unique_ptr<DatasetReader>> reader =
+        OpenDataset(path, options);
+    if (!reader.ok()) return reader.status().WithContext("param dataset");
+    out.dataset = std::move(reader).value();
+    for (int64_t i = 0; i < out.dataset->num_frames(); ++i) {
+      RIR_RETURN_IF_ERROR(
+          add_views(i, i, out.dataset->timestamp_s(i), nullptr));
     }
   }
   std::sort(out.views.begin(), out.views.end(),

@@ -1,50 +1,81 @@
 #pragma once
-// The images of a collected rig-frame stream with their camera poses, as the
+// The images of a rig-frame sequence with their camera poses, as the
 // annotation nodes see them. Poses come from a trajectory side input
 // (world_from_base, e.g. SfM's, interpolated at the frame timestamp) when one
 // is connected, else from the frames' ground truth (datasets, simulator).
+//
+// Two ways to get the frames (the node's choice in the graph):
+//  - the collected FRAMES stream: every frame is in memory for the whole
+//    run, simple for small scenes and tests;
+//  - param `dataset` (with FRAMES unconnected): the node reads the dataset
+//    folder itself, one frame at a time, when it needs the images. Only the
+//    poses of all images are kept, so memory does not grow with the number of
+//    frames (the tea area has 21,407 rig frames). The engine has no second
+//    pass over a stream, and these nodes need SfM's trajectory, which exists
+//    only after the stream ended: re-reading the folder is that second pass.
+//    `dataset_stride` must equal the source's stride so that ticks agree.
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "engine/runtime/node.h"
 #include "engine/vision/annotation_types.h"
+#include "engine/vision/dataset.h"
 #include "engine/vision/types.h"
 
 namespace rir::annotation {
 
 struct View {
   ImageKey key;
-  const RgbdImage* image = nullptr;  // owned by the frame packet
-  const LabelMap* truth = nullptr;   // ground-truth labels, or nullptr
-  const Camera* camera = nullptr;    // owned by FrameViews::rig
+  const Camera* camera = nullptr;  // owned by FrameViews::rig
   Rigid3d world_from_camera;
+  int64_t index = 0;  // frame index: into FrameViews::frames or the dataset
+};
+
+// The images of one view, kept alive by `frame`.
+struct ViewImages {
+  std::shared_ptr<const RigFrame> frame;
+  const RgbdImage* image = nullptr;
+  const LabelMap* truth = nullptr;  // ground-truth labels, or nullptr
 };
 
 struct FrameViews {
   FrameViews() = default;
-  // Views point into `rig` and `frames`: moving keeps them valid, copying
-  // would not.
+  // Views point into `rig`: moving keeps them valid, copying would not.
   FrameViews(const FrameViews&) = delete;
   FrameViews& operator=(const FrameViews&) = delete;
   FrameViews(FrameViews&&) = default;
   FrameViews& operator=(FrameViews&&) = default;
 
   Rig rig;
-  std::vector<Packet> frames;  // keeps the payloads alive
-  std::vector<View> views;     // by (tick, camera)
+  std::vector<Packet> frames;              // collected mode: the payloads
+  std::shared_ptr<DatasetReader> dataset;  // dataset mode: the reader
+  std::vector<View> views;                 // by (tick, camera)
   std::vector<std::string> camera_names;
   // The view of `key`, or nullptr.
   const View* Find(const ImageKey& key) const;
+  // The images of `view`. In dataset mode this reads the frame from disk
+  // unless it is the frame of the previous call (iterate views in order to
+  // read every frame once); fails naming the frame when its images do not
+  // match the rig. Not thread-safe (the nodes using it are serial).
+  StatusOr<ViewImages> Load(const View& view) const;
+
+ private:
+  mutable std::shared_ptr<const RigFrame> last_frame_;
+  mutable int64_t last_index_ = -1;
 };
 
-// Reads ports FRAMES (collected rir.RigFrame), RIG (side rir.Rig) and
-// TRAJECTORY (optional side rir.Trajectory). Fails naming the frame when a
-// pose is missing (no trajectory entry near its timestamp and no ground
-// truth) or a frame's images do not match the rig.
+// Reads ports FRAMES (collected rir.RigFrame, optional), RIG (side rir.Rig),
+// TRAJECTORY (optional side rir.Trajectory) and params `dataset`,
+// `dataset_stride`. Fails naming the frame when a pose is missing (no
+// trajectory entry near its timestamp and no ground truth) or a frame's
+// images do not match the rig; fails when FRAMES is connected and `dataset`
+// set, or neither.
 StatusOr<FrameViews> CollectViews(NodeContext& ctx);
 
-// Ports CollectViews reads, for node contracts.
+// Ports and params CollectViews reads, for node contracts.
 void AddViewPorts(NodeContract& c);
 
 }  // namespace rir::annotation

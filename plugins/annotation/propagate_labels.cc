@@ -1,13 +1,18 @@
 // annotation/PropagateLabels — warps the annotated labels into every
 // training image (paper §4.4, "Label propagation").
 //
-// Inputs:  FRAMES (stream, collected) rir.RigFrame;  RIG (side) rir.Rig
+// Inputs:  FRAMES (stream, collected, optional) rir.RigFrame; unconnected:
+//          param `dataset` is read frame by frame (frame_views.h)
+//          RIG (side) rir.Rig
 //          TRAJECTORY (side, optional) world_from_base; unconnected: the
 //          frames' ground-truth poses
 //          LABELS (side) rir.LabelMapSet: annotated images in global ids
 //          (AssociateInstances' LABELS)
-// Outputs: PROPAGATED (side) rir.LabelMapSet: one label map per image, the
-//          instance table of LABELS
+// Outputs: PROPAGATED (side) rir.LabelMapSet: one label map per image and
+//          the instance table of LABELS; with `output_dir` set only the
+//          instance table (the maps are on disk)
+//          PROPAGATED_DIR (side, std.string) `output_dir`, once every map
+//          and instances.yaml are written there
 // Params:  max_relative_depth_diff (default 0.03) |d_warped - d| / d
 //          max_color_diff (0..255, default 40) mean absolute BGR difference
 //          min_votes (default 1) agreeing votes a label needs
@@ -15,21 +20,34 @@
 //                     images (their own labels); false: only the others
 //          max_source_distance_m (m, default 0 = any) only warp from
 //                     annotated images whose camera is this close
+//          output_dir (path, default "") write DIR/labels/<camera>/
+//                     NNNNNN.png as each map is made, and DIR/instances.yaml;
+//                     label maps of an earlier run there are removed (their
+//                     ids belong to another instance table)
+//          dataset, dataset_stride: see frame_views.h
 // Per target image and annotated source image: WarpView the source's
 // depth, colour and labels into the target. A target pixel gets a vote for
 // the warped label when the target has valid depth there, the warped depth
 // agrees with it (occlusion, moved objects) and so does the colour. The
 // label with most votes wins; a tie between two labels, or fewer than
 // min_votes, leaves the pixel unlabelled (0): precision before recall.
+// Memory: the annotated images (depth, colour, labels) plus one target
+// image; with `dataset` and `output_dir` it does not grow with the number of
+// frames.
 //
 // Example:
 //   - name: propagate
 //     type: annotation/PropagateLabels
-//     inputs: {FRAMES: frames, RIG: rig, LABELS: annotated_labels}
-//     outputs: {PROPAGATED: labels}
+//     inputs: {RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated}
+//     outputs: {PROPAGATED_DIR: labels_dir}
+//     params: {dataset: "${input}", output_dir: "${output}"}
 
 #include <cstdlib>
+#include <filesystem>
+#include <set>
 
+#include "engine/vision/image_io.h"
+#include "engine/vision/instance_io.h"
 #include "engine/vision/warp.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
@@ -45,6 +63,8 @@ class PropagateLabels : public Node {
     AddViewPorts(c);
     c.Input(SidePort<LabelMapSet>("LABELS", "annotated images, global ids"));
     c.Output(SidePort<LabelMapSet>("PROPAGATED", "a label map per image"));
+    c.Output(SidePort<std::string>("PROPAGATED_DIR",
+                                   "output_dir, once the maps are written"));
     c.params
         .Double("max_relative_depth_diff", 0.03,
                 "warped vs target depth agreement")
@@ -60,6 +80,9 @@ class PropagateLabels : public Node {
                 "only annotated cameras this close; 0: any")
         .Range(0.0, 1e6)
         .Units("m");
+    c.params.Path("output_dir", "",
+                  "write labels/<camera>/NNNNNN.png + instances.yaml here "
+                  "as the maps are made, instead of keeping them");
     return c;
   }
 
@@ -69,6 +92,9 @@ class PropagateLabels : public Node {
     RIR_ASSIGN_OR_RETURN(const LabelMapSet* annotated,
                          ctx.Input<LabelMapSet>("LABELS"));
     std::vector<const View*> sources;
+    // Copies of the annotated images only: holding their whole rig frames
+    // would keep the other cameras' images too.
+    std::vector<RgbdImage> source_images;
     for (const auto& [key, ids] : annotated->ids) {
       const View* v = views.Find(key);
       if (v == nullptr) {
@@ -76,13 +102,16 @@ class PropagateLabels : public Node {
                                     ImageKeyName(key, views.camera_names) +
                                     " is not among the frames");
       }
-      if (ids.size() != v->image->depth.size() || ids.type() != CV_32SC1) {
+      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(*v));
+      if (ids.size() != images.image->depth.size() || ids.type() != CV_32SC1) {
         return InvalidArgumentError(
             "LABELS: " + ImageKeyName(key, views.camera_names) +
             ": label map is not CV_32SC1 of the image's size");
       }
       sources.push_back(v);
+      source_images.push_back(*images.image);
     }
+    const std::string& dir = p.GetString("output_dir");
     const double max_depth = p.GetDouble("max_relative_depth_diff");
     const double max_color_sum = 3.0 * p.GetDouble("max_color_diff");
     const int min_votes = static_cast<int>(p.GetInt("min_votes"));
@@ -96,21 +125,25 @@ class PropagateLabels : public Node {
     for (const View& target : views.views) {
       auto own = annotated->ids.find(target.key);
       if (own != annotated->ids.end()) {
-        if (p.GetBool("include_annotated")) out.ids[target.key] = own->second;
+        if (p.GetBool("include_annotated")) {
+          RIR_RETURN_IF_ERROR(Keep(target.key, own->second, dir, &out));
+        }
         continue;
       }
-      const cv::Mat& depth = target.image->depth;
-      const cv::Mat& color = target.image->color;
+      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(target));
+      const cv::Mat& depth = images.image->depth;
+      const cv::Mat& color = images.image->color;
       std::vector<cv::Mat> votes;
-      for (const View* source : sources) {
+      for (size_t s = 0; s < sources.size(); ++s) {
+        const View* source = sources[s];
         if (max_dist > 0.0 && (source->world_from_camera.translation -
                                target.world_from_camera.translation)
                                       .norm() > max_dist) {
           continue;
         }
         RIR_RETURN_IF_ERROR(WarpView(
-            *source->camera, source->world_from_camera, source->image->depth,
-            source->image->color, annotated->ids.at(source->key),
+            *source->camera, source->world_from_camera, source_images[s].depth,
+            source_images[s].color, annotated->ids.at(source->key),
             *target.camera, target.world_from_camera, options, &warped));
         cv::Mat vote(depth.size(), CV_32SC1, cv::Scalar(0));
         int n = 0;
@@ -149,14 +182,69 @@ class PropagateLabels : public Node {
           labelled += res[c] != 0;
         }
       }
-      out.ids[target.key] = result;
+      RIR_RETURN_IF_ERROR(Keep(target.key, result, dir, &out));
     }
-    ctx.AddCounter("images", static_cast<double>(out.ids.size()));
+    ctx.AddCounter("images", static_cast<double>(kept_));
     ctx.AddCounter("labelled_pixels", static_cast<double>(labelled));
+    if (!dir.empty()) {
+      RIR_RETURN_IF_ERROR(RemoveStale(dir, out.camera_names, ctx));
+      RIR_RETURN_IF_ERROR(
+          WriteInstanceTable(out.instances, dir + "/instances.yaml"));
+      RIR_RETURN_IF_ERROR(ctx.Emit("PROPAGATED_DIR", dir));
+    }
     return ctx.Emit("PROPAGATED", std::move(out));
   }
 
  private:
+  // Writes the map to `dir` when set (one file at a time, atomically), else
+  // keeps it in `out`.
+  Status Keep(const ImageKey& key, const cv::Mat& ids, const std::string& dir,
+              LabelMapSet* out) {
+    ++kept_;
+    if (dir.empty()) {
+      out->ids[key] = ids;
+      return Status::Ok();
+    }
+    const std::string path =
+        dir + "/labels/" + ImageKeyName(key, out->camera_names) + ".png";
+    written_.insert(std::filesystem::path(path).lexically_normal().string());
+    return WriteLabelImage(path, ids);
+  }
+
+  // Label maps of an earlier run in DIR/labels/<camera>/ carry the ids of an
+  // earlier instance table: readers of the folder would mix them with this
+  // run's, so they go.
+  Status RemoveStale(const std::string& dir,
+                     const std::vector<std::string>& cameras,
+                     NodeContext& ctx) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> stale;
+    for (const std::string& cam : cameras) {
+      std::error_code ec;
+      for (const auto& entry :
+           fs::directory_iterator(dir + "/labels/" + cam, ec)) {
+        const fs::path& f = entry.path();
+        if (f.extension() == ".png" &&
+            !written_.count(f.lexically_normal().string())) {
+          stale.push_back(f);
+        }
+      }
+    }
+    for (const fs::path& f : stale) {
+      std::error_code ec;
+      if (!fs::remove(f, ec) || ec) {
+        return InternalError("cannot remove stale label map " + f.string() +
+                             ": " + ec.message());
+      }
+    }
+    const int64_t removed = static_cast<int64_t>(stale.size());
+    ctx.AddCounter("stale_maps_removed", static_cast<double>(removed));
+    return Status::Ok();
+  }
+
+  int64_t kept_ = 0;
+  std::set<std::string> written_;
+
   // The label with the most votes among labels[0..n), or 0 on a tie or
   // when the winner has fewer than min_votes. n is small (one vote per
   // annotated image at most), so quadratic counting is fine.

@@ -11,6 +11,11 @@
 //                     points ("more than five")
 //          min_gain_voxels (default 1) stop when the best image adds fewer
 //          max_views (default 0 = no limit)
+//          stop_at_coverage (0..1, default 1) stop once this fraction of
+//                     the surface voxels all images see is covered: the
+//                     last picks of a greedy cover add a few voxels each
+//                     (sensor noise, grazing views), so 0.99 saves many
+//                     images for 1 % of the surface
 //          pixel_stride (px, default 1) use every n-th pixel per axis
 //          top_view_path (path, default "") PNG of trajectory, picks, coverage
 // The algorithm: every image's depth, back-projected with its pose, adds
@@ -28,6 +33,7 @@
 //     outputs: {SELECTION: selected}
 //     params: {top_view_path: "${output}/selection.png"}
 
+#include <cmath>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -41,9 +47,10 @@
 namespace rir::annotation {
 namespace {
 
-std::vector<Eigen::Vector3d> WorldPoints(const View& view, int stride) {
+std::vector<Eigen::Vector3d> WorldPoints(const View& view,
+                                         const RgbdImage& image, int stride) {
   std::vector<Eigen::Vector3d> points;
-  const cv::Mat& depth = view.image->depth;
+  const cv::Mat& depth = image.depth;
   const Camera& cam = *view.camera;
   for (int v = 0; v < depth.rows; v += stride) {
     const float* row = depth.ptr<float>(v);
@@ -73,6 +80,10 @@ class SelectViews : public Node {
         .Units("voxels");
     c.params.Int("max_views", 0, "stop after this many picks; 0: no limit")
         .Range(0, 1000000);
+    c.params
+        .Double("stop_at_coverage", 1.0,
+                "stop once this fraction of the coverable surface is seen")
+        .Range(1e-6, 1.0);
     c.params.Int("pixel_stride", 1, "use every n-th pixel per axis")
         .Range(1, 64)
         .Units("px");
@@ -89,7 +100,9 @@ class SelectViews : public Node {
     const int stride = static_cast<int>(p.GetInt("pixel_stride"));
     std::vector<std::vector<VoxelKey>> keys_of(views.views.size());
     for (size_t i = 0; i < views.views.size(); ++i) {
-      std::vector<Eigen::Vector3d> points = WorldPoints(views.views[i], stride);
+      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(views.views[i]));
+      std::vector<Eigen::Vector3d> points =
+          WorldPoints(views.views[i], *images.image, stride);
       grid.InsertPoints(points);
       std::vector<VoxelKey>& keys = keys_of[i];
       keys.reserve(points.size());
@@ -97,6 +110,11 @@ class SelectViews : public Node {
         VoxelKey k;
         if (grid.KeyOf(x, &k)) keys.push_back(k);
       }
+      // Only which voxels an image sees matters, not how often: distinct
+      // keys keep memory at one entry per voxel and image.
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      keys.shrink_to_fit();
     }
     // Surface voxels get dense indices; each image keeps the distinct ones.
     const int min_points = static_cast<int>(p.GetInt("min_points"));
@@ -132,12 +150,17 @@ class SelectViews : public Node {
     }
     const int64_t min_gain = p.GetInt("min_gain_voxels");
     const int64_t max_views = p.GetInt("max_views");
+    // Coverage counted in voxels, compared without rounding surprises.
+    const int64_t enough = static_cast<int64_t>(
+        std::ceil(p.GetDouble("stop_at_coverage") *
+                  static_cast<double>(selection.total_surface_voxels)));
     int64_t covered = 0;
     std::vector<size_t> picked;
     while (!heap.empty()) {
       if (max_views > 0 && static_cast<int64_t>(picked.size()) >= max_views) {
         break;
       }
+      if (covered >= enough) break;
       auto [stale_gain, neg_i] = heap.top();
       heap.pop();
       const size_t i = static_cast<size_t>(-neg_i);

@@ -112,6 +112,37 @@ TEST_F(SelectViewsTest, MinGainAndMaxViewsStopEarlier) {
   }
 }
 
+// Two symmetric boxes, each half the surface: a coverage target of 40 %
+// stops after the first far view, 50 % is met by it exactly, 60 % needs
+// the second.
+TEST_F(SelectViewsTest, StopAtCoverageStopsOnceTheFractionIsSeen) {
+  const Rig rig = TestRig();
+  const std::vector<Rigid3d> poses = {
+      testing::LookAt({0.0, -3.0, 1.0}, {2.1, -3.0, 1.0}),
+      testing::LookAt({0.0, 3.0, 1.0}, {2.1, 3.0, 1.0})};
+  for (const auto& [fraction, picks] :
+       std::vector<std::pair<std::string, size_t>>{
+           {"0.4", 1}, {"0.5", 1}, {"0.6", 2}, {"1.0", 2}}) {
+    NodeRunner runner(
+        "type: annotation/SelectViews\nparams: {voxel_size_m: 0.05, "
+        "stop_at_coverage: " +
+        fraction + "}");
+    ASSERT_TRUE(runner.status().ok()) << runner.status();
+    for (size_t i = 0; i < poses.size(); ++i) {
+      runner.AddInput(
+          "FRAMES",
+          Packet::Make(RenderFrame(TwoBoxes(), rig, poses[i], i), i, i / 30.0));
+    }
+    runner.SetSide("RIG", Packet::Make(rig));
+    ASSERT_TRUE(runner.Run().ok());
+    const ImageSelection& sel =
+        *runner.Outputs("SELECTION").at(0).Get<ImageSelection>().value();
+    ASSERT_EQ(sel.covered_after.size(), 2u == picks ? 2u : 1u) << fraction;
+    EXPECT_EQ(sel.images.size(), picks) << fraction;
+    EXPECT_EQ(2 * sel.covered_after[0], sel.total_surface_voxels);
+  }
+}
+
 TEST_F(SelectViewsTest, FrameWithoutPoseIsAnErrorNamingTheTick) {
   const Rig rig = TestRig();
   RigFrame frame =

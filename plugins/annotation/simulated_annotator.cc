@@ -147,11 +147,13 @@ class SimulatedAnnotator : public Node {
         return InvalidArgumentError("selected image " + name +
                                     " is not among the frames");
       }
-      if (view->truth == nullptr) {
+      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(*view));
+      if (images.truth == nullptr) {
         return FailedPreconditionError(
             name + ": no ground-truth labels to annotate from");
       }
-      RIR_ASSIGN_OR_RETURN(LabelMeDocument doc, Draw(*view, *truth, name, p));
+      RIR_ASSIGN_OR_RETURN(LabelMeDocument doc,
+                           Draw(*view, *images.truth, *truth, name, p));
       ctx.AddCounter("shapes", static_cast<double>(doc.shapes.size()));
       set.images[key] = std::move(doc);
     }
@@ -160,9 +162,10 @@ class SimulatedAnnotator : public Node {
   }
 
  private:
-  StatusOr<LabelMeDocument> Draw(const View& view, const InstanceTable& truth,
+  StatusOr<LabelMeDocument> Draw(const View& view, const LabelMap& labels,
+                                 const InstanceTable& truth,
                                  const std::string& name, const Params& p) {
-    const cv::Mat& ids = view.truth->ids;
+    const cv::Mat& ids = labels.ids;
     LabelMeDocument doc;
     doc.image_path = name + ".png";
     doc.image_width = ids.cols;

@@ -1,10 +1,16 @@
 // annotation/WriteResults — writes what the annotation stage produced into
-// a folder (design §5/§6 layout).
+// a folder: the place directory of design §6, with its place.yaml manifest.
 //
 // Inputs:  FRAMES (stream, collected, optional) unused: makes this node a
 //          collector, so its side inputs may come from other collectors
+//          RIG (side, optional) rir.Rig -> DIR/rig.yaml (calibrated rig)
+//          TRAJECTORY (side, optional) rir.Trajectory -> DIR/trajectory.txt
+//                 (TUM lines, world_from_base)
 //          LABELS (side, optional) rir.LabelMapSet ->
 //                 DIR/labels/<camera>/NNNNNN.png + DIR/instances.yaml
+//          PROPAGATED_DIR (side, optional, std.string) labels already
+//                 written by annotation/PropagateLabels into this folder
+//                 (must be DIR): listed in place.yaml, not rewritten
 //          ASSOCIATION (side, optional) rir.InstanceAssociation ->
 //                 DIR/local_to_global.yaml
 //          ANNOTATIONS (side, optional) rir.AnnotationSet ->
@@ -13,19 +19,35 @@
 //          SELECTION (side, optional) rir.ImageSelection ->
 //                 DIR/selection.yaml (images in pick order with coverage)
 // Params:  path (path, required) the folder
-// Every file is written atomically. At least one input must be connected.
+//          place_manifest (bool, default false) also write DIR/place.yaml
+//                 (place_manifest.h) listing every file written here, plus
+//          sfm_dir (default "") the folder, relative to DIR, where
+//                 sfm/WriteSfm wrote trajectory.txt, rig.yaml, cloud.ply and
+//                 report.json, listed as they are (not checked: that node
+//                 runs on its own branch of the graph)
+//          top_view (default "") a top-view PNG relative to DIR to list
+//          made_by (default "") how the place was made, for place.yaml
+// Every file is written atomically, place.yaml last. At least one input
+// must be connected.
 //
 // Example:
-//   - name: write
+//   - name: place
 //     type: annotation/WriteResults
-//     inputs: {LABELS: labels, ASSOCIATION: association}
-//     params: {path: "${output}"}
+//     inputs: {RIG: rig, TRAJECTORY: world_from_base,
+//              PROPAGATED_DIR: labels_dir, ASSOCIATION: association,
+//              ANNOTATIONS: annotations, SELECTION: selection}
+//     params: {path: "${output}", place_manifest: true, sfm_dir: sfm}
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
+
 #include "engine/runtime/report.h"
 #include "engine/vision/labelme.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/place_manifest.h"
 
 namespace rir::annotation {
 namespace {
@@ -48,15 +70,38 @@ Status WriteSelection(const ImageSelection& sel,
   return WriteFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
+// Label PNGs under DIR/labels/<camera>/.
+int64_t CountLabelFiles(const std::string& dir) {
+  namespace fs = std::filesystem;
+  int64_t n = 0;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir + "/labels", ec), end;
+       !ec && it != end; it.increment(ec)) {
+    n += it->is_regular_file() && it->path().extension() == ".png";
+  }
+  return n;
+}
+
+const char* kLabelsWhat =
+    "propagated label maps: labels/<camera>/NNNNNN.png, 16-bit global "
+    "instance ids of instances.yaml, 0 = no label, NNNNNN = tick";
+const char* kInstancesWhat =
+    "instance table (design §5): global id, category, movable, colour";
+
 class WriteResults : public Node {
  public:
   static NodeContract Contract() {
     NodeContract c("annotation/WriteResults",
-                   "Writes labels, instances, associations, annotations.");
+                   "Writes the place directory of the annotation stage.");
     c.Input(StreamPort<RigFrame>("FRAMES", "unused; makes this a collector")
                 .Collect()
                 .Optional());
+    c.Input(SidePort<Rig>("RIG", "calibrated rig").Optional());
+    c.Input(SidePort<Trajectory>("TRAJECTORY", "world_from_base").Optional());
     c.Input(SidePort<LabelMapSet>("LABELS", "label maps").Optional());
+    c.Input(SidePort<std::string>("PROPAGATED_DIR",
+                                  "folder PropagateLabels wrote labels to")
+                .Optional());
     c.Input(SidePort<InstanceAssociation>("ASSOCIATION", "local -> global")
                 .Optional());
     c.Input(
@@ -64,29 +109,50 @@ class WriteResults : public Node {
     c.Input(
         SidePort<ImageSelection>("SELECTION", "selected images").Optional());
     c.params.Path("path", "", "output folder").Required();
+    c.params.Bool("place_manifest", false, "also write place.yaml");
+    c.params.String("sfm_dir", "", "sfm/WriteSfm's folder, relative to path");
+    c.params.String("top_view", "", "top-view PNG, relative to path");
+    c.params.String("made_by", "", "how the place was made, for place.yaml");
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const std::string& dir = ctx.params().GetString("path");
+    const Params& p = ctx.params();
+    const std::string& dir = p.GetString("path");
     if (dir.empty()) return InvalidArgumentError("path must not be empty");
-    bool any = false;
+    std::vector<PlaceEntry> entries;
     std::vector<std::string> cameras;
-    if (ctx.IsConnected("LABELS")) {
-      RIR_ASSIGN_OR_RETURN(const LabelMapSet* set,
-                           ctx.Input<LabelMapSet>("LABELS"));
-      RIR_RETURN_IF_ERROR(WriteLabelMapSet(*set, dir));
-      ctx.AddCounter("label_maps", static_cast<double>(set->ids.size()));
-      cameras = set->camera_names;
-      any = true;
+    if (ctx.IsConnected("RIG")) {
+      RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+      RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/rig.yaml"));
+      for (const Camera& cam : rig->cameras) cameras.push_back(cam.name);
+      entries.push_back({"rig", "rig.yaml", false,
+                         "the rig as calibrated by training (design §5 "
+                         "rig.yaml)",
+                         "RIG input", static_cast<int64_t>(cameras.size())});
     }
-    if (ctx.IsConnected("ASSOCIATION")) {
-      RIR_ASSIGN_OR_RETURN(const InstanceAssociation* a,
-                           ctx.Input<InstanceAssociation>("ASSOCIATION"));
+    if (ctx.IsConnected("TRAJECTORY")) {
+      RIR_ASSIGN_OR_RETURN(const Trajectory* t,
+                           ctx.Input<Trajectory>("TRAJECTORY"));
       RIR_RETURN_IF_ERROR(
-          WriteLocalToGlobal(*a, dir + "/local_to_global.yaml"));
-      cameras = a->camera_names;
-      any = true;
+          WriteTumTrajectory(*t, dir + "/trajectory.txt",
+                             "world_from_base of the training frames"));
+      entries.push_back({"trajectory", "trajectory.txt", false,
+                         "training trajectory: TUM lines \"timestamp tx ty tz "
+                         "qx qy qz qw\", world_from_base",
+                         "TRAJECTORY input",
+                         static_cast<int64_t>(t->entries.size())});
+    }
+    if (ctx.IsConnected("SELECTION")) {
+      RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
+                           ctx.Input<ImageSelection>("SELECTION"));
+      RIR_RETURN_IF_ERROR(
+          WriteSelection(*sel, cameras, dir + "/selection.yaml"));
+      entries.push_back({"selection", "selection.yaml", false,
+                         "selected views in pick order with surface voxels "
+                         "covered after each pick",
+                         "annotation/SelectViews",
+                         static_cast<int64_t>(sel->images.size())});
     }
     if (ctx.IsConnected("ANNOTATIONS")) {
       RIR_ASSIGN_OR_RETURN(const AnnotationSet* set,
@@ -97,22 +163,72 @@ class WriteResults : public Node {
             WriteLabelMe(doc, dir + "/annotations/" + name + ".json"));
       }
       RIR_RETURN_IF_ERROR(WriteCocoJson(*set, dir + "/annotations/coco.json"));
-      cameras = set->camera_names;
-      any = true;
+      entries.push_back({"annotations", "annotations", true,
+                         "LabelMe JSON of the annotated views: "
+                         "annotations/<camera>/NNNNNN.json, group_id = "
+                         "instance id local to the image",
+                         "ANNOTATIONS input",
+                         static_cast<int64_t>(set->images.size())});
+      entries.push_back({"annotations_coco", "annotations/coco.json", false,
+                         "the same annotations as one COCO JSON", "",
+                         static_cast<int64_t>(set->images.size())});
     }
-    if (ctx.IsConnected("SELECTION")) {
-      RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
-                           ctx.Input<ImageSelection>("SELECTION"));
+    if (ctx.IsConnected("ASSOCIATION")) {
+      RIR_ASSIGN_OR_RETURN(const InstanceAssociation* a,
+                           ctx.Input<InstanceAssociation>("ASSOCIATION"));
       RIR_RETURN_IF_ERROR(
-          WriteSelection(*sel, cameras, dir + "/selection.yaml"));
-      any = true;
+          WriteLocalToGlobal(*a, dir + "/local_to_global.yaml"));
+      entries.push_back({"local_to_global", "local_to_global.yaml", false,
+                         "per annotated image: LabelMe group_id -> global "
+                         "instance id",
+                         "annotation/AssociateInstances",
+                         static_cast<int64_t>(a->local_to_global.size())});
     }
-    if (!any) {
+    if (ctx.IsConnected("LABELS")) {
+      RIR_ASSIGN_OR_RETURN(const LabelMapSet* set,
+                           ctx.Input<LabelMapSet>("LABELS"));
+      RIR_RETURN_IF_ERROR(WriteLabelMapSet(*set, dir));
+      ctx.AddCounter("label_maps", static_cast<double>(set->ids.size()));
+      entries.push_back({"labels", "labels", true, kLabelsWhat, "LABELS input",
+                         static_cast<int64_t>(set->ids.size())});
+      entries.push_back(
+          {"instances", "instances.yaml", false, kInstancesWhat, "LABELS input",
+           static_cast<int64_t>(set->instances.instances.size())});
+    }
+    if (ctx.IsConnected("PROPAGATED_DIR")) {
+      RIR_ASSIGN_OR_RETURN(const std::string* written,
+                           ctx.Input<std::string>("PROPAGATED_DIR"));
+      std::error_code ec;
+      if (!std::filesystem::equivalent(*written, dir, ec)) {
+        return InvalidArgumentError("PROPAGATED_DIR: labels were written to '" +
+                                    *written + "', not into path '" + dir +
+                                    "'");
+      }
+      entries.push_back({"labels", "labels", true, kLabelsWhat,
+                         "annotation/PropagateLabels", CountLabelFiles(dir)});
+      entries.push_back({"instances", "instances.yaml", false, kInstancesWhat,
+                         "annotation/PropagateLabels", -1});
+    }
+    if (entries.empty()) {
       return FailedPreconditionError(
-          "nothing to write: connect LABELS, ASSOCIATION, ANNOTATIONS or "
-          "SELECTION");
+          "nothing to write: connect RIG, TRAJECTORY, LABELS, "
+          "PROPAGATED_DIR, ASSOCIATION, ANNOTATIONS or SELECTION");
     }
-    return Status::Ok();
+    if (!p.GetBool("place_manifest")) return Status::Ok();
+    const std::string& sfm = p.GetString("sfm_dir");
+    if (!sfm.empty()) {
+      entries.push_back({"sfm", sfm, true,
+                         "SfM outputs: trajectory.txt, rig.yaml, cloud.ply "
+                         "(sparse map), report.json (diagnostics)",
+                         "sfm/WriteSfm", -1});
+    }
+    const std::string& top = p.GetString("top_view");
+    if (!top.empty()) {
+      entries.push_back({"top_view", top, false,
+                         "top view of trajectory, selected views, coverage",
+                         "annotation/SelectViews", -1});
+    }
+    return WritePlaceManifest(dir, p.GetString("made_by"), entries);
   }
 };
 

@@ -2,12 +2,19 @@
 // of predicted label maps against ground truth (engine/vision/
 // label_metrics.h has the exact definitions).
 //
-// Inputs:  FRAMES (stream, collected) rir.RigFrame with ground-truth labels
-//                 and depth
+// Inputs:  FRAMES (stream, collected, optional) rir.RigFrame with
+//                 ground-truth labels and depth; unconnected: param
+//                 `dataset` is read frame by frame (memory does not grow
+//                 with the number of frames)
 //          RIG (side) rir.Rig: camera names for the report
 //          TRUTH (side) rir.InstanceTable: ground-truth categories and which
 //                 instances are new (status "new")
-//          PREDICTED (side) rir.LabelMapSet: predictions and their table
+//          PREDICTED (side, optional) rir.LabelMapSet: predictions and
+//                 their table, or
+//          PREDICTED_DIR (side, std.string, optional) a folder with
+//                 labels/<camera>/NNNNNN.png (NNNNNN = tick) and
+//                 instances.yaml: predictions read from disk one at a time;
+//                 exactly one of the two is connected
 // Outputs: SUMMARY (side) std.string: one line, instance and category
 //          recall/precision of the place, in percent
 // Params:  match (enum overlap|identity, default overlap) how predicted ids
@@ -17,6 +24,8 @@
 //          overlaps most over all evaluated images)
 //          report_path (path, default "") JSON report: place totals and
 //          per-image counts and scores
+//          dataset (path), dataset_stride: the frames when FRAMES is not
+//          connected; the stride must be the one the predictions used
 // Images evaluated: those in PREDICTED whose frame has ground-truth labels;
 // an image in PREDICTED without a frame or without ground truth is an error
 // (a silently smaller test set would inflate nothing but trust).
@@ -29,14 +38,20 @@
 //     outputs: {SUMMARY: metrics_summary}
 //     params: {report_path: "${output}/label_metrics.json"}
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/report.h"
 #include "engine/vision/annotation_types.h"
+#include "engine/vision/dataset.h"
+#include "engine/vision/image_io.h"
+#include "engine/vision/instance_io.h"
 #include "engine/vision/label_metrics.h"
 
 namespace rir::evaluation {
@@ -67,11 +82,76 @@ std::string Percent(double x) {
   return text;
 }
 
+// One evaluated image and where its maps come from.
 struct Item {
   ImageKey key;
+  std::string predicted_path;  // PREDICTED_DIR mode, else ""
+};
+
+// The maps of one item, kept alive by `frame` and `predicted_store` (or
+// PREDICTED). Movable: no pointer into itself.
+struct ItemMaps {
+  std::shared_ptr<const RigFrame> frame;
   const cv::Mat* truth = nullptr;
   const cv::Mat* depth = nullptr;
-  const cv::Mat* predicted = nullptr;
+  const cv::Mat* predicted_in_memory = nullptr;
+  cv::Mat predicted_store;  // read from PREDICTED_DIR
+  const cv::Mat& predicted() const {
+    return predicted_in_memory ? *predicted_in_memory : predicted_store;
+  }
+};
+
+// Ground truth from the collected FRAMES or from a dataset read frame by
+// frame (the previous frame is cached: items come in tick order).
+class TruthSource {
+ public:
+  Status Init(NodeContext& ctx, const Rig& rig) {
+    const std::string& path = ctx.params().GetString("dataset");
+    const bool connected = ctx.IsConnected("FRAMES");
+    if (connected == !path.empty()) {
+      return InvalidArgumentError(
+          connected ? "param dataset: set while FRAMES is connected; use one"
+                    : "FRAMES is not connected and param dataset is empty");
+    }
+    if (connected) {
+      for (const Packet& packet : ctx.Collected("FRAMES")) {
+        RIR_ASSIGN_OR_RETURN(const RigFrame* frame, packet.Get<RigFrame>());
+        frames_[frame->tick] = frame;
+      }
+      return Status::Ok();
+    }
+    DatasetOptions options;
+    options.stride = ctx.params().GetInt("dataset_stride");
+    for (const Camera& cam : rig.cameras) options.cameras.push_back(cam.name);
+    StatusOr<std::unique_ptr<DatasetReader>> reader =
+        OpenDataset(path, options);
+    if (!reader.ok()) return reader.status().WithContext("param dataset");
+    dataset_ = std::move(reader).value();
+    return Status::Ok();
+  }
+  bool Has(int64_t tick) const {
+    return dataset_ ? tick >= 0 && tick < dataset_->num_frames()
+                    : frames_.count(tick) > 0;
+  }
+  StatusOr<std::shared_ptr<const RigFrame>> Frame(int64_t tick) {
+    if (!dataset_) {
+      return std::shared_ptr<const RigFrame>(std::shared_ptr<void>(),
+                                             frames_.at(tick));
+    }
+    if (tick != last_tick_) {
+      StatusOr<RigFrame> frame = dataset_->ReadFrame(tick);
+      if (!frame.ok()) return frame.status().WithContext("param dataset");
+      last_ = std::make_shared<const RigFrame>(std::move(frame).value());
+      last_tick_ = tick;
+    }
+    return last_;
+  }
+
+ private:
+  std::map<int64_t, const RigFrame*> frames_;
+  std::unique_ptr<DatasetReader> dataset_;
+  std::shared_ptr<const RigFrame> last_;
+  int64_t last_tick_ = -1;
 };
 
 class LabelMetrics : public Node {
@@ -80,14 +160,25 @@ class LabelMetrics : public Node {
     NodeContract c("evaluation/LabelMetrics",
                    "Per-pixel recall and precision of labels (paper §7).");
     c.Input(StreamPort<RigFrame>("FRAMES", "frames with ground-truth labels")
-                .Collect());
+                .Collect()
+                .Optional());
     c.Input(SidePort<Rig>("RIG", "the rig (camera names)"));
     c.Input(SidePort<InstanceTable>("TRUTH", "ground-truth instance table"));
-    c.Input(SidePort<LabelMapSet>("PREDICTED", "predicted label maps"));
+    c.Input(
+        SidePort<LabelMapSet>("PREDICTED", "predicted label maps").Optional());
+    c.Input(SidePort<std::string>("PREDICTED_DIR",
+                                  "folder of predicted labels/ and "
+                                  "instances.yaml, read one map at a time")
+                .Optional());
     c.Output(SidePort<std::string>("SUMMARY", "one-line summary, percent"));
     c.params.Enum("match", "overlap", {"overlap", "identity"},
                   "how predicted ids relate to ground-truth ids");
     c.params.Path("report_path", "", "JSON report file");
+    c.params.Path("dataset", "",
+                  "dataset folder read frame by frame instead of FRAMES");
+    c.params.Int("dataset_stride", 1, "the stride the predictions used")
+        .Range(1, 1000000)
+        .Units("frames");
     return c;
   }
 
@@ -95,51 +186,88 @@ class LabelMetrics : public Node {
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
     RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
                          ctx.Input<InstanceTable>("TRUTH"));
-    RIR_ASSIGN_OR_RETURN(const LabelMapSet* predicted,
-                         ctx.Input<LabelMapSet>("PREDICTED"));
+    const bool from_dir = ctx.IsConnected("PREDICTED_DIR");
+    if (from_dir == ctx.IsConnected("PREDICTED")) {
+      return InvalidArgumentError(
+          "connect exactly one of PREDICTED and PREDICTED_DIR");
+    }
+    const LabelMapSet empty;
+    const LabelMapSet* predicted = &empty;
+    if (!from_dir) {
+      RIR_ASSIGN_OR_RETURN(predicted, ctx.Input<LabelMapSet>("PREDICTED"));
+    }
     std::vector<std::string> cameras;
     for (const Camera& cam : rig->cameras) cameras.push_back(cam.name);
-    std::map<int64_t, const RigFrame*> frames;
-    for (const Packet& packet : ctx.Collected("FRAMES")) {
-      RIR_ASSIGN_OR_RETURN(const RigFrame* frame, packet.Get<RigFrame>());
-      frames[frame->tick] = frame;
-    }
+    TruthSource source;
+    RIR_RETURN_IF_ERROR(source.Init(ctx, *rig));
     std::vector<Item> items;
-    for (const auto& [key, ids] : predicted->ids) {
-      const std::string name = ImageKeyName(key, cameras);
-      auto it = frames.find(key.tick);
-      if (it == frames.end() || key.camera < 0 ||
-          key.camera >= static_cast<int>(it->second->images.size())) {
+    InstanceTable predicted_instances = predicted->instances;
+    if (from_dir) {
+      RIR_ASSIGN_OR_RETURN(const std::string* dir,
+                           ctx.Input<std::string>("PREDICTED_DIR"));
+      RIR_ASSIGN_OR_RETURN(predicted_instances,
+                           ReadInstanceTable(*dir + "/instances.yaml"));
+      for (size_t c = 0; c < cameras.size(); ++c) {
+        for (const NumberedFile& f :
+             ListNumberedFiles(*dir + "/labels/" + cameras[c], "", ".png")) {
+          items.push_back({ImageKey{f.number, static_cast<int>(c)}, f.path});
+        }
+      }
+      std::sort(items.begin(), items.end(),
+                [](const Item& a, const Item& b) { return a.key < b.key; });
+    } else {
+      for (const auto& [key, ids] : predicted->ids) items.push_back({key, ""});
+    }
+    if (items.empty()) {
+      return FailedPreconditionError(
+          "no predicted label maps (PREDICTED holds none and PREDICTED_DIR "
+          "has no labels/<camera>/NNNNNN.png)");
+    }
+    auto load = [&](const Item& item) -> StatusOr<ItemMaps> {
+      const std::string name = ImageKeyName(item.key, cameras);
+      if (!source.Has(item.key.tick) || item.key.camera < 0 ||
+          item.key.camera >= static_cast<int>(cameras.size())) {
         return InvalidArgumentError("PREDICTED: image " + name +
                                     " is not among the frames");
       }
-      const RigFrame& f = *it->second;
-      if (static_cast<int>(f.labels.size()) <= key.camera ||
-          !f.labels[key.camera]) {
+      ItemMaps m;
+      RIR_ASSIGN_OR_RETURN(m.frame, source.Frame(item.key.tick));
+      const RigFrame& f = *m.frame;
+      if (static_cast<int>(f.labels.size()) <= item.key.camera ||
+          !f.labels[item.key.camera] ||
+          static_cast<int>(f.images.size()) <= item.key.camera) {
         return FailedPreconditionError("PREDICTED: image " + name +
                                        " has no ground-truth labels");
       }
-      items.push_back(
-          {key, &f.labels[key.camera]->ids, &f.images[key.camera].depth, &ids});
-    }
+      m.truth = &f.labels[item.key.camera]->ids;
+      m.depth = &f.images[item.key.camera].depth;
+      if (item.predicted_path.empty()) {
+        m.predicted_in_memory = &predicted->ids.at(item.key);
+      } else {
+        RIR_ASSIGN_OR_RETURN(m.predicted_store,
+                             ReadLabelImage(item.predicted_path));
+      }
+      return m;
+    };
     LabelMatch match;
     if (ctx.params().GetString("match") == "overlap") {
       OverlapMatcher matcher;
       for (const Item& item : items) {
-        RIR_RETURN_IF_ERROR(matcher.Add(*item.truth, *item.depth,
-                                        *item.predicted,
+        RIR_ASSIGN_OR_RETURN(ItemMaps m, load(item));
+        RIR_RETURN_IF_ERROR(matcher.Add(*m.truth, *m.depth, m.predicted(),
                                         ImageKeyName(item.key, cameras)));
       }
       match = matcher.Match();
     }
-    LabelEvaluator evaluator(*truth, predicted->instances, match);
+    LabelEvaluator evaluator(*truth, predicted_instances, match);
     LabelScores place;
     nlohmann::json per_image = nlohmann::json::array();
     for (const Item& item : items) {
       const std::string name = ImageKeyName(item.key, cameras);
+      RIR_ASSIGN_OR_RETURN(ItemMaps m, load(item));
       RIR_ASSIGN_OR_RETURN(
           LabelScores s,
-          evaluator.Evaluate(*item.truth, *item.depth, *item.predicted, name));
+          evaluator.Evaluate(*m.truth, *m.depth, m.predicted(), name));
       place += s;
       nlohmann::json j = ScoresJson(s);
       j["image"] = name;

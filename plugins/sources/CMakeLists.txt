@@ -7,6 +7,7 @@ rir_plugin(sources SOURCES
   frame_folder.cc
   apc.cc
   icl.cc
+  auto.cc
   write_rig_sequence.cc
   write_trajectory.cc
   write_point_cloud.cc

@@ -1,7 +1,8 @@
 #pragma once
-// The shared body of the five dataset source nodes (sources/RigSequence,
-// TumRgbd, FrameFolder, Apc, Icl): each opens a DatasetReader of one format
-// and emits its frames as a stream of rir.RigFrame, ground truth attached.
+// The shared body of the dataset source nodes (sources/RigSequence,
+// TumRgbd, FrameFolder, Apc, Icl, and Auto, which detects the format): each
+// opens a DatasetReader of one format and emits its frames as a stream of
+// rir.RigFrame, ground truth attached.
 //
 // Outputs: FRAMES      (stream, rir.RigFrame) one per selected frame,
 //                      tick = index in the selection, dataset timestamps
@@ -41,6 +42,7 @@ Status RegisterTumRgbd(NodeRegistry& registry);
 Status RegisterFrameFolder(NodeRegistry& registry);
 Status RegisterApc(NodeRegistry& registry);
 Status RegisterIcl(NodeRegistry& registry);
+Status RegisterAuto(NodeRegistry& registry);
 Status RegisterWriteRigSequence(NodeRegistry& registry);
 Status RegisterWriteTrajectory(NodeRegistry& registry);
 Status RegisterWritePointCloud(NodeRegistry& registry);

@@ -13,6 +13,7 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::sources::RegisterFrameFolder(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterApc(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterIcl(registry));
+  RIR_RETURN_IF_ERROR(rir::sources::RegisterAuto(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWriteRigSequence(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWriteTrajectory(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWritePointCloud(registry));
