@@ -80,7 +80,10 @@ struct Scratch {
   std::vector<int32_t> u0, u1, v0, v1;
   // Source ray parts per column, x / y / z, padded to whole SIMD vectors.
   std::vector<float> col_x, col_y, col_z, depth_tail;
-  std::vector<ZKey> hmin;  // three rows of horizontal minima
+  // Hole filling: three rows of target depth as floats (+inf = empty) and
+  // one row of "may need a pair" flags, padded to whole vectors.
+  std::vector<float> depth_rows;
+  std::vector<uint32_t> need_pair;
 
   ZKey* Row(int v) { return zbuf.data() + static_cast<size_t>(v) * stride; }
   void Prepare(int w, int h) {
@@ -349,21 +352,57 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
   const int32_t* labels_in = has_labels ? labels_flat.ptr<int32_t>() : nullptr;
   // Row minima over three columns of the rows above and below, so that the
   // nearest of the 8 neighbours costs 4 loads instead of 8.
-  scratch.hmin.resize(fill ? 3 * static_cast<size_t>(w) : 0);
-  auto hmin_row = [&](int row) {
-    return scratch.hmin.data() + static_cast<size_t>(row % 3) * w;
+  // Which pixels can a pair change? Only those with a neighbour nearer than
+  // depth / (1 + jump) (or any neighbour, for an empty pixel): found for
+  // four pixels at a time on float depth rows, so that most pixels skip
+  // BestPair. Exact, since positive floats order like their bits.
+  const int padded_w = (w + 2 + kLanes - 1) / kLanes * kLanes + kLanes;
+  if (fill) {
+    scratch.depth_rows.resize(3 * static_cast<size_t>(padded_w));
+    scratch.need_pair.resize(padded_w);
+  }
+  auto depth_row = [&](int row) {
+    return scratch.depth_rows.data() + static_cast<size_t>(row % 3) * padded_w;
   };
-  auto compute_hmin = [&](int row) {
-    const ZKey* z = scratch.Row(row);
-    ZKey* out = hmin_row(row);
-    for (int u = 1; u < w - 1; ++u) {
-      out[u] = std::min(std::min(z[u - 1], z[u]), z[u + 1]);
+  const cv::v_uint32x4 empty_bits = cv::v_setall_u32(0xffffffffu);
+  const cv::v_uint32x4 inf_bits = cv::v_setall_u32(0x7f800000u);
+  auto extract_depth = [&](int row) {
+    // The high halves of the keys (little-endian: the odd 32-bit words);
+    // reads up to a vector past the row, into the guard cells or the next
+    // row, which only fills padding.
+    const uint32_t* words = reinterpret_cast<const uint32_t*>(scratch.Row(row));
+    float* out = depth_row(row);
+    for (int u = 0; u < w; u += kLanes) {
+      cv::v_uint32x4 lo, hi;
+      cv::v_load_deinterleave(words + 2 * u, lo, hi);
+      hi = cv::v_select(hi == empty_bits, inf_bits, hi);
+      cv::v_store(out + u, cv::v_reinterpret_as_f32(hi));
+    }
+  };
+  const cv::v_float32x4 pair_factor = cv::v_setall_f32(inv_one_plus_jump);
+  auto find_candidates = [&](int row) {
+    const float* up = depth_row(row - 1);
+    const float* mid = depth_row(row);
+    const float* down = depth_row(row + 1);
+    uint32_t* need = scratch.need_pair.data();
+    for (int u = 1; u < w - 1; u += kLanes) {
+      using cv::v_load;
+      using cv::v_min;
+      const cv::v_float32x4 nearest =
+          v_min(v_min(v_min(v_load(up + u - 1), v_load(up + u)),
+                      v_min(v_load(up + u + 1), v_load(mid + u - 1))),
+                v_min(v_min(v_load(mid + u + 1), v_load(down + u - 1)),
+                      v_min(v_load(down + u), v_load(down + u + 1))));
+      cv::v_store(need + u, cv::v_reinterpret_as_u32(
+                                nearest < v_load(mid + u) * pair_factor));
     }
   };
   if (fill) {
-    compute_hmin(0);
-    compute_hmin(1);
+    extract_depth(0);
+    extract_depth(1);
   }
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+                "extract_depth reads the high half of a key as word 1");
   int num_valid = 0;
   for (int v = 0; v < h; ++v) {
     const ZKey* line = scratch.Row(v);
@@ -374,20 +413,15 @@ Status WarpView(const Camera& source_camera, const Rigid3d& world_from_source,
         has_color ? result->color.ptr<cv::Vec3b>(v) : nullptr;
     int32_t* label_out = has_labels ? result->labels.ptr<int32_t>(v) : nullptr;
     const bool interior_row = fill && v > 0 && v < h - 1;
-    if (interior_row) compute_hmin(v + 1);
-    const ZKey* hmin_up = interior_row ? hmin_row(v - 1) : nullptr;
-    const ZKey* hmin_down = interior_row ? hmin_row(v + 1) : nullptr;
+    if (interior_row) {
+      extract_depth(v + 1);
+      find_candidates(v);
+    }
+    const uint32_t* need = scratch.need_pair.data();
     for (int u = 0; u < w; ++u) {
       ZKey key = line[u];
       if (interior_row && u > 0 && u < w - 1) {
-        // A pair can only win if both of its pixels are nearer than
-        // depth / (1 + jump): test that on the nearest neighbour first,
-        // with integer compares, so that most pixels skip BestPair.
-        const ZKey nearest = std::min(std::min(hmin_up[u], hmin_down[u]),
-                                      std::min(line[u - 1], line[u + 1]));
-        if (nearest != kEmpty &&
-            (key == kEmpty ||
-             nearest < MakeKey(KeyDepth(key) * inv_one_plus_jump, 0))) {
+        if (need[u] != 0) {
           const ZKey pair = BestPair(line + u, stride, jump);
           if (pair != kEmpty &&
               (key == kEmpty ||
