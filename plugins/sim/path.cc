@@ -25,16 +25,19 @@ bool InPolygon(const std::vector<Vector2d>& poly, const Vector2d& p) {
   return inside;
 }
 
-double SegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
+double SegmentDistance(const Vector2d& p, const Vector2d& a,
+                       const Vector2d& b) {
   const Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  const double t =
+      std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
   return (a + ab * t - p).norm();
 }
 
 constexpr double kRigTopM = 1.5;  // parts lower than this block the robot
 
 // Number of lattice stops reachable from `start` through free moves.
-size_t ReachableStops(const FreeSpace& free, const Vector2d& start, double step) {
+size_t ReachableStops(const FreeSpace& free, const Vector2d& start,
+                      double step) {
   std::map<std::pair<int, int>, bool> seen;
   std::queue<std::pair<int, int>> q;
   q.push({0, 0});
@@ -58,7 +61,8 @@ size_t ReachableStops(const FreeSpace& free, const Vector2d& start, double step)
 
 }  // namespace
 
-FreeSpace::FreeSpace(const Place& place, const std::vector<PlacedObject>& objects,
+FreeSpace::FreeSpace(const Place& place,
+                     const std::vector<PlacedObject>& objects,
                      double clearance) {
   Eigen::AlignedBox2d box;
   for (const Room& r : place.rooms) {
@@ -79,10 +83,16 @@ FreeSpace::FreeSpace(const Place& place, const std::vector<PlacedObject>& object
   // Blocks cells within `clearance` of a predicate-defined shape whose
   // bounding box (inflated) is `b`.
   auto block = [&](const Eigen::AlignedBox2d& b, auto&& dist) {
-    const int x0 = std::max(0, static_cast<int>((b.min().x() - clearance - origin_.x()) / res_));
-    const int x1 = std::min(w_ - 1, static_cast<int>((b.max().x() + clearance - origin_.x()) / res_) + 1);
-    const int y0 = std::max(0, static_cast<int>((b.min().y() - clearance - origin_.y()) / res_));
-    const int y1 = std::min(h_ - 1, static_cast<int>((b.max().y() + clearance - origin_.y()) / res_) + 1);
+    const int x0 = std::max(
+        0, static_cast<int>((b.min().x() - clearance - origin_.x()) / res_));
+    const int x1 = std::min(
+        w_ - 1,
+        static_cast<int>((b.max().x() + clearance - origin_.x()) / res_) + 1);
+    const int y0 = std::max(
+        0, static_cast<int>((b.min().y() - clearance - origin_.y()) / res_));
+    const int y1 = std::min(
+        h_ - 1,
+        static_cast<int>((b.max().y() + clearance - origin_.y()) / res_) + 1);
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
         if (dist(CellCenter(x, y)) < clearance) free_[y * w_ + x] = 0;
@@ -128,14 +138,17 @@ FreeSpace::FreeSpace(const Place& place, const std::vector<PlacedObject>& object
       if (c.z() - half_z > kRigTopM) continue;
       Eigen::AlignedBox2d bb;
       for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d corner = wb.world_from_box *
-            Eigen::Vector3d((k & 1 ? 1 : -1) * wb.half_m.x(), (k & 2 ? 1 : -1) * wb.half_m.y(), 0);
+        const Eigen::Vector3d corner =
+            wb.world_from_box *
+            Eigen::Vector3d((k & 1 ? 1 : -1) * wb.half_m.x(),
+                            (k & 2 ? 1 : -1) * wb.half_m.y(), 0);
         bb.extend(corner.head<2>());
       }
       const Eigen::Matrix3d Rt = R.transpose();
       block(bb, [&](const Vector2d& p) {
         // Distance to the box footprint, in the box's frame (xy only).
-        const Eigen::Vector3d local = Rt * (Eigen::Vector3d(p.x(), p.y(), c.z()) - c);
+        const Eigen::Vector3d local =
+            Rt * (Eigen::Vector3d(p.x(), p.y(), c.z()) - c);
         const double dx = std::max(0.0, std::abs(local.x()) - wb.half_m.x());
         const double dy = std::max(0.0, std::abs(local.y()) - wb.half_m.y());
         return std::hypot(dx, dy);
@@ -158,7 +171,8 @@ bool FreeSpace::Free(const Vector2d& p) const {
 }
 
 bool FreeSpace::SegmentFree(const Vector2d& a, const Vector2d& b) const {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.025)));
+  const int n =
+      std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.025)));
   for (int i = 0; i <= n; ++i) {
     if (!Free(a + (b - a) * (static_cast<double>(i) / n))) return false;
   }
@@ -214,7 +228,9 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
   }
   // Lattice nodes reachable from the start through free moves.
   using Key = std::pair<int, int>;
-  auto pos = [&](const Key& k) -> Vector2d { return start + Vector2d(k.first * step, k.second * step); };
+  auto pos = [&](const Key& k) -> Vector2d {
+    return start + Vector2d(k.first * step, k.second * step);
+  };
   const Key dirs[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   std::map<Key, bool> visited;  // reachable nodes -> visited flag
   std::queue<Key> q;
@@ -235,7 +251,8 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
     }
   }
   ScanPath path;
-  const int frames_per_stop = std::max(1, static_cast<int>(std::lround(s.turn_deg / s.angle_step_deg)));
+  const int frames_per_stop =
+      std::max(1, static_cast<int>(std::lround(s.turn_deg / s.angle_step_deg)));
   path.angle_step_deg = s.turn_deg / frames_per_stop;
   double heading = 0;
   auto spin = [&](const Key& k) {
@@ -243,7 +260,8 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
     path.stops.push_back(pos(k));
     for (int f = 0; f < frames_per_stop; ++f) {
       const double yaw = heading + f * path.angle_step_deg * M_PI / 180;
-      path.frames.push_back({pos(k).x(), pos(k).y(), std::remainder(yaw, 2 * M_PI)});
+      path.frames.push_back(
+          {pos(k).x(), pos(k).y(), std::remainder(yaw, 2 * M_PI)});
       path.stop_of_frame.push_back(stop);
     }
   };
@@ -301,7 +319,9 @@ StatusOr<ScanPath> TrainingPath(const Place& place, const FreeSpace& free) {
     for (const Key& k : chain) {
       heading = std::atan2(k.second - prev.second, k.first - prev.first);
       for (int d = 0; d < 4; ++d) {
-        if (k.first - prev.first == dirs[d].first && k.second - prev.second == dirs[d].second) dir = d;
+        if (k.first - prev.first == dirs[d].first &&
+            k.second - prev.second == dirs[d].second)
+          dir = d;
       }
       path.route.push_back(pos(k));
       prev = k;

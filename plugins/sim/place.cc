@@ -49,8 +49,7 @@ class Parser {
   std::vector<double> Nums(const YAML::Node& n, const std::string& key,
                            size_t count) {
     if (!n.IsSequence() || n.size() != count) {
-      Fail(n, key + " must be a list of " + std::to_string(count) +
-                  " numbers");
+      Fail(n, key + " must be a list of " + std::to_string(count) + " numbers");
     }
     std::vector<double> v;
     for (const auto& e : n) v.push_back(Num(e, key));
@@ -127,8 +126,8 @@ class Parser {
       TextureSpec t;
       t.recipe = info->slot_recipes[s];
       t.color = info->slot_colors[s];
-      t.seed = static_cast<uint32_t>(std::hash<std::string>{}(o.id) &
-                                     0x7fffffff);
+      t.seed =
+          static_cast<uint32_t>(std::hash<std::string>{}(o.id) & 0x7fffffff);
       o.textures.push_back(t);
     }
     if (n["texture"]) o.textures[0] = Texture(n["texture"], o.textures[0]);
@@ -150,13 +149,15 @@ class Parser {
   // A group repeats its objects on a grid; ids get "_<i>_<j>", supports
   // inside the group are renamed alike, and `twins: true` keeps one look.
   void Group(const YAML::Node& n, std::vector<PlaceObject>* out) {
-    Keys(n, "group", {"group", "repeat", "spacing_m", "origin_m", "yaw_deg",
-                      "twins", "objects"});
+    Keys(n, "group",
+         {"group", "repeat", "spacing_m", "origin_m", "yaw_deg", "twins",
+          "objects"});
     const std::string name = Str(n["group"], "group");
     const auto rep = n["repeat"] ? Nums(n["repeat"], "repeat", 2)
                                  : std::vector<double>{1, 1};
-    const Eigen::Vector2d spacing =
-        n["spacing_m"] ? Vec2(n["spacing_m"], "spacing_m") : Eigen::Vector2d(0, 0);
+    const Eigen::Vector2d spacing = n["spacing_m"]
+                                        ? Vec2(n["spacing_m"], "spacing_m")
+                                        : Eigen::Vector2d(0, 0);
     const Eigen::Vector2d origin =
         n["origin_m"] ? Vec2(n["origin_m"], "origin_m") : Eigen::Vector2d(0, 0);
     const double yaw = n["yaw_deg"] ? Num(n["yaw_deg"], "yaw_deg") : 0.0;
@@ -178,12 +179,15 @@ class Parser {
         const Eigen::Vector2d cell(i * spacing.x(), j * spacing.y());
         for (PlaceObject o : proto) {
           const Eigen::Vector2d local_xy = cell + o.pose.xy_m;
-          o.pose.xy_m = origin + Eigen::Vector2d(c * local_xy.x() - s * local_xy.y(),
-                                                 s * local_xy.x() + c * local_xy.y());
+          o.pose.xy_m =
+              origin + Eigen::Vector2d(c * local_xy.x() - s * local_xy.y(),
+                                       s * local_xy.x() + c * local_xy.y());
           o.pose.yaw_deg += yaw;
-          if (local.count(o.pose.on)) o.pose.on = name + "." + o.pose.on + suffix;
+          if (local.count(o.pose.on))
+            o.pose.on = name + "." + o.pose.on + suffix;
           if (!twins) {
-            for (auto& t : o.textures) t.seed = t.seed * 31u + i * 977u + j * 131u + 7u;
+            for (auto& t : o.textures)
+              t.seed = t.seed * 31u + i * 977u + j * 131u + 7u;
           }
           o.id = name + "." + o.id + suffix;
           out->push_back(o);
@@ -204,8 +208,8 @@ class Parser {
   }
 
   Room ParseRoom(const YAML::Node& n) {
-    Keys(n, "room", {"name", "polygon_m", "wall_height_m", "wall", "floor",
-                     "ceiling"});
+    Keys(n, "room",
+         {"name", "polygon_m", "wall_height_m", "wall", "floor", "ceiling"});
     Room r;
     r.line = Line(n);
     r.name = n["name"] ? Str(n["name"], "name") : "room";
@@ -213,12 +217,15 @@ class Parser {
         n["polygon_m"].size() < 3) {
       Fail(n, "room '" + r.name + "' needs polygon_m with at least 3 points");
     }
-    for (const auto& p : n["polygon_m"]) r.polygon_m.push_back(Vec2(p, "polygon_m point"));
-    if (n["wall_height_m"]) r.wall_height_m = Num(n["wall_height_m"], "wall_height_m");
+    for (const auto& p : n["polygon_m"])
+      r.polygon_m.push_back(Vec2(p, "polygon_m point"));
+    if (n["wall_height_m"])
+      r.wall_height_m = Num(n["wall_height_m"], "wall_height_m");
     if (r.wall_height_m < 1.5 || r.wall_height_m > 6) {
       Fail(n["wall_height_m"], "wall_height_m must be in [1.5, 6] m");
     }
-    const uint32_t seed = static_cast<uint32_t>(std::hash<std::string>{}(r.name));
+    const uint32_t seed =
+        static_cast<uint32_t>(std::hash<std::string>{}(r.name));
     r.wall = {"paint", {0.88, 0.87, 0.83}, std::nullopt, seed};
     r.floor = {"carpet", {0.42, 0.4, 0.38}, std::nullopt, seed + 1};
     r.ceiling = {"paint", {0.93, 0.93, 0.92}, std::nullopt, seed + 2};
@@ -229,9 +236,10 @@ class Parser {
   }
 
   void Scan(const YAML::Node& n, ScanSettings* s) {
-    Keys(n, "scan", {"move_step_m", "turn_deg", "angle_step_deg", "clearance_m",
-                     "start_m", "test_step_m", "test_yaw_amplitude_deg",
-                     "test_waypoint_spacing_m", "frame_rate_hz"});
+    Keys(n, "scan",
+         {"move_step_m", "turn_deg", "angle_step_deg", "clearance_m", "start_m",
+          "test_step_m", "test_yaw_amplitude_deg", "test_waypoint_spacing_m",
+          "frame_rate_hz"});
     auto num = [&](const char* key, double* v, double lo, double hi) {
       if (!n[key]) return;
       *v = Num(n[key], key);
@@ -295,16 +303,18 @@ class Parser {
   }
 
   Place ParseTop(const YAML::Node& root) {
-    Keys(root, "place file", {"place", "description", "seed", "rooms", "openings",
-                              "lights", "objects", "scan", "test_changes",
-                              "reference"});
+    Keys(root, "place file",
+         {"place", "description", "seed", "rooms", "openings", "lights",
+          "objects", "scan", "test_changes", "reference"});
     Place p;
     p.file = file_;
     if (!root["place"]) Fail(root, "missing 'place: NAME'");
     p.name = Str(root["place"], "place");
-    if (root["description"]) p.description = Str(root["description"], "description");
+    if (root["description"])
+      p.description = Str(root["description"], "description");
     if (root["seed"]) p.seed = static_cast<uint32_t>(Num(root["seed"], "seed"));
-    if (!root["rooms"] || !root["rooms"].IsSequence() || root["rooms"].size() == 0) {
+    if (!root["rooms"] || !root["rooms"].IsSequence() ||
+        root["rooms"].size() == 0) {
       Fail(root, "a place needs at least one room under 'rooms'");
     }
     for (const auto& r : root["rooms"]) p.rooms.push_back(ParseRoom(r));
@@ -417,7 +427,8 @@ StatusOr<std::string> ResolvePlacePath(const std::string& name_or_path) {
   const std::string builtin = PlacesDir() + "/" + name_or_path + ".yaml";
   if (fs::is_regular_file(builtin)) return builtin;
   std::string names;
-  for (const auto& n : BuiltinPlaceNames()) names += (names.empty() ? "" : ", ") + n;
+  for (const auto& n : BuiltinPlaceNames())
+    names += (names.empty() ? "" : ", ") + n;
   return NotFoundError("no place file or built-in place '" + name_or_path +
                        "' (built-in: " + names + "; looked in " + PlacesDir() +
                        ")");

@@ -64,16 +64,16 @@ struct PlaceObject {
 
 struct ScanSettings {
   // Training: rotate-and-move (paper §4.2).
-  double move_step_m = 0.3;       // distance between stops
-  double turn_deg = 720.0;        // rotation at each stop
-  double angle_step_deg = 30.0;   // rotation between frames
-  double clearance_m = 0.35;      // robot radius + margin from furniture
+  double move_step_m = 0.3;      // distance between stops
+  double turn_deg = 720.0;       // rotation at each stop
+  double angle_step_deg = 30.0;  // rotation between frames
+  double clearance_m = 0.35;     // robot radius + margin from furniture
   Eigen::Vector2d start_m = Eigen::Vector2d(std::nan(""), std::nan(""));
   // Test: a smooth path through free space.
-  double test_step_m = 0.05;        // travel between frames
+  double test_step_m = 0.05;           // travel between frames
   double test_yaw_amplitude_deg = 40;  // the robot looks around as it drives
   double test_waypoint_spacing_m = 1.0;
-  double frame_rate_hz = 30.0;      // timestamps
+  double frame_rate_hz = 30.0;  // timestamps
 };
 
 struct TestChanges {

@@ -22,7 +22,8 @@ bool SegmentsIntersect(const Vector2d& p1, const Vector2d& p2,
   const double d1 = Cross(q2 - q1, p1 - q1), d2 = Cross(q2 - q1, p2 - q1);
   const double d3 = Cross(p2 - p1, q1 - p1), d4 = Cross(p2 - p1, q2 - p1);
   return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) &&
-         std::abs(d1) + std::abs(d2) > 1e-12 && std::abs(d3) + std::abs(d4) > 1e-12;
+         std::abs(d1) + std::abs(d2) > 1e-12 &&
+         std::abs(d3) + std::abs(d4) > 1e-12;
 }
 
 // Distance from p to the polygon outline, negative inside.
@@ -63,8 +64,8 @@ Status CheckRooms(const Place& place) {
           return InvalidArgumentError(
               At(place, r.line) + "room '" + r.name +
               "': polygon self-intersects (edge " + std::to_string(i) + "-" +
-              std::to_string((i + 1) % n) + " crosses edge " + std::to_string(j) +
-              "-" + std::to_string((j + 1) % n) + ")");
+              std::to_string((i + 1) % n) + " crosses edge " +
+              std::to_string(j) + "-" + std::to_string((j + 1) % n) + ")");
         }
       }
     }
@@ -73,7 +74,8 @@ Status CheckRooms(const Place& place) {
 }
 
 // Every corner of every part of `o` lies in some room, below its ceiling.
-Status CheckInsideRooms(const Place& place, Phase phase, const PlacedObject& o) {
+Status CheckInsideRooms(const Place& place, Phase phase,
+                        const PlacedObject& o) {
   const ModelInfo* info = FindModel(o.spec.model);
   const double tol = info != nullptr && info->wall_mounted ? 0.08 : 0.02;
   for (const Part& part : o.parts) {
@@ -171,8 +173,7 @@ Status CheckOpenings(const Place& place) {
 }  // namespace
 
 Status CheckObjectFits(const Place& place, Phase phase,
-                       const std::vector<PlacedObject>& objects,
-                       size_t index) {
+                       const std::vector<PlacedObject>& objects, size_t index) {
   RIR_RETURN_IF_ERROR(CheckInsideRooms(place, phase, objects[index]));
   for (size_t j = 0; j < objects.size(); ++j) {
     if (j != index) {
@@ -202,7 +203,8 @@ Status ValidatePlace(const Place& place) {
     }
   }
   for (size_t i = 0; i < place.test.removed.size(); ++i) {
-    const int line = i < place.test.removed_lines.size() ? place.test.removed_lines[i] : 0;
+    const int line =
+        i < place.test.removed_lines.size() ? place.test.removed_lines[i] : 0;
     if (place.FindObject(place.test.removed[i]) == nullptr) {
       return InvalidArgumentError(At(place, line) + "test_changes.removed: '" +
                                   place.test.removed[i] +
@@ -210,7 +212,8 @@ Status ValidatePlace(const Place& place) {
     }
   }
   for (Phase phase : {Phase::kTrain, Phase::kTest}) {
-    RIR_ASSIGN_OR_RETURN(const std::vector<PlacedObject> objects, LayOut(place, phase));
+    RIR_ASSIGN_OR_RETURN(const std::vector<PlacedObject> objects,
+                         LayOut(place, phase));
     RIR_RETURN_IF_ERROR(CheckObjects(place, phase, objects));
   }
   return Status::Ok();

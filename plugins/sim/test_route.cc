@@ -18,8 +18,9 @@ std::vector<Vector2d> GridRoute(const FreeSpace& free, const Vector2d& a,
   const double r = free.resolution_m();
   const Vector2d o = free.CellCenter(0, 0);
   auto cell = [&](const Vector2d& p) {
-    return std::pair<int, int>(static_cast<int>(std::lround((p.x() - o.x()) / r)),
-                               static_cast<int>(std::lround((p.y() - o.y()) / r)));
+    return std::pair<int, int>(
+        static_cast<int>(std::lround((p.x() - o.x()) / r)),
+        static_cast<int>(std::lround((p.y() - o.y()) / r)));
   };
   const auto [ax, ay] = cell(a);
   const auto [bx, by] = cell(b);
@@ -47,7 +48,8 @@ std::vector<Vector2d> GridRoute(const FreeSpace& free, const Vector2d& a,
   }
   if (parent[by * w + bx] == -2) return {};
   std::vector<Vector2d> route;
-  for (int c = by * w + bx; c != -1; c = parent[c]) route.push_back(free.CellCenter(c % w, c / w));
+  for (int c = by * w + bx; c != -1; c = parent[c])
+    route.push_back(free.CellCenter(c % w, c / w));
   std::reverse(route.begin(), route.end());
   return route;
 }
@@ -83,7 +85,8 @@ std::vector<int> LargestFreeComponent(const FreeSpace& free) {
 
 }  // namespace
 
-StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t seed) {
+StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free,
+                            uint32_t seed) {
   const ScanSettings& s = place.scan;
   // Waypoints come from the largest connected piece of free floor: a
   // pocket between furniture cannot be driven to, and a route leg into it
@@ -93,7 +96,8 @@ StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t 
     cells.push_back(free.CellCenter(c % free.width(), c / free.width()));
   }
   if (cells.empty()) {
-    return FailedPreconditionError(place.file + ": test path: the place has no free floor");
+    return FailedPreconditionError(place.file +
+                                   ": test path: the place has no free floor");
   }
   // Waypoints: seeded farthest-point sampling until points are about
   // `test_waypoint_spacing_m` apart; cell centres sit 2.5 cm off any 0.3 m
@@ -156,7 +160,8 @@ StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t 
   // Resample every test_step_m of arc length.
   ScanPath path;
   std::vector<double> arc = {0};
-  for (size_t i = 1; i < route.size(); ++i) arc.push_back(arc.back() + (route[i] - route[i - 1]).norm());
+  for (size_t i = 1; i < route.size(); ++i)
+    arc.push_back(arc.back() + (route[i] - route[i - 1]).norm());
   const double total = arc.back();
   const int n = std::max(2, static_cast<int>(total / s.test_step_m) + 1);
   size_t seg = 0;
@@ -173,10 +178,13 @@ StatusOr<ScanPath> TestPath(const Place& place, const FreeSpace& free, uint32_t 
     const Vector2d p = at(d);
     const Vector2d ahead = at(d + 0.25), behind = at(d - 0.25);
     double heading = prev_heading;
-    if ((ahead - behind).norm() > 1e-6) heading = std::atan2(ahead.y() - behind.y(), ahead.x() - behind.x());
+    if ((ahead - behind).norm() > 1e-6)
+      heading = std::atan2(ahead.y() - behind.y(), ahead.x() - behind.x());
     prev_heading = heading;
-    const double look = s.test_yaw_amplitude_deg * M_PI / 180 * std::sin(2 * M_PI * d / 2.5);
-    path.frames.push_back({p.x(), p.y(), std::remainder(heading + look, 2 * M_PI)});
+    const double look =
+        s.test_yaw_amplitude_deg * M_PI / 180 * std::sin(2 * M_PI * d / 2.5);
+    path.frames.push_back(
+        {p.x(), p.y(), std::remainder(heading + look, 2 * M_PI)});
     path.stop_of_frame.push_back(-1);
     path.timestamps_s.push_back(i / s.frame_rate_hz);
   }
