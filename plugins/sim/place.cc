@@ -147,7 +147,8 @@ class Parser {
   }
 
   // A group repeats its objects on a grid; ids get "_<i>_<j>", supports
-  // inside the group are renamed alike, and `twins: true` keeps one look.
+  // and twins inside the group are renamed alike, and `twins: true` keeps
+  // one look for every copy.
   void Group(const YAML::Node& n, std::vector<PlaceObject>* out) {
     Keys(n, "group",
          {"group", "repeat", "spacing_m", "origin_m", "yaw_deg", "twins",
@@ -185,6 +186,10 @@ class Parser {
           o.pose.yaw_deg += yaw;
           if (local.count(o.pose.on))
             o.pose.on = name + "." + o.pose.on + suffix;
+          // A twin inside the cell is the same copy's object (the four
+          // chairs of one table look alike, other tables' chairs differ).
+          if (local.count(o.twin_of))
+            o.twin_of = name + "." + o.twin_of + suffix;
           if (!twins) {
             for (auto& t : o.textures)
               t.seed = t.seed * 31u + i * 977u + j * 131u + 7u;

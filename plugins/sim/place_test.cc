@@ -70,12 +70,50 @@ TEST(PlaceTest, SelfIntersectingRoom) {
 }
 
 TEST(PlaceTest, OtherErrorsNameTheLine) {
-  EXPECT_NE(ErrorOf("on: desk", "on: shelf").find("bad.yaml:7:"), std::string::npos);
-  EXPECT_NE(ErrorOf("pose: {xy_m: [1, 1]}", "pose: {xy_m: [1]}").find("bad.yaml:6:"),
+  EXPECT_NE(ErrorOf("on: desk", "on: shelf").find("bad.yaml:7:"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("id: mug,", "id: desk,").find("used twice"), std::string::npos);
+  EXPECT_NE(
+      ErrorOf("pose: {xy_m: [1, 1]}", "pose: {xy_m: [1]}").find("bad.yaml:6:"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("id: mug,", "id: desk,").find("used twice"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("polygon_m:", "polygon:").find("unknown key 'polygon'"),
             std::string::npos);
+}
+
+TEST(PlaceTest, GroupsRenameSupportsAndTwinsPerCopy) {
+  const char* text = R"(place: g
+rooms:
+  - name: r
+    polygon_m: [[0, 0], [6, 0], [6, 3], [0, 3]]
+objects:
+  - group: t
+    repeat: [2, 1]
+    spacing_m: [3, 0]
+    origin_m: [1.5, 1.5]
+    objects:
+      - {id: table, model: table, size_m: [0.8, 0.8, 0.74], pose: {xy_m: [0, 0]}}
+      - {id: a, model: chair, pose: {xy_m: [-0.7, 0], yaw_deg: 0}}
+      - {id: b, model: chair, twin_of: a, pose: {xy_m: [0.7, 0], yaw_deg: 180}}
+      - {id: mug, model: mug, pose: {xy_m: [0.1, 0.1], on: table}}
+)";
+  auto place = ParsePlace(text, "g.yaml");
+  ASSERT_TRUE(place.ok()) << place.status();
+  ASSERT_EQ(place->objects.size(), 8u);
+  EXPECT_EQ(place->FindObject("t.b_1_0")->twin_of, "t.a_1_0");
+  EXPECT_EQ(place->FindObject("t.mug_1_0")->pose.on, "t.table_1_0");
+  EXPECT_NEAR(place->FindObject("t.mug_1_0")->pose.xy_m.x(), 4.6, 1e-9);
+  auto objects = LayOut(*place, Phase::kTrain);
+  ASSERT_TRUE(objects.ok()) << objects.status();
+  auto seed = [&](const std::string& id) {
+    for (const PlacedObject& o : *objects) {
+      if (o.spec.id == id) return o.spec.textures[0].seed;
+    }
+    return 0u;
+  };
+  EXPECT_EQ(seed("t.a_0_0"), seed("t.b_0_0"));
+  EXPECT_EQ(seed("t.a_1_0"), seed("t.b_1_0"));
+  EXPECT_NE(seed("t.a_0_0"), seed("t.a_1_0"));
 }
 
 TEST(PlaceTest, CategoryTable) {
@@ -83,11 +121,12 @@ TEST(PlaceTest, CategoryTable) {
   EXPECT_FALSE(CategoryMovable("counter"));
   EXPECT_TRUE(CategoryMovable("chair"));
   EXPECT_TRUE(CategoryMovable("mug"));
-  for (const char* m : {"wall", "door", "window", "cabinet", "counter", "shelf",
-                        "fridge", "sink", "whiteboard", "table", "desk", "chair",
-                        "sofa", "coffee_table", "monitor", "keyboard", "laptop",
-                        "mug", "bottle", "can", "book", "box", "backpack", "bin",
-                        "plant", "lamp", "picture"}) {
+  for (const char* m :
+       {"wall",   "door",         "window",     "cabinet",  "counter",  "shelf",
+        "fridge", "sink",         "whiteboard", "table",    "desk",     "chair",
+        "sofa",   "coffee_table", "monitor",    "keyboard", "laptop",   "mug",
+        "bottle", "can",          "book",       "box",      "backpack", "bin",
+        "plant",  "lamp",         "picture"}) {
     auto parts = BuildModel(m, FindModel(m)->default_size_m);
     ASSERT_TRUE(parts.ok()) << m;
     EXPECT_FALSE(parts->empty()) << m;
@@ -111,7 +150,8 @@ TEST_P(BuiltinPlaceTest, MatchesTable1) {
   auto place = LoadPlace(path.value());
   ASSERT_TRUE(place.ok()) << place.status();
   EXPECT_NEAR(place->FloorAreaM2(), ref.area_m2, 0.10 * ref.area_m2);
-  EXPECT_NEAR(static_cast<double>(place->objects.size()), ref.objects, 0.10 * ref.objects);
+  EXPECT_NEAR(static_cast<double>(place->objects.size()), ref.objects,
+              0.10 * ref.objects);
   for (Phase phase : {Phase::kTrain, Phase::kTest}) {
     auto objects = LayOut(*place, phase);
     ASSERT_TRUE(objects.ok()) << objects.status();
@@ -119,7 +159,8 @@ TEST_P(BuiltinPlaceTest, MatchesTable1) {
     auto scan = phase == Phase::kTrain ? TrainingPath(*place, free)
                                        : TestPath(*place, free, place->seed);
     ASSERT_TRUE(scan.ok()) << scan.status();
-    const int want = phase == Phase::kTrain ? ref.train_frames : ref.test_frames;
+    const int want =
+        phase == Phase::kTrain ? ref.train_frames : ref.test_frames;
     EXPECT_NEAR(static_cast<double>(scan->frames.size()), want, 0.25 * want)
         << ref.place << " " << PhaseName(phase);
   }

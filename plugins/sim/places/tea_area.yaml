@@ -85,9 +85,10 @@ objects:
     objects:
       - {id: table, model: table, size_m: [0.8, 1.2, 0.74], pose: {xy_m: [0, 0]}}
       - {id: chair_a, model: chair, pose: {xy_m: [-0.7, -0.3], yaw_deg: 0}}
-      - {id: chair_b, model: chair, pose: {xy_m: [-0.7, 0.3], yaw_deg: 0}}
-      - {id: chair_c, model: chair, pose: {xy_m: [0.7, -0.3], yaw_deg: 180}}
-      - {id: chair_d, model: chair, pose: {xy_m: [0.7, 0.3], yaw_deg: 180}}
+      # The four chairs of a table are twins; other tables' chairs differ.
+      - {id: chair_b, model: chair, twin_of: chair_a, pose: {xy_m: [-0.7, 0.3], yaw_deg: 0}}
+      - {id: chair_c, model: chair, twin_of: chair_a, pose: {xy_m: [0.7, -0.3], yaw_deg: 180}}
+      - {id: chair_d, model: chair, twin_of: chair_a, pose: {xy_m: [0.7, 0.3], yaw_deg: 180}}
       - {id: mug_a, model: mug, pose: {xy_m: [-0.2, -0.35], on: table}}
       - {id: mug_b, model: mug, texture: {recipe: print, color: [0.3, 0.6, 0.35]},
          pose: {xy_m: [0.2, 0.35], on: table}}
