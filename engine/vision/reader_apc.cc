@@ -6,12 +6,15 @@
 //                  d = ((s >> 3) | (s << 13)) & 0xFFFF, metres = d / 10000
 //   segm/frame-NNNNNN.segm.png  8-bit, APC object index = value / 6
 // Labels become instance ids 1..N in the order of the scene's object list,
-// with an InstanceTable naming them. Timestamps are frame number / 30 s.
+// with an InstanceTable naming them (decoding: apc_labels.h; only verified
+// APC indices are known, so a scene with another object does not open).
+// Timestamps are frame number / 30 s.
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
+#include "engine/vision/apc_labels.h"
 #include "engine/vision/dataset.h"
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
@@ -20,54 +23,6 @@
 namespace rir {
 namespace {
 namespace fs = std::filesystem;
-
-// The APC 2016 object list; segm values / 6 index it from 1 (0 is the
-// background). The scene's own object list is checked against it, so a
-// wrong entry here fails loudly rather than mislabelling.
-const char* const kApc2016Objects[] = {
-    "barkely_hide_bones",
-    "cherokee_easy_tee_shirt",
-    "clorox_utility_brush",
-    "cloud_b_plush_bear",
-    "command_hooks",
-    "cool_shot_glue_sticks",
-    "crayola_24_ct",
-    "creativity_chenille_stems",
-    "dasani_water_bottle",
-    "dove_beauty_bar",
-    "dr_browns_bottle_brush",
-    "easter_turtle_sippy_cup",
-    "elmers_washable_no_run_school_glue",
-    "expo_dry_erase_board_eraser",
-    "fiskars_scissors_red",
-    "fitness_gear_3lb_dumbbell",
-    "folgers_classic_roast_coffee",
-    "hanes_tube_socks",
-    "i_am_a_bunny_book",
-    "jane_eyre_dvd",
-    "kleenex_paper_towels",
-    "kleenex_tissue_box",
-    "kyjen_squeakin_eggs_plush_puppies",
-    "laugh_out_loud_joke_book",
-    "oral_b_toothbrush_green",
-    "oral_b_toothbrush_red",
-    "peva_shower_curtain_liner",
-    "platinum_pets_dog_bowl",
-    "rawlings_baseball",
-    "rolodex_jumbo_pencil_cup",
-    "safety_first_outlet_plugs",
-    "scotch_bubble_mailer",
-    "scotch_duct_tape",
-    "soft_white_lightbulb",
-    "staples_index_cards",
-    "ticonderoga_12_pencils",
-    "up_glucose_bottle",
-    "womens_knit_gloves",
-    "woods_extension_cord",
-};
-constexpr int kNumApcObjects =
-    sizeof(kApc2016Objects) / sizeof(kApc2016Objects[0]);
-constexpr int kSegmStep = 6;
 
 struct CamInfo {
   std::vector<std::string> objects;
@@ -152,24 +107,16 @@ class ApcReader : public DatasetReader {
       return NotFoundError(path + ": no such APC scene folder");
     }
     RIR_ASSIGN_OR_RETURN(info_, ParseCamInfo(path + "/cam.info.txt"));
+    RIR_ASSIGN_OR_RETURN(decoder_, ApcLabelDecoder::Create(
+                                       info_.objects, path + "/cam.info.txt"));
     InstanceTable table;
     for (size_t i = 0; i < info_.objects.size(); ++i) {
-      const std::string& name = info_.objects[i];
-      int apc_index = 0;
-      for (int k = 0; k < kNumApcObjects; ++k) {
-        if (name == kApc2016Objects[k]) apc_index = k + 1;
-      }
-      if (apc_index == 0) {
-        return InvalidArgumentError(path + "/cam.info.txt: object '" + name +
-                                    "' is not an APC 2016 object");
-      }
       InstanceInfo inst;
       inst.id = static_cast<int32_t>(i + 1);
-      inst.category = name;
+      inst.category = info_.objects[i];
       inst.movable = true;
       inst.color_bgr = DefaultInstanceColor(inst.id);
       table.instances[inst.id] = inst;
-      apc_to_instance_[apc_index] = inst.id;
     }
     instances_ = table;
     ground_truth_.instances = true;
@@ -227,7 +174,7 @@ class ApcReader : public DatasetReader {
     std::error_code ec;
     if (ground_truth_.labels && fs::exists(segm, ec)) {
       RIR_ASSIGN_OR_RETURN(cv::Mat values, ReadLabelImage(segm, size));
-      RIR_ASSIGN_OR_RETURN(cv::Mat ids, DecodeSegm(values, segm));
+      RIR_ASSIGN_OR_RETURN(cv::Mat ids, decoder_->Decode(values, segm));
       labels = LabelMap{ids};
     }
     frame.labels.push_back(std::move(labels));
@@ -235,38 +182,9 @@ class ApcReader : public DatasetReader {
   }
 
  private:
-  StatusOr<cv::Mat> DecodeSegm(const cv::Mat& values,
-                               const std::string& file) const {
-    cv::Mat ids(values.size(), CV_32SC1);
-    for (int r = 0; r < values.rows; ++r) {
-      const int32_t* in = values.ptr<int32_t>(r);
-      int32_t* out = ids.ptr<int32_t>(r);
-      for (int c = 0; c < values.cols; ++c) {
-        if (in[c] == 0) {
-          out[c] = 0;
-          continue;
-        }
-        auto it = apc_to_instance_.find(in[c] / kSegmStep);
-        if (in[c] % kSegmStep != 0 || it == apc_to_instance_.end()) {
-          const int k = in[c] / kSegmStep;
-          return InvalidArgumentError(
-              file + ": label value " + std::to_string(in[c]) + " at (" +
-              std::to_string(c) + ", " + std::to_string(r) +
-              ") is not 6 x the APC index of an object of this scene (" +
-              (k >= 1 && k <= kNumApcObjects && in[c] % kSegmStep == 0
-                   ? std::string(kApc2016Objects[k - 1]) + " is not listed"
-                   : std::string("no such index")) +
-              ")");
-        }
-        out[c] = it->second;
-      }
-    }
-    return ids;
-  }
-
   CamInfo info_;
   std::vector<NumberedFile> color_;
-  std::map<int, int32_t> apc_to_instance_;
+  std::optional<ApcLabelDecoder> decoder_;  // set by Open
 };
 
 }  // namespace
