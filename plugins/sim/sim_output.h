@@ -17,7 +17,9 @@ namespace rir::sim {
 
 struct OutputOptions {
   bool overwrite = false;
-  int threads = 1;  // frames rendered in parallel
+  // Frames rendered in parallel on a pool while the calling thread writes
+  // them in order; files do not depend on it.
+  int threads = 1;
   // Called after every written frame with (written, total).
   std::function<void(int64_t, int64_t)> progress;
 };

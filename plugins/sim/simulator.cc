@@ -1,14 +1,26 @@
 #include "plugins/sim/simulator.h"
 
-#include <thread>
+#include <boost/asio/post.hpp>
+#include <boost/asio/thread_pool.hpp>
+#include <future>
 
 namespace rir::sim {
 
-StatusOr<std::unique_ptr<Simulator>> Simulator::Create(const Place& place,
-                                                       const SimOptions& options) {
+Simulator::~Simulator() {
+  if (pool_) pool_->join();
+}
+
+StatusOr<std::unique_ptr<Simulator>> Simulator::Create(
+    const Place& place, const SimOptions& options) {
   if (options.stride < 1) {
-    return InvalidArgumentError("stride = " + std::to_string(options.stride) +
-                                " violates stride >= 1");
+    return InvalidArgumentError(
+        "Invalid SimOptions. stride = " + std::to_string(options.stride) +
+        ". Violated constraint: stride >= 1");
+  }
+  if (options.threads < 1) {
+    return InvalidArgumentError(
+        "Invalid SimOptions. threads = " + std::to_string(options.threads) +
+        ". Violated constraint: threads >= 1");
   }
   std::unique_ptr<Simulator> sim(new Simulator());
   sim->place_ = place;
@@ -27,6 +39,10 @@ StatusOr<std::unique_ptr<Simulator>> Simulator::Create(const Place& place,
     sim->lighting_.gain = static_cast<float>(place.test.light_gain);
     sim->lighting_.tint_bgr = cv::Vec3f(t.z(), t.y(), t.x());
   }
+  if (options.threads > 1) {
+    sim->pool_ =
+        std::make_unique<boost::asio::thread_pool>(options.threads - 1);
+  }
   return sim;
 }
 
@@ -43,11 +59,12 @@ double Simulator::Timestamp(int64_t tick) const {
   return path_.timestamps_s[tick * options_.stride];
 }
 
-StatusOr<RigFrame> Simulator::RenderFrame(int64_t tick,
-                                          std::vector<cv::Mat>* category_maps) const {
+StatusOr<RigFrame> Simulator::RenderFrame(
+    int64_t tick, std::vector<cv::Mat>* category_maps) const {
   if (tick < 0 || tick >= NumFrames()) {
-    return OutOfRangeError("frame " + std::to_string(tick) + " is outside [0, " +
-                           std::to_string(NumFrames()) + ")");
+    return OutOfRangeError("frame " + std::to_string(tick) +
+                           " is outside [0, " + std::to_string(NumFrames()) +
+                           ")");
   }
   RigFrame frame;
   frame.tick = tick;
@@ -62,7 +79,12 @@ StatusOr<RigFrame> Simulator::RenderFrame(int64_t tick,
   auto render_camera = [&](size_t c) {
     const Camera& cam = true_rig_.cameras[c];
     const Rigid3d world_from_camera = world_from_base * cam.base_from_camera;
-    RenderOutput ideal;
+    // Scratch images are reused per thread; the instance map (and the
+    // category map when asked for) leave with the frame, so they get fresh
+    // buffers instead of being overwritten by the next render.
+    thread_local RenderOutput ideal;
+    ideal.instance.release();
+    if (category_maps != nullptr) ideal.category.release();
     Render(scene_, cam, world_from_camera, lighting_, &ideal);
     const uint64_t noise_seed =
         (static_cast<uint64_t>(options_.seed) << 40) ^
@@ -70,20 +92,26 @@ StatusOr<RigFrame> Simulator::RenderFrame(int64_t tick,
         (options_.phase == Phase::kTest ? 1u : 0u);
     RgbdImage& img = frame.images[c];
     img.camera_index = static_cast<int>(c);
-    ApplySensor(options_.sensor, cam, noise_seed, ideal, &img.color, &img.depth);
+    ApplySensor(options_.sensor, cam, noise_seed, ideal, &img.color,
+                &img.depth);
     frame.world_from_camera[c] = world_from_camera;
     frame.labels[c] = LabelMap{ideal.instance};
     categories[c] = ideal.category;
   };
-  if (options_.threads > 1) {
-    std::vector<std::thread> pool;
-    const size_t workers = std::min<size_t>(options_.threads, n);
-    for (size_t w = 0; w < workers; ++w) {
-      pool.emplace_back([&, w] {
-        for (size_t c = w; c < n; c += workers) render_camera(c);
+  if (pool_ != nullptr && n > 1) {
+    // Camera c runs on lane c % threads; lane 0 is this thread, so workers
+    // keep their per-thread scratch buffers from frame to frame.
+    const size_t lanes = std::min<size_t>(options_.threads, n);
+    std::vector<std::future<void>> done;
+    for (size_t lane = 1; lane < lanes; ++lane) {
+      auto task = std::make_shared<std::packaged_task<void()>>([&, lane] {
+        for (size_t c = lane; c < n; c += lanes) render_camera(c);
       });
+      done.push_back(task->get_future());
+      boost::asio::post(*pool_, [task] { (*task)(); });
     }
-    for (auto& t : pool) t.join();
+    for (size_t c = 0; c < n; c += lanes) render_camera(c);
+    for (auto& f : done) f.get();
   } else {
     for (size_t c = 0; c < n; ++c) render_camera(c);
   }

@@ -26,27 +26,35 @@
 #include "plugins/sim/scene.h"
 #include "plugins/sim/sensor_model.h"
 
+namespace boost::asio {
+class thread_pool;
+}
+
 namespace rir::sim {
 
 struct SimOptions {
   Phase phase = Phase::kTrain;
   uint32_t seed = 1;
-  int stride = 1;            // keep every stride-th frame of the path
-  RigOptions rig;            // resolution, perturbation
-  SensorOptions sensor;      // SensorOptions::Ideal() for exact geometry
-  int threads = 1;           // cameras of one frame rendered in parallel
+  int stride = 1;        // keep every stride-th frame of the path
+  RigOptions rig;        // resolution, perturbation
+  SensorOptions sensor;  // SensorOptions::Ideal() for exact geometry
+  // Cameras of one frame rendered in parallel (>= 1): RenderFrame runs one
+  // camera itself and the others on a pool of threads - 1 workers that
+  // lives as long as the Simulator. Output does not depend on it.
+  int threads = 1;
 };
 
 class Simulator {
  public:
+  ~Simulator();
   static StatusOr<std::unique_ptr<Simulator>> Create(const Place& place,
                                                      const SimOptions& options);
 
   int64_t NumFrames() const;
   // Frame `tick` (0-based, after the stride). `category_maps`, when given,
   // receives one CV_32S category-id map per camera.
-  StatusOr<RigFrame> RenderFrame(int64_t tick,
-                                 std::vector<cv::Mat>* category_maps = nullptr) const;
+  StatusOr<RigFrame> RenderFrame(
+      int64_t tick, std::vector<cv::Mat>* category_maps = nullptr) const;
   // world_from_base of frame `tick` without rendering.
   Rigid3d WorldFromBase(int64_t tick) const;
   double Timestamp(int64_t tick) const;
@@ -67,6 +75,7 @@ class Simulator {
   ScanPath path_;
   Rig nominal_rig_, true_rig_;
   Lighting lighting_;
+  std::unique_ptr<boost::asio::thread_pool> pool_;  // threads - 1 workers
 };
 
 }  // namespace rir::sim

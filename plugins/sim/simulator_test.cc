@@ -24,7 +24,8 @@ Place Demo() {
   return place.value();
 }
 
-std::unique_ptr<Simulator> Make(Phase phase, bool noise, int w = 320, int h = 240) {
+std::unique_ptr<Simulator> Make(Phase phase, bool noise, int w = 320,
+                                int h = 240) {
   SimOptions opt;
   opt.phase = phase;
   opt.rig.width = w;
@@ -48,7 +49,8 @@ TEST(SimulatorTest, TrainingPathMovesAndTurns) {
   for (int s : p.stop_of_frame) ++frames_at[s];
   for (int n : frames_at) EXPECT_NEAR(n * p.angle_step_deg, 720.0, 1e-9);
   // Collision-free: every pose and every move is in free space.
-  const FreeSpace free(sim->place(), sim->scene().objects, sim->place().scan.clearance_m);
+  const FreeSpace free(sim->place(), sim->scene().objects,
+                       sim->place().scan.clearance_m);
   for (const Pose2d& f : p.frames) EXPECT_TRUE(free.Free({f.x_m, f.y_m}));
   for (size_t i = 1; i < p.route.size(); ++i) {
     EXPECT_TRUE(free.SegmentFree(p.route[i - 1], p.route[i]));
@@ -58,9 +60,11 @@ TEST(SimulatorTest, TrainingPathMovesAndTurns) {
     for (const Part& part : o.parts) {
       const WorldBox b = PartBox(o, part);
       for (const Pose2d& f : p.frames) {
-        const Eigen::Vector3d local = b.world_from_box.inverse() *
-                                      Eigen::Vector3d(f.x_m, f.y_m, b.world_from_box.translation().z());
-        const bool inside = std::abs(local.x()) < b.half_m.x() && std::abs(local.y()) < b.half_m.y();
+        const Eigen::Vector3d local =
+            b.world_from_box.inverse() *
+            Eigen::Vector3d(f.x_m, f.y_m, b.world_from_box.translation().z());
+        const bool inside = std::abs(local.x()) < b.half_m.x() &&
+                            std::abs(local.y()) < b.half_m.y();
         EXPECT_FALSE(inside) << o.spec.id;
       }
     }
@@ -71,7 +75,8 @@ TEST(SimulatorTest, TestPathIsSmoothAndOffTheTrainingGrid) {
   auto sim = Make(Phase::kTest, false);
   const ScanPath& p = sim->path();
   ASSERT_GE(p.frames.size(), 20u);
-  const FreeSpace free(sim->place(), sim->scene().objects, sim->place().scan.clearance_m);
+  const FreeSpace free(sim->place(), sim->scene().objects,
+                       sim->place().scan.clearance_m);
   int on_grid = 0;
   for (size_t i = 0; i < p.frames.size(); ++i) {
     EXPECT_TRUE(free.Free({p.frames[i].x_m, p.frames[i].y_m})) << i;
@@ -83,7 +88,8 @@ TEST(SimulatorTest, TestPathIsSmoothAndOffTheTrainingGrid) {
   }
   auto train = Make(Phase::kTrain, false);
   for (const Pose2d& f : p.frames) {
-    for (const auto& s : train->path().stops) on_grid += std::hypot(f.x_m - s.x(), f.y_m - s.y()) < 0.01;
+    for (const auto& s : train->path().stops)
+      on_grid += std::hypot(f.x_m - s.x(), f.y_m - s.y()) < 0.01;
   }
   // Passing a stop by chance is fine; following the lattice is not.
   EXPECT_LE(on_grid, static_cast<int>(p.frames.size()) / 5);
@@ -108,13 +114,17 @@ TEST(SimulatorTest, TestChangesAppliedAndNewObjectsNeverInTraining) {
   for (const auto& m : place.test.moved) {
     for (const PlacedObject& o : test->scene().objects) {
       if (o.spec.id == m.id) {
-        EXPECT_NEAR(o.world_from_object.translation().x(), m.pose.xy_m.x(), 1e-9);
-        EXPECT_NEAR(o.world_from_object.translation().y(), m.pose.xy_m.y(), 1e-9);
+        EXPECT_NEAR(o.world_from_object.translation().x(), m.pose.xy_m.x(),
+                    1e-9);
+        EXPECT_NEAR(o.world_from_object.translation().y(), m.pose.xy_m.y(),
+                    1e-9);
       }
     }
   }
   for (const PlacedObject& o : test->scene().objects) {
-    EXPECT_EQ(std::count(place.test.removed.begin(), place.test.removed.end(), o.spec.id), 0);
+    EXPECT_EQ(std::count(place.test.removed.begin(), place.test.removed.end(),
+                         o.spec.id),
+              0);
   }
   // Training frames never show a new object's id; test frames do.
   int seen_new_in_test = 0;
@@ -122,15 +132,18 @@ TEST(SimulatorTest, TestChangesAppliedAndNewObjectsNeverInTraining) {
     auto f = train->RenderFrame(t);
     ASSERT_TRUE(f.ok());
     for (const auto& l : f->labels) {
-      for (auto it = l->ids.begin<int32_t>(); it != l->ids.end<int32_t>(); ++it) {
-        ASSERT_EQ(new_ids.count(*it), 0u) << "new object in training frame " << t;
+      for (auto it = l->ids.begin<int32_t>(); it != l->ids.end<int32_t>();
+           ++it) {
+        ASSERT_EQ(new_ids.count(*it), 0u)
+            << "new object in training frame " << t;
       }
     }
   }
   for (int64_t t = 0; t < test->NumFrames(); t += 3) {
     auto f = test->RenderFrame(t);
     for (const auto& l : f->labels) {
-      for (auto it = l->ids.begin<int32_t>(); it != l->ids.end<int32_t>(); ++it) {
+      for (auto it = l->ids.begin<int32_t>(); it != l->ids.end<int32_t>();
+           ++it) {
         seen_new_in_test += new_ids.count(*it);
       }
     }
@@ -148,17 +161,19 @@ void WarpAgreement(const Simulator& sim, int64_t a, int64_t b, double depth_tol,
   int overlap = 0, dgood = 0, lgood = 0;
   for (size_t c = 0; c < sim.true_rig().cameras.size(); ++c) {
     const Camera& cam = sim.true_rig().cameras[c];
-    auto w = WarpRgbd(cam, *fa->world_from_camera[c], fa->images[c], &*fa->labels[c], cam,
-                      *fb->world_from_camera[c]);
+    auto w = WarpRgbd(cam, *fa->world_from_camera[c], fa->images[c],
+                      &*fa->labels[c], cam, *fb->world_from_camera[c]);
     ASSERT_TRUE(w.ok()) << w.status();
     const cv::Mat& target = fb->images[c].depth;
     for (int y = 0; y < target.rows; ++y) {
       for (int x = 0; x < target.cols; ++x) {
-        const float zw = w->depth_m.at<float>(y, x), zt = target.at<float>(y, x);
+        const float zw = w->depth_m.at<float>(y, x),
+                    zt = target.at<float>(y, x);
         if (zw <= 0 || zt <= 0) continue;
         ++overlap;
         dgood += std::abs(zw - zt) <= depth_tol * zt;
-        lgood += w->labels.at<int32_t>(y, x) == fb->labels[c]->ids.at<int32_t>(y, x);
+        lgood +=
+            w->labels.at<int32_t>(y, x) == fb->labels[c]->ids.at<int32_t>(y, x);
       }
     }
   }
@@ -176,7 +191,8 @@ TEST(SimulatorTest, WarpedDepthAndLabelsAgreeWithRender) {
   int64_t b = -1;
   double best = 1e9;
   for (size_t i = 0; i < p.frames.size(); ++i) {
-    const double dyaw = std::abs(std::remainder(p.frames[i].yaw_rad - p.frames[0].yaw_rad, 2 * M_PI));
+    const double dyaw = std::abs(
+        std::remainder(p.frames[i].yaw_rad - p.frames[0].yaw_rad, 2 * M_PI));
     if (p.stop_of_frame[i] == 1 && dyaw < best) {
       best = dyaw;
       b = static_cast<int64_t>(i);
@@ -200,7 +216,8 @@ std::string ReadAll(const std::filesystem::path& p) {
 
 TEST(SimulatorTest, SameSeedGivesIdenticalFiles) {
   namespace fs = std::filesystem;
-  const fs::path root = fs::temp_directory_path() / ("rir_sim_det_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("rir_sim_det_" + std::to_string(::getpid()));
   fs::remove_all(root);
   SimOptions opt;
   opt.phase = Phase::kTest;
@@ -209,10 +226,13 @@ TEST(SimulatorTest, SameSeedGivesIdenticalFiles) {
   opt.rig.height = 120;
   opt.seed = 5;
   for (const char* run : {"a", "b"}) {
+    // Threads must not change bytes: run b renders two frames at once and
+    // the cameras of each frame on two threads.
+    opt.threads = run[0] == 'a' ? 1 : 2;
     auto sim = Simulator::Create(Demo(), opt);
     ASSERT_TRUE(sim.ok());
     OutputOptions oo;
-    oo.threads = run[0] == 'a' ? 1 : 2;  // threads must not change bytes
+    oo.threads = run[0] == 'a' ? 1 : 2;
     ASSERT_TRUE(WriteSimulation(**sim, (root / run).string(), oo).ok());
   }
   int files = 0;
@@ -224,11 +244,13 @@ TEST(SimulatorTest, SameSeedGivesIdenticalFiles) {
     ++files;
   }
   EXPECT_GT(files, 10);
-  for (const char* f : {"rig.yaml", "rig_groundtruth.yaml", "groundtruth.txt", "instances.yaml",
-                        "place_mesh.ply", "top_view.png", "frames.txt"}) {
+  for (const char* f :
+       {"rig.yaml", "rig_groundtruth.yaml", "groundtruth.txt", "instances.yaml",
+        "place_mesh.ply", "top_view.png", "frames.txt"}) {
     EXPECT_TRUE(fs::exists(root / "a" / f)) << f;
   }
-  EXPECT_NE(ReadAll(root / "a" / "rig.yaml"), ReadAll(root / "a" / "rig_groundtruth.yaml"));
+  EXPECT_NE(ReadAll(root / "a" / "rig.yaml"),
+            ReadAll(root / "a" / "rig_groundtruth.yaml"));
   fs::remove_all(root);
 }
 

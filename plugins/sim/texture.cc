@@ -195,6 +195,7 @@ StatusOr<Material> BakeMaterial(const TextureSpec& spec) {
   Material m;
   m.recipe = spec.recipe;
   m.texel_m = recipe->texel_m;
+  m.inv_texel_m = static_cast<float>(1.0 / recipe->texel_m);
   m.depth_dropout = recipe->dropout;
   m.specular = recipe->specular;
   const std::string& r = spec.recipe;
@@ -256,30 +257,6 @@ StatusOr<Material> BakeMaterial(const TextureSpec& spec) {
     m.mips.push_back(down);
   }
   return m;
-}
-
-cv::Vec3f Material::Sample(float u_m, float v_m, float footprint_m) const {
-  const float ratio = footprint_m / static_cast<float>(texel_m);
-  int level = ratio > 1.0f ? static_cast<int>(std::log2(ratio) + 0.5f) : 0;
-  level = std::min<int>(level, static_cast<int>(mips.size()) - 1);
-  const cv::Mat& img = mips[level];
-  const int n = img.cols;
-  const float scale = 1.0f / static_cast<float>(texel_m * (1 << level));
-  const float x = u_m * scale - 0.5f, y = v_m * scale - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y);
-  const float ax = x - fx, ay = y - fy;
-  // Positive modulo: the tile repeats in both directions.
-  const int x0 = ((static_cast<int>(fx) % n) + n) % n, y0 = ((static_cast<int>(fy) % n) + n) % n;
-  const int x1 = (x0 + 1) % n, y1 = (y0 + 1) % n;
-  const cv::Vec3b* r0 = img.ptr<cv::Vec3b>(y0);
-  const cv::Vec3b* r1 = img.ptr<cv::Vec3b>(y1);
-  cv::Vec3f out;
-  for (int k = 0; k < 3; ++k) {
-    const float a = r0[x0][k] + (r0[x1][k] - r0[x0][k]) * ax;
-    const float b = r1[x0][k] + (r1[x1][k] - r1[x0][k]) * ax;
-    out[k] = (a + (b - a) * ay) * (1.0f / 255.0f);
-  }
-  return out;
 }
 
 }  // namespace rir::sim
