@@ -39,3 +39,12 @@ foreach(test_name cli_commands_test cli_scaffold_test)
     RIR_CLI_GENERATOR="${CMAKE_GENERATOR}"
     RIR_CLI_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 endforeach()
+
+# `rir info` / `rir convert` on the real samples; reads the results back
+# through the vision layer to compare frames.
+rir_test(cli_dataset_test SOURCES cli_dataset_test.cc cli_runner.cc
+         DEPS rir_vision LABELS cli)
+add_dependencies(cli_dataset_test rir)
+target_compile_definitions(cli_dataset_test PRIVATE
+  RIR_CLI_BINARY="$<TARGET_FILE:rir>"
+  RIR_CLI_PLUGIN_DIR="${RIR_PLUGIN_OUTPUT_DIR}")
