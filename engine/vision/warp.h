@@ -33,9 +33,16 @@
 // have moved): comparing with the target's own depth is the caller's job.
 //
 // Speed: one pass over the source, one over the target, no allocation when
-// a WarpResult is reused with the same sizes (see geometry_bench). Each
-// calling thread keeps its own z-buffer (8 bytes per target pixel) between
-// calls, so WarpView is safe to call from several threads at once.
+// a WarpResult is reused with the same sizes (see geometry_bench). The
+// projection runs four pixels at a time (OpenCV universal intrinsics, the
+// same float operations as the scalar formula, so results do not depend on
+// the vector width); footprints up to 2x2 are written without branches;
+// hole-filling candidates are found four pixels at a time. Each calling
+// thread keeps its own z-buffer (8 bytes per target pixel, emptied row by
+// row as the resolve pass finishes with it) between calls, so WarpView is
+// safe to call from several threads at once. Measured in geometry_bench
+// (BM_WarpDepthColorLabels, 7-Scenes 640x480, one thread): about 0.75x the
+// CPU time of the scalar version it replaced, bitwise identical output.
 
 #include <opencv2/core.hpp>
 
