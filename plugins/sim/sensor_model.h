@@ -39,11 +39,11 @@ struct SensorOptions {
   bool auto_exposure = true;
 
   double baseline_m = 0.075;         // IR projector to IR camera
-  double disparity_sigma_px = 0.05;  // tuned against 7-Scenes/SUN3D planes
+  double disparity_sigma_px = 0.045;  // tuned against 7-Scenes/SUN3D planes
   double disparity_step_px = 0.125;
   double edge_jump_ratio = 0.04;  // relative depth jump that makes an edge
-  int edge_band_px = 2;           // pixels within this of an edge (>= 1)
-  double edge_dropout = 0.6;      // probability a pixel on an edge is lost
+  int edge_band_px = 3;             // pixels within this of an edge (>= 1)
+  double edge_dropout = 0.7;        // probability a pixel on an edge is lost
   int border_right_px = 8;        // invalid columns at the right (>= 0)
   double grazing_cos = 0.17;      // below this |cos| (80°) depth is lost
   double color_blur_sigma_px = 0.7;
