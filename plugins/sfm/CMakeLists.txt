@@ -26,6 +26,12 @@ rir_plugin(sfm SOURCES
 add_executable(rir_eval_sfm eval_sfm_main.cc)
 target_link_libraries(rir_eval_sfm PRIVATE rir_vision)
 
-# Node tests load librir_sfm.so through the plugin loader.
+# Node tests load librir_sfm.so through the plugin loader; one runs
+# graphs/sfm_handheld.yaml with the sources plugin.
 rir_test(sfm_nodes_test SOURCES nodes_test.cc DEPS rir_vision LABELS plugins)
-add_dependencies(sfm_nodes_test rir_plugin_sfm)
+add_dependencies(sfm_nodes_test rir_plugin_sfm rir_plugin_sources)
+
+# Option sweeps of RunPanoramicSfm on one dataset (keypoints extracted once):
+# rir_sfm_sweep DATASET VARIANT... (how the README's choices were measured).
+add_executable(rir_sfm_sweep sfm_sweep_main.cc)
+target_link_libraries(rir_sfm_sweep PRIVATE rir_sfm_core)

@@ -3,6 +3,8 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -34,10 +36,27 @@ void ApplySixDof(const T* b, const T* p, T* out) {
   out[2] += b[5];
 }
 
+// x_out = Rz(b[2])^T * p (the rotation part of ApplyPlanar inverted).
+template <typename T>
+void UnrotatePlanar(const T* b, const T* p, T* out) {
+  const T c = ceres::cos(b[2]), s = ceres::sin(b[2]);
+  out[0] = c * p[0] + s * p[1];
+  out[1] = -s * p[0] + c * p[1];
+  out[2] = p[2];
+}
+
+// x_out = AngleAxis(b[0..2])^T * p.
+template <typename T>
+void UnrotateSixDof(const T* b, const T* p, T* out) {
+  const T minus[3] = {-b[0], -b[1], -b[2]};
+  ceres::AngleAxisRotatePoint(minus, p, out);
+}
+
 template <bool kPlanar>
 struct MatchCost {
   Eigen::Vector3d point_a, point_b;
   double weight, height_m;
+  Eigen::Matrix3d whitening;
 
   template <typename T>
   void World(const T* base, const T* extrinsic, const Eigen::Vector3d& p,
@@ -57,7 +76,21 @@ struct MatchCost {
     T wa[3], wb[3];
     World(base_a, extr_a, point_a, wa);
     World(base_b, extr_b, point_b, wb);
-    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * (wa[i] - wb[i]);
+    // The difference in camera a's optical frame, where the whitening of
+    // the sensor's noise model is defined.
+    const T d_world[3] = {wa[0] - wb[0], wa[1] - wb[1], wa[2] - wb[2]};
+    T d_base[3], d_cam[3];
+    if constexpr (kPlanar) {
+      UnrotatePlanar(base_a, d_world, d_base);
+    } else {
+      UnrotateSixDof(base_a, d_world, d_base);
+    }
+    UnrotateSixDof(extr_a, d_base, d_cam);
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = T(weight) * (T(whitening(i, 0)) * d_cam[0] +
+                                 T(whitening(i, 1)) * d_cam[1] +
+                                 T(whitening(i, 2)) * d_cam[2]);
+    }
     return true;
   }
 };
@@ -166,7 +199,7 @@ Status CheckMatches(const std::vector<PointMatch>& matches, int num_frames,
                                   "both sides are the same observation");
     }
     if (!m.point_a_m.allFinite() || !m.point_b_m.allFinite() ||
-        !std::isfinite(m.weight) || m.weight <= 0) {
+        !m.whitening.allFinite() || !std::isfinite(m.weight) || m.weight <= 0) {
       return InvalidArgumentError(where.str() +
                                   "non-finite point or weight <= 0");
     }
@@ -185,6 +218,30 @@ double MatchWeight(double depth_a_m, double depth_b_m,
                    double reference_sigma_m) {
   const double sa = DepthSigmaM(depth_a_m), sb = DepthSigmaM(depth_b_m);
   return reference_sigma_m / std::sqrt(sa * sa + sb * sb);
+}
+
+Eigen::Matrix3d LiftedPointCovariance(const Eigen::Vector3d& point_m,
+                                      double focal_px, double pixel_sigma_px) {
+  const double range = point_m.norm();
+  const Eigen::Vector3d u = point_m / std::max(range, 1e-9);
+  const double axial =
+      DepthSigmaM(point_m.z()) * range / std::max(point_m.z(), 1e-9);
+  const double lateral = range * pixel_sigma_px / focal_px;
+  return lateral * lateral * Eigen::Matrix3d::Identity() +
+         (axial * axial - lateral * lateral) * u * u.transpose();
+}
+
+Eigen::Matrix3d MatchWhitening(const Eigen::Matrix3d& covariance_a,
+                               const Eigen::Matrix3d& covariance_b,
+                               const Eigen::Matrix3d& a_from_b_rotation,
+                               double reference_sigma_m) {
+  const Eigen::Matrix3d sigma =
+      covariance_a +
+      a_from_b_rotation * covariance_b * a_from_b_rotation.transpose();
+  // inverse(sigma) = L L^T; |L^T d|^2 = d^T sigma^-1 d.
+  const Eigen::LLT<Eigen::Matrix3d> llt(sigma.inverse());
+  if (llt.info() != Eigen::Success) return Eigen::Matrix3d::Identity();
+  return reference_sigma_m * Eigen::Matrix3d(llt.matrixL()).transpose();
 }
 
 double YawOf(const Eigen::Quaterniond& rotation) {
@@ -235,7 +292,7 @@ StatusOr<BundleSummary> BundleAdjust(const BundleOptions& options,
   const int num_frames = static_cast<int>(state->world_from_base.size());
   const int num_cameras = static_cast<int>(state->base_from_camera.size());
   RIR_RETURN_IF_ERROR(CheckMatches(matches, num_frames, num_cameras));
-  if (options.planar && options.optimize_extrinsics &&
+  if (options.optimize_extrinsics && num_cameras > 1 &&
       options.reference_camera >= num_cameras) {
     return OutOfRangeError("BundleAdjust: reference_camera " +
                            std::to_string(options.reference_camera) +
@@ -278,7 +335,7 @@ StatusOr<BundleSummary> BundleAdjust(const BundleOptions& options,
     constexpr bool kPlanar = decltype(planar_tag)::value;
     constexpr int kB = kPlanar ? 3 : 6;
     MatchCost<kPlanar> cost{m.point_a_m, m.point_b_m, m.weight,
-                            options.base_height_m};
+                            options.base_height_m, m.whitening};
     double* ba = &bases[m.frame_a * kB];
     double* bb = &bases[m.frame_b * kB];
     double* ea = extrinsics[m.camera_a].data();
@@ -309,11 +366,14 @@ StatusOr<BundleSummary> BundleAdjust(const BundleOptions& options,
     }
   }
 
-  const bool extrinsics_free = options.planar && options.optimize_extrinsics;
+  const bool extrinsics_free = options.optimize_extrinsics;
   for (int c = 0; c < num_cameras; ++c) {
     double* e = extrinsics[c].data();
     if (!problem.HasParameterBlock(e)) continue;
-    if (!extrinsics_free) {
+    // Free 6-DoF bases: the whole rig's pose on the base is unobservable,
+    // so the reference camera is held entirely.
+    if (!extrinsics_free ||
+        (!options.planar && c == options.reference_camera)) {
       problem.SetParameterBlockConstant(e);
       continue;
     }

@@ -7,19 +7,24 @@
 //    is not a variable at all — world_from_base.translation.z() equals
 //    `base_height_m` exactly and roll = pitch = 0 — plus each camera's
 //    extrinsics base_from_camera (6 DoF: angle-axis + translation).
-//  - free (hand-held, `planar = false`): per frame a 6-DoF world_from_base;
-//    extrinsics are held constant (normally identity, one camera).
+//  - free (`planar = false`): per frame a 6-DoF world_from_base; the
+//    reference camera's extrinsics are held constant (hand-held: the only
+//    camera, normally identity) and the other cameras' are adjusted when
+//    `optimize_extrinsics` (a rig without the height constraint).
 // Intrinsics are constants (the correspondences are already lifted to 3D).
 //
-// Residual (point-to-point in the world frame): for a correspondence between
-// point p_a seen by camera ca at frame fa and p_b seen by camera cb at fb,
-//   r = weight * (world_from_base[fa] * base_from_camera[ca] * p_a
-//               - world_from_base[fb] * base_from_camera[cb] * p_b)
-// in metres, under a robust loss. Why not reprojection + depth: the inputs
-// are keypoints lifted by depth, pairwise-verified; point-to-point needs no
-// per-track 3D point variables (no track building, a problem of only
-// 3·frames + 6·cameras variables), and with depth-dependent weights it is
-// the same error model as reprojection + depth to first order.
+// Residual (point-to-point, expressed in camera a's frame): for a
+// correspondence between point p_a seen by camera ca at frame fa and p_b
+// seen by camera cb at fb, with world_from_a = world_from_base[fa] *
+// base_from_camera[ca],
+//   r = weight * whitening * world_from_a.rotation^T *
+//       (world_from_a * p_a - world_from_base[fb] * base_from_camera[cb] * p_b)
+// in metres, under a robust loss (whitening = identity: plain distance). Why
+// not reprojection + depth: the inputs are keypoints lifted by depth,
+// pairwise-verified; point-to-point needs no per-track 3D point variables (no
+// track building, a problem of only 3·frames + 6·cameras variables), and with
+// depth-dependent weights it is the same error model as reprojection + depth to
+// first order.
 //
 // Gauge
 //  - frame 0 (or the frames in `fixed_frames`) is held constant;
@@ -49,6 +54,11 @@ struct PointMatch {
   Eigen::Vector3d point_a_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d point_b_m = Eigen::Vector3d::Zero();
   double weight = 1.0;  // multiplies the residual; e.g. 1 / sigma (1/m * m)
+  // Multiplies the residual expressed in camera a's optical frame (after
+  // `weight`): the square root of the information of the point difference.
+  // Identity = isotropic; MatchWhitening() gives the sensor's anisotropic
+  // model (depth noise along the ray, pixel noise across it).
+  Eigen::Matrix3d whitening = Eigen::Matrix3d::Identity();
 };
 
 // Standard deviation of a structured-light depth measurement at depth z
@@ -60,15 +70,32 @@ double DepthSigmaM(double depth_m);
 double MatchWeight(double depth_a_m, double depth_b_m,
                    double reference_sigma_m = 0.0025);
 
+// Covariance of a keypoint lifted by depth, in its camera's optical frame:
+// DepthSigmaM(z) along the viewing ray and `pixel_sigma_px` of image noise
+// (keypoint localisation, colour/depth misregistration) across it.
+Eigen::Matrix3d LiftedPointCovariance(const Eigen::Vector3d& point_m,
+                                      double focal_px, double pixel_sigma_px);
+// Whitening of the difference p_a - a_from_b_rotation * p_b, in camera a's
+// frame: `reference_sigma_m` * L^T with L L^T = (S_a + R S_b R^T)^-1, so
+// that |r|^2 = reference_sigma^2 * Mahalanobis^2 and residuals keep
+// metre-like units for the robust loss scale. Weighting each axis by its own
+// noise matters most for far points, whose depth is 5-10 times noisier
+// than their image position.
+Eigen::Matrix3d MatchWhitening(const Eigen::Matrix3d& covariance_a,
+                               const Eigen::Matrix3d& covariance_b,
+                               const Eigen::Matrix3d& a_from_b_rotation,
+                               double reference_sigma_m = 0.0025);
+
 struct BundleOptions {
-  // Planar base (x, y, yaw at a fixed height) and free extrinsics; false:
-  // 6-DoF base poses and fixed extrinsics.
+  // Planar base (x, y, yaw at a fixed height); false: 6-DoF base poses.
   bool planar = true;
   // Planar only: the fixed base height (world z of the base origin).
   double base_height_m = 0.0;
-  // Planar only: adjust base_from_camera (the paper: always better).
+  // Adjust base_from_camera (the paper: always better). Planar: every
+  // camera but the reference camera's position and heading; free: every
+  // camera but the reference camera.
   bool optimize_extrinsics = true;
-  // Planar only: camera whose position and heading fix the gauge.
+  // Camera whose extrinsics (planar: position and heading) fix the gauge.
   int reference_camera = 0;
   // Weak prior of every camera's extrinsics towards their initial values.
   // It must stay weak: a camera's height and yaw on the base are seen only

@@ -198,6 +198,34 @@ TEST(BundleAdjustmentTest, FreeModeRecoversSixDofTrajectory) {
   EXPECT_TRUE(state.base_from_camera[0].ToMatrix().isIdentity(1e-12));
 }
 
+// The anisotropic noise model: depth noise along the viewing ray, pixel
+// noise across it, and a whitening whose squared norm is the Mahalanobis
+// distance (scaled by the reference sigma).
+TEST(BundleAdjustmentTest, WhiteningIsTheMahalanobisDistance) {
+  const Eigen::Vector3d p(0.4, -0.3, 2.5);
+  const Eigen::Matrix3d s = LiftedPointCovariance(p, 500.0, 1.0);
+  const Eigen::Vector3d u = p.normalized();
+  const Eigen::Vector3d across = u.cross(Eigen::Vector3d::UnitX()).normalized();
+  const double axial = DepthSigmaM(2.5) * p.norm() / 2.5;
+  EXPECT_NEAR(u.dot(s * u), axial * axial, 1e-12);
+  EXPECT_NEAR(across.dot(s * across), std::pow(p.norm() / 500.0, 2), 1e-12);
+  // Far points are noisier along the ray than across it.
+  EXPECT_GT(axial, 1.5 * p.norm() / 500.0);
+
+  std::mt19937 rng(3);
+  const Rigid3d rot = RandomPerturbation(30, 0, &rng);
+  const Eigen::Matrix3d r = rot.rotation.toRotationMatrix();
+  const Eigen::Matrix3d sb =
+      LiftedPointCovariance(Eigen::Vector3d(-0.2, 0.1, 1.2), 500.0, 1.0);
+  const Eigen::Matrix3d w = MatchWhitening(s, sb, r, 0.0025);
+  const Eigen::Matrix3d info = (s + r * sb * r.transpose()).inverse();
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector3d d = Eigen::Vector3d::Random() * 0.01;
+    EXPECT_NEAR((w * d).squaredNorm(), 0.0025 * 0.0025 * d.dot(info * d),
+                1e-12);
+  }
+}
+
 TEST(BundleAdjustmentTest, BadInputIsAClearError) {
   BundleState state;
   state.world_from_base.resize(2);

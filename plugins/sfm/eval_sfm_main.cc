@@ -7,7 +7,14 @@
 //
 // The rig's position and heading on the base are not observable from
 // images (bundle_adjustment.h), so extrinsics are compared after expressing
-// every camera relative to the reference camera 0.
+// every camera relative to the reference camera 0. For the same reason the
+// base trajectory carries the reference camera's nominal mounting error
+// (the sim's true rig is the nominal one perturbed by ~1 cm / 1 deg): a
+// 1 cm offset of camera 0 on the base moves every estimated base position by
+// 1 cm in a direction that turns with the robot, which no rigid alignment
+// removes. So the camera-0 trajectory (world_from_base * base_from_cam0,
+// truth with the true rig) is reported too: `ate_camera0_rmse_m`, the
+// gauge-free accuracy of the reconstruction.
 
 #include <cstdio>
 #include <iostream>
@@ -85,6 +92,16 @@ int main(int argc, char** argv) {
     j["extrinsics_calibrated"] = RigErrors(*rig, (*reader)->true_rig());
     j["extrinsics_nominal"] =
         RigErrors((*reader)->rig(), (*reader)->true_rig());
+    const rir::Rigid3d est0 = rig->cameras[0].base_from_camera;
+    const rir::Rigid3d true0 =
+        (*reader)->true_rig().cameras[0].base_from_camera;
+    rir::Trajectory truth_cam0 = truth, estimate_cam0 = *estimate;
+    for (auto& e : truth_cam0.entries) e.pose = e.pose * true0;
+    for (auto& e : estimate_cam0.entries) e.pose = e.pose * est0;
+    auto ate0 = rir::ComputeAte(truth_cam0, estimate_cam0);
+    if (!ate0.ok()) return Fail(ate0.status());
+    j["ate_camera0_rmse_m"] = ate0->rmse_m;
+    j["ate_camera0_max_m"] = ate0->max_m;
   }
   std::cout << j.dump(2) << "\n";
   return 0;

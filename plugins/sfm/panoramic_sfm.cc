@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <set>
@@ -44,13 +45,18 @@ class Pipeline {
     return frames_[frame].images[camera];
   }
   StatusOr<Edge> Align(int fa, int ca, int fb, int cb, bool loop) const;
+  Status BuildBagOfWords();
   Status ConsecutivePairs();
   void ChainInitialPoses();
   void PlaceFrames();
   Status LoopPairs();
   Rigid3d Predict(const Edge& e, const Rigid3d& world_from_base_a) const;
-  std::vector<PointMatch> Matches(int first, int last) const;
+  // The BA matches of accepted edges between placed frames in [first,
+  // last]; `edge_of_match` (optional) receives each match's edge index.
+  std::vector<PointMatch> Matches(
+      int first, int last, std::vector<int>* edge_of_match = nullptr) const;
   Status Adjust();
+  int RejectInconsistentEdges();
   void FlagBadFrames();
 
   const Rig& rig_;
@@ -58,6 +64,7 @@ class Pipeline {
   SfmOptions options_;
   int num_frames_ = 0, num_cameras_ = 0;
   std::vector<Edge> edges_;
+  std::vector<BowVector> bow_;  // per image (frame * cameras + camera)
   std::vector<std::optional<Rigid3d>> poses_;
   std::vector<std::string> reasons_;
   BundleState state_;
@@ -69,7 +76,8 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
   RIR_ASSIGN_OR_RETURN(PairwiseAlignment p,
                        AlignPair(F(fa, ca), F(fb, cb), options_.pairwise));
   Edge e;
-  e.record = {fa, ca, fb, cb, loop, p.success, p.num_inliers(), p.rmse_m, 0};
+  e.record = {fa,       ca, fb,       cb, loop, p.success, p.num_inliers(),
+              p.rmse_m, 0,  p.failure};
   if (p.success) {
     e.a_from_b = p.a_from_b;
     e.inliers = std::move(p.inliers);
@@ -77,25 +85,70 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
   return e;
 }
 
+Status Pipeline::BuildBagOfWords() {
+  std::vector<cv::Mat> descriptors;
+  for (int n = 0; n < num_frames_; ++n) {
+    for (int c = 0; c < num_cameras_; ++c) {
+      descriptors.push_back(F(n, c).descriptors);
+    }
+  }
+  int total = 0;
+  for (const cv::Mat& d : descriptors) total += d.rows;
+  if (total < options_.vocabulary_words) return Status::Ok();
+  // Only the image vectors are kept; the vocabulary itself is not needed
+  // once they are computed.
+  return Vocabulary::Train(descriptors, options_.vocabulary_words, 20000, 1,
+                           &bow_)
+      .status();
+}
+
 Status Pipeline::ConsecutivePairs() {
   // One job per (frame, camera): its fallback chain is sequential.
   std::vector<std::vector<Edge>> per_job(num_frames_ * num_cameras_);
   std::vector<Status> errors(per_job.size());
+  const int window = options_.max_back_frames;
   cv::parallel_for_(
       cv::Range(0, static_cast<int>(per_job.size())),
       [&](const cv::Range& range) {
         for (int job = range.start; job < range.end; ++job) {
           const int n = job / num_cameras_, c = job % num_cameras_;
-          for (int back = 1; back <= options_.max_back_frames && n - back >= 0;
-               ++back) {
-            StatusOr<Edge> e = Align(n - back, c, n, c, false);
+          auto align = [&](int m, int cm, double score) {
+            StatusOr<Edge> e = Align(m, cm, n, c, false);
             if (!e.ok()) {
               errors[job] = e.status();
-              break;
+              return false;
             }
+            e->record.score = score;
             const bool ok = e->record.accepted;
             per_job[job].push_back(std::move(*e));
-            if (ok) break;
+            return ok;
+          };
+          int same_camera_tried = 0;
+          for (int back = 1; back <= window && n - back >= 0; ++back) {
+            same_camera_tried = back;
+            if (align(n - back, c, 0) || !errors[job].ok()) break;
+          }
+          if (bow_.empty() || options_.neighbour_candidates == 0) continue;
+          // The best-scoring images of every camera in the window, except
+          // the same-camera ones already tried above.
+          std::vector<std::pair<double, int>> scored;
+          for (int m = std::max(0, n - window); m < n; ++m) {
+            for (int cm = 0; cm < num_cameras_; ++cm) {
+              if (cm == c && n - m <= same_camera_tried) continue;
+              const double s = BowScore(bow_[m * num_cameras_ + cm],
+                                        bow_[n * num_cameras_ + c]);
+              if (s >= options_.min_loop_score) {
+                scored.emplace_back(s, m * num_cameras_ + cm);
+              }
+            }
+          }
+          const size_t k =
+              std::min<size_t>(scored.size(), options_.neighbour_candidates);
+          std::partial_sort(scored.begin(), scored.begin() + k, scored.end(),
+                            std::greater<>());
+          for (size_t q = 0; q < k && errors[job].ok(); ++q) {
+            align(scored[q].second / num_cameras_,
+                  scored[q].second % num_cameras_, scored[q].first);
           }
         }
       },
@@ -171,27 +224,8 @@ void Pipeline::ChainInitialPoses() {
 }
 
 Status Pipeline::LoopPairs() {
-  std::vector<cv::Mat> descriptors;
-  for (int n = 0; n < num_frames_; ++n) {
-    for (int c = 0; c < num_cameras_; ++c) {
-      descriptors.push_back(F(n, c).descriptors);
-    }
-  }
-  int total = 0;
-  for (const cv::Mat& d : descriptors) total += d.rows;
-  if (total < options_.vocabulary_words) return Status::Ok();
-  RIR_ASSIGN_OR_RETURN(
-      Vocabulary vocabulary,
-      Vocabulary::Train(descriptors, options_.vocabulary_words));
-  std::vector<BowVector> bow(descriptors.size());
-  cv::parallel_for_(
-      cv::Range(0, static_cast<int>(bow.size())),
-      [&](const cv::Range& r) {
-        for (int i = r.start; i < r.end; ++i) {
-          bow[i] = vocabulary.Transform(descriptors[i]);
-        }
-      },
-      options_.num_threads);
+  if (bow_.empty()) return Status::Ok();
+  const std::vector<BowVector>& bow = bow_;
   std::set<std::tuple<int, int, int, int>> tried;
   for (const Edge& e : edges_) {
     tried.insert({e.record.frame_a, e.record.camera_a, e.record.frame_b,
@@ -247,9 +281,12 @@ Status Pipeline::LoopPairs() {
   return Status::Ok();
 }
 
-std::vector<PointMatch> Pipeline::Matches(int first, int last) const {
+std::vector<PointMatch> Pipeline::Matches(
+    int first, int last, std::vector<int>* edge_of_match) const {
   std::vector<PointMatch> out;
-  for (const Edge& e : edges_) {
+  if (edge_of_match) edge_of_match->clear();
+  for (size_t edge = 0; edge < edges_.size(); ++edge) {
+    const Edge& e = edges_[edge];
     const PairRecord& r = e.record;
     if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
     if (r.frame_a < first || r.frame_b < first || r.frame_a > last ||
@@ -266,8 +303,18 @@ std::vector<PointMatch> Pipeline::Matches(int first, int last) const {
       m.camera_b = r.camera_b;
       m.point_a_m = F(r.frame_a, r.camera_a).points_camera[e.inliers[i].first];
       m.point_b_m = F(r.frame_b, r.camera_b).points_camera[e.inliers[i].second];
-      m.weight = MatchWeight(m.point_a_m.z(), m.point_b_m.z());
+      if (options_.anisotropic_noise) {
+        m.whitening = MatchWhitening(
+            LiftedPointCovariance(m.point_a_m, rig_.cameras[r.camera_a].fx,
+                                  options_.pixel_sigma_px),
+            LiftedPointCovariance(m.point_b_m, rig_.cameras[r.camera_b].fx,
+                                  options_.pixel_sigma_px),
+            e.a_from_b.rotation.toRotationMatrix());
+      } else {
+        m.weight = MatchWeight(m.point_a_m.z(), m.point_b_m.z());
+      }
       out.push_back(m);
+      if (edge_of_match) edge_of_match->push_back(static_cast<int>(edge));
     }
   }
   return out;
@@ -341,6 +388,34 @@ Status Pipeline::Adjust() {
   return Status::Ok();
 }
 
+// A pair whose own matches do not fit the adjusted poses (median distance
+// above max_pair_median_error_m) is a false alignment: repetitive texture,
+// twins, a loop to the wrong place. Each such pair is internally consistent
+// (RANSAC inliers), so the robust loss cannot discount it residual by
+// residual; it is dropped as a whole. Returns the number dropped.
+int Pipeline::RejectInconsistentEdges() {
+  std::vector<int> edge_of_match;
+  const std::vector<PointMatch> matches =
+      Matches(0, num_frames_ - 1, &edge_of_match);
+  const std::vector<double> d = MatchDistancesM(matches, state_);
+  std::vector<std::vector<double>> per_edge(edges_.size());
+  for (size_t i = 0; i < d.size(); ++i)
+    per_edge[edge_of_match[i]].push_back(d[i]);
+  int rejected = 0;
+  for (size_t e = 0; e < edges_.size(); ++e) {
+    std::vector<double>& v = per_edge[e];
+    if (v.empty()) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    const double median = v[v.size() / 2];
+    if (median <= options_.max_pair_median_error_m) continue;
+    edges_[e].record.accepted = false;
+    edges_[e].record.failure = "median error " + std::to_string(median) +
+                               " m after adjustment > max_pair_median_error_m";
+    ++rejected;
+  }
+  return rejected;
+}
+
 void Pipeline::FlagBadFrames() {
   const std::vector<PointMatch> matches = Matches(0, num_frames_ - 1);
   const std::vector<double> d = MatchDistancesM(matches, state_);
@@ -380,6 +455,11 @@ StatusOr<SfmResult> Pipeline::Run() {
     }
   }
   auto t0 = Clock::now();
+  if (options_.loop_closure || options_.neighbour_candidates > 0) {
+    RIR_RETURN_IF_ERROR(BuildBagOfWords());
+  }
+  result_.time_vocabulary_s = Seconds(t0);
+  t0 = Clock::now();
   RIR_RETURN_IF_ERROR(ConsecutivePairs());
   ChainInitialPoses();
   result_.time_pairwise_s = Seconds(t0);
@@ -387,7 +467,17 @@ StatusOr<SfmResult> Pipeline::Run() {
   if (options_.loop_closure) RIR_RETURN_IF_ERROR(LoopPairs());
   result_.time_loops_s = Seconds(t0);
   t0 = Clock::now();
-  RIR_RETURN_IF_ERROR(Adjust());
+  // Adjust, drop the pairs that the adjusted poses contradict, re-place the
+  // frames from the remaining pairs and adjust again.
+  for (int round = 0;; ++round) {
+    result_.segment_summaries.clear();
+    RIR_RETURN_IF_ERROR(Adjust());
+    if (round == options_.max_rejection_rounds) break;
+    const int rejected = RejectInconsistentEdges();
+    result_.rejected_pairs_per_round.push_back(rejected);
+    if (rejected == 0) break;
+    ChainInitialPoses();
+  }
   FlagBadFrames();
   result_.time_bundle_s = Seconds(t0);
 

@@ -1,8 +1,13 @@
 #pragma once
 // Panoramic RGB-D SfM (paper §4.3), from the lifted keypoints of every image
 // to a calibrated, globally adjusted trajectory:
-//  1. consecutive frames of each camera are aligned pairwise (falling back
-//     to up to `max_back_frames` earlier frames when a pair fails);
+//  1. sequential pairs: each image is aligned to the same camera's previous
+//     frame (falling back up to `max_back_frames` frames when a pair fails)
+//     and to the `neighbour_candidates` images of any camera within those
+//     `max_back_frames` frames that score best by bag of words. The rig
+//     turns 50-90 deg between frames, so a camera's own previous image often
+//     does not overlap while a neighbouring camera's does; these
+//     cross-camera pairs are also what makes the extrinsics observable;
 //  2. initial base poses chain those alignments through the nominal rig,
 //     taking per frame the camera with the most inliers; a frame no camera
 //     can link is flagged, never guessed;
@@ -11,7 +16,9 @@
 //     pairwise alignment (which may also place a flagged frame);
 //  4. segments of `segment_frames`: each adjusted alone, re-linked to its
 //     predecessor through a boundary alignment, then all adjusted together;
-//  5. frames whose matches do not fit after adjustment are flagged.
+//  5. pairs whose matches do not fit the adjusted poses are dropped (false
+//     alignments), the frames re-placed and adjusted again;
+//  6. frames whose matches do not fit after adjustment are flagged.
 // Memory: holds keypoints, never images.
 
 #include <cstdint>
@@ -39,7 +46,10 @@ struct FrameKeypoints {
 struct SfmOptions {
   bool planar = true;  // base (x, y, yaw) at base_height_m
   double base_height_m = 0.0;
-  int max_back_frames = 3;    // consecutive alignment fallback depth (>= 1)
+  int max_back_frames = 3;  // sequential window and fallback depth (>= 1)
+  // Extra sequential pairs per image: the best bag-of-words matches among
+  // all cameras' images of the previous `max_back_frames` frames (>= 0).
+  int neighbour_candidates = 2;
   int segment_frames = 1000;  // frames per segment (>= 2)
   bool loop_closure = true;
   int vocabulary_words = 500;  // >= 2
@@ -47,6 +57,16 @@ struct SfmOptions {
   double min_loop_score = 0.05;    // tf-idf cosine similarity
   int min_loop_frame_gap = 5;      // same-camera pairs closer are not loops
   int max_matches_per_pair = 150;  // inliers kept per pair for BA
+  // BA residual noise model: true = anisotropic (depth noise along the ray,
+  // `pixel_sigma_px` across it, MatchWhitening); false = isotropic,
+  // weighted by the depth noise alone (MatchWeight).
+  bool anisotropic_noise = true;
+  double pixel_sigma_px = 1.0;
+  // After adjustment a pair whose matches' median distance exceeds this is
+  // dropped as a false alignment, the frames re-placed from the remaining
+  // pairs and adjusted again, up to max_rejection_rounds times.
+  double max_pair_median_error_m = 0.02;
+  int max_rejection_rounds = 3;
   // After adjustment a frame whose matches' median distance exceeds this is
   // flagged (its pose is not trusted).
   double max_frame_median_error_m = 0.03;
@@ -63,7 +83,8 @@ struct PairRecord {
   bool accepted = false;
   int inliers = 0;
   double rmse_m = 0;
-  double score = 0;  // bag-of-words score for loop candidates
+  double score = 0;     // bag-of-words score (0 when not chosen by it)
+  std::string failure;  // why a pair was rejected (PairwiseAlignment)
 };
 
 struct SfmResult {
@@ -73,11 +94,13 @@ struct SfmResult {
   Rig calibrated_rig;
   std::vector<PairRecord> pairs;
   std::vector<BundleSummary> segment_summaries;
+  std::vector<int> rejected_pairs_per_round;  // pairs dropped after each BA
   BundleSummary global_summary;
   // Sparse map: world points of the matched keypoints with their colour.
   std::vector<Eigen::Vector3d> map_points_world;
   std::vector<cv::Vec3b> map_colors;
-  double time_pairwise_s = 0, time_loops_s = 0, time_bundle_s = 0;
+  double time_vocabulary_s = 0, time_pairwise_s = 0, time_loops_s = 0;
+  double time_bundle_s = 0;
 
   int num_flagged() const;
   // report.json contents (pairs tried/accepted, loop pairs, summaries).

@@ -44,6 +44,10 @@ class PanoramicSfmNode : public Node {
     p.Int("max_back_frames", 3, "consecutive-alignment fallback depth")
         .Range(1, 100)
         .Units("frames");
+    p.Int("neighbour_candidates", 2,
+          "extra sequential pairs per image: best bag-of-words images of "
+          "any camera within max_back_frames")
+        .Range(0, 100);
     p.Bool("loop_closure", true, "bag-of-words loop candidates");
     p.Int("vocabulary_words", 500, "k-means words").Range(2, 100000);
     p.Int("loop_candidates_per_image", 2, "loop pairs verified per image")
@@ -54,9 +58,20 @@ class PanoramicSfmNode : public Node {
         .Range(1e-4, 1)
         .Units("m");
     p.Int("min_inliers", 20, "inliers to accept a pair").Range(3, 100000);
+    p.Bool("anisotropic_noise", true,
+           "BA residual whitened by the depth-along-ray / pixel-across-ray "
+           "noise model (false: isotropic, depth-noise weight)");
+    p.Double("pixel_sigma_px", 1.0, "image noise across the ray (BA model)")
+        .Range(1e-3, 100)
+        .Units("px");
     p.Enum("loss", "huber", {"huber", "cauchy", "none"}, "BA robust loss");
     p.Double("loss_scale_m", 0.02, "BA robust loss scale")
         .Range(1e-5, 10)
+        .Units("m");
+    p.Double("max_pair_median_error_m", 0.02,
+             "a pair whose matches' median distance after BA exceeds this is "
+             "dropped as a false alignment, then BA runs again")
+        .Range(1e-4, 10)
         .Units("m");
     p.Int("threads", 2, "worker threads of pairwise alignment and BA")
         .Range(1, 256);
@@ -77,6 +92,10 @@ class PanoramicSfmNode : public Node {
     o.bundle.optimize_extrinsics = params.GetBool("optimize_extrinsics");
     o.segment_frames = static_cast<int>(params.GetInt("segment_frames"));
     o.max_back_frames = static_cast<int>(params.GetInt("max_back_frames"));
+    o.neighbour_candidates =
+        static_cast<int>(params.GetInt("neighbour_candidates"));
+    o.anisotropic_noise = params.GetBool("anisotropic_noise");
+    o.pixel_sigma_px = params.GetDouble("pixel_sigma_px");
     o.loop_closure = params.GetBool("loop_closure");
     o.vocabulary_words = static_cast<int>(params.GetInt("vocabulary_words"));
     o.loop_candidates_per_image =
@@ -86,6 +105,7 @@ class PanoramicSfmNode : public Node {
     o.pairwise.min_inliers = static_cast<int>(params.GetInt("min_inliers"));
     o.bundle.loss = params.GetString("loss");
     o.bundle.loss_scale_m = params.GetDouble("loss_scale_m");
+    o.max_pair_median_error_m = params.GetDouble("max_pair_median_error_m");
     o.num_threads = static_cast<int>(params.GetInt("threads"));
     RIR_ASSIGN_OR_RETURN(SfmResult r, RunPanoramicSfm(*rig, frames, o));
 

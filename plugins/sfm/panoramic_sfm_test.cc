@@ -4,7 +4,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "engine/vision/dataset.h"
 #include "engine/vision/trajectory_metrics.h"
@@ -18,30 +20,64 @@ std::string RealData(const std::string& name) {
   return data ? std::string(data) + "/" + name : "";
 }
 
-// Reads every frame, extracts keypoints, keeps the ground truth.
+// The frames of a dataset, read once per test binary (SIFT of 50 frames is
+// most of the cost of these tests).
 struct Loaded {
   Rig rig;
-  std::vector<FrameKeypoints> keypoints;
+  std::vector<RigFrame> frames;
   Trajectory truth;
 };
-Loaded Load(const std::string& path) {
-  Loaded out;
-  auto reader = OpenDataset(path, {});
-  EXPECT_TRUE(reader.ok()) << reader.status();
-  if (!reader.ok()) return out;
-  out.rig = (*reader)->rig();
-  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
-    auto frame = (*reader)->ReadFrame(i);
-    EXPECT_TRUE(frame.ok()) << frame.status();
-    auto k = ExtractFrameKeypoints(out.rig, *frame, {});
-    EXPECT_TRUE(k.ok()) << k.status();
-    out.keypoints.push_back(std::move(*k));
-    if (frame->world_from_base) {
-      out.truth.entries.push_back(
-          {frame->timestamp_s, *frame->world_from_base});
+const Loaded& SevenScenes() {
+  static const Loaded* loaded = [] {
+    auto* out = new Loaded;
+    auto reader = OpenDataset(RealData("7scenes-redkitchen-a"), {});
+    EXPECT_TRUE(reader.ok()) << reader.status();
+    if (!reader.ok()) return out;
+    out->rig = (*reader)->rig();
+    for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+      auto frame = (*reader)->ReadFrame(i);
+      EXPECT_TRUE(frame.ok()) << frame.status();
+      if (!frame.ok()) break;
+      if (frame->world_from_base) {
+        out->truth.entries.push_back(
+            {frame->timestamp_s, *frame->world_from_base});
+      }
+      out->frames.push_back(std::move(*frame));
     }
+    return out;
+  }();
+  return *loaded;
+}
+
+bool HaveSevenScenes() {
+  const std::string path = RealData("7scenes-redkitchen-a");
+  return !path.empty() && std::filesystem::exists(path);
+}
+
+// Keypoints of every frame after `edit` changed its images (an edit may
+// blank depth, paint colour white, ...): the real extraction path.
+std::vector<FrameKeypoints> Extract(
+    const Rig& rig, const std::vector<RigFrame>& frames,
+    const std::function<void(int, RigFrame*)>& edit = {}) {
+  std::vector<FrameKeypoints> out;
+  for (size_t n = 0; n < frames.size(); ++n) {
+    RigFrame f = frames[n];
+    for (RgbdImage& image : f.images) {
+      image.color = image.color.clone();
+      image.depth = image.depth.clone();
+    }
+    if (edit) edit(static_cast<int>(n), &f);
+    auto k = ExtractFrameKeypoints(rig, f, {});
+    EXPECT_TRUE(k.ok()) << k.status();
+    if (k.ok()) out.push_back(std::move(*k));
   }
   return out;
+}
+
+const std::vector<FrameKeypoints>& SevenScenesKeypoints() {
+  static const auto* k = new std::vector<FrameKeypoints>(
+      Extract(SevenScenes().rig, SevenScenes().frames));
+  return *k;
 }
 
 Trajectory Estimated(const SfmResult& r, const std::vector<FrameKeypoints>& k) {
@@ -54,59 +90,128 @@ Trajectory Estimated(const SfmResult& r, const std::vector<FrameKeypoints>& k) {
   return t;
 }
 
+SfmOptions Handheld() {
+  SfmOptions options;
+  options.planar = false;
+  return options;
+}
+
 TEST(PanoramicSfmTest, DefaultOptionsAreValid) {
   EXPECT_TRUE(SfmOptions().Check().ok());
+  SfmOptions bad;
+  bad.neighbour_candidates = -1;
+  EXPECT_NE(bad.Check().message().find("neighbour_candidates"),
+            std::string::npos);
 }
 
 TEST(PanoramicSfmTest, HandheldSevenScenesUnderLooseAteBound) {
-  const std::string path = RealData("7scenes-redkitchen-a");
-  if (path.empty() || !std::filesystem::exists(path)) {
-    GTEST_SKIP() << "real data not found (RIR_DATA_DIR=" << path << ")";
-  }
-  Loaded data = Load(path);
-  ASSERT_EQ(data.keypoints.size(), 50u);
-  SfmOptions options;
-  options.planar = false;
-  auto result = RunPanoramicSfm(data.rig, data.keypoints, options);
+  if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
+  const auto& keypoints = SevenScenesKeypoints();
+  ASSERT_EQ(keypoints.size(), 50u);
+  auto result = RunPanoramicSfm(SevenScenes().rig, keypoints, Handheld());
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_EQ(result->num_flagged(), 0) << result->ReportJson();
-  auto ate = ComputeAte(data.truth, Estimated(*result, data.keypoints));
+  auto ate = ComputeAte(SevenScenes().truth, Estimated(*result, keypoints));
   ASSERT_TRUE(ate.ok()) << ate.status();
   std::cout << "7-Scenes redkitchen-a ATE RMSE " << ate->rmse_m * 100
             << " cm over " << ate->num_pairs << " frames\n";
   // Loose bound for CI; the benchmark holds the 0.4 cm goal.
-  EXPECT_LT(ate->rmse_m, 0.01);
+  EXPECT_LT(ate->rmse_m, 0.007);
+  // The report counts why pairs failed and the cross-camera pairs.
+  const auto report = nlohmann::json::parse(result->ReportJson());
+  EXPECT_TRUE(report.contains("pair_failures"));
+  EXPECT_GT(report["pairs"]["consecutive_accepted"].get<int>(), 49);
 }
 
+// Segment linking: the same sequence solved in three segments of 20 frames
+// (each adjusted alone, linked to the one before through a boundary
+// alignment, then all adjusted together) gives the unsplit trajectory.
+TEST(PanoramicSfmTest, SegmentsGiveTheUnsplitTrajectory) {
+  if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
+  const auto& keypoints = SevenScenesKeypoints();
+  auto whole = RunPanoramicSfm(SevenScenes().rig, keypoints, Handheld());
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  SfmOptions split = Handheld();
+  split.segment_frames = 20;
+  auto parts = RunPanoramicSfm(SevenScenes().rig, keypoints, split);
+  ASSERT_TRUE(parts.ok()) << parts.status();
+  EXPECT_EQ(parts->segment_summaries.size(), 3u);
+  EXPECT_TRUE(whole->segment_summaries.empty());
+  ASSERT_EQ(parts->world_from_base.size(), whole->world_from_base.size());
+  for (size_t n = 0; n < whole->world_from_base.size(); ++n) {
+    ASSERT_TRUE(whole->world_from_base[n] && parts->world_from_base[n]) << n;
+    const Rigid3d d =
+        whole->world_from_base[n]->Inverse() * *parts->world_from_base[n];
+    EXPECT_LT(d.translation.norm(), 0.002) << "frame " << n;
+    EXPECT_LT(RotationDistanceDeg(*whole->world_from_base[n],
+                                  *parts->world_from_base[n]),
+              0.1)
+        << "frame " << n;
+  }
+  // Both agree with the ground truth, not merely with each other.
+  auto ate = ComputeAte(SevenScenes().truth, Estimated(*parts, keypoints));
+  ASSERT_TRUE(ate.ok()) << ate.status();
+  EXPECT_LT(ate->rmse_m, 0.007);
+}
+
+// Hard input through the real keypoint extraction: frames 10-11 without
+// depth, frames 20-24 a textureless white wall (a gap longer than
+// max_back_frames, so frames 25+ can only be re-placed by loop closure).
 TEST(PanoramicSfmTest, HardInputIsFlaggedNotGuessed) {
-  const std::string path = RealData("7scenes-redkitchen-a");
-  if (path.empty() || !std::filesystem::exists(path)) {
-    GTEST_SKIP() << "real data not found (RIR_DATA_DIR=" << path << ")";
-  }
-  Loaded data = Load(path);
-  ASSERT_EQ(data.keypoints.size(), 50u);
-  // Frames 10-11 stand for frames without depth, 20-24 for a textureless
-  // wall or a blocked camera: no keypoints survive either way. 20-24 is
-  // also a gap longer than max_back_frames, so frames 25+ can only be
-  // placed again through loop closure.
-  for (int n : {10, 11, 20, 21, 22, 23, 24}) {
-    data.keypoints[n].images[0] = LiftedFeatures();
-    data.keypoints[n].colors[0].clear();
-  }
-  SfmOptions options;
-  options.planar = false;
-  auto result = RunPanoramicSfm(data.rig, data.keypoints, options);
+  if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
+  const std::vector<int> bad = {10, 11, 20, 21, 22, 23, 24};
+  const auto keypoints =
+      Extract(SevenScenes().rig, SevenScenes().frames, [](int n, RigFrame* f) {
+        if (n == 10 || n == 11) f->images[0].depth.setTo(0);
+        if (n >= 20 && n <= 24) f->images[0].color.setTo(cv::Scalar::all(255));
+      });
+  ASSERT_EQ(keypoints.size(), 50u);
+  for (int n : bad) EXPECT_TRUE(keypoints[n].images[0].points_camera.empty());
+  auto result = RunPanoramicSfm(SevenScenes().rig, keypoints, Handheld());
   ASSERT_TRUE(result.ok()) << result.status();
-  for (int n : {10, 11, 20, 21, 22, 23, 24}) {
+  for (int n : bad) {
     EXPECT_FALSE(result->world_from_base[n].has_value()) << "frame " << n;
     EXPECT_FALSE(result->flag_reason[n].empty());
   }
   // Every frame that is placed is placed well: after the gap the loop
   // closure links the sequence again rather than guessing.
-  auto ate = ComputeAte(data.truth, Estimated(*result, data.keypoints));
+  auto ate = ComputeAte(SevenScenes().truth, Estimated(*result, keypoints));
   ASSERT_TRUE(ate.ok()) << ate.status();
   EXPECT_LT(ate->max_m, 0.03);
-  EXPECT_GE(ate->num_pairs, 40u);
+  EXPECT_EQ(ate->num_pairs, 50u - bad.size());
+}
+
+// A camera blocked for a stretch: a two-camera rig whose second camera is a
+// copy of the first (same mount) and is covered (black, no depth) for
+// frames 5-34. The first camera carries those frames; nothing is flagged.
+// Then both are blocked for frames 40-41: those two are flagged.
+TEST(PanoramicSfmTest, BlockedCameraIsCarriedByTheOthers) {
+  if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
+  Rig rig = SevenScenes().rig;
+  rig.cameras.push_back(rig.cameras[0]);
+  rig.cameras[1].name = "copy";
+  std::vector<RigFrame> frames = SevenScenes().frames;
+  for (RigFrame& f : frames) f.images.push_back(f.images[0]);
+  auto block = [](RgbdImage* image) {
+    image->color.setTo(0);
+    image->depth.setTo(0);
+  };
+  const auto keypoints = Extract(rig, frames, [&](int n, RigFrame* f) {
+    if (n >= 5 && n <= 34) block(&f->images[1]);
+    if (n == 40 || n == 41) {
+      block(&f->images[0]);
+      block(&f->images[1]);
+    }
+  });
+  auto result = RunPanoramicSfm(rig, keypoints, Handheld());
+  ASSERT_TRUE(result.ok()) << result.status();
+  for (int n = 0; n < 50; ++n) {
+    EXPECT_EQ(result->world_from_base[n].has_value(), n != 40 && n != 41)
+        << "frame " << n << ": " << result->flag_reason[n];
+  }
+  auto ate = ComputeAte(SevenScenes().truth, Estimated(*result, keypoints));
+  ASSERT_TRUE(ate.ok()) << ate.status();
+  EXPECT_LT(ate->rmse_m, 0.01);
 }
 
 }  // namespace

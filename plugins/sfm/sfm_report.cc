@@ -1,4 +1,6 @@
 // SfmOptions checks and the diagnostics report of a run.
+#include <cctype>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -28,6 +30,21 @@ nlohmann::json SummaryJson(const BundleSummary& s) {
           {"inlier_rmse_m", s.inlier_rmse_m}};
 }
 
+// A failure message with its numbers replaced by '#', so that reasons can be
+// counted ("# inliers < min_inliers #").
+std::string FailureKind(const std::string& failure) {
+  std::string out;
+  bool in_number = false;
+  for (char ch : failure) {
+    const bool digit = std::isdigit(static_cast<unsigned char>(ch)) ||
+                       (in_number && (ch == '.' || ch == 'e' || ch == '-'));
+    if (digit && !in_number) out += '#';
+    if (!digit) out += ch;
+    in_number = digit;
+  }
+  return out;
+}
+
 }  // namespace
 
 Status SfmOptions::Check() const {
@@ -41,6 +58,10 @@ Status SfmOptions::Check() const {
     return Violated("vocabulary_words", vocabulary_words,
                     "vocabulary_words >= 2");
   }
+  if (neighbour_candidates < 0) {
+    return Violated("neighbour_candidates", neighbour_candidates,
+                    "neighbour_candidates >= 0");
+  }
   if (loop_candidates_per_image < 0) {
     return Violated("loop_candidates_per_image", loop_candidates_per_image,
                     "loop_candidates_per_image >= 0");
@@ -52,6 +73,17 @@ Status SfmOptions::Check() const {
   if (!(max_frame_median_error_m > 0)) {
     return Violated("max_frame_median_error_m", max_frame_median_error_m,
                     "max_frame_median_error_m > 0");
+  }
+  if (!(pixel_sigma_px > 0)) {
+    return Violated("pixel_sigma_px", pixel_sigma_px, "pixel_sigma_px > 0");
+  }
+  if (!(max_pair_median_error_m > 0)) {
+    return Violated("max_pair_median_error_m", max_pair_median_error_m,
+                    "max_pair_median_error_m > 0");
+  }
+  if (max_rejection_rounds < 0) {
+    return Violated("max_rejection_rounds", max_rejection_rounds,
+                    "max_rejection_rounds >= 0");
   }
   if (num_threads < 1) return Violated("num_threads", num_threads, ">= 1");
   RIR_RETURN_IF_ERROR(pairwise.Check().WithContext("SfmOptions.pairwise"));
@@ -68,10 +100,14 @@ int SfmResult::num_flagged() const {
 std::string SfmResult::ReportJson() const {
   nlohmann::json j;
   int tried[2] = {0, 0}, accepted[2] = {0, 0};
+  int cross_camera[2] = {0, 0};
+  std::map<std::string, int> failures;
   nlohmann::json loops = nlohmann::json::array();
   for (const PairRecord& p : pairs) {
     ++tried[p.loop];
     accepted[p.loop] += p.accepted;
+    if (p.accepted && p.camera_a != p.camera_b) ++cross_camera[p.loop];
+    if (!p.accepted) ++failures[FailureKind(p.failure)];
     if (p.loop && p.accepted) {
       loops.push_back({{"frame_a", p.frame_a},
                        {"camera_a", p.camera_a},
@@ -85,7 +121,11 @@ std::string SfmResult::ReportJson() const {
   j["pairs"] = {{"consecutive_tried", tried[0]},
                 {"consecutive_accepted", accepted[0]},
                 {"loop_tried", tried[1]},
-                {"loop_accepted", accepted[1]}};
+                {"loop_accepted", accepted[1]},
+                {"consecutive_accepted_cross_camera", cross_camera[0]},
+                {"loop_accepted_cross_camera", cross_camera[1]}};
+  j["pair_failures"] = failures;
+  j["rejected_pairs_per_round"] = rejected_pairs_per_round;
   j["loop_pairs"] = loops;
   j["segments"] = nlohmann::json::array();
   for (const BundleSummary& s : segment_summaries) {
@@ -101,7 +141,8 @@ std::string SfmResult::ReportJson() const {
   j["frames"] = world_from_base.size();
   j["flagged_frames"] = flagged;
   j["map_points"] = map_points_world.size();
-  j["time_s"] = {{"pairwise", time_pairwise_s},
+  j["time_s"] = {{"vocabulary", time_vocabulary_s},
+                 {"pairwise", time_pairwise_s},
                  {"loops", time_loops_s},
                  {"bundle", time_bundle_s}};
   return j.dump(2);

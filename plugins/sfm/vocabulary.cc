@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
 #include <set>
 
@@ -28,7 +29,8 @@ double BowScore(const BowVector& a, const BowVector& b) {
 StatusOr<Vocabulary> Vocabulary::Train(const std::vector<cv::Mat>& images,
                                        int num_words,
                                        int max_training_descriptors,
-                                       uint64_t seed) {
+                                       uint64_t seed,
+                                       std::vector<BowVector>* bow) {
   if (num_words < 2) {
     return InvalidArgumentError(
         "Vocabulary: num_words = " + std::to_string(num_words) +
@@ -51,13 +53,17 @@ StatusOr<Vocabulary> Vocabulary::Train(const std::vector<cv::Mat>& images,
         " descriptors in all images, fewer than num_words " +
         std::to_string(num_words));
   }
-  // Every k-th descriptor, so that long sequences train in bounded time.
-  const int step = std::max(1, total / std::max(1, max_training_descriptors));
+  // An even subsample of at most max_training_descriptors, so that long
+  // sequences train in bounded time (k-means costs samples x words).
+  const double keep =
+      std::min(1.0, static_cast<double>(max_training_descriptors) / total);
   cv::Mat samples;
   int k = 0;
   for (const cv::Mat& d : images) {
     for (int r = 0; r < d.rows; ++r, ++k) {
-      if (k % step == 0) samples.push_back(d.row(r));
+      if (std::floor((k + 1) * keep) > std::floor(k * keep)) {
+        samples.push_back(d.row(r));
+      }
     }
   }
   cv::theRNG().state = seed;
@@ -65,21 +71,36 @@ StatusOr<Vocabulary> Vocabulary::Train(const std::vector<cv::Mat>& images,
   Vocabulary vocabulary;
   cv::kmeans(samples, num_words, labels,
              cv::TermCriteria(
-                 cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 15, 1e-3),
+                 cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 10, 1e-3),
              1, cv::KMEANS_PP_CENTERS, vocabulary.centers_);
-  // Document frequency over the images.
+  // Words of every image (in parallel: this is the costly part for long
+  // sequences), then document frequency and the tf-idf vectors.
+  std::vector<std::vector<int>> words(images.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(images.size())),
+                    [&](const cv::Range& range) {
+                      for (int i = range.start; i < range.end; ++i) {
+                        if (!images[i].empty()) {
+                          words[i] = vocabulary.Assign(images[i]);
+                        }
+                      }
+                    });
   std::vector<int> df(num_words, 0);
   int documents = 0;
-  for (const cv::Mat& d : images) {
-    if (d.empty()) continue;
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (images[i].empty()) continue;
     ++documents;
-    const std::vector<int> words = vocabulary.Assign(d);
-    for (int w : std::set<int>(words.begin(), words.end())) ++df[w];
+    for (int w : std::set<int>(words[i].begin(), words[i].end())) ++df[w];
   }
   vocabulary.idf_.resize(num_words);
   for (int w = 0; w < num_words; ++w) {
     vocabulary.idf_[w] =
         static_cast<float>(std::log((documents + 1.0) / (df[w] + 1.0)));
+  }
+  if (bow != nullptr) {
+    bow->assign(images.size(), BowVector());
+    for (size_t i = 0; i < images.size(); ++i) {
+      (*bow)[i] = vocabulary.FromWords(words[i]);
+    }
   }
   return vocabulary;
 }
@@ -95,12 +116,17 @@ std::vector<int> Vocabulary::Assign(const cv::Mat& descriptors) const {
 }
 
 BowVector Vocabulary::Transform(const cv::Mat& descriptors) const {
+  if (descriptors.empty()) return BowVector();
+  return FromWords(Assign(descriptors));
+}
+
+BowVector Vocabulary::FromWords(const std::vector<int>& words) const {
   BowVector v;
-  if (descriptors.empty()) return v;
-  for (int w : Assign(descriptors)) v[w] += 1.0f;
+  if (words.empty()) return v;
+  for (int w : words) v[w] += 1.0f;
   double norm = 0;
   for (auto& [w, x] : v) {
-    x = x / descriptors.rows * idf_[w];
+    x = x / words.size() * idf_[w];
     norm += static_cast<double>(x) * x;
   }
   norm = std::sqrt(norm);

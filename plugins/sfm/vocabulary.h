@@ -23,15 +23,20 @@ class Vocabulary {
   // Learns `num_words` words by k-means++ (cv::kmeans) on at most
   // `max_training_descriptors` descriptors drawn evenly from all images, and
   // the inverse document frequency of every word over those images.
+  // When `bow` is given it receives every image's tf-idf vector (as
+  // Transform would give, without assigning the words twice).
   // Errors: no descriptors, descriptors not CV_32F x 128, num_words < 2.
   static StatusOr<Vocabulary> Train(const std::vector<cv::Mat>& images,
                                     int num_words,
-                                    int max_training_descriptors = 40000,
-                                    uint64_t seed = 1);
+                                    int max_training_descriptors = 20000,
+                                    uint64_t seed = 1,
+                                    std::vector<BowVector>* bow = nullptr);
 
   int num_words() const { return centers_.rows; }
   // tf-idf vector of one image's descriptors (empty for no descriptors).
   BowVector Transform(const cv::Mat& descriptors) const;
+  // tf-idf vector of an image whose descriptors are these words.
+  BowVector FromWords(const std::vector<int>& words) const;
 
  private:
   std::vector<int> Assign(const cv::Mat& descriptors) const;
