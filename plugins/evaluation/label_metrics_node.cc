@@ -22,8 +22,10 @@
 //          they share one id space, "overlap" when predictions carry their
 //          own ids (each predicted id stands for the ground-truth id it
 //          overlaps most over all evaluated images)
-//          report_path (path, default "") JSON report: place totals and
-//          per-image counts and scores
+//          report_path (path, default "") JSON report: place totals,
+//          per-image counts and scores, and "identity": merges (a predicted
+//          id of which a second object holds >= 5 % and >= 500 px) and
+//          fragmented objects (main object of several predicted ids)
 //          dataset (path), dataset_stride: the frames when FRAMES is not
 //          connected; the stride must be the one the predictions used
 // Images evaluated: those in PREDICTED whose frame has ground-truth labels;
@@ -73,6 +75,53 @@ nlohmann::json ScoresJson(const LabelScores& s) {
           {"category", CountsJson(s.category)},
           {"instance_no_new", CountsJson(s.instance_no_new)},
           {"category_no_new", CountsJson(s.category_no_new)}};
+}
+
+// pred id -> truth id -> pixels (valid depth, both labelled).
+using Overlaps = std::map<int32_t, std::map<int32_t, int64_t>>;
+
+void AddOverlaps(const cv::Mat& truth, const cv::Mat& depth,
+                 const cv::Mat& predicted, Overlaps* out) {
+  for (int r = 0; r < truth.rows; ++r) {
+    const int32_t* t = truth.ptr<int32_t>(r);
+    const float* d = depth.ptr<float>(r);
+    const int32_t* p = predicted.ptr<int32_t>(r);
+    for (int c = 0; c < truth.cols; ++c) {
+      if (t[c] != 0 && p[c] != 0 && d[c] > 0.0f) ++(*out)[p[c]][t[c]];
+    }
+  }
+}
+
+// How predicted instances relate to ground-truth objects, for judging
+// association: a predicted id is a merge when a second object holds at
+// least 5 % (and 500 px) of its pixels; an object is fragmented when it is
+// the main object of several predicted ids.
+nlohmann::json IdentityJson(const Overlaps& overlaps) {
+  std::map<int32_t, std::vector<int32_t>> fragments;  // truth -> pred ids
+  nlohmann::json merges = nlohmann::json::array();
+  for (const auto& [pred, truths] : overlaps) {
+    std::vector<std::pair<int64_t, int32_t>> sorted;
+    int64_t total = 0;
+    for (const auto& [t, n] : truths) sorted.emplace_back(n, t), total += n;
+    std::sort(sorted.rbegin(), sorted.rend());
+    fragments[sorted[0].second].push_back(pred);
+    if (sorted.size() > 1 && sorted[1].first >= 500 &&
+        sorted[1].first * 20 >= total) {
+      merges.push_back({{"predicted", pred},
+                        {"truth", sorted[0].second},
+                        {"second_truth", sorted[1].second},
+                        {"second_share", static_cast<double>(sorted[1].first) /
+                                             static_cast<double>(total)}});
+    }
+  }
+  nlohmann::json fragmented = nlohmann::json::object();
+  for (const auto& [t, preds] : fragments) {
+    if (preds.size() > 1) fragmented[std::to_string(t)] = preds;
+  }
+  return {{"predicted_ids", overlaps.size()},
+          {"truth_ids_matched", fragments.size()},
+          {"merges", merges},
+          {"fragmented_truth_ids", fragmented}};
 }
 
 std::string Percent(double x) {
@@ -261,6 +310,7 @@ class LabelMetrics : public Node {
     }
     LabelEvaluator evaluator(*truth, predicted_instances, match);
     LabelScores place;
+    Overlaps overlaps;
     nlohmann::json per_image = nlohmann::json::array();
     for (const Item& item : items) {
       const std::string name = ImageKeyName(item.key, cameras);
@@ -268,6 +318,7 @@ class LabelMetrics : public Node {
       RIR_ASSIGN_OR_RETURN(
           LabelScores s,
           evaluator.Evaluate(*m.truth, *m.depth, m.predicted(), name));
+      AddOverlaps(*m.truth, *m.depth, m.predicted(), &overlaps);
       place += s;
       nlohmann::json j = ScoresJson(s);
       j["image"] = name;
@@ -295,6 +346,7 @@ class LabelMetrics : public Node {
                                {"match", ctx.params().GetString("match")},
                                {"summary", summary},
                                {"place", ScoresJson(place)},
+                               {"identity", IdentityJson(overlaps)},
                                {"images", per_image}};
       RIR_RETURN_IF_ERROR(WriteFileAtomically(path, report.dump(2) + "\n"));
     }
