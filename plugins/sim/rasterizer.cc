@@ -249,6 +249,7 @@ void Render(const Scene& scene, const Camera& camera,
       const cv::Vec3f albedo =
           m.Sample(p.dot(t.tex_u) - t.u0, p.dot(t.tex_v) - t.v0, footprint);
       float diffuse = lighting.ambient, spec = 0;
+      const Vector3f view = p * (-1.0f / (z * ray_len));  // unit, to the eye
       for (const auto& [d2, l] : lights) {
         Vector3f to_light = l.position_m - p;
         const float dist2 = to_light.squaredNorm();
@@ -259,11 +260,14 @@ void Render(const Scene& scene, const Camera& camera,
         const float falloff = l.intensity / (1.0f + 0.12f * dist2);
         diffuse += 0.9f * ndl * falloff;
         if (m.specular > 0) {
-          const Vector3f view = -p / (z * ray_len);
-          const float nh =
-              std::max(0.0f, t.n.dot((to_light + view).normalized()));
-          const float nh4 = nh * nh * nh * nh;
-          spec += m.specular * falloff * nh4 * nh4 * nh4 * nh4 * 0.6f;
+          // Blinn: (n·h / |h|)^16 from the squared cosine, without a sqrt.
+          const Vector3f half = to_light + view;
+          const float nh = t.n.dot(half);
+          if (nh > 0) {
+            const float c2 = nh * nh / half.squaredNorm();
+            const float c4 = c2 * c2, c8 = c4 * c4;
+            spec += m.specular * falloff * c8 * c8 * 0.6f;
+          }
         }
       }
       cv::Vec3b& c = color[x];
