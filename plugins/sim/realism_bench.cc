@@ -156,6 +156,15 @@ int Run(const Args& a) {
 }  // namespace
 }  // namespace rir::sim
 
+namespace {
+// True when `text` is a whole decimal integer >= lo (and fits an int).
+bool IntAtLeast(const std::string& text, long lo) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  return end != text.c_str() && *end == 0 && v >= lo && v <= 1000000000L;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   rir::sim::Args a;
   if (const char* env = std::getenv("RIR_DATA_DIR")) {
@@ -165,6 +174,15 @@ int main(int argc, char** argv) {
   }
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
+    if (f == "--help" || f == "-h") {
+      std::cout << "usage: sim_realism_bench [--data DIR] [--place P] [--phase "
+                   "train|test]\n"
+                   "  [--stride K] [--seed N] [--threads N] [--no-noise] "
+                   "[--sim-dir SEQ]\n"
+                   "Prints SIFT, invalid-depth and planar-residual figures, "
+                   "sim vs real.\n";
+      return 0;
+    }
     if (f == "--no-noise") {
       a.noise = false;
       continue;
@@ -184,7 +202,7 @@ int main(int argc, char** argv) {
     } else if (f == "--sim-dir") {
       a.sim_dir = v;
     } else if ((f == "--stride" || f == "--threads" || f == "--seed") &&
-               std::atoi(v.c_str()) >= (f == "--seed" ? 0 : 1)) {
+               IntAtLeast(v, f == "--seed" ? 0 : 1)) {
       const int n = std::atoi(v.c_str());
       if (f == "--stride") a.stride = n;
       if (f == "--threads") a.threads = n;
