@@ -26,6 +26,8 @@
 //          per-image counts and scores, and "identity": merges (a predicted
 //          id of which a second object holds >= 5 % and >= 500 px) and
 //          fragmented objects (main object of several predicted ids)
+//          predicted_dir (path, default "") instead of PREDICTED(_DIR): a
+//          folder written earlier (rescoring a run)
 //          dataset (path), dataset_stride: the frames when FRAMES is not
 //          connected; the stride must be the one the predictions used
 // Images evaluated: those in PREDICTED whose frame has ground-truth labels;
@@ -225,6 +227,8 @@ class LabelMetrics : public Node {
     c.params.Path("report_path", "", "JSON report file");
     c.params.Path("dataset", "",
                   "dataset folder read frame by frame instead of FRAMES");
+    c.params.Path("predicted_dir", "",
+                  "like PREDICTED_DIR, for scoring a folder written earlier");
     c.params.Int("dataset_stride", 1, "the stride the predictions used")
         .Range(1, 1000000)
         .Units("frames");
@@ -235,11 +239,15 @@ class LabelMetrics : public Node {
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
     RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
                          ctx.Input<InstanceTable>("TRUTH"));
-    const bool from_dir = ctx.IsConnected("PREDICTED_DIR");
-    if (from_dir == ctx.IsConnected("PREDICTED")) {
+    const std::string& dir_param = ctx.params().GetString("predicted_dir");
+    const int sources = ctx.IsConnected("PREDICTED_DIR") +
+                        ctx.IsConnected("PREDICTED") + !dir_param.empty();
+    if (sources != 1) {
       return InvalidArgumentError(
-          "connect exactly one of PREDICTED and PREDICTED_DIR");
+          "give the predictions one way: PREDICTED, PREDICTED_DIR or param "
+          "predicted_dir");
     }
+    const bool from_dir = !ctx.IsConnected("PREDICTED");
     const LabelMapSet empty;
     const LabelMapSet* predicted = &empty;
     if (!from_dir) {
@@ -252,8 +260,10 @@ class LabelMetrics : public Node {
     std::vector<Item> items;
     InstanceTable predicted_instances = predicted->instances;
     if (from_dir) {
-      RIR_ASSIGN_OR_RETURN(const std::string* dir,
-                           ctx.Input<std::string>("PREDICTED_DIR"));
+      const std::string* dir = &dir_param;
+      if (dir_param.empty()) {
+        RIR_ASSIGN_OR_RETURN(dir, ctx.Input<std::string>("PREDICTED_DIR"));
+      }
       RIR_ASSIGN_OR_RETURN(predicted_instances,
                            ReadInstanceTable(*dir + "/instances.yaml"));
       for (size_t c = 0; c < cameras.size(); ++c) {

@@ -9,3 +9,14 @@ add_dependencies(annotation_eval_propagation_test rir rir_plugin_sources
                  rir_plugin_annotation rir_plugin_evaluation rir_plugin_core)
 target_compile_definitions(annotation_eval_propagation_test PRIVATE
   RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
+
+# The demo place through graphs/train.yaml, checked by a validator of place
+# directories that uses no rir code (place_validator.h).
+rir_test(annotation_place_directory_test
+         SOURCES place_directory_test.cc place_validator.cc
+         DEPS yaml-cpp ${OpenCV_LIBS} LABELS integration)
+add_dependencies(annotation_place_directory_test rir rir_plugin_sources
+                 rir_plugin_sfm rir_plugin_annotation rir_plugin_evaluation
+                 rir_plugin_core rir_plugin_sim)
+target_compile_definitions(annotation_place_directory_test PRIVATE
+  RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")

@@ -1,0 +1,132 @@
+// The demo place through graphs/train.yaml (SfM poses) yields a place
+// directory that the rir-independent validator accepts; the validator in
+// turn rejects directories with a missing, inconsistent or corrupt file.
+// Small and fast: 320x240, every 3rd frame of the demo scan.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/annotation/place_validator.h"
+
+namespace rir::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Joined(const std::vector<std::string>& problems) {
+  std::string out;
+  for (const std::string& p : problems) out += "\n  " + p;
+  return out;
+}
+
+bool Mentions(const std::vector<std::string>& problems,
+              const std::string& text) {
+  for (const std::string& p : problems) {
+    if (p.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+class PlaceDirectoryTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() /
+            ("rir_place_test_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    const std::string rir = RIR_ANNOT_BINARY;
+    const std::string seq = (root_ / "seq").string();
+    const std::string sim = rir + " sim demo --phase train --resolution " +
+                            "320x240 --stride 3 --out " + seq + " > " +
+                            (root_ / "sim.log").string() + " 2>&1";
+    ASSERT_EQ(std::system(sim.c_str()), 0) << sim;
+    const std::string run = rir + " run " + RIR_SOURCE_DIR +
+                            "/graphs/train.yaml --set input=" + seq +
+                            " --set output=" + (root_ / "place").string() +
+                            " > " + (root_ / "run.log").string() + " 2>&1";
+    ASSERT_EQ(std::system(run.c_str()), 0) << run;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  // A copy of the place to break.
+  static fs::path Copy(const std::string& name) {
+    const fs::path to = root_ / name;
+    fs::remove_all(to);
+    fs::copy(root_ / "place", to, fs::copy_options::recursive);
+    return to;
+  }
+
+  static fs::path root_;
+};
+
+fs::path PlaceDirectoryTest::root_;
+
+TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
+  const fs::path place = root_ / "place";
+  const std::vector<std::string> problems = ValidatePlaceDirectory(
+      place.string(),
+      {{"rig", "trajectory", "selection", "annotations", "instances", "labels",
+        "local_to_global", "sfm", "top_view"}});
+  EXPECT_TRUE(problems.empty()) << Joined(problems);
+  // Every training image of the 4-camera rig has a propagated label map.
+  int64_t maps = 0;
+  for (const auto& f : fs::recursive_directory_iterator(place / "labels")) {
+    maps += f.is_regular_file();
+  }
+  int64_t frames = 0;
+  std::ifstream in(root_ / "seq" / "frames.txt");
+  for (std::string line; std::getline(in, line);) {
+    frames += !line.empty() && line[0] != '#';
+  }
+  EXPECT_EQ(maps, 4 * frames);
+}
+
+TEST_F(PlaceDirectoryTest, MissingManifestIsNamed) {
+  const fs::path place = Copy("no_manifest");
+  fs::remove(place / "place.yaml");
+  EXPECT_TRUE(Mentions(ValidatePlaceDirectory(place.string()), "place.yaml"));
+}
+
+TEST_F(PlaceDirectoryTest, MissingLabelMapBreaksTheCount) {
+  const fs::path place = Copy("missing_label");
+  fs::remove(place / "labels" / "cam1" / "000000.png");
+  const auto problems = ValidatePlaceDirectory(place.string());
+  EXPECT_TRUE(Mentions(problems, "label maps")) << Joined(problems);
+}
+
+TEST_F(PlaceDirectoryTest, UnknownInstanceIdIsNamed) {
+  const fs::path place = Copy("unknown_id");
+  const fs::path map = place / "labels" / "cam0" / "000000.png";
+  cv::Mat ids = cv::imread(map.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(ids.empty());
+  ids.at<uint16_t>(0, 0) = 60000;
+  ASSERT_TRUE(cv::imwrite(map.string(), ids));
+  const auto problems = ValidatePlaceDirectory(place.string());
+  EXPECT_TRUE(Mentions(problems, "labels/cam0/000000.png: id 60000"))
+      << Joined(problems);
+}
+
+TEST_F(PlaceDirectoryTest, CorruptAnnotationAndMissingSfmFileAreNamed) {
+  const fs::path place = Copy("corrupt");
+  fs::path json;
+  for (const auto& f : fs::recursive_directory_iterator(place / "annotations"))
+    if (f.path().filename() != "coco.json" && f.is_regular_file()) {
+      json = f.path();
+      break;
+    }
+  ASSERT_FALSE(json.empty());
+  std::ofstream(json) << "{\"shapes\": [";
+  fs::remove(place / "sfm" / "cloud.ply");
+  const auto problems = ValidatePlaceDirectory(place.string());
+  EXPECT_TRUE(Mentions(
+      problems, fs::relative(json, place).string() + ": bad LabelMe JSON"))
+      << Joined(problems);
+  EXPECT_TRUE(Mentions(problems, "sfm/cloud.ply: missing")) << Joined(problems);
+}
+
+}  // namespace
+}  // namespace rir::testing
