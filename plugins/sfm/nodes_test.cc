@@ -6,10 +6,13 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "engine/runtime/graph.h"
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
+#include "engine/runtime/scheduler.h"
 #include "engine/vision/dataset.h"
 #include "engine/vision/trajectory_io.h"
+#include "engine/vision/trajectory_metrics.h"
 #include "plugins/sfm/keypoints.h"
 
 namespace rir::sfm {
@@ -91,6 +94,53 @@ TEST_F(SfmNodesTest, KeypointsSfmAndWriterOnRealFrames) {
   for (const char* f : {"rig.yaml", "cloud.ply", "report.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   }
+}
+
+// graphs/sfm_handheld.yaml as `rir run` runs it, on the real 7-Scenes
+// sample: the files it promises, and an ATE under a loose bound (so that a
+// regression fails CI; the benchmark holds the 0.4 cm goal).
+TEST_F(SfmNodesTest, HandheldGraphOnSevenScenesUnderLooseAteBound) {
+  const char* data = std::getenv("RIR_DATA_DIR");
+  const char* source = std::getenv("RIR_SOURCE_DIR");
+  const std::string path =
+      std::string(data ? data : "") + "/7scenes-redkitchen-a";
+  if (!data || !std::filesystem::exists(path)) {
+    GTEST_SKIP() << "real data not found at " << path;
+  }
+  ASSERT_NE(source, nullptr) << "RIR_SOURCE_DIR not set (rir_test sets it)";
+  auto sources = PluginLoader::Global().Load("sources", NodeRegistry::Global());
+  ASSERT_TRUE(sources.ok()) << sources.status();
+  const std::string dir = ::testing::TempDir() + "/sfm_handheld_graph";
+  Diagnostics diags;
+  GraphConfig config =
+      ParseGraphFile(std::string(source) + "/graphs/sfm_handheld.yaml", &diags);
+  ApplyOverrides({"input=" + path, "output=" + dir}, &config, &diags);
+  ASSERT_TRUE(diags.empty()) << diags.ToString();
+  ValidatedGraph graph = ValidateGraph(config, NodeRegistry::Global(), &diags);
+  ASSERT_TRUE(diags.empty()) << diags.ToString();
+  RunOptions options;
+  options.threads = 2;
+  RunReport report;
+  const Status run = RunGraph(graph, options, &report);
+  ASSERT_TRUE(run.ok()) << run;
+
+  auto estimate = ReadTumTrajectory(dir + "/trajectory.txt");
+  ASSERT_TRUE(estimate.ok()) << estimate.status();
+  EXPECT_EQ(estimate->entries.size(), 50u);
+  for (const char* f : {"rig.yaml", "cloud.ply", "report.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  }
+  auto reader = OpenDataset(path, {});
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  Trajectory truth;
+  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+    auto frame = (*reader)->ReadFrame(i);
+    ASSERT_TRUE(frame.ok()) << frame.status();
+    truth.entries.push_back({frame->timestamp_s, *frame->world_from_base});
+  }
+  auto ate = ComputeAte(truth, *estimate);
+  ASSERT_TRUE(ate.ok()) << ate.status();
+  EXPECT_LT(ate->rmse_m, 0.007);
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 //   neighbour_candidates, loop_closure, loop_candidates_per_image,
 //   max_matches_per_pair, max_pair_median_error_m, refine, segment_frames.
 // Keypoint options (max_features, contrast_threshold) come from the
-// environment: RIR_SWEEP_MAX_FEATURES, RIR_SWEEP_CONTRAST.
+// environment: RIR_SWEEP_MAX_FEATURES, RIR_SWEEP_CONTRAST,
+// RIR_SWEEP_DEPTH_SPREAD (max_relative_depth_spread).
 //
 //   rir_sfm_sweep ../shared/data/real/7scenes-redkitchen-a planar=0 \
 //       planar=0,anisotropic=0 planar=0,loss=cauchy,loss_scale_m=0.005
@@ -88,6 +89,9 @@ int main(int argc, char** argv) {
   }
   if (const char* c = std::getenv("RIR_SWEEP_CONTRAST")) {
     sift.contrast_threshold = std::atof(c);
+  }
+  if (const char* d = std::getenv("RIR_SWEEP_DEPTH_SPREAD")) {
+    sift.max_relative_depth_spread = std::atof(d);
   }
   const rir::Rig rig = (*reader)->rig();
   std::vector<rir::sfm::FrameKeypoints> frames;
