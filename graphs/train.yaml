@@ -13,7 +13,7 @@
 # ground-truth poses, to tell SfM error from annotation error).
 #
 # PLACE is the place directory (design §6, docs/architecture.md "The place
-# directory"): place.yaml (the manifest, written last), rig.yaml (calibrated),
+# directory"): place.yaml (the manifest, written last), calibrated_rig.yaml,
 # trajectory.txt, selection.yaml, annotations/<camera>/NNNNNN.json (LabelMe)
 # + annotations/coco.json, instances.yaml, local_to_global.yaml,
 # labels/<camera>/NNNNNN.png, sfm/{trajectory.txt,rig.yaml,cloud.ply,
@@ -71,7 +71,7 @@ nodes:
   - name: place
     type: annotation/WriteResults
     inputs: {RIG: rig, TRAJECTORY: world_from_base, PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
-    params: {path: "${output}", place_manifest: true, sfm_dir: sfm, top_view: top_view.png, made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
+    params: {path: "${output}", place_manifest: true, sequence: "${input}", sfm_dir: sfm, top_view: top_view.png, made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
     inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}

@@ -44,7 +44,7 @@ nodes:
   - name: place
     type: annotation/WriteResults
     inputs: {RIG: rig, PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
-    params: {path: "${output}", place_manifest: true, top_view: top_view.png, made_by: "graphs/train_gt_poses.yaml: ground-truth poses, simulated annotator"}
+    params: {path: "${output}", place_manifest: true, sequence: "${input}", top_view: top_view.png, made_by: "graphs/train_gt_poses.yaml: ground-truth poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
     inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}

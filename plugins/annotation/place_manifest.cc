@@ -2,17 +2,26 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
+
 #include "engine/runtime/report.h"
 
 namespace rir::annotation {
 
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
+                          const std::string& sequence,
                           const std::vector<PlaceEntry>& entries) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "rir.place";
   out << YAML::Key << "format_version" << YAML::Value << 1;
   out << YAML::Key << "made_by" << YAML::Value << made_by;
+  if (!sequence.empty()) {
+    std::error_code ec;
+    const std::filesystem::path abs = std::filesystem::absolute(sequence, ec);
+    out << YAML::Key << "sequence" << YAML::Value
+        << (ec ? sequence : abs.lexically_normal().string());
+  }
   out << YAML::Key << "entries" << YAML::Value << YAML::BeginSeq;
   for (const PlaceEntry& e : entries) {
     out << YAML::BeginMap;

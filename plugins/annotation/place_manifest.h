@@ -5,6 +5,8 @@
 //   format: rir.place
 //   format_version: 1
 //   made_by: "graphs/train.yaml: SfM poses, simulated annotator"
+//   sequence: /data/kitchen/train    # the training frames (optional); what
+//                                    # `rir annotate export PLACE` reads
 //   entries:
 //     - name: labels                 # stable key readers look up
 //       path: labels                 # relative to the place directory
@@ -34,8 +36,10 @@ struct PlaceEntry {
 };
 
 // Writes DIR/place.yaml atomically. `made_by` says how the place was made
-// (graph, poses, annotator).
+// (graph, poses, annotator); `sequence` ("" = none) is the training
+// sequence folder, written as an absolute path.
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
+                          const std::string& sequence,
                           const std::vector<PlaceEntry>& entries);
 
 }  // namespace rir::annotation

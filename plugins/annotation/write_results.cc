@@ -3,7 +3,9 @@
 //
 // Inputs:  FRAMES (stream, collected, optional) unused: makes this node a
 //          collector, so its side inputs may come from other collectors
-//          RIG (side, optional) rir.Rig -> DIR/rig.yaml (calibrated rig)
+//          RIG (side, optional) rir.Rig -> DIR/calibrated_rig.yaml (not
+//                 rig.yaml: that marks a rig sequence, and a place
+//                 directory is not one)
 //          TRAJECTORY (side, optional) rir.Trajectory -> DIR/trajectory.txt
 //                 (TUM lines, world_from_base)
 //          LABELS (side, optional) rir.LabelMapSet ->
@@ -27,6 +29,9 @@
 //                 runs on its own branch of the graph)
 //          top_view (default "") a top-view PNG relative to DIR to list
 //          made_by (default "") how the place was made, for place.yaml
+//          sequence (path, default "") the training sequence folder:
+//                 place.yaml `sequence:`, what `rir annotate export PLACE`
+//                 makes tasks from
 // Every file is written atomically, place.yaml last. At least one input
 // must be connected.
 //
@@ -113,6 +118,8 @@ class WriteResults : public Node {
     c.params.String("sfm_dir", "", "sfm/WriteSfm's folder, relative to path");
     c.params.String("top_view", "", "top-view PNG, relative to path");
     c.params.String("made_by", "", "how the place was made, for place.yaml");
+    c.params.Path("sequence", "",
+                  "the training sequence, for place.yaml (rir annotate)");
     return c;
   }
 
@@ -124,9 +131,9 @@ class WriteResults : public Node {
     std::vector<std::string> cameras;
     if (ctx.IsConnected("RIG")) {
       RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
-      RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/rig.yaml"));
+      RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/calibrated_rig.yaml"));
       for (const Camera& cam : rig->cameras) cameras.push_back(cam.name);
-      entries.push_back({"rig", "rig.yaml", false,
+      entries.push_back({"rig", "calibrated_rig.yaml", false,
                          "the rig as calibrated by training (design §5 "
                          "rig.yaml)",
                          "RIG input", static_cast<int64_t>(cameras.size())});
@@ -228,7 +235,8 @@ class WriteResults : public Node {
                          "top view of trajectory, selected views, coverage",
                          "annotation/SelectViews", -1});
     }
-    return WritePlaceManifest(dir, p.GetString("made_by"), entries);
+    return WritePlaceManifest(dir, p.GetString("made_by"),
+                              p.GetString("sequence"), entries);
   }
 };
 

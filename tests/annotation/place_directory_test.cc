@@ -83,6 +83,13 @@ TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
     frames += !line.empty() && line[0] != '#';
   }
   EXPECT_EQ(maps, 4 * frames);
+  // The web annotator's export finds the frames through place.yaml.
+  const std::string bundle = (root_ / "bundle").string();
+  const std::string cmd = std::string(RIR_ANNOT_BINARY) + " annotate export " +
+                          place.string() + " --out " + bundle + " > " +
+                          (root_ / "export.log").string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_FALSE(fs::is_empty(bundle));
 }
 
 TEST_F(PlaceDirectoryTest, MissingManifestIsNamed) {

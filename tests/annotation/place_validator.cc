@@ -39,6 +39,12 @@ class Checker {
     if (manifest["format_version"].as<int>(0) != 1) {
       Problem("place.yaml", "format_version is not 1");
     }
+    if (manifest["sequence"] &&
+        !fs::is_directory(manifest["sequence"].as<std::string>(""))) {
+      Problem("place.yaml", "sequence: '" +
+                                manifest["sequence"].as<std::string>("") +
+                                "' is not a folder");
+    }
     if (!manifest["entries"].IsSequence()) {
       Problem("place.yaml", "entries is not a list");
       return problems_;

@@ -9,8 +9,9 @@
 // What it checks:
 //  - place.yaml: format rir.place, format_version 1, entries with name,
 //    path (relative, inside the place), kind file|dir matching the disk,
-//    what; every entry named in `required` present;
-//  - rig.yaml: cameras with name, width, height, fx, fy, cx, cy;
+//    what; every entry named in `required` present; `sequence`, when
+//    given, an existing folder;
+//  - the rig entry (calibrated_rig.yaml): cameras with name, width, height, fx, fy, cx, cy;
 //  - trajectory.txt: TUM lines of 8 numbers with a unit quaternion, as many
 //    as the entry's count;
 //  - annotations/<camera>/NNNNNN.json: LabelMe with the camera's image
