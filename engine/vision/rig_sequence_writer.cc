@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <vector>
 
 #include "engine/runtime/report.h"
 #include "engine/vision/image_io.h"
@@ -82,6 +84,7 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
                                 " is not after the previous frame's");
   }
   const std::string stem = TickFileStem(tick) + ".png";
+  // Check every image first, so a bad frame writes nothing.
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {
     const Camera& cam = rig_.cameras[c];
     const RgbdImage& image = frame.images[c];
@@ -95,15 +98,31 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
           std::to_string(image.depth.rows) + "), the rig says " +
           std::to_string(cam.width) + "x" + std::to_string(cam.height));
     }
-    const std::string dir = path_ + "/" + cam.name;
-    RIR_RETURN_IF_ERROR(WriteColorImage(dir + "/color/" + stem, image.color));
-    RIR_RETURN_IF_ERROR(WriteDepthImage(dir + "/depth/" + stem, image.depth,
-                                        rig_.depth_png_scale));
+  }
+  // PNG encoding dominates writing a simulated sequence (perf: ~46 % of
+  // `rir sim`), so the 2-3 images per camera are encoded and written in
+  // parallel on OpenCV's thread pool. Each job writes its own file; the
+  // first failure in camera order is returned.
+  struct Job {
+    int kind;  // 0 colour, 1 depth, 2 labels
+    size_t camera;
+  };
+  std::vector<Job> jobs;
+  for (size_t c = 0; c < rig_.cameras.size(); ++c) {
+    jobs.push_back({0, c});
+    jobs.push_back({1, c});
     if (options_.write_labels && c < frame.labels.size() && frame.labels[c]) {
-      RIR_RETURN_IF_ERROR(WriteLabelImage(
-          path_ + "/labels/" + cam.name + "/" + stem, frame.labels[c]->ids));
+      jobs.push_back({2, c});
     }
   }
+  std::vector<Status> results(jobs.size());
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(jobs.size())), [&](const cv::Range& range) {
+        for (int j = range.start; j < range.end; ++j) {
+          results[j] = WriteJob(frame, stem, jobs[j].kind, jobs[j].camera);
+        }
+      });
+  for (const Status& status : results) RIR_RETURN_IF_ERROR(status);
   std::optional<Rigid3d> world_from_base = frame.world_from_base;
   if (!world_from_base && !frame.world_from_camera.empty() &&
       frame.world_from_camera[0]) {
@@ -116,6 +135,24 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
   }
   if (frames_written() % options_.flush_every == 0) return WriteIndexFiles();
   return Status::Ok();
+}
+
+Status RigSequenceWriter::WriteJob(const RigFrame& frame,
+                                   const std::string& stem, int kind,
+                                   size_t camera) const {
+  const Camera& cam = rig_.cameras[camera];
+  const RgbdImage& image = frame.images[camera];
+  const std::string dir = path_ + "/" + cam.name;
+  switch (kind) {
+    case 0:
+      return WriteColorImage(dir + "/color/" + stem, image.color);
+    case 1:
+      return WriteDepthImage(dir + "/depth/" + stem, image.depth,
+                             rig_.depth_png_scale);
+    default:
+      return WriteLabelImage(path_ + "/labels/" + cam.name + "/" + stem,
+                             frame.labels[camera]->ids);
+  }
 }
 
 Status RigSequenceWriter::WriteIndexFiles() {

@@ -59,6 +59,9 @@ class RigSequenceWriter {
  private:
   RigSequenceWriter() = default;
   Status WriteIndexFiles();
+  // Writes one image of `frame`: kind 0 colour, 1 depth, 2 labels.
+  Status WriteJob(const RigFrame& frame, const std::string& stem, int kind,
+                  size_t camera) const;
 
   std::string path_;
   Rig rig_;
