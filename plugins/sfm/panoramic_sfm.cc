@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
@@ -56,7 +57,7 @@ class Pipeline {
   std::vector<PointMatch> Matches(
       int first, int last, std::vector<int>* edge_of_match = nullptr) const;
   Status Adjust();
-  int RejectInconsistentEdges();
+  int RejectInconsistentEdges(double threshold_m);
   void FlagBadFrames();
 
   const Rig& rig_;
@@ -393,7 +394,7 @@ Status Pipeline::Adjust() {
 // twins, a loop to the wrong place. Each such pair is internally consistent
 // (RANSAC inliers), so the robust loss cannot discount it residual by
 // residual; it is dropped as a whole. Returns the number dropped.
-int Pipeline::RejectInconsistentEdges() {
+int Pipeline::RejectInconsistentEdges(double threshold_m) {
   std::vector<int> edge_of_match;
   const std::vector<PointMatch> matches =
       Matches(0, num_frames_ - 1, &edge_of_match);
@@ -407,10 +408,11 @@ int Pipeline::RejectInconsistentEdges() {
     if (v.empty()) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     const double median = v[v.size() / 2];
-    if (median <= options_.max_pair_median_error_m) continue;
+    if (median <= threshold_m) continue;
     edges_[e].record.accepted = false;
     edges_[e].record.failure = "median error " + std::to_string(median) +
-                               " m after adjustment > max_pair_median_error_m";
+                               " m after adjustment > " +
+                               std::to_string(threshold_m) + " m";
     ++rejected;
   }
   return rejected;
@@ -473,10 +475,17 @@ StatusOr<SfmResult> Pipeline::Run() {
     result_.segment_summaries.clear();
     RIR_RETURN_IF_ERROR(Adjust());
     if (round == options_.max_rejection_rounds) break;
-    const int rejected = RejectInconsistentEdges();
+    // The threshold halves from round to round down to
+    // max_pair_median_error_m: a few false pairs can bend a whole region,
+    // and a tight first threshold would also drop the true pairs there and
+    // disconnect it.
+    const double threshold_m =
+        options_.max_pair_median_error_m *
+        std::pow(2.0, options_.max_rejection_rounds - 1 - round);
+    const int rejected = RejectInconsistentEdges(threshold_m);
     result_.rejected_pairs_per_round.push_back(rejected);
-    if (rejected == 0) break;
-    ChainInitialPoses();
+    if (rejected == 0 && round == options_.max_rejection_rounds - 1) break;
+    if (rejected > 0) ChainInitialPoses();
   }
   FlagBadFrames();
   result_.time_bundle_s = Seconds(t0);

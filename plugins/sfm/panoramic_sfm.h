@@ -62,9 +62,10 @@ struct SfmOptions {
   // weighted by the depth noise alone (MatchWeight).
   bool anisotropic_noise = true;
   double pixel_sigma_px = 1.0;
-  // After adjustment a pair whose matches' median distance exceeds this is
-  // dropped as a false alignment, the frames re-placed from the remaining
-  // pairs and adjusted again, up to max_rejection_rounds times.
+  // After adjustment a pair whose matches' median distance exceeds a
+  // threshold is dropped as a false alignment, the frames re-placed from the
+  // remaining pairs and adjusted again: max_rejection_rounds rounds with
+  // thresholds 2^(rounds-1), ..., 2, 1 times max_pair_median_error_m.
   double max_pair_median_error_m = 0.02;
   int max_rejection_rounds = 3;
   // After adjustment a frame whose matches' median distance exceeds this is
