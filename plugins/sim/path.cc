@@ -7,31 +7,12 @@
 #include <queue>
 #include <random>
 
+#include "plugins/sim/polygon2d.h"
+
 namespace rir::sim {
 namespace {
 
 using Eigen::Vector2d;
-
-bool InPolygon(const std::vector<Vector2d>& poly, const Vector2d& p) {
-  bool inside = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vector2d& a = poly[j];
-    const Vector2d& b = poly[i];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      inside = !inside;
-    }
-  }
-  return inside;
-}
-
-double SegmentDistance(const Vector2d& p, const Vector2d& a,
-                       const Vector2d& b) {
-  const Vector2d ab = b - a;
-  const double t =
-      std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-  return (a + ab * t - p).norm();
-}
 
 constexpr double kRigTopM = 1.5;  // parts lower than this block the robot
 

@@ -13,6 +13,7 @@
 #include "plugins/sim/catalogue.h"
 #include "plugins/sim/path.h"
 #include "plugins/sim/place.h"
+#include "plugins/sim/polygon2d.h"
 #include "plugins/sim/scene.h"
 
 namespace rir::sim {
@@ -22,26 +23,6 @@ using Eigen::Vector2d;
 
 constexpr double kRobotRadiusM = 0.2;  // base radius the paths must keep
 constexpr double kRigTopM = 1.5;       // parts above this do not block
-
-bool InPolygon(const std::vector<Vector2d>& poly, const Vector2d& p) {
-  bool inside = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vector2d& a = poly[j];
-    const Vector2d& b = poly[i];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      inside = !inside;
-    }
-  }
-  return inside;
-}
-
-double SegmentDistance(const Vector2d& p, const Vector2d& a,
-                       const Vector2d& b) {
-  const Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + ab * t - p).norm();
-}
 
 int RoomOf(const Place& place, const Vector2d& p) {
   for (size_t r = 0; r < place.rooms.size(); ++r) {

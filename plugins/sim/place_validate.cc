@@ -6,6 +6,7 @@
 
 #include "plugins/sim/place.h"
 #include "plugins/sim/place_gen.h"
+#include "plugins/sim/polygon2d.h"
 #include "plugins/sim/scene.h"
 
 namespace rir::sim {
@@ -24,24 +25,6 @@ bool SegmentsIntersect(const Vector2d& p1, const Vector2d& p2,
   return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) &&
          std::abs(d1) + std::abs(d2) > 1e-12 &&
          std::abs(d3) + std::abs(d4) > 1e-12;
-}
-
-// Distance from p to the polygon outline, negative inside.
-double SignedDistance(const std::vector<Vector2d>& poly, const Vector2d& p) {
-  bool inside = false;
-  double best = 1e18;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vector2d& a = poly[j];
-    const Vector2d& b = poly[i];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      inside = !inside;
-    }
-    const Vector2d ab = b - a;
-    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    best = std::min(best, (a + ab * t - p).norm());
-  }
-  return inside ? -best : best;
 }
 
 std::string At(const Place& place, int line) {
