@@ -262,6 +262,21 @@ TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "instances.yaml"));
 
+  // Writing into the sequence itself would overwrite its ground-truth
+  // labels: refused, and the labels on disk are untouched.
+  const fs::path gt_label = dir / "seq" / "labels" / "cam0" / "000000.png";
+  const auto gt_before = fs::last_write_time(gt_label);
+  NodeRunner into_seq("type: annotation/PropagateLabels\nparams: {dataset: " +
+                      (dir / "seq").string() +
+                      ", output_dir: " + (dir / "seq").string() + "}");
+  into_seq.SetSide("RIG", Packet::Make(rig_));
+  into_seq.SetSide("LABELS", labels);
+  run = into_seq.Run();
+  EXPECT_FALSE(run.ok());
+  EXPECT_NE(run.ToString().find("param output_dir"), std::string::npos) << run;
+  EXPECT_NE(run.ToString().find("rig sequence"), std::string::npos) << run;
+  EXPECT_EQ(fs::last_write_time(gt_label), gt_before);
+
   NodeRunner both("type: annotation/PropagateLabels\nparams: {dataset: " +
                   (dir / "seq").string() + "}");
   Feed(both);

@@ -23,7 +23,9 @@
 //          output_dir (path, default "") write DIR/labels/<camera>/
 //                     NNNNNN.png as each map is made, and DIR/instances.yaml;
 //                     label maps of an earlier run there are removed (their
-//                     ids belong to another instance table)
+//                     ids belong to another instance table); a folder that
+//                     is a rig sequence (frames.txt or rig.yaml) is refused,
+//                     its labels/ being ground truth
 //          dataset, dataset_stride: see frame_views.h
 // Per target image and annotated source image: WarpView the source's
 // depth, colour and labels into the target. A target pixel gets a vote for
@@ -112,6 +114,7 @@ class PropagateLabels : public Node {
       source_images.push_back(*images.image);
     }
     const std::string& dir = p.GetString("output_dir");
+    RIR_RETURN_IF_ERROR(CheckOutputDir(dir));
     const double max_depth = p.GetDouble("max_relative_depth_diff");
     const double max_color_sum = 3.0 * p.GetDouble("max_color_diff");
     const int min_votes = static_cast<int>(p.GetInt("min_votes"));
@@ -196,6 +199,22 @@ class PropagateLabels : public Node {
   }
 
  private:
+  // A rig sequence keeps its ground-truth label maps in the same
+  // labels/<camera>/NNNNNN.png layout, so writing (and removing stale maps)
+  // there would destroy them: refuse any folder that is one.
+  static Status CheckOutputDir(const std::string& dir) {
+    if (dir.empty()) return Status::Ok();
+    for (const char* mark : {"frames.txt", "rig.yaml"}) {
+      if (std::filesystem::exists(std::filesystem::path(dir) / mark)) {
+        return InvalidArgumentError(
+            "param output_dir: " + dir + " holds " + mark +
+            ", so it is a rig sequence; its labels/ are ground truth and "
+            "would be overwritten. Write to another folder");
+      }
+    }
+    return Status::Ok();
+  }
+
   // Writes the map to `dir` when set (one file at a time, atomically), else
   // keeps it in `out`.
   Status Keep(const ImageKey& key, const cv::Mat& ids, const std::string& dir,
