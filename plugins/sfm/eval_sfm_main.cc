@@ -1,9 +1,11 @@
 // rir_eval_sfm [--pairs] DATASET RESULT_DIR — evaluates an SfM result against
-// the dataset's ground truth: ATE RMSE and RPE (TUM definitions,
-// engine/vision/trajectory_metrics.h) of RESULT_DIR/trajectory.txt and, when
-// the dataset has a true rig (simulator), the error of RESULT_DIR/rig.yaml
-// per camera (rotation in degrees, translation in millimetres), next to the
-// error of the nominal rig it started from. Prints JSON; exit 1 on error.
+// the dataset's ground truth (DATASET: any dataset the vision layer reads,
+// or the image-less truth folder sim/WriteGroundTruth writes): ATE RMSE and
+// RPE (TUM definitions, engine/vision/trajectory_metrics.h) of
+// RESULT_DIR/trajectory.txt and, when the dataset has a true rig
+// (simulator), the error of RESULT_DIR/rig.yaml per camera (rotation in
+// degrees, translation in millimetres), next to the error of the nominal rig
+// it started from. Prints JSON; exit 1 on error.
 //
 // The rig's position and heading on the base are not observable from
 // images (bundle_adjustment.h), so extrinsics are compared after expressing
@@ -24,6 +26,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "engine/vision/dataset.h"
@@ -76,14 +79,16 @@ int main(int argc, char** argv) {
   if (!reader.ok()) return Fail(reader.status());
   rir::Trajectory truth;
   std::map<int64_t, rir::Rigid3d> truth_by_tick, truth_by_stamp;
+  // Poses and stamps come from the dataset's metadata, never its images, so
+  // DATASET may be a truth folder without images (sim/WriteGroundTruth,
+  // graphs/train_sfm_sim.yaml); frame i has tick i (dataset.h).
   for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
-    auto frame = (*reader)->ReadFrame(i);
-    if (!frame.ok()) return Fail(frame.status());
-    if (frame->world_from_base) {
-      truth.entries.push_back({frame->timestamp_s, *frame->world_from_base});
-      truth_by_tick[frame->tick] = *frame->world_from_base;
-      truth_by_stamp[rir::sfm::StampKey(frame->timestamp_s)] =
-          *frame->world_from_base;
+    const std::optional<rir::Rigid3d> pose = (*reader)->world_from_base(i);
+    if (pose) {
+      const double stamp = (*reader)->timestamp_s(i);
+      truth.entries.push_back({stamp, *pose});
+      truth_by_tick[i] = *pose;
+      truth_by_stamp[rir::sfm::StampKey(stamp)] = *pose;
     }
   }
   const std::string dir = argv[2];

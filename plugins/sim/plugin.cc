@@ -7,5 +7,6 @@
 RIR_PLUGIN("sim: place simulator (rendered RGB-D rig frames with ground truth)") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::sim::RegisterRenderPlace(registry));
+  RIR_RETURN_IF_ERROR(rir::sim::RegisterWriteGroundTruth(registry));
   return rir::Status::Ok();
 }

@@ -4,6 +4,16 @@
 // Inputs:  none.
 // Outputs: FRAMES (stream, rir.RigFrame): one image per camera of the TRUE
 //          rig, world_from_base, world_from_camera and instance label maps.
+//          RIG (side, rir.Rig): the NOMINAL rig, what the robot believes and
+//          what SfM starts from (rig.yaml of `rir sim`).
+//          TRUE_RIG (side, rir.Rig): the perturbed rig that renders the
+//          images (rig_groundtruth.yaml of `rir sim`).
+//          TRUTH (side, rir.Trajectory): ground-truth world_from_base of
+//          every frame FRAMES will carry, with the same timestamps (after
+//          stride and max_frames; groundtruth.txt of `rir sim`). Known from
+//          the path before anything is rendered, so all three side outputs
+//          are set in Open and a graph can write the truth next to an SfM
+//          run without keeping images (graphs/train_sfm_sim.yaml).
 // Params:  place      (string)  built-in place name or place file
 //          phase      (enum train|test, default train)
 //          seed       (int, default 1) rig perturbation and sensor noise
@@ -16,7 +26,7 @@
 // Example:
 //   - name: frames
 //     type: sim/RenderPlace
-//     outputs: {FRAMES: rig_frames}
+//     outputs: {FRAMES: rig_frames, RIG: rig, TRUTH: truth}
 //     params: {place: kitchen, phase: test, stride: 10}
 
 #include "plugins/sim/render_place.h"
@@ -32,38 +42,64 @@ class RenderPlace : public Node {
   static NodeContract Contract() {
     NodeContract c("sim/RenderPlace",
                    "Renders a simulated place's rig frames with ground truth.");
-    c.Output(StreamPort<RigFrame>("FRAMES", "rig frames with GT poses and labels"));
-    c.params.String("place", "demo", "built-in place (demo, kitchen, office, "
-                                     "tea_area, meeting_place) or a place file");
+    c.Output(
+        StreamPort<RigFrame>("FRAMES", "rig frames with GT poses and labels"));
+    c.Output(SidePort<Rig>(
+        "RIG", "nominal rig (rig.yaml of rir sim), what SfM starts from"));
+    c.Output(SidePort<Rig>(
+        "TRUE_RIG",
+        "perturbed rig that rendered the images (rig_groundtruth.yaml)"));
+    c.Output(SidePort<Trajectory>("TRUTH",
+                                  "ground-truth world_from_base of every "
+                                  "emitted frame (groundtruth.txt)"));
+    c.params.String("place", "demo",
+                    "built-in place (demo, kitchen, office, "
+                    "tea_area, meeting_place) or a place file");
     c.params.Enum("phase", "train", {"train", "test"}, "scan to render");
-    c.params.Int("seed", 1, "seed of the rig perturbation and sensor noise").Min(0);
+    c.params.Int("seed", 1, "seed of the rig perturbation and sensor noise")
+        .Min(0);
     c.params.Int("stride", 1, "keep every stride-th frame of the path")
-        .Min(1).Units("frames");
+        .Min(1)
+        .Units("frames");
     c.params.String("resolution", "640x480", "image size WIDTHxHEIGHT");
     c.params.Bool("noise", true, "apply the Kinect/Xtion sensor model");
-    c.params.Int("threads", 1, "cameras of one frame rendered in parallel").Range(1, 64);
-    c.params.Int("max_frames", 0, "stop after this many frames (0 = all)").Min(0);
+    c.params.Int("threads", 1, "cameras of one frame rendered in parallel")
+        .Range(1, 64);
+    c.params.Int("max_frames", 0, "stop after this many frames (0 = all)")
+        .Min(0);
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
     const Params& p = ctx.params();
-    RIR_ASSIGN_OR_RETURN(const std::string path, ResolvePlacePath(p.GetString("place")));
+    RIR_ASSIGN_OR_RETURN(const std::string path,
+                         ResolvePlacePath(p.GetString("place")));
     RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path));
     SimOptions opt;
     opt.phase = p.GetString("phase") == "test" ? Phase::kTest : Phase::kTrain;
     opt.seed = static_cast<uint32_t>(p.GetInt("seed"));
     opt.stride = static_cast<int>(p.GetInt("stride"));
     opt.threads = static_cast<int>(p.GetInt("threads"));
-    RIR_RETURN_IF_ERROR(ParseResolution(p.GetString("resolution"), &opt.rig.width,
-                                        &opt.rig.height)
+    RIR_RETURN_IF_ERROR(ParseResolution(p.GetString("resolution"),
+                                        &opt.rig.width, &opt.rig.height)
                             .WithContext("param resolution"));
     if (!p.GetBool("noise")) opt.sensor = SensorOptions::Ideal();
     RIR_ASSIGN_OR_RETURN(sim_, Simulator::Create(place, opt));
     frames_ = sim_->NumFrames();
-    if (p.GetInt("max_frames") > 0) frames_ = std::min<int64_t>(frames_, p.GetInt("max_frames"));
+    if (p.GetInt("max_frames") > 0)
+      frames_ = std::min<int64_t>(frames_, p.GetInt("max_frames"));
     ctx.SetExpectedTicks(frames_);
-    return Status::Ok();
+    // Side values must be set in Open to reach stream nodes (scheduler.h).
+    RIR_RETURN_IF_ERROR(
+        ctx.EmitPacket("RIG", Packet::Make<Rig>(sim_->nominal_rig())));
+    RIR_RETURN_IF_ERROR(
+        ctx.EmitPacket("TRUE_RIG", Packet::Make<Rig>(sim_->true_rig())));
+    Trajectory truth;
+    truth.entries.reserve(static_cast<size_t>(frames_));
+    for (int64_t t = 0; t < frames_; ++t) {
+      truth.entries.push_back({sim_->Timestamp(t), sim_->WorldFromBase(t)});
+    }
+    return ctx.EmitPacket("TRUTH", Packet::Make<Trajectory>(std::move(truth)));
   }
 
   Status Process(NodeContext& ctx) override {

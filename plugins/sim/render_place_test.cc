@@ -1,13 +1,19 @@
 // sim/RenderPlace run alone through NodeRunner: the frame count, the ground
-// truth on every frame, agreement with the Simulator API, and clear errors
-// for bad params.
+// truth on every frame, agreement with the Simulator API, side outputs equal
+// to the files `rir sim` writes, and clear errors for bad params.
 
 #include "plugins/sim/render_place.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "engine/runtime/node_runner.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
 #include "engine/vision/vision_types_io.h"
+#include "plugins/sim/sim_output.h"
 #include "plugins/sim/simulator.h"
 
 namespace rir::sim {
@@ -115,6 +121,93 @@ TEST(RenderPlaceTest, MaxFramesAndNoiseOff) {
                   labelled = f.labels[c]->ids != 0;
     EXPECT_EQ(cv::countNonZero(valid != labelled), 0) << c;
   }
+}
+
+template <typename T>
+const T& SideOf(const NodeRunner& runner, const std::string& port) {
+  static const T kEmpty{};
+  const std::vector<Packet>& out = runner.Outputs(port);
+  EXPECT_EQ(out.size(), 1u) << port << " must be set exactly once";
+  if (out.size() != 1) return kEmpty;
+  auto value = out[0].Get<T>();
+  EXPECT_TRUE(value.ok()) << port << ": " << value.status();
+  return value.ok() ? *value.value() : kEmpty;
+}
+
+std::string FileText(const std::string& path) {
+  auto text = ReadTextFile(path);
+  EXPECT_TRUE(text.ok()) << text.status();
+  return text.ok() ? *text : "";
+}
+
+// RIG, TRUE_RIG and TRUTH are what `rir sim` writes into rig.yaml,
+// rig_groundtruth.yaml and groundtruth.txt for the same place, seed and
+// stride (compared as the files' exact text), and TRUTH has one entry per
+// emitted frame with that frame's stamp and pose; max_frames cuts it.
+TEST(RenderPlaceTest, SideOutputsEqualWhatRirSimWrites) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("rir_render_place_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  SimOptions opt;
+  opt.stride = 6;
+  opt.seed = 4;
+  opt.rig.width = 160;
+  opt.rig.height = 120;
+  auto sim = DemoSimulator(opt);
+  ASSERT_TRUE(WriteSimulation(*sim, dir.string(), {}).ok());
+
+  NodeRunner runner(R"(
+    type: sim/RenderPlace
+    params: {place: demo, phase: train, stride: 6, seed: 4, resolution: 160x120}
+  )",
+                    Registry());
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  ASSERT_TRUE(runner.Run().ok());
+  const Rig& rig = SideOf<Rig>(runner, "RIG");
+  const Rig& true_rig = SideOf<Rig>(runner, "TRUE_RIG");
+  const Trajectory& truth = SideOf<Trajectory>(runner, "TRUTH");
+  EXPECT_EQ(FormatRigYaml(rig), FileText((dir / "rig.yaml").string()));
+  EXPECT_EQ(FormatRigYaml(true_rig),
+            FileText((dir / "rig_groundtruth.yaml").string()));
+  EXPECT_NE(FormatRigYaml(rig), FormatRigYaml(true_rig));
+  EXPECT_EQ(FormatTumTrajectory(truth, "world_from_base, one pose per tick"),
+            FileText((dir / "groundtruth.txt").string()));
+
+  const std::vector<Packet>& frames = runner.Outputs("FRAMES");
+  ASSERT_GE(frames.size(), 10u);
+  ASSERT_EQ(truth.entries.size(), frames.size());
+  for (size_t t = 0; t < frames.size(); ++t) {
+    const RigFrame& f = FrameOf(frames[t]);
+    EXPECT_EQ(truth.entries[t].timestamp_s, frames[t].timestamp_s()) << t;
+    EXPECT_EQ(truth.entries[t].timestamp_s, f.timestamp_s) << t;
+    EXPECT_EQ(
+        (truth.entries[t].pose.translation - f.world_from_base->translation)
+            .norm(),
+        0)
+        << t;
+    // The images come from the true rig: camera poses agree with TRUE_RIG.
+    const Rigid3d wc =
+        truth.entries[t].pose * true_rig.cameras[2].base_from_camera;
+    EXPECT_LT((wc.translation - f.world_from_camera[2]->translation).norm(),
+              1e-12)
+        << t;
+  }
+
+  NodeRunner cut(R"(
+    type: sim/RenderPlace
+    params: {place: demo, stride: 6, seed: 4, resolution: 160x120, max_frames: 4}
+  )",
+                 Registry());
+  ASSERT_TRUE(cut.status().ok()) << cut.status();
+  ASSERT_TRUE(cut.Run().ok());
+  const Trajectory& prefix = SideOf<Trajectory>(cut, "TRUTH");
+  ASSERT_EQ(prefix.entries.size(), 4u);
+  EXPECT_EQ(cut.Outputs("FRAMES").size(), 4u);
+  for (size_t t = 0; t < 4; ++t) {
+    EXPECT_EQ(prefix.entries[t].timestamp_s, truth.entries[t].timestamp_s);
+  }
+  fs::remove_all(dir);
 }
 
 // Runs `params` and returns the error (construction or Open).

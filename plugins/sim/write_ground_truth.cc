@@ -1,0 +1,119 @@
+// sim/WriteGroundTruth — writes the ground truth of a run as the index files
+// of a rig sequence WITHOUT images (a "truth folder"), so an SfM run on frames
+// rendered on the fly can be scored afterwards by
+// `rir_eval_sfm TRUTH_DIR RESULT_DIR`, which opens it like any rig sequence
+// and never reads an image.
+//
+// Inputs:  RIG (side, rir.Rig): the nominal rig -> DIR/rig.yaml;
+//          TRUE_RIG (side, rir.Rig, optional) -> DIR/rig_groundtruth.yaml;
+//          TRUTH (side, rir.Trajectory): world_from_base per frame ->
+//          DIR/groundtruth.txt, and DIR/frames.txt with ticks 0, 1, 2, ...
+//          in the trajectory's order (the ticks sim/RenderPlace emits).
+// Outputs: none (the files).
+// Params:  dir (path, required) the truth folder (created).
+//
+// The files are byte-identical to the ones `rir sim` writes for the same
+// place, seed, stride and frames (render_place_test.cc checks it). Every
+// file is written atomically. The node refuses a folder that holds camera
+// images (a real rig sequence), whose index files it would falsify, and a
+// TRUE_RIG whose camera count differs from RIG's.
+//
+// Example (graphs/train_sfm_sim.yaml):
+//   - name: write_truth
+//     type: sim/WriteGroundTruth
+//     inputs: {RIG: rig, TRUE_RIG: true_rig, TRUTH: truth}
+//     params: {dir: "${output}/truth"}
+
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/report.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
+#include "plugins/sim/render_place.h"
+
+namespace rir::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The header comment RigSequenceWriter puts on groundtruth.txt, so the
+// files match `rir sim`'s byte for byte.
+constexpr char kGroundTruthComment[] = "world_from_base, one pose per tick";
+
+class WriteGroundTruth : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("sim/WriteGroundTruth",
+                   "Writes rig.yaml, rig_groundtruth.yaml, groundtruth.txt and "
+                   "frames.txt (a rig sequence without images).");
+    c.Input(SidePort<Rig>("RIG", "nominal rig"));
+    c.Input(SidePort<Rig>("TRUE_RIG", "true rig").Optional());
+    c.Input(SidePort<Trajectory>("TRUTH", "ground-truth world_from_base"));
+    c.params.Path("dir", "", "truth folder").Required();
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const std::string dir = ctx.params().GetString("dir");
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    RIR_ASSIGN_OR_RETURN(const Trajectory* truth,
+                         ctx.Input<Trajectory>("TRUTH"));
+    if (truth->entries.empty()) {
+      return InvalidArgumentError(
+          "input TRUTH is empty: no frame to write for " + dir);
+    }
+    const Rig* true_rig = nullptr;
+    if (!ctx.InputPacket("TRUE_RIG").IsEmpty()) {
+      RIR_ASSIGN_OR_RETURN(true_rig, ctx.Input<Rig>("TRUE_RIG"));
+      if (true_rig->cameras.size() != rig->cameras.size()) {
+        return InvalidArgumentError(
+            "TRUE_RIG has " + std::to_string(true_rig->cameras.size()) +
+            " cameras, RIG " + std::to_string(rig->cameras.size()));
+      }
+    }
+    std::error_code ec;
+    for (const Camera& cam : rig->cameras) {
+      if (fs::is_directory(fs::path(dir) / cam.name / "color", ec)) {
+        return FailedPreconditionError(
+            dir + " holds a rig sequence with images (" + cam.name +
+            "/color); writing its index files would falsify it: choose "
+            "another param dir");
+      }
+    }
+    fs::create_directories(dir, ec);
+    if (ec) {
+      return InternalError("cannot create " + dir + ": " + ec.message());
+    }
+    RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/rig.yaml"));
+    if (true_rig != nullptr) {
+      RIR_RETURN_IF_ERROR(
+          WriteRigYaml(*true_rig, dir + "/rig_groundtruth.yaml"));
+    } else {
+      fs::remove(fs::path(dir) / "rig_groundtruth.yaml", ec);
+    }
+    // Fails on non-increasing stamps, before frames.txt is written.
+    RIR_RETURN_IF_ERROR(WriteTumTrajectory(*truth, dir + "/groundtruth.txt",
+                                           kGroundTruthComment));
+    std::string frames = "# tick timestamp_s\n";
+    char line[64];
+    for (size_t i = 0; i < truth->entries.size(); ++i) {
+      std::snprintf(line, sizeof(line), "%zu %.6f\n", i,
+                    truth->entries[i].timestamp_s);
+      frames += line;
+    }
+    RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/frames.txt", frames));
+    ctx.AddCounter("frames_written",
+                   static_cast<double>(truth->entries.size()));
+    return Status::Ok();
+  }
+};
+
+}  // namespace
+
+Status RegisterWriteGroundTruth(NodeRegistry& registry) {
+  return registry.Register<WriteGroundTruth>();
+}
+
+}  // namespace rir::sim
