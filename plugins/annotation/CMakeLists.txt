@@ -7,10 +7,12 @@ rir_plugin(annotation SOURCES
   top_view.cc
   simulated_annotator.cc
   associate_instances.cc
+  association_truth.cc
   propagate_labels.cc
   label_lookup.cc
   write_results.cc
   place_manifest.cc
+  read_sfm.cc
   DEPS rir_vision)
 
 # Tests: the node tests load librir_annotation.so through NodeRunner;
@@ -24,8 +26,10 @@ foreach(test_src ${annotation_tests})
   add_dependencies(annotation_${test_name} rir_plugin_annotation)
 endforeach()
 
-# Stage cost on the real APC scene (see the file comment for the command).
-rir_benchmark(annotation_bench SOURCES annotation_bench.cc DEPS rir_vision)
+# Label transfer (lookup vs. splat) and stage cost on the real APC scene (see
+# the file comment for the command).
+rir_benchmark(annotation_bench SOURCES annotation_bench.cc
+  label_transfer_scenes.cc test_scene.cc label_lookup.cc DEPS rir_vision)
 if(TARGET annotation_bench)
   add_dependencies(annotation_bench rir_plugin_annotation)
 endif()

@@ -1,21 +1,39 @@
-// Cost of the annotation stage on the real APC scene (10 views, 640 x 480):
-// SelectViews over all views, and PropagateLabels from two annotated views
-// into the eight others (the time per target image is what a place of
-// thousands of frames multiplies). Needs RIR_DATA_DIR; skips otherwise.
+// Cost of the annotation stage.
+//  - BM_Transfer/<method>/<scene>/<WxH>: one annotated view's labels into
+//    one target image, the step propagation repeats per target and per
+//    annotated view and association per pair of annotated views:
+//    `lookup` (LookUpLabels, the default) against `splat` (SplatLabels,
+//    session 3's forward warp: the baseline, run in the same process on the
+//    same pair). Scenes (label_transfer_scenes.h): a ray-cast room at
+//    320x240 and 640x480 (always), the real APC views 0 -> 1 (640x480,
+//    RIR_DATA_DIR), and simulator renders named by RIR_ANNOT_BENCH_SEQS
+//    (comma-separated rig sequences, e.g. `rir sim office --phase train
+//    --resolution 320x240 --out O320`). Counter `labelled`: fraction of the
+//    target's pixels that got a label.
+//  - BM_SelectViewsApc, BM_PropagateApcPerTarget: the nodes on the real APC
+//    scene (10 views, 640 x 480): SelectViews over all views, and
+//    PropagateLabels from two annotated views into the eight others. Need
+//    RIR_DATA_DIR; skip otherwise.
 //
 //   RIR_PLUGIN_PATH=build/plugins RIR_DATA_DIR=../shared/data/real \
-//     build/plugins/annotation/annotation_bench
+//     build/plugins/annotation/annotation_bench --benchmark_repetitions=5 \
+//     --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/annotation_types.h"
 #include "engine/vision/dataset.h"
 #include "engine/vision/labelme.h"
+#include "plugins/annotation/label_lookup.h"
+#include "plugins/annotation/label_transfer_scenes.h"
 
 namespace rir {
 namespace {
@@ -98,7 +116,51 @@ void BM_PropagateApcPerTarget(benchmark::State& state) {
 }
 BENCHMARK(BM_PropagateApcPerTarget)->Unit(benchmark::kMillisecond);
 
+void BM_Transfer(benchmark::State& state, const annotation::TransferPair* pair,
+                 bool lookup) {
+  const annotation::LookupView from = pair->Source();
+  const annotation::LookupView to = pair->Target();
+  const annotation::LookupOptions options;
+  WarpResult warped;
+  cv::Mat out;
+  int64_t labelled = 0;
+  for (auto _ : state) {
+    StatusOr<int64_t> n =
+        lookup ? annotation::LookUpLabels(from, to, options, &out)
+               : annotation::SplatLabels(from, to, options, &warped, &out);
+    if (!n.ok()) return state.SkipWithError(n.status().ToString().c_str());
+    labelled = *n;
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.SetItemsProcessed(state.iterations());  // target images per second
+  state.counters["labelled"] =
+      static_cast<double>(labelled) / (to.depth_m.rows * to.depth_m.cols);
+}
+
+// The scenes live as long as the process: the benchmarks point into them.
+void RegisterTransferBenchmarks() {
+  static std::vector<annotation::TransferPair> pairs;
+  std::vector<std::string> errors;
+  pairs = annotation::TransferPairs(&errors);
+  for (const std::string& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
+  for (const annotation::TransferPair& pair : pairs) {
+    for (const bool lookup : {false, true}) {
+      const std::string name = std::string("BM_Transfer/") +
+                               (lookup ? "lookup/" : "splat/") + pair.name;
+      benchmark::RegisterBenchmark(name.c_str(), BM_Transfer, &pair, lookup)
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rir
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  rir::RegisterTransferBenchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -14,5 +14,6 @@ Status RegisterAssociateInstances(
     NodeRegistry& registry);                             // AssociateInstances
 Status RegisterPropagateLabels(NodeRegistry& registry);  // PropagateLabels
 Status RegisterWriteResults(NodeRegistry& registry);     // WriteResults
+Status RegisterReadSfm(NodeRegistry& registry);          // ReadSfm
 
 }  // namespace rir::annotation

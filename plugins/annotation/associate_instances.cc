@@ -18,17 +18,25 @@
 //                     b: b's pixels looked up in a (label_lookup.h) or a
 //                     forward-warped into b (warp.h; session 3, ablation)
 //          path (path, default "") folder for local_to_global.yaml
+//          min_pixels_image_area_px (px, default 0) the image area
+//                     min_pixels is stated for: the threshold is
+//                     min_pixels x (the pair's image area / this); 0 keeps
+//                     min_pixels as pixels at any resolution
+//          truth_report (path, default "") with ground truth, a YAML list of
+//                     the polygons not associated and why
 // Counters (run report): global_instances, accepted_pairs and, when the
-// frames carry ground-truth labels, truth_merged_ids and
-// truth_unassociated_polygons (see TruthCounters).
+// frames carry ground-truth labels, truth_merged_ids,
+// truth_unassociated_polygons and its split by cause
+// (association_truth.h).
 // Algorithm, per the paper: for each pair of annotated images (a, b), warp
 // a's label map into b with the poses and the depths; at pixels of b whose
 // point a sees with agreeing depth (lookup; splat: where the warped depth
 // agrees with b's), count co-occurring (label in a, label in b) pairs whose
 // canonical category names (CanonicalCategory with the set's category list) are
 // equal. Go through the pairs by descending count and accept a pair if its
-// count exceeds min_pixels and neither polygon group is paired yet within this
-// image pair. All accepted pairs are merged by connected components
+// count exceeds the threshold (min_pixels, scaled to the image area with
+// min_pixels_image_area_px) and neither polygon group is paired yet within
+// this image pair. All accepted pairs are merged by connected components
 // (union-find) into global instances, numbered 1.. in order of their first
 // (image, local id).
 //
@@ -42,10 +50,12 @@
 #include <numeric>
 #include <set>
 
+#include "engine/runtime/report.h"
 #include "engine/vision/instance_io.h"
 #include "engine/vision/labelme.h"
 #include "engine/vision/warp.h"
 #include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/association_truth.h"
 #include "plugins/annotation/frame_views.h"
 #include "plugins/annotation/label_lookup.h"
 
@@ -82,59 +92,6 @@ class UnionFind {
   std::vector<int> parent_;
 };
 
-// Per local id of `ids`, the ground-truth id under most of its pixels.
-std::map<int32_t, int32_t> MajorityTruth(const cv::Mat& ids,
-                                         const cv::Mat& truth) {
-  std::map<int32_t, std::map<int32_t, int64_t>> votes;
-  for (int r = 0; r < ids.rows; ++r) {
-    const int32_t* l = ids.ptr<int32_t>(r);
-    const int32_t* t = truth.ptr<int32_t>(r);
-    for (int c = 0; c < ids.cols; ++c) {
-      if (l[c] != 0) ++votes[l[c]][t[c]];
-    }
-  }
-  std::map<int32_t, int32_t> out;
-  for (const auto& [local, by_truth] : votes) {
-    int64_t best = -1;
-    for (const auto& [t, n] : by_truth) {
-      if (n > best) best = n, out[local] = t;
-    }
-  }
-  return out;
-}
-
-// With ground truth (simulator, datasets), how association did, in the
-// paper's terms (§7: "no merge, 10 polygons not associated"), as run
-// counters: truth_merged_ids, global ids whose polygons stand for two or
-// more ground-truth objects (each polygon counted as the object under most
-// of its pixels), and truth_unassociated_polygons, polygons alone in their
-// global id although another annotated polygon stands for the same object.
-// These judge the association itself; the metric's identity section also
-// sees boundary errors of the polygons and of propagation.
-void TruthCounters(const std::vector<Annotated>& images,
-                   const InstanceAssociation& association, NodeContext& ctx) {
-  std::map<int32_t, std::set<int32_t>> truths_of_global;
-  std::map<int32_t, int> polygons_of_global, polygons_of_truth;
-  for (const Annotated& a : images) {
-    for (const auto& [local, global] : association.local_to_global.at(a.key)) {
-      auto t = a.truth.find(local);
-      const int32_t truth = t == a.truth.end() ? 0 : t->second;
-      truths_of_global[global].insert(truth);
-      ++polygons_of_global[global];
-      ++polygons_of_truth[truth];
-    }
-  }
-  int64_t merged = 0, alone = 0;
-  for (const auto& [global, truths] : truths_of_global) {
-    merged += truths.size() > 1;
-    const int32_t truth = *truths.begin();
-    alone += polygons_of_global[global] == 1 && truth != 0 &&
-             polygons_of_truth[truth] > 1;
-  }
-  ctx.AddCounter("truth_merged_ids", static_cast<double>(merged));
-  ctx.AddCounter("truth_unassociated_polygons", static_cast<double>(alone));
-}
-
 class AssociateInstances : public Node {
  public:
   static NodeContract Contract() {
@@ -160,7 +117,17 @@ class AssociateInstances : public Node {
     c.params.Enum("transfer", "lookup", {"lookup", "splat"},
                   "lookup: b's points looked up in a; splat: forward warp "
                   "of a into b (ablation)");
+    c.params
+        .Int("min_pixels_image_area_px", 0,
+             "image area min_pixels is stated for (the paper's 640x480: "
+             "307200); the threshold scales with the image's area; 0: "
+             "min_pixels as is")
+        .Range(0, 1000000000)
+        .Units("px");
     c.params.Path("path", "", "folder for local_to_global.yaml");
+    c.params.Path("truth_report", "",
+                  "with ground truth: YAML of the polygons not associated "
+                  "and why (association_truth.h)");
     return c;
   }
 
@@ -207,15 +174,16 @@ class AssociateInstances : public Node {
       images.push_back(std::move(a));
     }
     UnionFind components(num_nodes);
-    WarpOptions options;
-    WarpResult warped;
+    WarpResult warped;  // splat's scratch
     const double max_diff = p.GetDouble("max_relative_depth_diff");
     const int64_t min_pixels = p.GetInt("min_pixels");
+    const int64_t reference_area = p.GetInt("min_pixels_image_area_px");
     const bool one_to_one = p.GetBool("one_to_one");
     const bool lookup = p.GetString("transfer") == "lookup";
     LookupOptions lookup_options;
     lookup_options.max_relative_depth_diff = max_diff;
     cv::Mat looked_up;
+    std::vector<PairCount> all_counts;  // union-find nodes, for the truth
     InstanceAssociation out;
     out.camera_names = views.camera_names;
     for (size_t ia = 0; ia < images.size(); ++ia) {
@@ -224,36 +192,17 @@ class AssociateInstances : public Node {
         const Annotated& b = images[ib];
         std::map<std::pair<int32_t, int32_t>, int64_t> counts;
         const cv::Mat& depth_b = b.depth_m;
-        if (lookup) {
-          const LookupView from{a.view->camera, a.view->world_from_camera,
-                                a.depth_m, cv::Mat(), a.raster.ids};
-          const LookupView to{b.view->camera, b.view->world_from_camera,
-                              b.depth_m, cv::Mat(), cv::Mat()};
-          StatusOr<int64_t> n =
-              LookUpLabels(from, to, lookup_options, &looked_up);
-          if (!n.ok()) {
-            return n.status().WithContext(
-                ImageKeyName(a.key, views.camera_names) + " into " +
-                ImageKeyName(b.key, views.camera_names));
-          }
-        } else {
-          RIR_RETURN_IF_ERROR(
-              WarpView(*a.view->camera, a.view->world_from_camera, a.depth_m,
-                       cv::Mat(), a.raster.ids, *b.view->camera,
-                       b.view->world_from_camera, options, &warped));
-          // Labels where the warped depth agrees with b's, else 0.
-          looked_up.create(depth_b.size(), CV_32SC1);
-          for (int r = 0; r < depth_b.rows; ++r) {
-            const float* db = depth_b.ptr<float>(r);
-            const float* dw = warped.depth_m.ptr<float>(r);
-            const int32_t* lw = warped.labels.ptr<int32_t>(r);
-            int32_t* lo = looked_up.ptr<int32_t>(r);
-            for (int c = 0; c < depth_b.cols; ++c) {
-              const bool agree = db[c] > 0.0f && dw[c] > 0.0f &&
-                                 std::abs(dw[c] - db[c]) <= max_diff * db[c];
-              lo[c] = agree ? lw[c] : 0;
-            }
-          }
+        const LookupView from{a.view->camera, a.view->world_from_camera,
+                              a.depth_m, cv::Mat(), a.raster.ids};
+        const LookupView to{b.view->camera, b.view->world_from_camera,
+                            b.depth_m, cv::Mat(), cv::Mat()};
+        StatusOr<int64_t> n =
+            lookup ? LookUpLabels(from, to, lookup_options, &looked_up)
+                   : SplatLabels(from, to, lookup_options, &warped, &looked_up);
+        if (!n.ok()) {
+          return n.status().WithContext(
+              ImageKeyName(a.key, views.camera_names) + " into " +
+              ImageKeyName(b.key, views.camera_names));
         }
         for (int r = 0; r < depth_b.rows; ++r) {
           const int32_t* la = looked_up.ptr<int32_t>(r);
@@ -266,19 +215,30 @@ class AssociateInstances : public Node {
         }
         if (counts.empty()) continue;
         ++out.image_pairs;
+        // Counts are pixels of b: the paper's 50 px of a 640x480 image are
+        // a quarter as many pixels at 320x240 (README, "Association").
+        const double threshold = reference_area > 0
+                                     ? static_cast<double>(min_pixels) *
+                                           depth_b.rows * depth_b.cols /
+                                           static_cast<double>(reference_area)
+                                     : static_cast<double>(min_pixels);
         std::vector<std::pair<int64_t, std::pair<int32_t, int32_t>>> sorted;
         for (const auto& [pair, n] : counts) sorted.emplace_back(-n, pair);
         std::sort(sorted.begin(), sorted.end());
         std::set<int32_t> paired_a, paired_b;
         for (const auto& [neg_n, pair] : sorted) {
-          if (-neg_n <= min_pixels) break;
+          const int node_a = a.node_base + pair.first;
+          const int node_b = b.node_base + pair.second;
+          all_counts.push_back({node_a, node_b, -neg_n, threshold, false});
+          if (static_cast<double>(-neg_n) <= threshold) continue;
           if (one_to_one &&
               (paired_a.count(pair.first) || paired_b.count(pair.second))) {
             continue;
           }
           paired_a.insert(pair.first);
           paired_b.insert(pair.second);
-          components.Union(a.node_base + pair.first, b.node_base + pair.second);
+          components.Union(node_a, node_b);
+          all_counts.back().accepted = true;
           ++out.accepted_pairs;
         }
       }
@@ -317,7 +277,9 @@ class AssociateInstances : public Node {
       labels.ids[a.key] = global;
     }
     labels.instances = out.instances;
-    if (has_truth && !images.empty()) TruthCounters(images, out, ctx);
+    if (has_truth && !images.empty()) {
+      RIR_RETURN_IF_ERROR(JudgeWithTruth(images, out, all_counts, ctx));
+    }
     ctx.AddCounter("global_instances",
                    static_cast<double>(out.instances.instances.size()));
     ctx.AddCounter("accepted_pairs", static_cast<double>(out.accepted_pairs));
@@ -328,6 +290,44 @@ class AssociateInstances : public Node {
     }
     RIR_RETURN_IF_ERROR(ctx.Emit("LABELS", std::move(labels)));
     return ctx.Emit("ASSOCIATION", std::move(out));
+  }
+
+ private:
+  // The truth counters, and with `truth_report` the list of polygons not
+  // associated (association_truth.h).
+  static Status JudgeWithTruth(const std::vector<Annotated>& images,
+                               const InstanceAssociation& association,
+                               std::vector<PairCount> counts,
+                               NodeContext& ctx) {
+    std::vector<TruthPolygon> polygons;
+    std::vector<int32_t> global_of;
+    std::map<int, int> polygon_of_node;
+    for (const Annotated& a : images) {
+      std::map<int32_t, int64_t> pixels;
+      for (int r = 0; r < a.raster.ids.rows; ++r) {
+        const int32_t* l = a.raster.ids.ptr<int32_t>(r);
+        for (int c = 0; c < a.raster.ids.cols; ++c) pixels[l[c]] += l[c] != 0;
+      }
+      for (const auto& [local, global] :
+           association.local_to_global.at(a.key)) {
+        polygon_of_node[a.node_base + local] =
+            static_cast<int>(polygons.size());
+        auto t = a.truth.find(local);
+        polygons.push_back({a.key, local, a.category.at(local),
+                            t == a.truth.end() ? 0 : t->second, pixels[local]});
+        global_of.push_back(global);
+      }
+    }
+    for (PairCount& pc : counts) {
+      pc.a = polygon_of_node.at(pc.a);
+      pc.b = polygon_of_node.at(pc.b);
+    }
+    const TruthSummary summary =
+        JudgeAssociation(polygons, global_of, counts, association.camera_names);
+    AddTruthCounters(summary, ctx);
+    const std::string& path = ctx.params().GetString("truth_report");
+    if (path.empty()) return Status::Ok();
+    return WriteFileAtomically(path, summary.report_yaml);
   }
 };
 

@@ -19,13 +19,14 @@ Status CheckFrame(const RigFrame& frame, const Rig& rig) {
 StatusOr<std::optional<Rigid3d>> TrajectoryPose(const Trajectory* trajectory,
                                                 int64_t tick, double stamp_s) {
   if (trajectory == nullptr) return std::optional<Rigid3d>();
-  // A frame far from every trajectory pose was not reconstructed: a pose
-  // made up from distant neighbours would warp labels wrongly.
-  std::optional<Rigid3d> pose = trajectory->Interpolate(stamp_s, 0.2);
+  // A frame far from every trajectory pose was not reconstructed.
+  std::optional<Rigid3d> pose =
+      trajectory->Interpolate(stamp_s, kMaxTrajectoryGapS);
   if (!pose) {
     return NotFoundError("FRAMES tick " + std::to_string(tick) +
-                         ": no trajectory pose within 0.2 s of t = " +
-                         std::to_string(stamp_s) + " s");
+                         ": no trajectory pose within " +
+                         std::to_string(kMaxTrajectoryGapS) +
+                         " s of t = " + std::to_string(stamp_s) + " s");
   }
   return pose;
 }

@@ -27,6 +27,13 @@
 
 namespace rir::annotation {
 
+// A frame with a trajectory connected takes the trajectory's pose
+// interpolated at its timestamp, provided a pose lies within this many
+// seconds (SfM leaves single frames unplaced; a pose made up from distant
+// neighbours would warp labels wrongly). annotation/ReadSfm checks a
+// sequence against it.
+inline constexpr double kMaxTrajectoryGapS = 0.2;
+
 struct View {
   ImageKey key;
   const Camera* camera = nullptr;  // owned by FrameViews::rig

@@ -159,4 +159,44 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
   return labelled;
 }
 
+StatusOr<int64_t> SplatLabels(const LookupView& source,
+                              const LookupView& target,
+                              const LookupOptions& options, WarpResult* warped,
+                              cv::Mat* out) {
+  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
+  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
+  const bool colors = !source.color.empty() && !target.color.empty();
+  RIR_RETURN_IF_ERROR(
+      WarpView(*source.camera, source.world_from_camera, source.depth_m,
+               colors ? source.color : cv::Mat(), source.labels, *target.camera,
+               target.world_from_camera, WarpOptions(), warped));
+  out->create(target.depth_m.size(), CV_32SC1);
+  out->setTo(0);
+  const double rel = options.max_relative_depth_diff;
+  const int max_color_sum =
+      static_cast<int>(std::floor(3.0 * options.max_color_diff));
+  int64_t labelled = 0;
+  for (int r = 0; r < target.depth_m.rows; ++r) {
+    const float* d = target.depth_m.ptr<float>(r);
+    const float* dw = warped->depth_m.ptr<float>(r);
+    const int32_t* lw = warped->labels.ptr<int32_t>(r);
+    const cv::Vec3b* col = colors ? target.color.ptr<cv::Vec3b>(r) : nullptr;
+    const cv::Vec3b* cw = colors ? warped->color.ptr<cv::Vec3b>(r) : nullptr;
+    int32_t* o = out->ptr<int32_t>(r);
+    for (int c = 0; c < target.depth_m.cols; ++c) {
+      if (lw[c] == 0 || !(d[c] > 0.0f) || !(dw[c] > 0.0f)) continue;
+      if (std::abs(dw[c] - d[c]) > rel * d[c]) continue;
+      if (colors) {
+        const int diff = std::abs(col[c][0] - cw[c][0]) +
+                         std::abs(col[c][1] - cw[c][1]) +
+                         std::abs(col[c][2] - cw[c][2]);
+        if (diff > max_color_sum) continue;
+      }
+      o[c] = lw[c];
+      ++labelled;
+    }
+  }
+  return labelled;
+}
+
 }  // namespace rir::annotation

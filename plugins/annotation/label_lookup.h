@@ -43,6 +43,7 @@
 
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"
+#include "engine/vision/warp.h"
 
 namespace rir::annotation {
 
@@ -67,5 +68,18 @@ struct LookupView {
 StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupView& target,
                                const LookupOptions& options, cv::Mat* out);
+
+// Session 3's transfer, kept for the ablation (`transfer: splat`) and as the
+// benchmark's baseline: the source's depth, colour and labels forward-warped
+// into the target (WarpView, default WarpOptions), then, per target pixel
+// with valid depth d, the warped label where the warped depth dw is valid
+// and |dw - d| <= max_relative_depth_diff * d and, with both colours given,
+// the mean absolute BGR difference of target and warped colour <=
+// max_color_diff; else 0. `warped` is the warp's scratch (reused between
+// calls). Same out and return value as LookUpLabels.
+StatusOr<int64_t> SplatLabels(const LookupView& source,
+                              const LookupView& target,
+                              const LookupOptions& options, WarpResult* warped,
+                              cv::Mat* out);
 
 }  // namespace rir::annotation

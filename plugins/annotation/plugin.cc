@@ -7,7 +7,7 @@
 
 RIR_PLUGIN(
     "annotation: view selection, simulated annotator, instance "
-    "association, label propagation") {
+    "association, label propagation, SfM results read back") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterSelectViews(registry));
@@ -15,5 +15,6 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterAssociateInstances(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterPropagateLabels(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterWriteResults(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterReadSfm(registry));
   return rir::Status::Ok();
 }

@@ -127,7 +127,6 @@ class PropagateLabels : public Node {
     const std::string& dir = p.GetString("output_dir");
     RIR_RETURN_IF_ERROR(CheckOutputDir(dir));
     const double max_depth = p.GetDouble("max_relative_depth_diff");
-    const double max_color_sum = 3.0 * p.GetDouble("max_color_diff");
     const int min_votes = static_cast<int>(p.GetInt("min_votes"));
     const double max_dist = p.GetDouble("max_source_distance_m");
     LabelMapSet out;
@@ -137,8 +136,7 @@ class PropagateLabels : public Node {
     LookupOptions lookup_options;
     lookup_options.max_relative_depth_diff = max_depth;
     lookup_options.max_color_diff = p.GetDouble("max_color_diff");
-    WarpOptions options;
-    WarpResult warped;
+    WarpResult warped;  // splat's scratch
     int64_t labelled = 0;
     for (const View& target : views.views) {
       auto own = annotated->ids.find(target.key);
@@ -159,47 +157,21 @@ class PropagateLabels : public Node {
                                       .norm() > max_dist) {
           continue;
         }
-        if (lookup) {
-          LookupView from{source->camera, source->world_from_camera,
-                          source_images[s].depth, source_images[s].color,
-                          annotated->ids.at(source->key)};
-          LookupView to{target.camera, target.world_from_camera, depth, color,
-                        cv::Mat()};
-          cv::Mat vote;
-          StatusOr<int64_t> n = LookUpLabels(from, to, lookup_options, &vote);
-          if (!n.ok()) {
-            return n.status().WithContext(
-                "from " + ImageKeyName(source->key, views.camera_names) +
-                " into " + ImageKeyName(target.key, views.camera_names));
-          }
-          if (*n > 0) votes.push_back(vote);
-          continue;
+        const LookupView from{source->camera, source->world_from_camera,
+                              source_images[s].depth, source_images[s].color,
+                              annotated->ids.at(source->key)};
+        const LookupView to{target.camera, target.world_from_camera, depth,
+                            color, cv::Mat()};
+        cv::Mat vote;
+        StatusOr<int64_t> n =
+            lookup ? LookUpLabels(from, to, lookup_options, &vote)
+                   : SplatLabels(from, to, lookup_options, &warped, &vote);
+        if (!n.ok()) {
+          return n.status().WithContext(
+              "from " + ImageKeyName(source->key, views.camera_names) +
+              " into " + ImageKeyName(target.key, views.camera_names));
         }
-        RIR_RETURN_IF_ERROR(WarpView(
-            *source->camera, source->world_from_camera, source_images[s].depth,
-            source_images[s].color, annotated->ids.at(source->key),
-            *target.camera, target.world_from_camera, options, &warped));
-        cv::Mat vote(depth.size(), CV_32SC1, cv::Scalar(0));
-        int n = 0;
-        for (int r = 0; r < depth.rows; ++r) {
-          const float* d = depth.ptr<float>(r);
-          const float* dw = warped.depth_m.ptr<float>(r);
-          const int32_t* lw = warped.labels.ptr<int32_t>(r);
-          const cv::Vec3b* col = color.ptr<cv::Vec3b>(r);
-          const cv::Vec3b* cw = warped.color.ptr<cv::Vec3b>(r);
-          int32_t* out_row = vote.ptr<int32_t>(r);
-          for (int c = 0; c < depth.cols; ++c) {
-            if (lw[c] == 0 || !(d[c] > 0.0f) || !(dw[c] > 0.0f)) continue;
-            if (std::abs(dw[c] - d[c]) > max_depth * d[c]) continue;
-            const int diff = std::abs(col[c][0] - cw[c][0]) +
-                             std::abs(col[c][1] - cw[c][1]) +
-                             std::abs(col[c][2] - cw[c][2]);
-            if (diff > max_color_sum) continue;
-            out_row[c] = lw[c];
-            ++n;
-          }
-        }
-        if (n > 0) votes.push_back(vote);
+        if (*n > 0) votes.push_back(vote);
       }
       cv::Mat result(depth.size(), CV_32SC1, cv::Scalar(0));
       std::vector<int32_t> here(votes.size());

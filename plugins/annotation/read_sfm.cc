@@ -1,0 +1,169 @@
+// annotation/ReadSfm — the result of a finished SfM run, read back from the
+// folder sfm/WriteSfm wrote, on the ports sfm/PanoramicSfm emits it: the
+// annotation chain then runs on those poses without running SfM again and
+// without touching the sequence (graphs/train_from_sfm.yaml).
+//
+// Inputs:  none (a side node: runs once, before any stream).
+// Outputs: TRAJECTORY (side, rir.Trajectory) world_from_base, DIR/
+//          trajectory.txt (TUM lines "t tx ty tz qx qy qz qw", design §5;
+//          the placed frames only, as SfM emits it)
+//          CALIBRATED_RIG (side, rir.Rig) DIR/rig.yaml (design §5)
+// Params:  dir (path, required) the SfM folder (sfm/WriteSfm's `dir`)
+//          dataset (path, default "") the sequence the poses are for; when
+//                 set, the folder is checked against it before anything
+//                 runs (see below)
+//          dataset_stride (frames, default 1) the stride the poses are used
+//                 at, as the annotation nodes' `dataset_stride`
+// Errors name the file and line (the TUM and rig readers do), and, with
+// `dataset`, the tick: the rig must have the sequence's cameras (names and
+// image sizes, in order); every frame at the stride must get a pose the way
+// the annotation nodes look it up (interpolated, at most
+// kMaxTrajectoryGapS from a pose: SfM leaves single frames unplaced and
+// they are interpolated); and at least one pose must be at a frame's
+// timestamp, else the folder belongs to another sequence.
+// Counters: poses, and with `dataset` frames_with_pose (a pose at the
+// frame's own timestamp) and frames_interpolated.
+//
+// Example:
+//   - name: sfm
+//     type: annotation/ReadSfm
+//     outputs: {TRAJECTORY: world_from_base, CALIBRATED_RIG: rig}
+//     params: {dir: "${sfm}", dataset: "${input}", dataset_stride: 3}
+
+#include <cmath>
+
+#include "engine/vision/dataset.h"
+#include "engine/vision/rig_io.h"
+#include "engine/vision/trajectory_io.h"
+#include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/frame_views.h"
+
+namespace rir::annotation {
+namespace {
+
+// A trajectory written by WriteTumTrajectory keeps 6 decimals of the
+// frames' timestamps: "the same timestamp" within 10 µs (a frame is 33 ms).
+constexpr double kSameStampS = 1e-5;
+
+Status CheckRigAgainst(const Rig& rig, const Rig& sequence_rig,
+                       const std::string& rig_path,
+                       const std::string& sequence) {
+  if (rig.cameras.size() != sequence_rig.cameras.size()) {
+    return InvalidArgumentError(
+        rig_path + ": " + std::to_string(rig.cameras.size()) +
+        " cameras, but the rig of " + sequence + " has " +
+        std::to_string(sequence_rig.cameras.size()));
+  }
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    const Camera& a = rig.cameras[c];
+    const Camera& b = sequence_rig.cameras[c];
+    const std::string where =
+        rig_path + ": cameras[" + std::to_string(c) + "] (" + a.name + "): ";
+    if (a.name != b.name) {
+      return InvalidArgumentError(where + "the rig of " + sequence +
+                                  " has camera '" + b.name + "' there");
+    }
+    if (a.width != b.width || a.height != b.height) {
+      return InvalidArgumentError(where + std::to_string(a.width) + "x" +
+                                  std::to_string(a.height) + " images, but " +
+                                  sequence + " has " + std::to_string(b.width) +
+                                  "x" + std::to_string(b.height));
+    }
+  }
+  return Status::Ok();
+}
+
+// Every frame of `reader` gets a pose as CollectViews looks it up.
+Status CheckPosesAgainst(const Trajectory& trajectory,
+                         const DatasetReader& reader,
+                         const std::string& trajectory_path,
+                         const std::string& sequence, int64_t stride,
+                         NodeContext& ctx) {
+  int64_t exact = 0;
+  size_t next = 0;  // both sequences are in increasing time
+  for (int64_t i = 0; i < reader.num_frames(); ++i) {
+    const double t = reader.timestamp_s(i);
+    if (!trajectory.Interpolate(t, kMaxTrajectoryGapS)) {
+      return NotFoundError(
+          trajectory_path + ": no pose for tick " + std::to_string(i) +
+          " (t = " + std::to_string(t) + " s, dataset frame " +
+          std::to_string(reader.dataset_index(i)) + ") of " + sequence +
+          " at stride " + std::to_string(stride) + ": none within " +
+          std::to_string(kMaxTrajectoryGapS) +
+          " s (SfM did not place it or its neighbours; the annotation "
+          "nodes would fail on it)");
+    }
+    while (next < trajectory.entries.size() &&
+           trajectory.entries[next].timestamp_s < t - kSameStampS) {
+      ++next;
+    }
+    exact += next < trajectory.entries.size() &&
+             std::abs(trajectory.entries[next].timestamp_s - t) <= kSameStampS;
+  }
+  if (exact == 0) {
+    return InvalidArgumentError(trajectory_path + ": none of its " +
+                                std::to_string(trajectory.entries.size()) +
+                                " timestamps is the timestamp of a frame of " +
+                                sequence + ": the SfM ran on another sequence");
+  }
+  ctx.AddCounter("frames_with_pose", static_cast<double>(exact));
+  ctx.AddCounter("frames_interpolated",
+                 static_cast<double>(reader.num_frames() - exact));
+  return Status::Ok();
+}
+
+class ReadSfm : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("annotation/ReadSfm",
+                   "Reads a finished SfM run (trajectory.txt, rig.yaml) as "
+                   "sfm/PanoramicSfm's outputs.");
+    c.Output(SidePort<Trajectory>("TRAJECTORY", "world_from_base per tick"));
+    c.Output(SidePort<Rig>("CALIBRATED_RIG", "the SfM's calibrated rig"));
+    c.params.Path("dir", "", "sfm/WriteSfm's folder").Required();
+    c.params.Path("dataset", "",
+                  "the sequence the poses are for (checked when set)");
+    c.params.Int("dataset_stride", 1, "the stride the poses are used at")
+        .Range(1, 1000000)
+        .Units("frames");
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const Params& p = ctx.params();
+    const std::string dir = p.GetString("dir");
+    const std::string trajectory_path = dir + "/trajectory.txt";
+    const std::string rig_path = dir + "/rig.yaml";
+    StatusOr<Trajectory> trajectory = ReadTumTrajectory(trajectory_path);
+    if (!trajectory.ok()) return trajectory.status().WithContext("param dir");
+    if (trajectory->entries.empty()) {
+      return InvalidArgumentError(trajectory_path + ": no poses");
+    }
+    StatusOr<Rig> rig = ReadRigYaml(rig_path);
+    if (!rig.ok()) return rig.status().WithContext("param dir");
+    const std::string& sequence = p.GetString("dataset");
+    if (!sequence.empty()) {
+      DatasetOptions options;
+      options.stride = p.GetInt("dataset_stride");
+      StatusOr<std::unique_ptr<DatasetReader>> reader =
+          OpenDataset(sequence, options);
+      if (!reader.ok()) return reader.status().WithContext("param dataset");
+      RIR_RETURN_IF_ERROR(
+          CheckRigAgainst(*rig, (*reader)->rig(), rig_path, sequence));
+      RIR_RETURN_IF_ERROR(CheckPosesAgainst(*trajectory, **reader,
+                                            trajectory_path, sequence,
+                                            options.stride, ctx));
+    }
+    ctx.AddCounter("poses", static_cast<double>(trajectory->entries.size()));
+    RIR_RETURN_IF_ERROR(ctx.Emit("TRAJECTORY", std::move(trajectory).value()));
+    return ctx.Emit("CALIBRATED_RIG", std::move(rig).value());
+  }
+};
+
+}  // namespace
+
+Status RegisterReadSfm(NodeRegistry& registry) {
+  return registry.Register<ReadSfm>();
+}
+
+}  // namespace rir::annotation
