@@ -1,80 +1,155 @@
 #!/usr/bin/env bash
-# Memory of the panoramic SfM on a slice of the tea area (issue 5 goal: the
-# whole tea area, 21,407 rig frames = 85,628 images, with peak RSS <= 8 GB).
-# Renders the first FRAMES rig frames of `rir sim tea_area --phase train`
-# (640x480, the resolution of the kitchen benchmark), runs
-# graphs/train_sfm.yaml on them under GNU time, samples the RSS every 5 s,
-# and prints the peak RSS, the RSS per image and a LINEAR PROJECTION to the
-# paper's 85,628 images. The projection assumes memory grows linearly with
-# images (keypoints are held per image; pairs, and so BA residuals, grow
-# with images); it is a projection, not a measurement.
+# Panoramic SfM on the tea area rendered on the fly (issue 5 goal: the whole
+# tea area, 21,407 rig frames = 85,628 images at 640x480, must complete with
+# peak RSS <= 8 GB; the time is reported). Runs graphs/train_sfm_sim.yaml
+# (sim/RenderPlace -> sfm/Keypoints -> sfm/PanoramicSfm; no images on disk:
+# the place would be ~61 GB) under GNU time, then rir_eval_sfm on the truth
+# folder the graph writes.
 #
-#   tools/bench/sfm_tea.sh [FRAMES] [SEQUENCE_DIR] [OUT_DIR]
+#   tools/bench/sfm_tea.sh [FRAMES|all] [OUT]
+#   nohup tools/bench/sfm_tea.sh all /tmp/tea_full > /tmp/tea_full.log 2>&1 &
 #
-# FRAMES defaults to 250 (1,000 images). `rir sim` has no frame limit: the
-# render is stopped once its frames.txt (rewritten every 100 frames) lists
-# FRAMES frames, and the SfM reads frames 0..FRAMES-1 (frames.last).
-# Env: RIR_BUILD_DIR (default ./build), RIR_SFM_SET (extra --set words).
+# FRAMES: the first FRAMES rig frames of the training scan (default 250;
+# 0 or "all" = the whole place). OUT (default out/bench/tea_area_FRAMES_sim)
+# receives everything: the SfM result and truth/, run.log (rir run's stdout:
+# the per-node timing table), time.txt (GNU time -v), rss.log ("epoch_s
+# rss_kib" every 10 s), progress.log (every 10 s: elapsed, RSS, CPU seconds,
+# load average and the engine's progress line "done/total ticks, rate, ETA";
+# after the last tick the collector runs: "sfm: collector running"),
+# eval.json (rir_eval_sfm --pairs) and summary.txt (what is printed at the
+# end). `rir run` draws its progress line only when stdout is a terminal, so
+# the run is started under script(1), which gives it a pseudo-terminal.
+#
+# Env: RIR_BUILD_DIR (default ./build), RIR_BIN (rir binary, default
+# $RIR_BUILD_DIR/bin/rir), RIR_EVAL_SFM (default
+# $RIR_BUILD_DIR/plugins/sfm/rir_eval_sfm), RIR_PLUGIN_PATH (default
+# $RIR_BUILD_DIR/plugins), RIR_SFM_SET (extra --set words, e.g.
+# "threads=2 sfm.rig_check=false"), RIR_RUN_THREADS (engine threads, 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="${RIR_BUILD_DIR:-$ROOT/build}"
-FRAMES="${1:-250}"
-SEQ="${2:-$ROOT/out/bench/tea_area_640x480}"
-OUT="${3:-$ROOT/out/bench/tea_area_${FRAMES}_sfm}"
-RIR="$BUILD/bin/rir"
+ARG="${1:-250}"
+case "$ARG" in
+  all | 0) FRAMES=0 ;;
+  *[!0-9]* | '') echo "sfm_tea.sh: FRAMES must be a number or 'all', got '$ARG'" >&2; exit 2 ;;
+  *) FRAMES="$ARG" ;;
+esac
+NAME=$([ "$FRAMES" = 0 ] && echo all || echo "$FRAMES")
+OUT="${2:-$ROOT/out/bench/tea_area_${NAME}_sim}"
+RIR="${RIR_BIN:-$BUILD/bin/rir}"
+EVAL="${RIR_EVAL_SFM:-$BUILD/plugins/sfm/rir_eval_sfm}"
 export RIR_PLUGIN_PATH="${RIR_PLUGIN_PATH:-$BUILD/plugins}"
-[ -x "$RIR" ] || { echo "sfm_tea.sh: $RIR not found (build first)" >&2; exit 1; }
-
-listed() { [ -f "$SEQ/frames.txt" ] && grep -vc '^#' "$SEQ/frames.txt" || echo 0; }
-if [ "$(listed)" -lt "$FRAMES" ]; then
-  echo "-- rendering the first $FRAMES tea_area frames into $SEQ"
-  "$RIR" sim tea_area --phase train --out "$SEQ" --resolution 640x480 \
-    --overwrite > "$SEQ.render.log" 2>&1 &
-  render=$!
-  while kill -0 "$render" 2> /dev/null && [ "$(listed)" -lt "$FRAMES" ]; do
-    sleep 5
-  done
-  kill "$render" 2> /dev/null || true
-  wait "$render" 2> /dev/null || true
-  [ "$(listed)" -ge "$FRAMES" ] || { echo "render failed" >&2; exit 1; }
-fi
-
-mkdir -p "$OUT"
-echo "-- train_sfm on $FRAMES frames ($((FRAMES * 4)) images), load $(cut -d' ' -f1 /proc/loadavg)"
-# shellcheck disable=SC2086  # RIR_SFM_SET is a list of words on purpose
-/usr/bin/time -v -o "$OUT/time.txt" "$RIR" run "$ROOT/graphs/train_sfm.yaml" \
-  --threads 2 --set input="$SEQ" --set output="$OUT" \
-  --set frames.last=$((FRAMES - 1)) ${RIR_SFM_SET:-} > "$OUT/run.log" 2>&1 &
-timer=$!
-: > "$OUT/rss.log"
-while kill -0 "$timer" 2> /dev/null; do
-  pid=$(pgrep -P "$timer" | head -1 || true)
-  [ -n "$pid" ] && awk -v t="$(date +%s)" '/VmRSS/ {print t, $2}' \
-    "/proc/$pid/status" >> "$OUT/rss.log" 2> /dev/null || true
-  sleep 5
+for exe in "$RIR" "$EVAL"; do
+  [ -x "$exe" ] || { echo "sfm_tea.sh: $exe not found (build first)" >&2; exit 1; }
 done
-wait "$timer" || { cat "$OUT/run.log" >&2; exit 1; }
+command -v script > /dev/null || { echo "sfm_tea.sh: needs script(1) (util-linux)" >&2; exit 1; }
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+rm -f "$OUT/pid" "$OUT/progress.raw"
+: > "$OUT/rss.log"
+: > "$OUT/progress.log"
 
-python3 - "$OUT" "$((FRAMES * 4))" <<'EOF'
+sets=(--set place=tea_area --set resolution=640x480 --set max_frames="$FRAMES"
+      --set output="$OUT")
+# shellcheck disable=SC2206  # RIR_SFM_SET is a list of words on purpose
+for kv in ${RIR_SFM_SET:-}; do sets+=(--set "$kv"); done
+cmd=(/usr/bin/time -v -o "$OUT/time.txt" "$RIR" run "$ROOT/graphs/train_sfm_sim.yaml"
+     --threads "${RIR_RUN_THREADS:-2}" "${sets[@]}")
+printf -v quoted '%q ' "${cmd[@]}"
+load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+echo "-- train_sfm_sim on tea_area, max_frames=$FRAMES, load $load_start" | tee "$OUT/summary.txt"
+echo "   $quoted" >> "$OUT/summary.txt"
+# stdout (a pty: the timing table) -> run.log; stderr (progress line) ->
+# progress.raw. `exec` makes the shell's pid GNU time's; rir is its child.
+SHELL=/bin/bash script -qfec "echo \$\$ > '$OUT/pid'; exec $quoted 2> '$OUT/progress.raw'" \
+  /dev/null < /dev/null > "$OUT/run.log" 2>&1 &
+runner=$!
+start=$(date +%s)
+rir_pid=""
+while kill -0 "$runner" 2> /dev/null; do
+  if [ -z "$rir_pid" ] && [ -s "$OUT/pid" ]; then
+    rir_pid=$(pgrep -P "$(cat "$OUT/pid")" | head -1 || true)
+  fi
+  if [ -n "$rir_pid" ] && [ -r "/proc/$rir_pid/status" ]; then
+    now=$(date +%s)
+    rss=$(awk '/VmRSS/ {print $2}' "/proc/$rir_pid/status" 2> /dev/null || echo 0)
+    [ -n "$rss" ] && echo "$now $rss" >> "$OUT/rss.log"
+    # utime + stime of the process (fields 14, 15 in clock ticks).
+    cpu=$(awk -v hz="$(getconf CLK_TCK)" '{printf "%.0f", ($14 + $15) / hz}' \
+      "/proc/$rir_pid/stat" 2> /dev/null || echo "?")
+    line=$(tr '\r' '\n' < "$OUT/progress.raw" 2> /dev/null | grep -a 'ticks' | tail -1 |
+      sed 's/  */ /g' || true)
+    phase="$line"
+    # The line reads "done/total ticks ..."; once done == total, or the
+    # engine cleared the line (ESC[K, ProgressLine::Finish), the streams
+    # ended and the SfM collector runs.
+    if { [[ "$line" =~ ^\ ?([0-9]+)/([0-9]+)\ ticks ]] &&
+      [ "${BASH_REMATCH[1]}" = "${BASH_REMATCH[2]}" ]; } ||
+      tail -c 8 "$OUT/progress.raw" 2> /dev/null | grep -q $'\033\[K'; then
+      phase="streams done (last: $line); sfm: collector running"
+    fi
+    printf '%s elapsed %ds rss %d MiB cpu %ss load %s | %s\n' \
+      "$(date -u +%H:%M:%S)" $((now - start)) $((${rss:-0} / 1024)) "$cpu" \
+      "$(cut -d' ' -f1 /proc/loadavg)" "${phase:-starting}" >> "$OUT/progress.log"
+  fi
+  sleep 10
+done
+if ! wait "$runner"; then
+  echo "sfm_tea.sh: rir run failed; see $OUT/run.log, $OUT/progress.raw" >&2
+  tail -20 "$OUT/run.log" "$OUT/progress.raw" >&2 || true
+  exit 1
+fi
+tr -d '\r' < "$OUT/run.log" > "$OUT/run.log.tmp" && mv "$OUT/run.log.tmp" "$OUT/run.log"
+# A failed evaluation (e.g. a slice that never leaves its first stop: "ATE
+# alignment is undetermined") still leaves the other figures.
+"$EVAL" --pairs "$OUT/truth" "$OUT" > "$OUT/eval.json" 2> "$OUT/eval.err" ||
+  echo "   rir_eval_sfm failed: $(cat "$OUT/eval.err")" | tee -a "$OUT/summary.txt"
+echo "   load at the end $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUT/summary.txt"
+
+python3 - "$OUT" "$FRAMES" <<'EOF' | tee -a "$OUT/summary.txt"
 import json, re, sys
-out, images = sys.argv[1], int(sys.argv[2])
+out, limit = sys.argv[1], int(sys.argv[2])
 t = open(out + "/time.txt").read()
 rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", t).group(1))
 wall = t.split("Elapsed (wall clock) time (h:mm:ss or m:ss):")[1].split()[0]
 secs = 0.0
 for part in wall.split(":"):
     secs = secs * 60 + float(part)
-kp = json.load(open(out + "/run_report.json"))
-keypoints = next(n["counters"]["keypoints"] for n in kp["nodes"]
-                 if "keypoints" in n.get("counters", {}))
-print(f"images           {images}, {keypoints / images:.0f} lifted keypoints per image")
-print(f"wall time        {secs:.1f} s ({images / secs:.2f} images/s)")
+user = float(re.search(r"User time \(seconds\): ([\d.]+)", t).group(1))
+system = float(re.search(r"System time \(seconds\): ([\d.]+)", t).group(1))
+run = json.load(open(out + "/run_report.json"))
+try:
+    ev = json.load(open(out + "/eval.json"))
+except ValueError:
+    ev = {"placed_frames": "?", "frames": "?", "ate_rmse_m": float("nan")}
+frames = run["ticks"]
+images = 4 * frames
+print(f"frames           {frames} rig frames = {images} images (640x480)")
+print(f"wall time        {secs:.1f} s ({images / secs:.2f} images/s), "
+      f"CPU {user:.0f} s user + {system:.0f} s system")
 print(f"peak RSS         {rss_kb / 1024:.0f} MiB ({rss_kb / images:.0f} KiB per image)")
-full = 85628
-# Peak / images includes the fixed part (libraries, retained heap), so this
-# over-projects; two slice sizes give the slope (plugins/sfm/README.md).
-print(f"PROJECTION to {full} images (linear, fixed part included): peak RSS"
-      f" ~{rss_kb / images * full / 1024**2:.1f} GiB,"
-      f" wall ~{secs / images * full / 3600:.1f} h at this load (an underestimate:"
-      f" the loop search scores all image pairs, O(images^2))")
+print(f"placed           {ev['placed_frames']} / {ev['frames']}")
+print(f"ATE              base {100 * ev['ate_rmse_m']:.2f} cm, "
+      f"camera 0 {100 * ev.get('ate_camera0_rmse_m', float('nan')):.2f} cm")
+print("per node (engine run report; total_s = sum of call durations):")
+render = 0.0
+for n in run["nodes"]:
+    kp = n["counters"].get("keypoints")
+    extra = f", {kp / images:.0f} keypoints/image" if kp else ""
+    print(f"  {n['name']:12s} {n['type']:22s} calls {n['calls']:6d}  "
+          f"total {n['total_s']:9.1f} s  median {1e3 * n['median_s']:8.1f} ms{extra}")
+    if n["type"] == "sim/RenderPlace":
+        render = n["total_s"]
+stream = sum(n["total_s"] for n in run["nodes"]
+             if n["type"] in ("sim/RenderPlace", "sfm/Keypoints"))
+sfm = sum(n["total_s"] for n in run["nodes"] if n["type"] == "sfm/PanoramicSfm")
+print(f"renderer share   {100 * render / secs:.0f} % of the wall time; "
+      f"{100 * render / (stream + sfm):.0f} % of render + keypoints + sfm node time")
+full = 21407
+if limit != 0 and frames < full:
+    k = full / frames
+    print(f"LINEAR PROJECTION to {full} frames (x{k:.1f}; a projection, not a "
+          f"measurement): wall ~{secs * k / 3600:.1f} h at this load (an "
+          f"underestimate if any stage is super-linear, e.g. loop scoring), "
+          f"peak RSS ~{rss_kb * k / 1024**2:.1f} GiB (fixed part included)")
 EOF
