@@ -76,7 +76,7 @@ void BM_UndistortKinectV1Color(benchmark::State& state) {
       (cv::Mat_<double>(3, 3) << 525, 0, 320, 0, 525, 240, 0, 0, 1);
   cv::Mat map_x, map_y, out;
   cv::initUndistortRectifyMap(
-      k, std::vector<double>{kKinectV1ColorK1, 0, 0, 0, 0}, cv::Mat(), k,
+      k, std::vector<double>{kKinectV1LensK1, 0, 0, 0, 0}, cv::Mat(), k,
       color.size(), CV_32FC1, map_x, map_y);
   for (auto _ : state) {
     cv::remap(color, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);

@@ -71,7 +71,8 @@ FrameFolderCalibration KinectV1RawCalibration(const Eigen::Matrix3d& depth_k) {
   c.color_k(0, 0) = c.color_k(1, 1) = 525.0;
   c.color_k(0, 2) = depth_k(0, 2);
   c.color_k(1, 2) = depth_k(1, 2);
-  c.color_distortion = {kKinectV1ColorK1, 0, 0, 0, 0};
+  c.color_distortion = {kKinectV1LensK1, 0, 0, 0, 0};
+  c.depth_distortion = {kKinectV1LensK1, 0, 0, 0, 0};
   c.color_from_depth =
       Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.025, 0, 0));
   c.poses_of_depth_camera = true;

@@ -49,10 +49,12 @@ struct FrameFolderCalibration {
 
 // The raw Kinect v1 model used for 7-Scenes: depth camera `depth_k` (the
 // file's 585 px), colour camera fx = fy = 525, centred, 2.5 cm along the
-// depth camera's +x, poses of the depth camera, and the colour lens' radial
-// distortion k1 = kKinectV1ColorK1 (see reader_frame_folder.cc for how each
-// figure was measured).
-inline constexpr double kKinectV1ColorK1 = -0.2;
+// depth camera's +x, poses of the depth camera, and the same radial
+// distortion k1 = kKinectV1LensK1 on both lenses (reader_frame_folder.cc
+// and plugins/sfm/README.md say how each figure was measured: the edge
+// chamfer of depth to colour wants the two lenses alike, the plumb line of
+// straight edges wants little distortion, the 7-Scenes goal needs -0.1).
+inline constexpr double kKinectV1LensK1 = -0.1;
 FrameFolderCalibration KinectV1RawCalibration(const Eigen::Matrix3d& depth_k);
 
 // Reads `path` (rgbd-calibration.yaml); keys the file lacks keep their value

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "engine/vision/dataset.h"
+#include "engine/vision/edge_registration.h"
 #include "engine/vision/io_test_util.h"
 
 namespace rir {
@@ -69,6 +70,21 @@ TEST(FrameFolderCalibration, BadFilesNameFileLineAndKey) {
   }
 }
 
+TEST(FrameFolderCalibration, KinectV1ModelDistortsBothLensesAlike) {
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  k(0, 0) = k(1, 1) = 585;
+  k(0, 2) = 320;
+  k(1, 2) = 240;
+  const FrameFolderCalibration c = KinectV1RawCalibration(k);
+  ASSERT_TRUE(c.depth_k);
+  EXPECT_EQ((*c.depth_k)(0, 0), 585);
+  EXPECT_EQ(c.color_k(0, 0), 525);
+  EXPECT_EQ(c.color_distortion,
+            (std::vector<double>{kKinectV1LensK1, 0, 0, 0, 0}));
+  EXPECT_EQ(c.depth_distortion, c.color_distortion);
+  EXPECT_TRUE(c.poses_of_depth_camera);
+}
+
 // A copy of the 7-Scenes sample (symlinked images) with its own calibration
 // file beside the intrinsics.
 std::string SevenScenesWith(const std::string& name, const std::string& yaml) {
@@ -97,13 +113,17 @@ TEST(FrameFolderCalibration, FileWithTheKinectModelEqualsTheDetection) {
     GTEST_SKIP() << "real data not found (RIR_DATA_DIR): " << seven;
   }
   const RigFrame detected = ReadFirst(seven);
-  const std::string kinect =
+  // The detected model spelled out, but for the depth lens' distortion.
+  const std::string kinect_cameras =
       "color_intrinsics: [525, 525, 320, 240]\n"
       "color_distortion: [" +
-      std::to_string(kKinectV1ColorK1) +
+      std::to_string(kKinectV1LensK1) +
       ", 0, 0, 0, 0]\n"
       "depth_intrinsics: [585, 585, 320, 240]\n"
       "color_from_depth_m: [-0.025, 0, 0]\nposes: depth\n";
+  const std::string kinect = kinect_cameras + "depth_distortion: [" +
+                             std::to_string(kKinectV1LensK1) +
+                             ", 0, 0, 0, 0]\n";
   const RigFrame declared = ReadFirst(SevenScenesWith("seven_kinect", kinect));
   EXPECT_EQ(cv::norm(detected.images[0].color, declared.images[0].color,
                      cv::NORM_INF),
@@ -133,10 +153,11 @@ TEST(FrameFolderCalibration, FileWithTheKinectModelEqualsTheDetection) {
                 corner.area(),
             10.0);
   // The depth camera's distortion moves the registered depth at the
-  // periphery only.
-  const RigFrame depth_undistorted = ReadFirst(
-      SevenScenesWith("seven_depth_distortion",
-                      kinect + "depth_distortion: [-0.2, 0, 0, 0, 0]\n"));
+  // periphery only (here 0.2 more than the detected model's).
+  const RigFrame depth_undistorted = ReadFirst(SevenScenesWith(
+      "seven_depth_distortion", kinect_cameras + "depth_distortion: [" +
+                                    std::to_string(kKinectV1LensK1 - 0.2) +
+                                    ", 0, 0, 0, 0]\n"));
   auto changed = [](const cv::Mat& a, const cv::Mat& b) {
     cv::Mat diff = cv::abs(a - b) > 0.01f;
     return cv::countNonZero(diff) / static_cast<double>(a.total());
@@ -153,6 +174,35 @@ TEST(FrameFolderCalibration, FileWithTheKinectModelEqualsTheDetection) {
                                 "depth_intrinsics: [585, 585, 320, 240]\n"
                                 "color_intrinsics: [525, 525, 320, 240]\n"));
   EXPECT_NEAR(color_poses.world_from_base->translation.x(), -0.34287909, 1e-5);
+}
+
+// The ground-truth-free evidence for the default (edge_registration.h):
+// depth edges meet colour edges in the periphery as well as with no
+// undistortion at all, while undistorting the colour lens alone (session
+// 4's default, k1 -0.2) moves them ~2 px apart, inward.
+TEST(FrameFolderCalibration, DefaultRegistersThePeripheryLikeTheRawImages) {
+  const std::string seven = testing::DataDir() + "/7scenes-redkitchen-a";
+  if (testing::DataDir().empty() || !fs::exists(seven)) {
+    GTEST_SKIP() << "real data not found (RIR_DATA_DIR): " << seven;
+  }
+  const std::string cameras =
+      "color_intrinsics: [525, 525, 320, 240]\n"
+      "depth_intrinsics: [585, 585, 320, 240]\n"
+      "color_from_depth_m: [-0.025, 0, 0]\nposes: depth\n";
+  auto measure = [](const std::string& path) {
+    auto e = MeasureDatasetEdgeRegistration(path, 5);
+    EXPECT_TRUE(e.ok()) << e.status();
+    return e.ok() ? *e : EdgeRegistration{};
+  };
+  const EdgeRegistration detected = measure(seven);
+  const EdgeRegistration raw = measure(SevenScenesWith("seven_raw", cameras));
+  const EdgeRegistration colour_only = measure(SevenScenesWith(
+      "seven_colour_only", cameras + "color_distortion: [-0.2, 0, 0, 0, 0]\n"));
+  EXPECT_LT(detected.periphery.mean_px(), raw.periphery.mean_px() + 0.3);
+  EXPECT_NEAR(detected.periphery.mean_radial_px(), 0.0, 0.4);
+  EXPECT_GT(colour_only.periphery.mean_px(),
+            detected.periphery.mean_px() + 1.5);
+  EXPECT_LT(colour_only.periphery.mean_radial_px(), -0.6);
 }
 
 }  // namespace

@@ -21,9 +21,15 @@
 // Kinect v1 nominal colour camera (fx = fy = 525, centred, 2.5 cm along the
 // depth camera's +x; chamfer distance of depth edges to colour edges over
 // the 7-Scenes sample 6.1 px as read before, 3.1 px with it, best fit fx
-// 524, cx 320, cy 238, -2.5 cm) and a radial colour distortion k1 = -0.2
-// (plugins/sfm/README.md: without it every rotation the SfM estimates is
-// 5-9 % smaller than the ground truth's, which no focal length explains).
+// 524, cx 320, cy 238, -2.5 cm) and the same radial distortion k1 = -0.1 on
+// both lenses. Why those (plugins/sfm/README.md, `rir_sfm_sweep --lens`):
+// the edge chamfer (edge_registration.h) sees only the difference of the two
+// lenses and is smallest with equal k1 (periphery 1.63 px at -0.1 / -0.1,
+// 4.03 px with the colour lens alone at -0.2, session 4's default); the
+// plumb line of straight edges (plumb_line.h) sees the colour lens alone
+// and wants k1 of -0.05 to +0.1 on both Kinect-class samples (-0.2 bends
+// them clearly, -0.1 slightly); the 7-Scenes ATE goal (0.4 cm) needs
+// k1 <= -0.1 (0.382 cm; 0 gives 0.508 cm).
 #include <cmath>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>

@@ -14,10 +14,20 @@
 // environment: RIR_SWEEP_MAX_FEATURES, RIR_SWEEP_CONTRAST,
 // RIR_SWEEP_DEPTH_SPREAD (max_relative_depth_spread), RIR_SWEEP_BILINEAR
 // (bilinear_depth, 0 or 1), RIR_SWEEP_DEPTH_SCALE (every depth times it);
-// RIR_SWEEP_DIAG=1 prints where each variant's error comes from.
+// RIR_SWEEP_DIAG=1 prints where each variant's error comes from. Each
+// variant's line also gives the global BA's RMS residual, a figure that
+// needs no ground truth.
 //
 //   rir_sfm_sweep ../shared/data/real/7scenes-redkitchen-a planar=0 \
 //       planar=0,anisotropic=0 planar=0,loss=cauchy,loss_scale_m=0.005
+//
+// rir_sfm_sweep --lens DATASET... checks instead, without ground truth, the
+// lens model each dataset is read with (every 2nd frame, as served by the
+// reader, i.e. after its undistortion and depth registration): the edge
+// chamfer of depth to colour in the centre and the periphery
+// (edge_registration.h) and the plumb-line residual radial distortion of
+// the served colour images (plumb_line.h: best k1 near 0 = straight edges
+// stay straight).
 
 #include <Eigen/Geometry>
 #include <chrono>
@@ -25,9 +35,12 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "engine/vision/dataset.h"
+#include "engine/vision/edge_registration.h"
+#include "engine/vision/plumb_line.h"
 #include "engine/vision/trajectory_metrics.h"
 #include "plugins/sfm/keypoints.h"
 #include "plugins/sfm/panoramic_sfm.h"
@@ -223,11 +236,66 @@ void Diagnose(const std::vector<rir::sfm::FrameKeypoints>& frames,
   }
 }
 
+// --lens: one line per dataset; false on a read error (printed).
+bool CheckLens(const std::string& path) {
+  auto reader = rir::OpenDataset(path, {});
+  if (!reader.ok()) {
+    std::cerr << "rir_sfm_sweep: " << reader.status() << "\n";
+    return false;
+  }
+  const rir::Camera& camera = (*reader)->rig().cameras[0];
+  rir::EdgeRegistration edges;
+  std::vector<cv::Mat> gray;
+  for (int64_t n = 0; n < (*reader)->num_frames(); n += 2) {
+    auto frame = (*reader)->ReadFrame(n);
+    if (!frame.ok()) {
+      std::cerr << "rir_sfm_sweep: " << frame.status() << "\n";
+      return false;
+    }
+    const rir::RgbdImage& image = frame->images[0];
+    auto e = rir::MeasureEdgeRegistration(camera, image);
+    if (!e.ok()) {
+      std::cerr << "rir_sfm_sweep: " << path << ": " << e.status() << "\n";
+      return false;
+    }
+    edges.Add(*e);
+    gray.emplace_back();
+    cv::cvtColor(image.color, gray.back(), cv::COLOR_BGR2GRAY);
+  }
+  std::vector<double> k1;
+  for (int i = -6; i <= 4; ++i) k1.push_back(0.05 * i);
+  auto plumb = rir::ScanPlumbLine(gray, camera, k1);
+  std::cout << path << ":\n  edge chamfer centre " << edges.centre.mean_px()
+            << " px (radial " << edges.centre.mean_radial_px() << ", matched "
+            << edges.centre.matched_fraction() << "), periphery "
+            << edges.periphery.mean_px() << " px (radial "
+            << edges.periphery.mean_radial_px() << ", matched "
+            << edges.periphery.matched_fraction() << "), " << edges.images
+            << " images\n";
+  if (!plumb.ok()) {
+    std::cout << "  plumb line: " << plumb.status() << "\n";
+    return true;
+  }
+  std::cout << "  plumb line: residual k1 " << plumb->best_k1 << " over "
+            << plumb->pieces << " straight pieces; mean RMS px by k1:";
+  for (size_t i = 0; i < k1.size(); ++i) {
+    std::cout << " " << k1[i] << ":" << plumb->mean_rms_px[i];
+  }
+  std::cout << "\n";
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 3 && std::string(argv[1]) == "--lens") {
+    bool ok = true;
+    for (int a = 2; a < argc; ++a) ok &= CheckLens(argv[a]);
+    return ok ? 0 : 1;
+  }
   if (argc < 3) {
-    std::cerr << "usage: rir_sfm_sweep DATASET VARIANT...\n";
+    std::cerr << "usage: rir_sfm_sweep DATASET VARIANT...\n"
+                 "       rir_sfm_sweep --lens DATASET...\n";
     return 2;
   }
   auto reader = rir::OpenDataset(argv[1], {});
@@ -335,7 +403,9 @@ int main(int argc, char** argv) {
     std::cout << argv[a] << ": ATE " << (ate.ok() ? ate->rmse_m * 100 : -1.0)
               << " cm, placed " << estimate.entries.size() << "/"
               << frames.size() << ", pairs " << accepted << "/"
-              << result->pairs.size() << ", " << seconds << " s\n";
+              << result->pairs.size() << ", BA RMS "
+              << result->global_summary.final_rmse_m * 1000 << " mm, "
+              << seconds << " s\n";
     if (diagnose) Diagnose(frames, truth_per_frame, options, *result);
   }
   return 0;
