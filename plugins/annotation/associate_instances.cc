@@ -18,10 +18,12 @@
 //                     b: b's pixels looked up in a (label_lookup.h) or a
 //                     forward-warped into b (warp.h; session 3, ablation)
 //          path (path, default "") folder for local_to_global.yaml
-//          min_pixels_image_area_px (px, default 0) the image area
-//                     min_pixels is stated for: the threshold is
-//                     min_pixels x (the pair's image area / this); 0 keeps
-//                     min_pixels as pixels at any resolution
+//          min_pixels_image_area_px (px, default 307200 = 640x480, the
+//                     paper's images) the image area min_pixels is stated
+//                     for: the threshold is min_pixels x (the pair's image
+//                     area / this), 12.5 px at 320x240; 0 keeps min_pixels
+//                     as pixels at any resolution (the paper's rule taken
+//                     literally)
 //          truth_report (path, default "") with ground truth, a YAML list of
 //                     the polygons not associated and why
 // Counters (run report): global_instances, accepted_pairs and, when the
@@ -118,7 +120,7 @@ class AssociateInstances : public Node {
                   "lookup: b's points looked up in a; splat: forward warp "
                   "of a into b (ablation)");
     c.params
-        .Int("min_pixels_image_area_px", 0,
+        .Int("min_pixels_image_area_px", 640 * 480,
              "image area min_pixels is stated for (the paper's 640x480: "
              "307200); the threshold scales with the image's area; 0: "
              "min_pixels as is")

@@ -198,6 +198,53 @@ TEST_F(AssociationTest, TruthCountersReportTheTrap) {
   }
 }
 
+// The paper's 50 px are pixels of its 640x480 images; these test images are
+// 160x120. A mug of 7 x 7 x 10 cm (about 4 x 6 px, drawn since the
+// annotator here draws regions from 10 px) cannot co-occur on 50 px. Scaled
+// to the image area (the default, 50 x 19200 / 307200 = 3.1 px) its two
+// polygons are linked; taken literally (min_pixels_image_area_px: 0) they
+// stay apart, and the node says why. Neither merges an object.
+TEST_F(AssociationTest, MinPixelsScalesWithTheImageArea) {
+  boxes_[2] = Box{{1.9, 0.6, 0.5}, {1.97, 0.67, 0.6}, 3, {30, 30, 30}};
+  for (RigFrame& f : frames_) {
+    f = RenderFrame(boxes_, rig_, *f.world_from_base, f.tick);
+  }
+  NodeRunner annotate(
+      "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 5], "
+      "min_area_px: 10}");
+  Feed(annotate);
+  annotate.SetSide("TRUTH", Packet::Make(Truth()));
+  ASSERT_TRUE(annotate.Run().ok());
+  const Packet set = annotate.Outputs("ANNOTATIONS").at(0);
+  std::map<std::string, std::map<std::string, double>> counters;
+  for (const char* params :
+       {"", "min_pixels_image_area_px: 0", "min_pixels_image_area_px: 19200"}) {
+    NodeRunner runner(std::string("type: annotation/AssociateInstances\n"
+                                  "params: {") +
+                      params + "}");
+    ASSERT_TRUE(runner.status().ok()) << runner.status();
+    Feed(runner);
+    runner.SetSide("ANNOTATIONS", set);
+    ASSERT_TRUE(runner.Run().ok());
+    counters[params] = runner.counters();
+    const InstanceAssociation a =
+        *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>().value();
+    for (const auto& [global, truths] :
+         TruthPerGlobal(*set.Get<AnnotationSet>().value(), a)) {
+      EXPECT_EQ(truths.size(), 1u) << params << ": global " << global;
+    }
+  }
+  const auto& scaled = counters[""];
+  const auto& literal = counters["min_pixels_image_area_px: 0"];
+  EXPECT_EQ(scaled.at("truth_unassociated_polygons"), 0);
+  EXPECT_EQ(scaled.at("global_instances"), 4);
+  EXPECT_EQ(literal.at("truth_unassociated_below_min_pixels"), 2);  // mug
+  EXPECT_EQ(literal.at("truth_unassociated_polygons"), 2);
+  EXPECT_EQ(literal.at("global_instances"), 5);
+  // At the reference area the threshold is min_pixels itself.
+  EXPECT_EQ(counters["min_pixels_image_area_px: 19200"], literal);
+}
+
 TEST_F(AssociationTest, PropagationIsPreciseWithExactPoses) {
   const AnnotationSet set = Annotate();
   NodeRunner assoc("type: annotation/AssociateInstances");

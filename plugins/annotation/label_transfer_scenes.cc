@@ -116,7 +116,9 @@ std::vector<TransferPair> TransferPairs(std::vector<std::string>* errors) {
     std::string path;
     while (std::getline(list, path, ',')) {
       if (path.empty()) continue;
-      add(path, std::filesystem::path(path).filename().string(), 30, 33);
+      const std::string scene = std::filesystem::path(path).filename();
+      add(path, scene + "-next", 30, 31);
+      add(path, scene + "-3rd", 30, 33);
     }
   }
   return pairs;

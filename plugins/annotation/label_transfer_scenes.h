@@ -29,10 +29,13 @@ struct TransferPair {
 //    apart, exact depth, always;
 //  - "apc/640x480": the real APC scene's views 0 -> 1 (registered depth with
 //    one valid pixel in four), when RIR_DATA_DIR holds it;
-//  - "<folder name>/<W>x<H>" per rig sequence in RIR_ANNOT_BENCH_SEQS
-//    (comma-separated; the simulator's renders): camera 0 of frame 30 ->
-//    camera 0 of frame 33 (the next frame at stride 3), ground-truth poses
-//    and labels.
+//  - "<folder name>-next/<W>x<H>" and "<folder name>-3rd/<W>x<H>" per rig
+//    sequence in RIR_ANNOT_BENCH_SEQS (comma-separated; the simulator's
+//    renders): camera 0 of frame 30 -> camera 0 of frame 31 (most pixels
+//    overlap) and of frame 33 (the next frame at stride 3; in the
+//    simulator's rotating scan it sees none of frame 30's surfaces, as most
+//    annotated views do not see a given target), ground-truth poses and
+//    labels.
 // Sources that are named but cannot be read are skipped with a message in
 // `errors`.
 std::vector<TransferPair> TransferPairs(std::vector<std::string>* errors);
