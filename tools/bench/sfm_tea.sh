@@ -121,7 +121,7 @@ run = json.load(open(out + "/run_report.json"))
 try:
     ev = json.load(open(out + "/eval.json"))
 except ValueError:
-    ev = {"placed_frames": "?", "frames": "?", "ate_rmse_m": float("nan")}
+    ev = {"placed_frames": "?", "frames": "?"}
 frames = run["ticks"]
 images = 4 * frames
 print(f"frames           {frames} rig frames = {images} images (640x480)")
@@ -129,8 +129,12 @@ print(f"wall time        {secs:.1f} s ({images / secs:.2f} images/s), "
       f"CPU {user:.0f} s user + {system:.0f} s system")
 print(f"peak RSS         {rss_kb / 1024:.0f} MiB ({rss_kb / images:.0f} KiB per image)")
 print(f"placed           {ev['placed_frames']} / {ev['frames']}")
-print(f"ATE              base {100 * ev['ate_rmse_m']:.2f} cm, "
-      f"camera 0 {100 * ev.get('ate_camera0_rmse_m', float('nan')):.2f} cm")
+cm = lambda key: (f"{100 * ev[key]:.2f} cm" if key in ev else "n/a")
+base = cm("ate_rmse_m") if "ate_rmse_m" in ev else f"n/a ({ev.get('ate_error', '')})"
+print(f"ATE RMSE         camera 0 {cm('ate_camera0_rmse_m')} (max "
+      f"{cm('ate_camera0_max_m')}), base {base}")
+if "pairs" in ev:
+    print(f"pairs            {ev['pairs'].get('false_kept', '?')} false pairs kept")
 print("per node (engine run report; total_s = sum of call durations):")
 render = 0.0
 for n in run["nodes"]:
@@ -143,13 +147,33 @@ for n in run["nodes"]:
 stream = sum(n["total_s"] for n in run["nodes"]
              if n["type"] in ("sim/RenderPlace", "sfm/Keypoints"))
 sfm = sum(n["total_s"] for n in run["nodes"] if n["type"] == "sfm/PanoramicSfm")
-print(f"renderer share   {100 * render / secs:.0f} % of the wall time; "
-      f"{100 * render / (stream + sfm):.0f} % of render + keypoints + sfm node time")
+# Node times are wall time per call summed; render and keypoints overlap,
+# so the share is of the summed node time, not of the run's wall time.
+print(f"renderer share   {100 * render / (stream + sfm):.0f} % of the summed node "
+      f"time of render + keypoints + sfm ({render:.0f} of {stream + sfm:.0f} s)")
+try:
+    stages = json.load(open(out + "/report.json")).get("time_s", {})
+    print("sfm stages       " + ", ".join(f"{k} {v:.1f} s" for k, v in stages.items()))
+except (OSError, ValueError):
+    pass
+# The fixed part of the memory (libraries, the place's scene and textures)
+# is the RSS when the first tick is done, read from progress.log.
+fixed_mib = None
+for row in open(out + "/progress.log"):
+    m = re.search(r"rss (\d+) MiB .*\| (\d+)/\d+ ticks", row)
+    if m and int(m.group(2)) > 0:
+        fixed_mib = int(m.group(1))
+        break
 full = 21407
 if limit != 0 and frames < full:
     k = full / frames
-    print(f"LINEAR PROJECTION to {full} frames (x{k:.1f}; a projection, not a "
-          f"measurement): wall ~{secs * k / 3600:.1f} h at this load (an "
-          f"underestimate if any stage is super-linear, e.g. loop scoring), "
-          f"peak RSS ~{rss_kb * k / 1024**2:.1f} GiB (fixed part included)")
+    peak_mib = rss_kb / 1024
+    line = (f"LINEAR PROJECTION to {full} frames (x{k:.1f}; a projection, not a "
+            f"measurement): wall ~{secs * k / 3600:.1f} h at this load (an "
+            f"underestimate if any stage is super-linear, e.g. loop scoring); "
+            f"peak RSS ~{peak_mib * k / 1024:.1f} GiB scaling all of it")
+    if fixed_mib is not None and fixed_mib < peak_mib:
+        line += (f", ~{(fixed_mib + (peak_mib - fixed_mib) * k) / 1024:.1f} GiB "
+                 f"scaling only what came after the first tick ({fixed_mib} MiB)")
+    print(line)
 EOF
