@@ -34,7 +34,7 @@ nodes:
   - name: frames
     type: sources/RigSequence
     outputs: {FRAMES: frames, RIG: nominal_rig, INSTANCES: gt_instances}
-    params: {path: "${input}", stride: "${stride}"}
+    params: {path: "${input}", stride: "${stride}", labels: false}
   - name: keypoints
     type: sfm/Keypoints
     inputs: {FRAMES: frames, RIG: nominal_rig}

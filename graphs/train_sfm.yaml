@@ -17,7 +17,7 @@ nodes:
   - name: frames
     type: sources/RigSequence
     outputs: {FRAMES: rig_frames, RIG: rig}
-    params: {path: "${input}"}
+    params: {path: "${input}", labels: false}
   - name: keypoints
     type: sfm/Keypoints
     inputs: {FRAMES: rig_frames, RIG: rig}

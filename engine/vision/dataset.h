@@ -41,6 +41,11 @@ struct DatasetOptions {
   int64_t stride = 1;  // take every stride-th frame, >= 1
   // Camera names to keep, in this order; empty = all cameras of the rig.
   std::vector<std::string> cameras;
+  // Decode the ground-truth label maps (RigFrame::labels). false leaves
+  // every label map empty (nullopt) for stages that never look at them
+  // (SfM): a third of a rig sequence's PNG decoding. ground_truth().labels
+  // still says whether the dataset has them.
+  bool labels = true;
 };
 
 // Which ground truth the dataset carries.

@@ -185,6 +185,25 @@ TEST(ApcReader, ReadsViewsDecodesDepthAndLabels) {
   ExpectDepthRange(f0.images[0].depth, 0.05, 3.0);
 }
 
+TEST(ApcReader, LabelsOffSkipsOnlyTheLabelMaps) {
+  REQUIRE_DATA("apc2016-shelf-scene0000/scene-0000");
+  DatasetOptions options;
+  options.labels = false;
+  auto without = OpenDataset(data_path, options);
+  auto with = OpenDataset(data_path, {});
+  ASSERT_TRUE(without.ok()) << without.status();
+  ASSERT_TRUE(with.ok()) << with.status();
+  // The dataset still says it has labels; the frames just do not carry them.
+  EXPECT_TRUE((*without)->ground_truth().labels);
+  const RigFrame a = (*without)->ReadFrame(3).value();
+  const RigFrame b = (*with)->ReadFrame(3).value();
+  ASSERT_EQ(a.labels.size(), 1u);
+  EXPECT_FALSE(a.labels[0].has_value());
+  ASSERT_TRUE(b.labels[0].has_value());
+  EXPECT_EQ(cv::norm(a.images[0].color, b.images[0].color, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a.images[0].depth, b.images[0].depth, cv::NORM_INF), 0);
+}
+
 TEST(ApcReader, DepthWarpsFromView0ToView2OnlyWithBitRotation) {
   REQUIRE_DATA("apc2016-shelf-scene0000/scene-0000");
   auto reader = OpenDataset(data_path, {});

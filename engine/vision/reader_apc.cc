@@ -102,6 +102,7 @@ class ApcReader : public DatasetReader {
 
   Status Open(const std::string& path, const DatasetOptions& options) {
     path_ = path;
+    read_labels_ = options.labels;
     std::error_code ec;
     if (!fs::is_directory(path, ec)) {
       return NotFoundError(path + ": no such APC scene folder");
@@ -172,7 +173,7 @@ class ApcReader : public DatasetReader {
     const std::string segm =
         path_ + "/segm/" + fs::path(stem).filename().string() + ".segm.png";
     std::error_code ec;
-    if (ground_truth_.labels && fs::exists(segm, ec)) {
+    if (read_labels_ && ground_truth_.labels && fs::exists(segm, ec)) {
       RIR_ASSIGN_OR_RETURN(cv::Mat values, ReadLabelImage(segm, size));
       RIR_ASSIGN_OR_RETURN(cv::Mat ids, decoder_->Decode(values, segm));
       labels = LabelMap{ids};
@@ -183,6 +184,7 @@ class ApcReader : public DatasetReader {
 
  private:
   CamInfo info_;
+  bool read_labels_ = true;  // DatasetOptions::labels
   std::vector<NumberedFile> color_;
   std::optional<ApcLabelDecoder> decoder_;  // set by Open
 };

@@ -21,6 +21,7 @@ class RigSequenceReader : public DatasetReader {
 
   Status Open(const std::string& path, const DatasetOptions& options) {
     path_ = path;
+    read_labels_ = options.labels;
     std::error_code ec;
     if (!fs::is_directory(path, ec)) {
       return NotFoundError(path + ": no such rig sequence folder");
@@ -90,7 +91,7 @@ class RigSequenceReader : public DatasetReader {
       std::optional<LabelMap> labels;
       const std::string label_path = path_ + "/labels/" + cam.name + "/" + stem;
       std::error_code ec;
-      if (ground_truth_.labels && fs::exists(label_path, ec)) {
+      if (read_labels_ && ground_truth_.labels && fs::exists(label_path, ec)) {
         RIR_ASSIGN_OR_RETURN(cv::Mat ids, ReadLabelImage(label_path, size));
         labels = LabelMap{ids};
       }
@@ -141,6 +142,7 @@ class RigSequenceReader : public DatasetReader {
   }
 
   Rig full_rig_;
+  bool read_labels_ = true;  // DatasetOptions::labels
   std::optional<Rig> full_true_rig_;
   std::vector<int64_t> ticks_;
   std::vector<double> stamps_;

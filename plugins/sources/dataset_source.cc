@@ -26,6 +26,9 @@ NodeContract DatasetSource::MakeContract(const std::string& type,
       .Units("frames");
   c.params.StringList("cameras", {},
                       "camera names to keep, in this order (empty = all)");
+  c.params.Bool("labels", true,
+                "decode ground-truth label maps (false: frames carry none; "
+                "for stages that never use them, e.g. SfM)");
   return c;
 }
 
@@ -35,6 +38,7 @@ Status DatasetSource::Open(NodeContext& ctx) {
   options.last = ctx.params().GetInt("last");
   options.stride = ctx.params().GetInt("stride");
   options.cameras = ctx.params().GetStrings("cameras");
+  options.labels = ctx.params().GetBool("labels");
   StatusOr<std::unique_ptr<DatasetReader>> reader =
       OpenDataset(ctx.params().GetString("path"), options, format_);
   if (!reader.ok()) return reader.status().WithContext("param path");

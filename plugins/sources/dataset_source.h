@@ -10,7 +10,8 @@
 //          INSTANCES   (side, rir.InstanceTable) when the dataset has one
 //          GROUNDTRUTH (side, rir.Trajectory) world_from_base of the
 //                      selected frames that have a ground-truth pose
-// Params:  path (path, required), first, last, stride (frames), cameras.
+// Params:  path (path, required), first, last, stride (frames), cameras,
+//          labels (false: skip decoding label maps).
 
 #include <memory>
 #include <string>
