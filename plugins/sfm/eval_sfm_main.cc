@@ -16,7 +16,10 @@
 // 1 cm in a direction that turns with the robot, which no rigid alignment
 // removes. So the camera-0 trajectory (world_from_base * base_from_cam0,
 // truth with the true rig) is reported too: `ate_camera0_rmse_m`, the
-// gauge-free accuracy of the reconstruction.
+// gauge-free accuracy of the reconstruction. When the base ATE is
+// undetermined (base positions on one line, e.g. the first stops of a
+// training scan) but the camera-0 one is not, `ate_error` says why and the
+// rest is reported.
 //
 // --pairs adds `pairs`: every pair the run aligned (report.json
 // aligned_pairs) against the truth, false ones (> 5 cm or > 2 deg) counted
@@ -99,15 +102,25 @@ int main(int argc, char** argv) {
   j["frames"] = (*reader)->num_frames();
   j["placed_frames"] = estimate->entries.size();
   auto ate = rir::ComputeAte(truth, *estimate);
-  if (!ate.ok()) return Fail(ate.status());
-  j["ate_rmse_m"] = ate->rmse_m;
-  j["ate_max_m"] = ate->max_m;
+  const bool has_true_rig = (*reader)->ground_truth().true_rig;
+  if (ate.ok()) {
+    j["ate_rmse_m"] = ate->rmse_m;
+    j["ate_max_m"] = ate->max_m;
+  } else if (has_true_rig) {
+    // The base positions of a short slice of a training scan (one straight
+    // sweep of stops) lie on a line, which leaves the alignment's roll about
+    // it free; the camera-0 positions circle each stop, so the camera-0 ATE
+    // below still holds. Report why the base ATE is missing instead.
+    j["ate_error"] = ate.status().ToString();
+  } else {
+    return Fail(ate.status());
+  }
   auto rpe = rir::ComputeRpe(truth, *estimate);
   if (rpe.ok()) {
     j["rpe_translation_rmse_m"] = rpe->translation_rmse_m;
     j["rpe_rotation_rmse_deg"] = rpe->rotation_rmse_deg;
   }
-  if ((*reader)->ground_truth().true_rig) {
+  if (has_true_rig) {
     auto rig = rir::ReadRigYaml(dir + "/rig.yaml");
     if (!rig.ok()) return Fail(rig.status());
     j["extrinsics_calibrated"] = RigErrors(*rig, (*reader)->true_rig());

@@ -112,5 +112,31 @@ TEST_F(SfmSimGraphTest, EvalFromTheTruthFolderGivesAnAccurateTrajectory) {
   EXPECT_LT(calibrated_deg, 0.7 * nominal_deg) << eval.out;
 }
 
+// The first stop of a training scan: every base position is the same point,
+// so the base ATE alignment is undetermined; rir_eval_sfm says so and still
+// reports the camera-0 ATE (camera 0 circles the stop).
+TEST(SfmSimGraphOneStopTest,
+     EvalReportsCameraZeroAteWhenTheBaseOneIsUndetermined) {
+  const std::string out = cli_test::MakeTempDir("rir_sfm_sim_stop");
+  const cli_test::RunResult run = RunRir(
+      {"run", std::string(RIR_GRAPH_DIR) + "/train_sfm_sim.yaml", "--threads",
+       "2", "--set", "place=demo", "--set", "resolution=320x240", "--set",
+       "max_frames=12", "--set", "output=" + out});
+  ASSERT_EQ(run.exit_code, 0) << run.command << "\n" << run.out << run.err;
+  const cli_test::RunResult eval =
+      RunProgram(RIR_EVAL_SFM_BINARY, {out + "/truth", out});
+  ASSERT_EQ(eval.exit_code, 0) << eval.command << "\n" << eval.err;
+  const auto j = nlohmann::json::parse(eval.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << eval.out;
+  EXPECT_FALSE(j.contains("ate_rmse_m")) << eval.out;
+  EXPECT_NE(j.value("ate_error", "").find("undetermined"), std::string::npos)
+      << eval.out;
+  // Measured: 12 of 12 placed, camera-0 ATE 1.28 cm (rotation in place only).
+  EXPECT_EQ(j.value("placed_frames", 0), 12) << eval.out;
+  EXPECT_LT(j.value("ate_camera0_rmse_m", 1.0), 0.04) << eval.out;
+  std::error_code ec;
+  fs::remove_all(out, ec);
+}
+
 }  // namespace
 }  // namespace rir
