@@ -11,7 +11,8 @@ target_compile_definitions(annotation_eval_propagation_test PRIVATE
   RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
 
 # The demo place through graphs/train.yaml, checked by a validator of place
-# directories that uses no rir code (place_validator.h).
+# directories that uses no rir code (place_validator.h), and
+# graphs/train_from_sfm.yaml on its sfm/ folder (same labels and metrics).
 rir_test(annotation_place_directory_test
          SOURCES place_directory_test.cc place_validator.cc
          DEPS yaml-cpp ${OpenCV_LIBS} LABELS integration)

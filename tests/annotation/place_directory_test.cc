@@ -1,14 +1,20 @@
 // The demo place through graphs/train.yaml (SfM poses) yields a place
 // directory that the rir-independent validator accepts; the validator in
 // turn rejects directories with a missing, inconsistent or corrupt file.
-// Small and fast: 320x240, every 3rd frame of the demo scan.
+// graphs/train_from_sfm.yaml on train.yaml's own sfm/ folder gives the same
+// label maps and metrics without running SfM. Small and fast: 320x240,
+// every 3rd frame of the demo scan.
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "tests/annotation/place_validator.h"
 
@@ -21,6 +27,22 @@ std::string Joined(const std::vector<std::string>& problems) {
   std::string out;
   for (const std::string& p : problems) out += "\n  " + p;
   return out;
+}
+
+std::string FileText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// `rir run GRAPH` with the args; the exit status, the log in `log`.
+int RunGraph(const std::string& graph, const std::string& args,
+             const fs::path& log) {
+  const std::string cmd = std::string(RIR_ANNOT_BINARY) + " run " +
+                          RIR_SOURCE_DIR + "/graphs/" + graph + " " + args +
+                          " > " + log.string() + " 2>&1";
+  return std::system(cmd.c_str());
 }
 
 bool Mentions(const std::vector<std::string>& problems,
@@ -90,6 +112,62 @@ TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
                           (root_ / "export.log").string() + " 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_FALSE(fs::is_empty(bundle));
+}
+
+// The SfM run's poses and rig read back (annotation/ReadSfm) instead of
+// running SfM: every label map and the whole metric are those of
+// train.yaml; a broken SfM folder stops the run naming the file.
+TEST_F(PlaceDirectoryTest, TrainFromSfmReproducesTrainYaml) {
+  const fs::path place = root_ / "place";
+  const fs::path again = root_ / "from_sfm";
+  const std::string args = "--set input=" + (root_ / "seq").string() +
+                           " --set sfm=" + (place / "sfm").string() +
+                           " --set output=" + again.string();
+  ASSERT_EQ(RunGraph("train_from_sfm.yaml", args, root_ / "from_sfm.log"), 0)
+      << FileText(root_ / "from_sfm.log");
+  const auto problems = ValidatePlaceDirectory(
+      again.string(), {{"rig", "trajectory", "selection", "annotations",
+                        "instances", "labels", "local_to_global", "top_view"}});
+  EXPECT_TRUE(problems.empty()) << Joined(problems);
+  const auto metrics = [](const fs::path& dir) {
+    return nlohmann::json::parse(FileText(dir / "label_metrics.json"));
+  };
+  EXPECT_EQ(metrics(again)["place"], metrics(place)["place"]);
+  EXPECT_EQ(metrics(again)["images"], metrics(place)["images"]);
+  // The same views in the same order. Coverage counts may differ by a
+  // voxel: trajectory.txt keeps 9 decimals, and on the demo one of ~820k
+  // fused points lands in the next 1 cm voxel.
+  const auto views = [](const fs::path& dir) {
+    std::vector<std::string> out;
+    std::istringstream in(FileText(dir / "selection.yaml"));
+    for (std::string line; std::getline(in, line);) {
+      const size_t at = line.find("image: ");
+      if (at != std::string::npos) out.push_back(line.substr(at, 19));
+    }
+    return out;
+  };
+  EXPECT_EQ(views(again), views(place));
+  EXPECT_FALSE(views(place).empty());
+  int64_t maps = 0;
+  for (const auto& f : fs::recursive_directory_iterator(place / "labels")) {
+    if (!f.is_regular_file()) continue;
+    const fs::path rel = fs::relative(f.path(), place);
+    ASSERT_TRUE(fs::exists(again / rel)) << rel;
+    EXPECT_EQ(FileText(again / rel), FileText(f.path())) << rel;
+    ++maps;
+  }
+  EXPECT_GT(maps, 0);
+
+  const fs::path broken = root_ / "sfm_without_rig";
+  fs::create_directories(broken);
+  fs::copy_file(place / "sfm" / "trajectory.txt", broken / "trajectory.txt");
+  const std::string bad_args = "--set input=" + (root_ / "seq").string() +
+                               " --set sfm=" + broken.string() +
+                               " --set output=" + (root_ / "bad").string();
+  EXPECT_NE(RunGraph("train_from_sfm.yaml", bad_args, root_ / "bad.log"), 0);
+  const std::string log = FileText(root_ / "bad.log");
+  EXPECT_NE(log.find((broken / "rig.yaml").string() + ": "), std::string::npos)
+      << log;
 }
 
 TEST_F(PlaceDirectoryTest, MissingManifestIsNamed) {
