@@ -3,8 +3,8 @@
 # benchmarks and the plugin module link the same code; Ceres stays private
 # to its .cc files.
 add_library(rir_sfm_core STATIC
-  bundle_adjustment.cc depth_check.cc keypoints.cc pair_checks.cc
-  panoramic_sfm.cc sfm_report.cc vocabulary.cc)
+  bundle_adjustment.cc depth_check.cc keypoints.cc loop_search.cc
+  pair_checks.cc panoramic_sfm.cc sfm_adjust.cc sfm_report.cc vocabulary.cc)
 target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
 
 # Synthetic scenes with known ground truth, for tests and benchmarks only.
@@ -40,7 +40,11 @@ target_link_libraries(rir_sfm_sweep PRIVATE rir_sfm_core)
 # Keypoints spilled to a file with a bounded cache (feature_store.h), for
 # sequences whose keypoints do not fit in memory; and the vocabulary test.
 target_sources(rir_sfm_core PRIVATE feature_store.cc)
-foreach(test_name feature_store_test vocabulary_test)
+foreach(test_name feature_store_test loop_search_test vocabulary_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc DEPS rir_sfm_core
     LABELS sfm)
 endforeach()
+
+# Loop candidate scoring at tea-area scale against the session-4 scorer.
+rir_benchmark(sfm_loop_search_bench SOURCES loop_search_bench.cc
+  DEPS rir_sfm_core)

@@ -112,6 +112,13 @@ StatusOr<int64_t> FeatureStore::Put(const LiftedFeatures& f) {
   return id;
 }
 
+StatusOr<int64_t> FeatureStore::Put(LiftedFeatures&& f) {
+  RIR_ASSIGN_OR_RETURN(const int64_t id,
+                       Put(static_cast<const LiftedFeatures&>(f)));
+  Remember(id, std::make_shared<const LiftedFeatures>(std::move(f)));
+  return id;
+}
+
 StatusOr<std::shared_ptr<const LiftedFeatures>> FeatureStore::Get(int64_t id) {
   Record record;
   {

@@ -47,6 +47,9 @@ class FeatureStore {
   // keypoint and per 3D point); returns its id (0, 1, 2, ...). Inconsistent
   // features (rows and points differ) are an error, nothing is written.
   StatusOr<int64_t> Put(const LiftedFeatures& features);
+  // The same, and the image enters the cache (moved, not copied): a run
+  // whose images all fit in the cache never reads the file.
+  StatusOr<int64_t> Put(LiftedFeatures&& features);
   // The features of image `id`, bit-identical to what was put.
   StatusOr<std::shared_ptr<const LiftedFeatures>> Get(int64_t id);
 

@@ -82,6 +82,32 @@ TEST(FeatureStoreTest, RoundTripsExactlyAndKeepsTheCacheWithinItsBudget) {
   EXPECT_EQ((*store)->reads_from_file(), before + 1);
 }
 
+TEST(FeatureStoreTest, MovedImagesAreCachedAndReadBackWithoutTheFile) {
+  const LiftedFeatures a = Random(500, CV_8U, 5), b = Random(400, CV_8U, 6);
+  auto store = FeatureStore::Create(::testing::TempDir(), 1 << 20);
+  ASSERT_TRUE(store.ok()) << store.status();
+  LiftedFeatures moved_a = a, moved_b = b;
+  ASSERT_TRUE((*store)->Put(std::move(moved_a)).ok());
+  ASSERT_TRUE((*store)->Put(std::move(moved_b)).ok());
+  EXPECT_EQ((*store)->cached_bytes(), FeatureStore::MemoryBytes(a) +
+                                          FeatureStore::MemoryBytes(b));
+  auto fa = (*store)->Get(0);
+  auto fb = (*store)->Get(1);
+  ASSERT_TRUE(fa.ok() && fb.ok());
+  ExpectSame(**fa, a);
+  ExpectSame(**fb, b);
+  EXPECT_EQ((*store)->reads_from_file(), 0);
+  // The file holds them too: a store too small to cache reads them back.
+  auto small = FeatureStore::Create(::testing::TempDir(), 10);
+  ASSERT_TRUE(small.ok());
+  LiftedFeatures again = a;
+  ASSERT_TRUE((*small)->Put(std::move(again)).ok());
+  auto fs = (*small)->Get(0);
+  ASSERT_TRUE(fs.ok()) << fs.status();
+  ExpectSame(**fs, a);
+  EXPECT_EQ((*small)->reads_from_file(), 1);
+}
+
 TEST(FeatureStoreTest, ConcurrentWritersAndReadersSeeEveryImage) {
   auto store = FeatureStore::Create(::testing::TempDir(), 1 << 20);
   ASSERT_TRUE(store.ok()) << store.status();

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "plugins/sfm/feature_store.h"
+
 namespace rir::sfm {
 
 StatusOr<FrameKeypoints> ExtractFrameKeypoints(const Rig& rig,
@@ -39,6 +41,32 @@ StatusOr<FrameKeypoints> ExtractFrameKeypoints(const Rig& rig,
     out.coarse_depth[c] = MakeCoarseDepth(image.depth);
   }
   return out;
+}
+
+Status SpillToStore(const std::shared_ptr<FeatureStore>& store,
+                    FrameKeypoints* frame) {
+  frame->store_ids.assign(frame->images.size(), -1);
+  for (size_t c = 0; c < frame->images.size(); ++c) {
+    LiftedFeatures& f = frame->images[c];
+    if (f.points_camera.empty()) continue;
+    // The store gets a copy of the points (it hands out whole features for
+    // alignment); the frame keeps its own for BA and the sparse map.
+    LiftedFeatures moved;
+    moved.keypoints = std::move(f.keypoints);
+    moved.descriptors = f.descriptors;
+    moved.points_camera = f.points_camera;
+    moved.num_detected = f.num_detected;
+    f.keypoints = {};
+    f.descriptors = cv::Mat();
+    StatusOr<int64_t> id = store->Put(std::move(moved));
+    if (!id.ok()) {
+      return id.status().WithContext("tick " + std::to_string(frame->tick) +
+                                     ", image " + std::to_string(c));
+    }
+    frame->store_ids[c] = *id;
+  }
+  frame->store = store;
+  return Status::Ok();
 }
 
 }  // namespace rir::sfm

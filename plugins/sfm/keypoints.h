@@ -3,6 +3,8 @@
 // camera image of a rig frame, plus the colour of each keypoint for the
 // sparse map. The payload of sfm/Keypoints (type key "rir.sfm.FrameKeypoints").
 
+#include <memory>
+
 #include "engine/runtime/status.h"
 #include "engine/vision/sift.h"
 #include "engine/vision/types.h"
@@ -17,6 +19,13 @@ namespace rir::sfm {
 StatusOr<FrameKeypoints> ExtractFrameKeypoints(const Rig& rig,
                                                const RigFrame& frame,
                                                const SiftOptions& options);
+
+// Moves every image's descriptors and cv::KeyPoints into `store` (which
+// also caches them, up to its budget) and records the store and the ids in
+// the frame (FrameKeypoints::store); the points, colours and coarse depth
+// stay in the frame. Errors (the store cannot write) name the tick.
+Status SpillToStore(const std::shared_ptr<FeatureStore>& store,
+                    FrameKeypoints* frame);
 
 }  // namespace rir::sfm
 

@@ -2,8 +2,15 @@
 //
 // Inputs:  FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig).
 // Outputs: KEYPOINTS (stream, rir.sfm.FrameKeypoints).
-// Params:  max_features, contrast_threshold.
-// Parallel: keeps no state between ticks.
+// Params:  max_features, contrast_threshold, scratch_dir, feature_cache_mb.
+// Descriptors and cv::KeyPoints go to a FeatureStore (a scratch file in
+// scratch_dir, default $TMPDIR or /tmp, with a cache of feature_cache_mb)
+// as soon as they are extracted; the packets carry the store and the ids,
+// plus the points, colours and coarse depth (issue 5: the tea area's 85,628
+// images must not hold every descriptor in memory). The file is removed
+// when the last packet is released.
+// Parallel: keeps no state between ticks (the store is created in Open and
+// is thread-safe).
 // Process-wide: creating the node calls KeepImageBuffersInHeap() (sift.h).
 //
 // Example:
@@ -12,7 +19,11 @@
 //     inputs: {FRAMES: rig_frames, RIG: rig}
 //     outputs: {KEYPOINTS: keypoints}
 
+#include <cstdlib>
+#include <memory>
+
 #include "engine/runtime/node.h"
+#include "plugins/sfm/feature_store.h"
 #include "plugins/sfm/keypoints.h"
 #include "plugins/sfm/nodes.h"
 
@@ -32,6 +43,14 @@ class KeypointsNode : public Node {
         .Range(0, 100000);
     c.params.Double("contrast_threshold", 0.04, "SIFT DoG contrast threshold")
         .Range(1e-4, 1.0);
+    c.params.String("scratch_dir", "",
+                    "directory of the descriptor scratch file (empty: "
+                    "$TMPDIR, else /tmp)");
+    c.params.Int("feature_cache_mb", 1024,
+                 "descriptors kept in memory besides the file (1 GB: every "
+                 "image of a ~10,000-image place)")
+        .Range(0, 1 << 20)
+        .Units("MiB");
     c.concurrency = Concurrency::kParallel;
     return c;
   }
@@ -39,6 +58,24 @@ class KeypointsNode : public Node {
   // SIFT's per-call pyramid buffers stay in the heap (sift.h): 1.5x less
   // CPU per image than paying page faults for them on every call.
   KeypointsNode() { KeepImageBuffersInHeap(); }
+
+  Status Open(NodeContext& ctx) override {
+    std::string dir = ctx.params().GetString("scratch_dir");
+    if (dir.empty()) {
+      const char* tmp = std::getenv("TMPDIR");
+      dir = tmp != nullptr && *tmp != '\0' ? tmp : "/tmp";
+    }
+    const size_t cache_bytes =
+        static_cast<size_t>(ctx.params().GetInt("feature_cache_mb")) << 20;
+    StatusOr<std::unique_ptr<FeatureStore>> store =
+        FeatureStore::Create(dir, cache_bytes);
+    if (!store.ok()) {
+      return store.status().WithContext("node " + ctx.node_name() +
+                                        " (sfm/Keypoints), param scratch_dir");
+    }
+    store_ = std::move(*store);
+    return Status::Ok();
+  }
 
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input<RigFrame>("FRAMES"));
@@ -48,11 +85,18 @@ class KeypointsNode : public Node {
     sift.contrast_threshold = ctx.params().GetDouble("contrast_threshold");
     RIR_ASSIGN_OR_RETURN(FrameKeypoints k,
                          ExtractFrameKeypoints(*rig, *frame, sift));
+    if (store_ == nullptr) {
+      return FailedPreconditionError("sfm/Keypoints: Process before Open");
+    }
+    RIR_RETURN_IF_ERROR(SpillToStore(store_, &k));
     double n = 0;
     for (const LiftedFeatures& f : k.images) n += f.points_camera.size();
     ctx.AddCounter("keypoints", n);
     return ctx.Emit("KEYPOINTS", std::move(k));
   }
+
+ private:
+  std::shared_ptr<FeatureStore> store_;  // shared with the emitted packets
 };
 
 }  // namespace

@@ -9,79 +9,32 @@
 #include <opencv2/core/utility.hpp>
 #include <set>
 
-#include "plugins/sfm/pair_checks.h"
-#include "plugins/sfm/vocabulary.h"
+#include "plugins/sfm/feature_store.h"
+#include "plugins/sfm/loop_search.h"
+#include "plugins/sfm/sfm_pipeline.h"
 
-namespace rir::sfm {
-namespace {
+namespace rir::sfm::internal {
 
-using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
+StatusOr<FeaturesPtr> Pipeline::Features(int frame, int camera) const {
+  const FrameKeypoints& k = *frames_[frame];
+  if (k.store == nullptr || k.store_ids[camera] < 0) {
+    // Not owned: the frames outlive the pipeline.
+    return FeaturesPtr(FeaturesPtr(), &k.images[camera]);
+  }
+  StatusOr<FeaturesPtr> f = k.store->Get(k.store_ids[camera]);
+  if (!f.ok()) {
+    return f.status().WithContext("tick " + std::to_string(k.tick) +
+                                  " camera " + rig_.cameras[camera].name);
+  }
+  return f;
 }
-
-struct Edge {
-  PairRecord record;
-  Rigid3d a_from_b;  // camera frames
-  std::vector<std::pair<int, int>> inliers;
-};
-
-Rigid3d ProjectPlanar(const Rigid3d& pose, double height_m) {
-  return Pose2d{pose.translation.x(), pose.translation.y(),
-                YawOf(pose.rotation)}
-      .ToRigid3d(height_m);
-}
-
-class Pipeline {
- public:
-  Pipeline(const Rig& rig, const std::vector<FrameKeypoints>& frames,
-           const SfmOptions& options)
-      : rig_(rig), frames_(frames), options_(options) {
-    num_frames_ = static_cast<int>(frames.size());
-    num_cameras_ = static_cast<int>(rig.cameras.size());
-  }
-
-  StatusOr<SfmResult> Run();
-
- private:
-  const LiftedFeatures& F(int frame, int camera) const {
-    return frames_[frame].images[camera];
-  }
-  StatusOr<Edge> Align(int fa, int ca, int fb, int cb, bool loop) const;
-  Status BuildBagOfWords();
-  Status ConsecutivePairs();
-  void ChainInitialPoses();
-  void PlaceFrames();
-  Status LoopPairs();
-  Rigid3d Predict(const Edge& e, const Rigid3d& world_from_base_a) const;
-  BasePredictor Predictor() const {
-    return {rig_, options_.planar, options_.base_height_m};
-  }
-  std::vector<PairRecord*> Records();
-  // The BA matches of accepted edges between placed frames in [first,
-  // last]; `edge_of_match` (optional) receives each match's edge index.
-  std::vector<PointMatch> Matches(
-      int first, int last, std::vector<int>* edge_of_match = nullptr) const;
-  Status Adjust();
-  int RejectInconsistentEdges(double threshold_m);
-  void FlagBadFrames();
-
-  const Rig& rig_;
-  const std::vector<FrameKeypoints>& frames_;
-  SfmOptions options_;
-  int num_frames_ = 0, num_cameras_ = 0;
-  std::vector<Edge> edges_;
-  std::vector<BowVector> bow_;  // per image (frame * cameras + camera)
-  std::vector<std::optional<Rigid3d>> poses_;
-  std::vector<std::string> reasons_;
-  BundleState state_;
-  SfmResult result_;
-};
 
 StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
                                bool loop) const {
+  RIR_ASSIGN_OR_RETURN(FeaturesPtr a, Features(fa, ca));
+  RIR_ASSIGN_OR_RETURN(FeaturesPtr b, Features(fb, cb));
   RIR_ASSIGN_OR_RETURN(PairwiseAlignment p,
-                       AlignPair(F(fa, ca), F(fb, cb), options_.pairwise));
+                       AlignPair(*a, *b, options_.pairwise));
   Edge e;
   e.record = {fa,       ca, fb,       cb, loop, p.success, p.num_inliers(),
               p.rmse_m, 0,  p.failure};
@@ -89,9 +42,14 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
     e.record.aligned = true;
     e.record.a_from_b = p.a_from_b;
     e.a_from_b = p.a_from_b;
-    e.inliers = std::move(p.inliers);
-    const auto& da = frames_[fa].coarse_depth;
-    const auto& db = frames_[fb].coarse_depth;
+    const int step = std::max<int>(1, static_cast<int>(p.inliers.size()) /
+                                          options_.max_matches_per_pair);
+    e.inliers.reserve((p.inliers.size() + step - 1) / step);
+    for (size_t i = 0; i < p.inliers.size(); i += step) {
+      e.inliers.push_back(p.inliers[i]);
+    }
+    const auto& da = frames_[fa]->coarse_depth;
+    const auto& db = frames_[fb]->coarse_depth;
     if (ca < static_cast<int>(da.size()) && cb < static_cast<int>(db.size())) {
       e.record.depth =
           CheckDepthConsistency(rig_.cameras[ca], da[ca], rig_.cameras[cb],
@@ -113,19 +71,25 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
 }
 
 Status Pipeline::BuildBagOfWords() {
-  std::vector<cv::Mat> descriptors;
+  std::vector<int> rows;
   for (int n = 0; n < num_frames_; ++n) {
     for (int c = 0; c < num_cameras_; ++c) {
-      descriptors.push_back(F(n, c).descriptors);
+      rows.push_back(Stored(n) ? static_cast<int>(Points(n, c).size())
+                               : frames_[n]->images[c].descriptors.rows);
     }
   }
-  int total = 0;
-  for (const cv::Mat& d : descriptors) total += d.rows;
+  int64_t total = 0;
+  for (int r : rows) total += r;
   if (total < options_.vocabulary_words) return Status::Ok();
   // Only the image vectors are kept; the vocabulary itself is not needed
-  // once they are computed.
-  return Vocabulary::Train(descriptors, options_.vocabulary_words, 20000, 1,
-                           &bow_)
+  // once they are computed. Descriptors are fetched image by image.
+  const auto source = [&](int image) -> StatusOr<cv::Mat> {
+    RIR_ASSIGN_OR_RETURN(FeaturesPtr f, Features(image / num_cameras_,
+                                                 image % num_cameras_));
+    return f->descriptors;  // shares the data: valid after f is released
+  };
+  return Vocabulary::Train(rows, source, options_.vocabulary_words, 20000, 1,
+                           nullptr, &bow_)
       .status();
 }
 
@@ -162,8 +126,8 @@ Status Pipeline::ConsecutivePairs() {
           for (int m = std::max(0, n - window); m < n; ++m) {
             for (int cm = 0; cm < num_cameras_; ++cm) {
               if (cm == c && n - m <= same_camera_tried) continue;
-              const double s = BowScore(bow_[m * num_cameras_ + cm],
-                                        bow_[n * num_cameras_ + c]);
+              const double s = BowScore(bow_, m * num_cameras_ + cm,
+                                        n * num_cameras_ + c);
               if (s >= options_.min_loop_score) {
                 scored.emplace_back(s, m * num_cameras_ + cm);
               }
@@ -231,7 +195,7 @@ void Pipeline::ChainInitialPoses() {
   int anchor = -1;
   for (int n = 0; n < num_frames_ && anchor < 0; ++n) {
     for (int c = 0; c < num_cameras_; ++c) {
-      if (F(n, c).points_camera.size() >= 3) anchor = n;
+      if (Points(n, c).size() >= 3) anchor = n;
     }
   }
   for (int n = 0; n < num_frames_; ++n) {
@@ -247,7 +211,6 @@ void Pipeline::ChainInitialPoses() {
 
 Status Pipeline::LoopPairs() {
   if (bow_.empty()) return Status::Ok();
-  const std::vector<BowVector>& bow = bow_;
   std::set<std::tuple<int, int, int, int>> tried;
   for (const Edge& e : edges_) {
     tried.insert({e.record.frame_a, e.record.camera_a, e.record.frame_b,
@@ -257,30 +220,22 @@ Status Pipeline::LoopPairs() {
     int fa, ca, fb, cb;
     double score;
   };
+  LoopSearchOptions lo;
+  lo.num_cameras = num_cameras_;
+  lo.candidates_per_image = options_.loop_candidates_per_image;
+  lo.min_score = options_.min_loop_score;
+  lo.min_frame_gap = options_.min_loop_frame_gap;
+  lo.num_threads = options_.num_threads;
+  RIR_ASSIGN_OR_RETURN(std::vector<LoopCandidate> found,
+                       FindLoopCandidates(bow_, lo));
   std::vector<Candidate> candidates;
-  for (int i = 0; i < static_cast<int>(bow.size()); ++i) {
-    const int fb = i / num_cameras_, cb = i % num_cameras_;
-    std::vector<Candidate> mine;
-    for (int j = 0; j < i; ++j) {
-      const int fa = j / num_cameras_, ca = j % num_cameras_;
-      if (fa == fb) continue;
-      if (ca == cb && fb - fa < options_.min_loop_frame_gap) continue;
-      const double s = BowScore(bow[j], bow[i]);
-      if (s >= options_.min_loop_score) mine.push_back({fa, ca, fb, cb, s});
-    }
-    const size_t k =
-        std::min<size_t>(mine.size(), options_.loop_candidates_per_image);
-    std::partial_sort(mine.begin(), mine.begin() + k, mine.end(),
-                      [](const Candidate& a, const Candidate& b) {
-                        return a.score > b.score;
-                      });
-    for (size_t q = 0; q < k; ++q) {
-      if (tried.insert({mine[q].fa, mine[q].ca, mine[q].fb, mine[q].cb})
-              .second) {
-        candidates.push_back(mine[q]);
-      }
-    }
+  for (const LoopCandidate& l : found) {
+    const Candidate c{l.image_a / num_cameras_, l.image_a % num_cameras_,
+                      l.image_b / num_cameras_, l.image_b % num_cameras_,
+                      l.score};
+    if (tried.insert({c.fa, c.ca, c.fb, c.cb}).second) candidates.push_back(c);
   }
+  std::vector<LoopCandidate>().swap(found);
   std::vector<StatusOr<Edge>> verified(candidates.size(),
                                        StatusOr<Edge>(InternalError("unset")));
   cv::parallel_for_(
@@ -305,178 +260,24 @@ Status Pipeline::LoopPairs() {
   return Status::Ok();
 }
 
-std::vector<PointMatch> Pipeline::Matches(
-    int first, int last, std::vector<int>* edge_of_match) const {
-  std::vector<PointMatch> out;
-  if (edge_of_match) edge_of_match->clear();
-  for (size_t edge = 0; edge < edges_.size(); ++edge) {
-    const Edge& e = edges_[edge];
-    const PairRecord& r = e.record;
-    if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
-    if (r.frame_a < first || r.frame_b < first || r.frame_a > last ||
-        r.frame_b > last) {
-      continue;
-    }
-    const int step = std::max<int>(
-        1, static_cast<int>(e.inliers.size()) / options_.max_matches_per_pair);
-    for (size_t i = 0; i < e.inliers.size(); i += step) {
-      PointMatch m;
-      m.frame_a = r.frame_a - first;
-      m.camera_a = r.camera_a;
-      m.frame_b = r.frame_b - first;
-      m.camera_b = r.camera_b;
-      m.point_a_m = F(r.frame_a, r.camera_a).points_camera[e.inliers[i].first];
-      m.point_b_m = F(r.frame_b, r.camera_b).points_camera[e.inliers[i].second];
-      if (options_.anisotropic_noise) {
-        m.whitening = MatchWhitening(
-            LiftedPointCovariance(m.point_a_m, rig_.cameras[r.camera_a].fx,
-                                  options_.pixel_sigma_px),
-            LiftedPointCovariance(m.point_b_m, rig_.cameras[r.camera_b].fx,
-                                  options_.pixel_sigma_px),
-            e.a_from_b.rotation.toRotationMatrix());
-      } else {
-        m.weight = MatchWeight(m.point_a_m.z(), m.point_b_m.z());
-      }
-      out.push_back(m);
-      if (edge_of_match) edge_of_match->push_back(static_cast<int>(edge));
-    }
-  }
-  return out;
-}
-
-Status Pipeline::Adjust() {
-  state_.base_from_camera.clear();
-  for (const Camera& c : rig_.cameras) {
-    state_.base_from_camera.push_back(c.base_from_camera);
-  }
-  state_.world_from_base.assign(num_frames_, Rigid3d());
-  int anchor = -1;
-  for (int n = 0; n < num_frames_; ++n) {
-    if (poses_[n]) {
-      state_.world_from_base[n] = *poses_[n];
-      if (anchor < 0) anchor = n;
-    }
-  }
-  if (anchor < 0) return Status::Ok();
-  BundleOptions bo = options_.bundle;
-  bo.planar = options_.planar;
-  bo.base_height_m = options_.base_height_m;
-  bo.num_threads = options_.num_threads;
-  bo.fix_first_frame = false;
-  const int seg = options_.segment_frames;
-  if (num_frames_ > seg) {
-    for (int s0 = 0; s0 < num_frames_; s0 += seg) {
-      const int s1 = std::min(num_frames_, s0 + seg) - 1;
-      int first = -1;
-      for (int n = s0; n <= s1 && first < 0; ++n) {
-        if (poses_[n]) first = n;
-      }
-      if (first < 0) continue;
-      BundleState local;
-      local.base_from_camera = state_.base_from_camera;
-      local.world_from_base.assign(state_.world_from_base.begin() + s0,
-                                   state_.world_from_base.begin() + s1 + 1);
-      BundleOptions so = bo;
-      so.optimize_extrinsics = false;  // shared by all segments: global BA
-      so.fixed_frames = {first - s0};
-      RIR_ASSIGN_OR_RETURN(BundleSummary summary,
-                           BundleAdjust(so, Matches(s0, s1), &local));
-      result_.segment_summaries.push_back(summary);
-      // Link: re-place the segment through its best alignment to a frame
-      // of the (already adjusted) segments before it.
-      const Edge* link = nullptr;
-      for (const Edge& e : edges_) {
-        const PairRecord& r = e.record;
-        if (!r.accepted || r.frame_a >= s0 || r.frame_b < s0 || r.frame_b > s1)
-          continue;
-        if (!poses_[r.frame_a] || !poses_[r.frame_b]) continue;
-        if (!link || r.inliers > link->record.inliers) link = &e;
-      }
-      Rigid3d correction;
-      if (link) {
-        const int b = link->record.frame_b;
-        const Rigid3d predicted =
-            Predict(*link, state_.world_from_base[link->record.frame_a]);
-        correction = predicted * local.world_from_base[b - s0].Inverse();
-      }
-      for (int n = s0; n <= s1; ++n) {
-        Rigid3d w = correction * local.world_from_base[n - s0];
-        if (options_.planar) w = ProjectPlanar(w, options_.base_height_m);
-        state_.world_from_base[n] = w;
-      }
-    }
-  }
-  bo.fixed_frames = {anchor};
-  RIR_ASSIGN_OR_RETURN(result_.global_summary,
-                       BundleAdjust(bo, Matches(0, num_frames_ - 1), &state_));
-  return Status::Ok();
-}
-
-// A pair whose own matches do not fit the adjusted poses (median distance
-// above max_pair_median_error_m) is a false alignment: repetitive texture,
-// twins, a loop to the wrong place. Each such pair is internally consistent
-// (RANSAC inliers), so the robust loss cannot discount it residual by
-// residual; it is dropped as a whole. Returns the number dropped.
-int Pipeline::RejectInconsistentEdges(double threshold_m) {
-  std::vector<int> edge_of_match;
-  const std::vector<PointMatch> matches =
-      Matches(0, num_frames_ - 1, &edge_of_match);
-  const std::vector<double> d = MatchDistancesM(matches, state_);
-  std::vector<std::vector<double>> per_edge(edges_.size());
-  for (size_t i = 0; i < d.size(); ++i)
-    per_edge[edge_of_match[i]].push_back(d[i]);
-  int rejected = 0;
-  for (size_t e = 0; e < edges_.size(); ++e) {
-    std::vector<double>& v = per_edge[e];
-    if (v.empty()) continue;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    const double median = v[v.size() / 2];
-    if (median <= threshold_m) continue;
-    edges_[e].record.accepted = false;
-    edges_[e].record.failure = "median error " + std::to_string(median) +
-                               " m after adjustment > " +
-                               std::to_string(threshold_m) + " m";
-    ++rejected;
-  }
-  return rejected;
-}
-
-void Pipeline::FlagBadFrames() {
-  const std::vector<PointMatch> matches = Matches(0, num_frames_ - 1);
-  const std::vector<double> d = MatchDistancesM(matches, state_);
-  std::vector<std::vector<double>> per_frame(num_frames_);
-  for (size_t i = 0; i < matches.size(); ++i) {
-    per_frame[matches[i].frame_a].push_back(d[i]);
-    per_frame[matches[i].frame_b].push_back(d[i]);
-  }
-  for (int n = 0; n < num_frames_; ++n) {
-    if (!poses_[n]) continue;
-    std::vector<double>& v = per_frame[n];
-    if (v.empty()) {
-      poses_[n].reset();
-      reasons_[n] = "no verified matches";
-      continue;
-    }
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    const double median = v[v.size() / 2];
-    if (median > options_.max_frame_median_error_m) {
-      poses_[n].reset();
-      reasons_[n] = "median match error " + std::to_string(median) +
-                    " m after adjustment > max_frame_median_error_m";
-    }
-  }
-}
-
 StatusOr<SfmResult> Pipeline::Run() {
   RIR_RETURN_IF_ERROR(options_.Check());
   if (num_cameras_ == 0)
     return InvalidArgumentError("RunPanoramicSfm: empty rig");
-  for (const FrameKeypoints& f : frames_) {
-    if (static_cast<int>(f.images.size()) != num_cameras_) {
+  for (const FrameKeypoints* f : frames_) {
+    if (static_cast<int>(f->images.size()) != num_cameras_) {
       return InvalidArgumentError(
-          "RunPanoramicSfm: tick " + std::to_string(f.tick) + " has " +
-          std::to_string(f.images.size()) + " keypoint sets, the rig has " +
+          "RunPanoramicSfm: tick " + std::to_string(f->tick) + " has " +
+          std::to_string(f->images.size()) + " keypoint sets, the rig has " +
           std::to_string(num_cameras_) + " cameras");
+    }
+    if (f->store != nullptr &&
+        static_cast<int>(f->store_ids.size()) != num_cameras_) {
+      return InvalidArgumentError(
+          "RunPanoramicSfm: tick " + std::to_string(f->tick) + " has " +
+          std::to_string(f->store_ids.size()) +
+          " feature store ids, the rig has " + std::to_string(num_cameras_) +
+          " cameras");
     }
   }
   auto t0 = Clock::now();
@@ -528,9 +329,9 @@ StatusOr<SfmResult> Pipeline::Run() {
     if (poses_[n]) result_.world_from_base[n] = state_.world_from_base[n];
   }
   result_.flag_reason = reasons_;
-  for (const FrameKeypoints& f : frames_) {
-    result_.ticks.push_back(f.tick);
-    result_.timestamps_s.push_back(f.timestamp_s);
+  for (const FrameKeypoints* f : frames_) {
+    result_.ticks.push_back(f->tick);
+    result_.timestamps_s.push_back(f->timestamp_s);
   }
   for (const Edge& e : edges_) {
     result_.pairs.push_back(e.record);
@@ -538,10 +339,10 @@ StatusOr<SfmResult> Pipeline::Run() {
     if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
     const Rigid3d world_from_camera =
         state_.world_from_base[r.frame_a] * state_.base_from_camera[r.camera_a];
-    const auto& colors = frames_[r.frame_a].colors;
+    const auto& colors = frames_[r.frame_a]->colors;
     for (const auto& [ia, ib] : e.inliers) {
       result_.map_points_world.push_back(
-          world_from_camera * F(r.frame_a, r.camera_a).points_camera[ia]);
+          world_from_camera * Points(r.frame_a, r.camera_a)[ia]);
       const bool has_color = r.camera_a < static_cast<int>(colors.size()) &&
                              ia < static_cast<int>(colors[r.camera_a].size());
       result_.map_colors.push_back(has_color ? colors[r.camera_a][ia]
@@ -551,13 +352,24 @@ StatusOr<SfmResult> Pipeline::Run() {
   return std::move(result_);
 }
 
-}  // namespace
+}  // namespace rir::sfm::internal
+
+namespace rir::sfm {
+
+StatusOr<SfmResult> RunPanoramicSfm(
+    const Rig& rig, const std::vector<const FrameKeypoints*>& frames,
+    const SfmOptions& options) {
+  internal::Pipeline pipeline(rig, frames, options);
+  return pipeline.Run();
+}
 
 StatusOr<SfmResult> RunPanoramicSfm(const Rig& rig,
                                     const std::vector<FrameKeypoints>& frames,
                                     const SfmOptions& options) {
-  Pipeline pipeline(rig, frames, options);
-  return pipeline.Run();
+  std::vector<const FrameKeypoints*> pointers;
+  pointers.reserve(frames.size());
+  for (const FrameKeypoints& f : frames) pointers.push_back(&f);
+  return RunPanoramicSfm(rig, pointers, options);
 }
 
 }  // namespace rir::sfm

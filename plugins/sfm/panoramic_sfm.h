@@ -19,9 +19,16 @@
 //  5. pairs whose matches do not fit the adjusted poses are dropped (false
 //     alignments), the frames re-placed and adjusted again;
 //  6. frames whose matches do not fit after adjustment are flagged.
-// Memory: holds keypoints, never images.
+// Memory: holds keypoints, never images. Descriptors may live in a
+// FeatureStore (FrameKeypoints::store): they are read through it when a pair
+// is aligned and when the vocabulary is trained, never all at once. Each
+// pair keeps at most `max_matches_per_pair` inliers (BA and the sparse map);
+// long sequences (more than `segment_frames` frames) adjust globally with at
+// most `global_matches_per_pair` of them per pair, after each segment has
+// been adjusted with all of them.
 
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -36,6 +43,8 @@
 
 namespace rir::sfm {
 
+class FeatureStore;
+
 // The keypoints of one rig frame (the payload of sfm/Keypoints).
 struct FrameKeypoints {
   int64_t tick = 0;
@@ -45,6 +54,11 @@ struct FrameKeypoints {
   // Per image, for the dense check of pairs (depth_check.h); empty when the
   // image had no depth.
   std::vector<CoarseDepth> coarse_depth;
+  // When set, image c's descriptors and cv::KeyPoints are in `store` under
+  // id store_ids[c] (-1: no keypoints) and images[c] holds only its
+  // points_camera and num_detected (SpillToStore, keypoints.h).
+  std::shared_ptr<FeatureStore> store;
+  std::vector<int64_t> store_ids;
 };
 
 struct SfmOptions {
@@ -61,6 +75,12 @@ struct SfmOptions {
   double min_loop_score = 0.05;    // tf-idf cosine similarity
   int min_loop_frame_gap = 5;      // same-camera pairs closer are not loops
   int max_matches_per_pair = 150;  // inliers kept per pair for BA
+  // Long sequences only (num_frames > segment_frames): matches per pair in
+  // the adjustment of all segments together, an evenly spread subset of the
+  // pair's kept inliers (each segment is first adjusted with all of them).
+  // Bounds that adjustment's memory (Ceres ~0.7 KB per residual: the tea
+  // area's ~200k pairs x 150 would need ~20 GB). 0 = max_matches_per_pair.
+  int global_matches_per_pair = 15;
   // BA residual noise model: true = anisotropic (depth noise along the ray,
   // `pixel_sigma_px` across it, MatchWhitening); false = isotropic,
   // weighted by the depth noise alone (MatchWeight).
@@ -147,5 +167,9 @@ struct SfmResult {
 StatusOr<SfmResult> RunPanoramicSfm(const Rig& rig,
                                     const std::vector<FrameKeypoints>& frames,
                                     const SfmOptions& options);
+// The same on frames held elsewhere (e.g. collected packets: no copies).
+StatusOr<SfmResult> RunPanoramicSfm(
+    const Rig& rig, const std::vector<const FrameKeypoints*>& frames,
+    const SfmOptions& options);
 
 }  // namespace rir::sfm

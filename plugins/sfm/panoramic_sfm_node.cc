@@ -48,6 +48,10 @@ class PanoramicSfmNode : public Node {
           "extra sequential pairs per image: best bag-of-words images of "
           "any camera within max_back_frames")
         .Range(0, 100);
+    p.Int("global_matches_per_pair", 15,
+          "long sequences (more than segment_frames): matches per pair in "
+          "the adjustment of all segments together (0: all kept)")
+        .Range(0, 100000);
     p.Bool("loop_closure", true, "bag-of-words loop candidates");
     p.Int("vocabulary_words", 500, "k-means words").Range(2, 100000);
     p.Int("loop_candidates_per_image", 2, "loop pairs verified per image")
@@ -118,10 +122,12 @@ class PanoramicSfmNode : public Node {
 
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
-    std::vector<FrameKeypoints> frames;
+    // Pointers into the collected packets, which outlive this call: no
+    // copies of the keypoints.
+    std::vector<const FrameKeypoints*> frames;
     for (const Packet& p : ctx.Collected("KEYPOINTS")) {
       RIR_ASSIGN_OR_RETURN(const FrameKeypoints* k, p.Get<FrameKeypoints>());
-      frames.push_back(*k);
+      frames.push_back(k);
     }
     const Params& params = ctx.params();
     SfmOptions o;
@@ -129,6 +135,8 @@ class PanoramicSfmNode : public Node {
     o.base_height_m = params.GetDouble("base_height_m");
     o.bundle.optimize_extrinsics = params.GetBool("optimize_extrinsics");
     o.segment_frames = static_cast<int>(params.GetInt("segment_frames"));
+    o.global_matches_per_pair =
+        static_cast<int>(params.GetInt("global_matches_per_pair"));
     o.max_back_frames = static_cast<int>(params.GetInt("max_back_frames"));
     o.neighbour_candidates =
         static_cast<int>(params.GetInt("neighbour_candidates"));
@@ -163,7 +171,7 @@ class PanoramicSfmNode : public Node {
     for (size_t n = 0; n < frames.size(); ++n) {
       if (r.world_from_base[n]) {
         trajectory.entries.push_back(
-            {frames[n].timestamp_s, *r.world_from_base[n]});
+            {frames[n]->timestamp_s, *r.world_from_base[n]});
       }
     }
     ctx.AddCounter("frames", static_cast<double>(frames.size()));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -128,33 +129,60 @@ TEST(PanoramicSfmTest, HandheldSevenScenesUnderLooseAteBound) {
 
 // Segment linking: the same sequence solved in three segments of 20 frames
 // (each adjusted alone, linked to the one before through a boundary
-// alignment, then all adjusted together) gives the unsplit trajectory.
+// alignment, then all adjusted together) gives the unsplit trajectory:
+// within 2 mm / 0.1 deg when the global adjustment uses every kept match
+// (global_matches_per_pair = 0), within 8 mm / 0.25 deg with the default
+// cap of 15 per pair that bounds its memory on long sequences (measured:
+// 4.9 mm / 0.14 deg at worst on these segments of only 20 frames, each
+// joined to the next by a few frames); both agree with the ground truth.
 TEST(PanoramicSfmTest, SegmentsGiveTheUnsplitTrajectory) {
   if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
   const auto& keypoints = SevenScenesKeypoints();
   auto whole = RunPanoramicSfm(SevenScenes().rig, keypoints, Handheld());
   ASSERT_TRUE(whole.ok()) << whole.status();
-  SfmOptions split = Handheld();
-  split.segment_frames = 20;
-  auto parts = RunPanoramicSfm(SevenScenes().rig, keypoints, split);
-  ASSERT_TRUE(parts.ok()) << parts.status();
-  EXPECT_EQ(parts->segment_summaries.size(), 3u);
   EXPECT_TRUE(whole->segment_summaries.empty());
-  ASSERT_EQ(parts->world_from_base.size(), whole->world_from_base.size());
-  for (size_t n = 0; n < whole->world_from_base.size(); ++n) {
-    ASSERT_TRUE(whole->world_from_base[n] && parts->world_from_base[n]) << n;
-    const Rigid3d d =
-        whole->world_from_base[n]->Inverse() * *parts->world_from_base[n];
-    EXPECT_LT(d.translation.norm(), 0.002) << "frame " << n;
-    EXPECT_LT(RotationDistanceDeg(*whole->world_from_base[n],
-                                  *parts->world_from_base[n]),
-              0.1)
-        << "frame " << n;
+  struct Case {
+    int global_matches_per_pair;
+    double max_m, max_deg;
+  };
+  for (const Case& c : {Case{0, 0.002, 0.1}, Case{15, 0.008, 0.25}}) {
+    SCOPED_TRACE("global_matches_per_pair " +
+                 std::to_string(c.global_matches_per_pair));
+    SfmOptions split = Handheld();
+    split.segment_frames = 20;
+    split.global_matches_per_pair = c.global_matches_per_pair;
+    auto parts = RunPanoramicSfm(SevenScenes().rig, keypoints, split);
+    ASSERT_TRUE(parts.ok()) << parts.status();
+    EXPECT_EQ(parts->segment_summaries.size(), 3u);
+    ASSERT_EQ(parts->world_from_base.size(), whole->world_from_base.size());
+    double worst_m = 0, worst_deg = 0;
+    for (size_t n = 0; n < whole->world_from_base.size(); ++n) {
+      ASSERT_TRUE(whole->world_from_base[n] && parts->world_from_base[n]) << n;
+      const Rigid3d d =
+          whole->world_from_base[n]->Inverse() * *parts->world_from_base[n];
+      worst_m = std::max(worst_m, d.translation.norm());
+      worst_deg = std::max(
+          worst_deg, RotationDistanceDeg(*whole->world_from_base[n],
+                                         *parts->world_from_base[n]));
+    }
+    EXPECT_LT(worst_m, c.max_m);
+    EXPECT_LT(worst_deg, c.max_deg);
+    // The capped global adjustment has fewer residuals than the segments'.
+    if (c.global_matches_per_pair > 0) {
+      int segment_matches = 0;
+      for (const BundleSummary& s : parts->segment_summaries) {
+        segment_matches += s.num_matches;
+      }
+      EXPECT_LT(parts->global_summary.num_matches, segment_matches / 3);
+    }
+    auto ate = ComputeAte(SevenScenes().truth, Estimated(*parts, keypoints));
+    ASSERT_TRUE(ate.ok()) << ate.status();
+    std::cout << "segments of 20, global_matches_per_pair "
+              << c.global_matches_per_pair << ": worst " << worst_m * 1000
+              << " mm / " << worst_deg << " deg from unsplit, ATE "
+              << ate->rmse_m * 100 << " cm\n";
+    EXPECT_LT(ate->rmse_m, 0.007);
   }
-  // Both agree with the ground truth, not merely with each other.
-  auto ate = ComputeAte(SevenScenes().truth, Estimated(*parts, keypoints));
-  ASSERT_TRUE(ate.ok()) << ate.status();
-  EXPECT_LT(ate->rmse_m, 0.007);
 }
 
 // Hard input through the real keypoint extraction: frames 10-11 without

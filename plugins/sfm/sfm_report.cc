@@ -70,6 +70,10 @@ Status SfmOptions::Check() const {
     return Violated("max_matches_per_pair", max_matches_per_pair,
                     "max_matches_per_pair >= 3");
   }
+  if (global_matches_per_pair != 0 && global_matches_per_pair < 3) {
+    return Violated("global_matches_per_pair", global_matches_per_pair,
+                    "global_matches_per_pair == 0 or >= 3");
+  }
   if (!(max_frame_median_error_m > 0)) {
     return Violated("max_frame_median_error_m", max_frame_median_error_m,
                     "max_frame_median_error_m > 0");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <mutex>
 #include <random>
 
 namespace rir::sfm {
@@ -74,6 +75,49 @@ TEST(VocabularyTest, ByteAndFloatDescriptorsGiveTheSameWordsAndScores) {
   }
   EXPECT_GT(same_min, 0.5);
   EXPECT_GT(same_min, 2 * cross_max);
+}
+
+TEST(VocabularyTest, StreamingTrainingGivesTheSameVectorsDenseAndSparse) {
+  const std::vector<cv::Mat> images = PlaceImages(6, 5);
+  std::vector<BowVector> sparse;
+  auto held = Vocabulary::Train(images, 60, 500, 3, &sparse);
+  ASSERT_TRUE(held.ok()) << held.status();
+  // Streamed: each image fetched at most twice (sampled, then its words).
+  std::vector<int> rows, fetches(images.size(), 0);
+  for (const cv::Mat& d : images) rows.push_back(d.rows);
+  std::mutex mutex;
+  const DescriptorSource source = [&](int i) -> StatusOr<cv::Mat> {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++fetches[i];
+    return images[i].clone();
+  };
+  std::vector<BowVector> streamed;
+  BowMatrix dense;
+  auto v = Vocabulary::Train(rows, source, 60, 500, 3, &streamed, &dense);
+  ASSERT_TRUE(v.ok()) << v.status();
+  for (int f : fetches) EXPECT_LE(f, 2);
+  ASSERT_EQ(dense.images, static_cast<int>(images.size()));
+  ASSERT_EQ(dense.words, 60);
+  for (size_t i = 0; i < images.size(); ++i) {
+    EXPECT_EQ(streamed[i], sparse[i]) << "image " << i;
+    for (int w = 0; w < dense.words; ++w) {
+      const auto it = sparse[i].find(w);
+      EXPECT_EQ(dense.Row(i)[w], it == sparse[i].end() ? 0.0f : it->second);
+    }
+    // Dense scores are bit-identical to the sparse ones.
+    for (size_t j = 0; j < images.size(); ++j) {
+      EXPECT_EQ(BowScore(dense, i, j), BowScore(sparse[i], sparse[j]));
+    }
+  }
+  // A failing source is reported with the image.
+  const DescriptorSource broken = [&](int i) -> StatusOr<cv::Mat> {
+    if (i == 7) return DataLossError("short read");
+    return images[i];
+  };
+  auto failed = Vocabulary::Train(rows, broken, 60, 100000, 3, nullptr);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.status().ToString().find("image 7"), std::string::npos)
+      << failed.status();
 }
 
 TEST(VocabularyTest, BadInputIsReported) {
