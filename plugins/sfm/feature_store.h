@@ -2,13 +2,13 @@
 // Lifted keypoints of many images spilled to one temporary file, with a
 // bounded in-memory cache (issue 5 memory goal: the tea area's 85,628
 // images, each with hundreds of lifted keypoints at 183 bytes apiece, within
-// an 8 GB budget that bundle adjustment also needs). Writers append an image's LiftedFeatures and get an id back;
-// readers ask for an id and get a shared, immutable copy, read from the file
-// unless it is still cached. The cache keeps the most recently used images
-// up to `cache_bytes` (an image larger than the budget is returned but not
-// kept). Meant for a pass that touches images in a local order (sequential
-// pairs, one segment at a time) with occasional far reads (loop
-// verification), which reload from the file.
+// an 8 GB budget that bundle adjustment also needs). Writers append an image's
+// LiftedFeatures and get an id back; readers ask for an id and get a shared,
+// immutable copy, read from the file unless it is still cached. The cache keeps
+// the most recently used images up to `cache_bytes` (an image larger than the
+// budget is returned but not kept). Meant for a pass that touches images in a
+// local order (sequential pairs, one segment at a time) with occasional far
+// reads (loop verification), which reload from the file.
 //
 // Thread safety: all methods may be called concurrently. The file is
 // private to the store and removed by the destructor; it is scratch space,

@@ -89,8 +89,8 @@ TEST(FeatureStoreTest, MovedImagesAreCachedAndReadBackWithoutTheFile) {
   LiftedFeatures moved_a = a, moved_b = b;
   ASSERT_TRUE((*store)->Put(std::move(moved_a)).ok());
   ASSERT_TRUE((*store)->Put(std::move(moved_b)).ok());
-  EXPECT_EQ((*store)->cached_bytes(), FeatureStore::MemoryBytes(a) +
-                                          FeatureStore::MemoryBytes(b));
+  EXPECT_EQ((*store)->cached_bytes(),
+            FeatureStore::MemoryBytes(a) + FeatureStore::MemoryBytes(b));
   auto fa = (*store)->Get(0);
   auto fb = (*store)->Get(1);
   ASSERT_TRUE(fa.ok() && fb.ok());

@@ -46,9 +46,10 @@ class KeypointsNode : public Node {
     c.params.String("scratch_dir", "",
                     "directory of the descriptor scratch file (empty: "
                     "$TMPDIR, else /tmp)");
-    c.params.Int("feature_cache_mb", 1024,
-                 "descriptors kept in memory besides the file (1 GB: every "
-                 "image of a ~10,000-image place)")
+    c.params
+        .Int("feature_cache_mb", 1024,
+             "descriptors kept in memory besides the file (1 GB: every "
+             "image of a ~10,000-image place)")
         .Range(0, 1 << 20)
         .Units("MiB");
     c.concurrency = Concurrency::kParallel;

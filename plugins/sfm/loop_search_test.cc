@@ -14,8 +14,7 @@ namespace {
 BowMatrix PlaceVectors(int images, int words, int places, uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
-  std::vector<std::vector<float>> prototypes(places,
-                                             std::vector<float>(words));
+  std::vector<std::vector<float>> prototypes(places, std::vector<float>(words));
   for (auto& p : prototypes) {
     for (float& x : p) x = u(rng) < 0.3f ? u(rng) : 0.0f;
   }
@@ -29,10 +28,12 @@ BowMatrix PlaceVectors(int images, int words, int places, uint32_t seed) {
     float* row = m.values.data() + static_cast<size_t>(i) * words;
     double norm = 0;
     for (int w = 0; w < words; ++w) {
-      row[w] = p[w] > 0 ? p[w] * (0.5f + u(rng)) : (u(rng) < 0.05f ? u(rng) : 0);
+      row[w] =
+          p[w] > 0 ? p[w] * (0.5f + u(rng)) : (u(rng) < 0.05f ? u(rng) : 0);
       norm += static_cast<double>(row[w]) * row[w];
     }
-    for (int w = 0; w < words; ++w) row[w] /= static_cast<float>(std::sqrt(norm));
+    for (int w = 0; w < words; ++w)
+      row[w] /= static_cast<float>(std::sqrt(norm));
   }
   return m;
 }

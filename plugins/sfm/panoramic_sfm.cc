@@ -42,8 +42,8 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
     e.record.aligned = true;
     e.record.a_from_b = p.a_from_b;
     e.a_from_b = p.a_from_b;
-    const int step = std::max<int>(1, static_cast<int>(p.inliers.size()) /
-                                          options_.max_matches_per_pair);
+    const int step = std::max<int>(
+        1, static_cast<int>(p.inliers.size()) / options_.max_matches_per_pair);
     e.inliers.reserve((p.inliers.size() + step - 1) / step);
     for (size_t i = 0; i < p.inliers.size(); i += step) {
       e.inliers.push_back(p.inliers[i]);
@@ -84,8 +84,8 @@ Status Pipeline::BuildBagOfWords() {
   // Only the image vectors are kept; the vocabulary itself is not needed
   // once they are computed. Descriptors are fetched image by image.
   const auto source = [&](int image) -> StatusOr<cv::Mat> {
-    RIR_ASSIGN_OR_RETURN(FeaturesPtr f, Features(image / num_cameras_,
-                                                 image % num_cameras_));
+    RIR_ASSIGN_OR_RETURN(FeaturesPtr f,
+                         Features(image / num_cameras_, image % num_cameras_));
     return f->descriptors;  // shares the data: valid after f is released
   };
   return Vocabulary::Train(rows, source, options_.vocabulary_words, 20000, 1,
@@ -126,8 +126,8 @@ Status Pipeline::ConsecutivePairs() {
           for (int m = std::max(0, n - window); m < n; ++m) {
             for (int cm = 0; cm < num_cameras_; ++cm) {
               if (cm == c && n - m <= same_camera_tried) continue;
-              const double s = BowScore(bow_, m * num_cameras_ + cm,
-                                        n * num_cameras_ + c);
+              const double s =
+                  BowScore(bow_, m * num_cameras_ + cm, n * num_cameras_ + c);
               if (s >= options_.min_loop_score) {
                 scored.emplace_back(s, m * num_cameras_ + cm);
               }
@@ -273,11 +273,11 @@ StatusOr<SfmResult> Pipeline::Run() {
     }
     if (f->store != nullptr &&
         static_cast<int>(f->store_ids.size()) != num_cameras_) {
-      return InvalidArgumentError(
-          "RunPanoramicSfm: tick " + std::to_string(f->tick) + " has " +
-          std::to_string(f->store_ids.size()) +
-          " feature store ids, the rig has " + std::to_string(num_cameras_) +
-          " cameras");
+      return InvalidArgumentError("RunPanoramicSfm: tick " +
+                                  std::to_string(f->tick) + " has " +
+                                  std::to_string(f->store_ids.size()) +
+                                  " feature store ids, the rig has " +
+                                  std::to_string(num_cameras_) + " cameras");
     }
   }
   auto t0 = Clock::now();
@@ -341,8 +341,8 @@ StatusOr<SfmResult> Pipeline::Run() {
         state_.world_from_base[r.frame_a] * state_.base_from_camera[r.camera_a];
     const auto& colors = frames_[r.frame_a]->colors;
     for (const auto& [ia, ib] : e.inliers) {
-      result_.map_points_world.push_back(
-          world_from_camera * Points(r.frame_a, r.camera_a)[ia]);
+      result_.map_points_world.push_back(world_from_camera *
+                                         Points(r.frame_a, r.camera_a)[ia]);
       const bool has_color = r.camera_a < static_cast<int>(colors.size()) &&
                              ia < static_cast<int>(colors[r.camera_a].size());
       result_.map_colors.push_back(has_color ? colors[r.camera_a][ia]

@@ -161,9 +161,9 @@ TEST(PanoramicSfmTest, SegmentsGiveTheUnsplitTrajectory) {
       const Rigid3d d =
           whole->world_from_base[n]->Inverse() * *parts->world_from_base[n];
       worst_m = std::max(worst_m, d.translation.norm());
-      worst_deg = std::max(
-          worst_deg, RotationDistanceDeg(*whole->world_from_base[n],
-                                         *parts->world_from_base[n]));
+      worst_deg =
+          std::max(worst_deg, RotationDistanceDeg(*whole->world_from_base[n],
+                                                  *parts->world_from_base[n]));
     }
     EXPECT_LT(worst_m, c.max_m);
     EXPECT_LT(worst_deg, c.max_deg);

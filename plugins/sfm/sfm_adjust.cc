@@ -17,8 +17,7 @@ void Pipeline::EdgeMatches(const Edge& e, int first, int per_pair,
   const auto& points_b = Points(r.frame_b, r.camera_b);
   for (int q = 0; q < count; ++q) {
     // Evenly spread over the kept inliers (all of them when count == kept).
-    const auto& [ia, ib] =
-        e.inliers[static_cast<int64_t>(q) * kept / count];
+    const auto& [ia, ib] = e.inliers[static_cast<int64_t>(q) * kept / count];
     PointMatch m;
     m.frame_a = r.frame_a - first;
     m.camera_a = r.camera_a;
@@ -125,8 +124,7 @@ Status Pipeline::Adjust() {
   // Long sequences: the segments are adjusted with every kept match; the
   // adjustment of all of them together only needs to bend the segments
   // into one another, with a few matches per pair.
-  const int per_pair =
-      num_frames_ > seg ? options_.global_matches_per_pair : 0;
+  const int per_pair = num_frames_ > seg ? options_.global_matches_per_pair : 0;
   RIR_ASSIGN_OR_RETURN(
       result_.global_summary,
       BundleAdjust(bo, Matches(0, num_frames_ - 1, nullptr, per_pair),

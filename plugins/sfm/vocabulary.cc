@@ -71,13 +71,10 @@ StatusOr<Vocabulary> Vocabulary::Train(const std::vector<cv::Mat>& images,
       max_training_descriptors, seed, bow);
 }
 
-StatusOr<Vocabulary> Vocabulary::Train(const std::vector<int>& rows_per_image,
-                                       const DescriptorSource& source,
-                                       int num_words,
-                                       int max_training_descriptors,
-                                       uint64_t seed,
-                                       std::vector<BowVector>* bow,
-                                       BowMatrix* dense) {
+StatusOr<Vocabulary> Vocabulary::Train(
+    const std::vector<int>& rows_per_image, const DescriptorSource& source,
+    int num_words, int max_training_descriptors, uint64_t seed,
+    std::vector<BowVector>* bow, BowMatrix* dense) {
   if (num_words < 2) {
     return InvalidArgumentError(
         "Vocabulary: num_words = " + std::to_string(num_words) +
@@ -99,10 +96,10 @@ StatusOr<Vocabulary> Vocabulary::Train(const std::vector<int>& rows_per_image,
     }
     RIR_RETURN_IF_ERROR(CheckDescriptors(*d, i));
     if (d->rows != rows_per_image[i]) {
-      return InvalidArgumentError(
-          "Vocabulary: image " + std::to_string(i) + " has " +
-          std::to_string(d->rows) + " descriptors, announced " +
-          std::to_string(rows_per_image[i]));
+      return InvalidArgumentError("Vocabulary: image " + std::to_string(i) +
+                                  " has " + std::to_string(d->rows) +
+                                  " descriptors, announced " +
+                                  std::to_string(rows_per_image[i]));
     }
     return d;
   };
