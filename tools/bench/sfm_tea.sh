@@ -15,7 +15,7 @@
 # the per-node timing table), time.txt (GNU time -v), rss.log ("epoch_s
 # rss_kib" every 10 s), progress.log (every 10 s: elapsed, RSS, CPU seconds,
 # load average and the engine's progress line "done/total ticks, rate, ETA";
-# after the last tick the collector runs: "sfm: collector running"),
+# after the last tick the SfM collector runs: "sfm: collector running"),
 # eval.json (rir_eval_sfm --pairs) and summary.txt (what is printed at the
 # end). `rir run` draws its progress line only when stdout is a terminal, so
 # the run is started under script(1), which gives it a pseudo-terminal.
@@ -80,13 +80,18 @@ while kill -0 "$runner" 2> /dev/null; do
     line=$(tr '\r' '\n' < "$OUT/progress.raw" 2> /dev/null | grep -a 'ticks' | tail -1 |
       sed 's/  */ /g' || true)
     phase="$line"
-    # The line reads "done/total ticks ..."; once done == total, or the
-    # engine cleared the line (ESC[K, ProgressLine::Finish), the streams
-    # ended and the SfM collector runs.
-    if { [[ "$line" =~ ^\ ?([0-9]+)/([0-9]+)\ ticks ]] &&
-      [ "${BASH_REMATCH[1]}" = "${BASH_REMATCH[2]}" ]; } ||
-      tail -c 8 "$OUT/progress.raw" 2> /dev/null | grep -q $'\033\[K'; then
-      phase="streams done (last: $line); sfm: collector running"
+    # The line reads "done/total ticks ..." and is redrawn at most 4 times a
+    # second, so the last draw may stop a tick short; it stays up while the
+    # collector runs. Streams are over when done == total, or done is within
+    # 1 % of total and the line did not change for 20 s.
+    if [[ "$line" =~ ^\ ?([0-9]+)/([0-9]+)\ ticks ]]; then
+      done_ticks=${BASH_REMATCH[1]} total_ticks=${BASH_REMATCH[2]}
+      if [ "$line" = "${prev_line:-}" ]; then same=$((${same:-0} + 1)); else same=0; fi
+      prev_line="$line"
+      if [ "$done_ticks" = "$total_ticks" ] ||
+        { [ "$same" -ge 2 ] && [ $((done_ticks * 100)) -ge $((total_ticks * 99)) ]; }; then
+        phase="streams done (last draw: $line); sfm: collector running"
+      fi
     fi
     printf '%s elapsed %ds rss %d MiB cpu %ss load %s | %s\n' \
       "$(date -u +%H:%M:%S)" $((now - start)) $((${rss:-0} / 1024)) "$cpu" \
