@@ -155,17 +155,27 @@ Status RigSequenceWriter::WriteJob(const RigFrame& frame,
   }
 }
 
-Status RigSequenceWriter::WriteIndexFiles() {
+Status WriteFramesTxt(const std::vector<double>& stamps_s,
+                      const std::string& path) {
   std::string frames = "# tick timestamp_s\n";
   char line[64];
-  for (size_t i = 0; i < stamps_.size(); ++i) {
-    std::snprintf(line, sizeof(line), "%zu %.6f\n", i, stamps_[i]);
+  for (size_t i = 0; i < stamps_s.size(); ++i) {
+    std::snprintf(line, sizeof(line), "%zu %.6f\n", i, stamps_s[i]);
     frames += line;
   }
-  RIR_RETURN_IF_ERROR(WriteFileAtomically(path_ + "/frames.txt", frames));
-  if (groundtruth_.entries.empty()) return Status::Ok();
-  return WriteTumTrajectory(groundtruth_, path_ + "/groundtruth.txt",
+  return WriteFileAtomically(path, frames);
+}
+
+Status WriteGroundTruthTxt(const Trajectory& world_from_base,
+                           const std::string& path) {
+  return WriteTumTrajectory(world_from_base, path,
                             "world_from_base, one pose per tick");
+}
+
+Status RigSequenceWriter::WriteIndexFiles() {
+  RIR_RETURN_IF_ERROR(WriteFramesTxt(stamps_, path_ + "/frames.txt"));
+  if (groundtruth_.entries.empty()) return Status::Ok();
+  return WriteGroundTruthTxt(groundtruth_, path_ + "/groundtruth.txt");
 }
 
 Status RigSequenceWriter::Finish() { return WriteIndexFiles(); }

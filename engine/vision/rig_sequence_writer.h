@@ -73,4 +73,13 @@ class RigSequenceWriter {
 // "000042" for tick 42.
 std::string TickFileStem(int64_t tick);
 
+// The index files of a rig sequence, as RigSequenceWriter writes them (also
+// for writers of image-less truth folders): frames.txt with ticks 0, 1, ...
+// and the given stamps, and groundtruth.txt (TUM) with its standard
+// comment. Both atomically; the trajectory's stamps must increase strictly.
+Status WriteFramesTxt(const std::vector<double>& stamps_s,
+                      const std::string& path);
+Status WriteGroundTruthTxt(const Trajectory& world_from_base,
+                           const std::string& path);
+
 }  // namespace rir

@@ -24,23 +24,17 @@
 //     inputs: {RIG: rig, TRUE_RIG: true_rig, TRUTH: truth}
 //     params: {dir: "${output}/truth"}
 
-#include <cstdio>
 #include <filesystem>
 
 #include "engine/runtime/node.h"
-#include "engine/runtime/report.h"
 #include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/rig_sequence_writer.h"
 #include "plugins/sim/render_place.h"
 
 namespace rir::sim {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The header comment RigSequenceWriter puts on groundtruth.txt, so the
-// files match `rir sim`'s byte for byte.
-constexpr char kGroundTruthComment[] = "world_from_base, one pose per tick";
 
 class WriteGroundTruth : public Node {
  public:
@@ -94,16 +88,12 @@ class WriteGroundTruth : public Node {
       fs::remove(fs::path(dir) / "rig_groundtruth.yaml", ec);
     }
     // Fails on non-increasing stamps, before frames.txt is written.
-    RIR_RETURN_IF_ERROR(WriteTumTrajectory(*truth, dir + "/groundtruth.txt",
-                                           kGroundTruthComment));
-    std::string frames = "# tick timestamp_s\n";
-    char line[64];
-    for (size_t i = 0; i < truth->entries.size(); ++i) {
-      std::snprintf(line, sizeof(line), "%zu %.6f\n", i,
-                    truth->entries[i].timestamp_s);
-      frames += line;
+    RIR_RETURN_IF_ERROR(WriteGroundTruthTxt(*truth, dir + "/groundtruth.txt"));
+    std::vector<double> stamps_s;
+    for (const Trajectory::Entry& e : truth->entries) {
+      stamps_s.push_back(e.timestamp_s);
     }
-    RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/frames.txt", frames));
+    RIR_RETURN_IF_ERROR(WriteFramesTxt(stamps_s, dir + "/frames.txt"));
     ctx.AddCounter("frames_written",
                    static_cast<double>(truth->entries.size()));
     return Status::Ok();
