@@ -4,7 +4,8 @@
 # to its .cc files.
 add_library(rir_sfm_core STATIC
   bundle_adjustment.cc depth_check.cc keypoints.cc loop_search.cc
-  pair_checks.cc panoramic_sfm.cc sfm_adjust.cc sfm_report.cc vocabulary.cc)
+  pair_checks.cc panoramic_sfm.cc pose_graph.cc sfm_adjust.cc
+  sfm_initialise.cc sfm_report.cc vocabulary.cc)
 target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
 
 # Synthetic scenes with known ground truth, for tests and benchmarks only.
@@ -12,7 +13,7 @@ add_library(rir_sfm_testing STATIC testing/synthetic_scene.cc)
 target_link_libraries(rir_sfm_testing PUBLIC rir_sfm_core)
 
 foreach(test_name bundle_adjustment_test depth_check_test pair_checks_test
-    rig_check_test panoramic_sfm_test)
+    rig_check_test panoramic_sfm_test pose_graph_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc
     DEPS rir_sfm_core rir_sfm_testing LABELS sfm)
 endforeach()

@@ -296,11 +296,15 @@ StatusOr<SfmResult> Pipeline::Run() {
   if (options_.loop_closure) RIR_RETURN_IF_ERROR(LoopPairs());
   result_.time_loops_s = Seconds(t0);
   t0 = Clock::now();
+  RIR_RETURN_IF_ERROR(DumpStage("chain_0", false));
+  RIR_RETURN_IF_ERROR(InitialisePoses());
+  RIR_RETURN_IF_ERROR(DumpStage("pose_graph_0", false));
   // Adjust, drop the pairs that the adjusted poses contradict, re-place the
   // frames from the remaining pairs and adjust again.
   for (int round = 0;; ++round) {
     result_.segment_summaries.clear();
     RIR_RETURN_IF_ERROR(Adjust());
+    RIR_RETURN_IF_ERROR(DumpStage("adjusted_" + std::to_string(round), true));
     if (round == options_.max_rejection_rounds) break;
     // The threshold halves from round to round down to
     // max_pair_median_error_m: a few false pairs can bend a whole region,
@@ -312,7 +316,13 @@ StatusOr<SfmResult> Pipeline::Run() {
     const int rejected = RejectInconsistentEdges(threshold_m);
     result_.rejected_pairs_per_round.push_back(rejected);
     if (rejected == 0 && round == options_.max_rejection_rounds - 1) break;
-    if (rejected > 0) ChainInitialPoses();
+    if (rejected > 0) {
+      const std::string next = std::to_string(round + 1);
+      ChainInitialPoses();
+      RIR_RETURN_IF_ERROR(DumpStage("chain_" + next, false));
+      RIR_RETURN_IF_ERROR(InitialisePoses());
+      RIR_RETURN_IF_ERROR(DumpStage("pose_graph_" + next, false));
+    }
   }
   FlagBadFrames();
   result_.time_bundle_s = Seconds(t0);

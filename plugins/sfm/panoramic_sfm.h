@@ -40,6 +40,7 @@
 #include "engine/vision/types.h"
 #include "plugins/sfm/bundle_adjustment.h"
 #include "plugins/sfm/depth_check.h"
+#include "plugins/sfm/pose_graph.h"
 
 namespace rir::sfm {
 
@@ -108,6 +109,21 @@ struct SfmOptions {
   // drifts more than that (kitchen: it dropped 583 true loops).
   double loop_prior_m = 0.0;
   double loop_prior_per_m = 0.02;
+  // Pose-graph initialisation (pose_graph.h) before every bundle
+  // adjustment: the chained poses are first adjusted to the accepted pairs'
+  // relative poses (through the nominal rig), then a pair that still
+  // contradicts them by more than pose_graph_max_error_m or _deg is dropped
+  // as a false alignment (true pairs stay within a few cm and degrees: the
+  // nominal rig's mounting error), and the frames are re-chained and the
+  // graph adjusted again. false: bundle adjustment starts from the chain.
+  bool pose_graph = true;
+  PoseGraphOptions pose_graph_options;  // planar / height set from above
+  double pose_graph_max_error_m = 0.25;
+  double pose_graph_max_error_deg = 8.0;
+  // When set, a folder that receives the base trajectory after each stage,
+  // as TUM files named by round: chain_R.txt, pose_graph_R.txt,
+  // adjusted_R.txt (placed frames only; for rir_eval_sfm or plotting).
+  std::string debug_dir;
   PairwiseOptions pairwise;
   // Dense check of every aligned pair with the coarse depth maps; when
   // disabled the figures are still computed and reported.
@@ -150,6 +166,8 @@ struct SfmResult {
   std::vector<BundleSummary> segment_summaries;
   std::vector<int> rejected_pairs_per_round;  // pairs dropped after each BA
   int sequential_disagreeing_rejected = 0;    // by the sequential consensus
+  std::vector<PoseGraphSummary> pose_graph_summaries;  // one per solve
+  int pose_graph_rejected = 0;  // pairs dropped by the pose graph
   BundleSummary global_summary;
   // Sparse map: world points of the matched keypoints with their colour.
   std::vector<Eigen::Vector3d> map_points_world;

@@ -92,6 +92,22 @@ class PanoramicSfmNode : public Node {
     p.Double("loop_prior_per_m", 0.02,
              "allowed odometry drift per metre of path (loop prior)")
         .Range(0, 10);
+    p.Bool("pose_graph", true,
+           "adjust a pose graph of the pairs' relative poses before every "
+           "bundle adjustment (loops robust, odometry stiff) and drop the "
+           "pairs it contradicts grossly");
+    p.Double("pose_graph_max_error_m", 0.25,
+             "a pair this far from the adjusted pose graph is dropped")
+        .Range(1e-3, 100)
+        .Units("m");
+    p.Double("pose_graph_max_error_deg", 8.0,
+             "a pair turned this far from the adjusted pose graph is "
+             "dropped")
+        .Range(1e-3, 180)
+        .Units("deg");
+    p.String("debug_dir", "",
+             "when set, the base trajectory after each stage (chain, pose "
+             "graph, adjustment, per rejection round) as TUM files here");
     p.Bool("depth_check", true,
            "check every aligned pair densely with the two coarse depth "
            "maps (agreement and free space) and reject it when it fails");
@@ -155,6 +171,10 @@ class PanoramicSfmNode : public Node {
     o.sequential_consensus_m = params.GetDouble("sequential_consensus_m");
     o.loop_prior_m = params.GetDouble("loop_prior_m");
     o.loop_prior_per_m = params.GetDouble("loop_prior_per_m");
+    o.pose_graph = params.GetBool("pose_graph");
+    o.pose_graph_max_error_m = params.GetDouble("pose_graph_max_error_m");
+    o.pose_graph_max_error_deg = params.GetDouble("pose_graph_max_error_deg");
+    o.debug_dir = params.GetString("debug_dir");
     o.depth_check.enabled = params.GetBool("depth_check");
     o.depth_check.min_agree_fraction =
         params.GetDouble("depth_check_min_agree");

@@ -58,6 +58,55 @@ std::vector<PointMatch> Pipeline::Matches(int first, int last,
   return out;
 }
 
+Rigid3d Pipeline::SegmentCorrection(int s0, int s1,
+                                    const BundleState& local) const {
+  if (options_.pose_graph) {
+    // The pose graph placed every frame of the segment consistently with
+    // the others: the correction that best maps the adjusted segment onto
+    // those poses, over all its placed frames (a consensus, not one pair).
+    // Rotation: the chordal mean of the per-frame rotation differences
+    // (planar: a rotation about z, so a mean of yaw differences);
+    // translation: the mean residual offset under it.
+    Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+    int count = 0;
+    for (int n = s0; n <= s1; ++n) {
+      if (!poses_[n]) continue;
+      Eigen::Vector4d q = (poses_[n]->rotation *
+                           local.world_from_base[n - s0].rotation.inverse())
+                              .coeffs();
+      if (q.dot(q_sum) < 0) q = -q;
+      q_sum += q;
+      ++count;
+    }
+    if (count == 0) return Rigid3d();
+    Eigen::Quaterniond rotation;
+    rotation.coeffs() = q_sum / count;
+    rotation.normalize();
+    Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
+    for (int n = s0; n <= s1; ++n) {
+      if (!poses_[n]) continue;
+      t_sum += poses_[n]->translation -
+               rotation * local.world_from_base[n - s0].translation;
+    }
+    return Rigid3d(rotation, t_sum / count);
+  }
+  // Without it: re-place the segment through its best alignment to a frame
+  // of the (already adjusted) segments before it.
+  const Edge* link = nullptr;
+  for (const Edge& e : edges_) {
+    const PairRecord& r = e.record;
+    if (!r.accepted || r.frame_a >= s0 || r.frame_b < s0 || r.frame_b > s1)
+      continue;
+    if (!poses_[r.frame_a] || !poses_[r.frame_b]) continue;
+    if (!link || r.inliers > link->record.inliers) link = &e;
+  }
+  if (!link) return Rigid3d();
+  const int b = link->record.frame_b;
+  const Rigid3d predicted =
+      Predict(*link, state_.world_from_base[link->record.frame_a]);
+  return predicted * local.world_from_base[b - s0].Inverse();
+}
+
 Status Pipeline::Adjust() {
   state_.base_from_camera.clear();
   for (const Camera& c : rig_.cameras) {
@@ -79,6 +128,11 @@ Status Pipeline::Adjust() {
   bo.fix_first_frame = false;
   const int seg = options_.segment_frames;
   if (num_frames_ > seg) {
+    // Per-segment extrinsics, averaged (weighted by matches) into the
+    // initial values of the adjustment of all segments.
+    std::vector<Eigen::Vector4d> q_sum(num_cameras_, Eigen::Vector4d::Zero());
+    std::vector<Eigen::Vector3d> t_sum(num_cameras_, Eigen::Vector3d::Zero());
+    double weight_sum = 0;
     for (int s0 = 0; s0 < num_frames_; s0 += seg) {
       const int s1 = std::min(num_frames_, s0 + seg) - 1;
       int first = -1;
@@ -91,32 +145,37 @@ Status Pipeline::Adjust() {
       local.world_from_base.assign(state_.world_from_base.begin() + s0,
                                    state_.world_from_base.begin() + s1 + 1);
       BundleOptions so = bo;
-      so.optimize_extrinsics = false;  // shared by all segments: global BA
       so.fixed_frames = {first - s0};
+      // With the pose graph the segments start in one consistent frame and
+      // calibrate the rig themselves; without it (the chain) the rig stays
+      // nominal until the adjustment of all segments.
+      if (!options_.pose_graph) so.optimize_extrinsics = false;
+      const std::vector<PointMatch> matches = Matches(s0, s1);
       RIR_ASSIGN_OR_RETURN(BundleSummary summary,
-                           BundleAdjust(so, Matches(s0, s1), &local));
+                           BundleAdjust(so, matches, &local));
       result_.segment_summaries.push_back(summary);
-      // Link: re-place the segment through its best alignment to a frame
-      // of the (already adjusted) segments before it.
-      const Edge* link = nullptr;
-      for (const Edge& e : edges_) {
-        const PairRecord& r = e.record;
-        if (!r.accepted || r.frame_a >= s0 || r.frame_b < s0 || r.frame_b > s1)
-          continue;
-        if (!poses_[r.frame_a] || !poses_[r.frame_b]) continue;
-        if (!link || r.inliers > link->record.inliers) link = &e;
+      if (so.optimize_extrinsics && !matches.empty()) {
+        const double w = static_cast<double>(matches.size());
+        for (int c = 0; c < num_cameras_; ++c) {
+          Eigen::Vector4d q = local.base_from_camera[c].rotation.coeffs();
+          if (q.dot(q_sum[c]) < 0) q = -q;  // one hemisphere
+          q_sum[c] += w * q;
+          t_sum[c] += w * local.base_from_camera[c].translation;
+        }
+        weight_sum += w;
       }
-      Rigid3d correction;
-      if (link) {
-        const int b = link->record.frame_b;
-        const Rigid3d predicted =
-            Predict(*link, state_.world_from_base[link->record.frame_a]);
-        correction = predicted * local.world_from_base[b - s0].Inverse();
-      }
+      const Rigid3d correction = SegmentCorrection(s0, s1, local);
       for (int n = s0; n <= s1; ++n) {
         Rigid3d w = correction * local.world_from_base[n - s0];
         if (options_.planar) w = ProjectPlanar(w, options_.base_height_m);
         state_.world_from_base[n] = w;
+      }
+    }
+    if (weight_sum > 0) {
+      for (int c = 0; c < num_cameras_; ++c) {
+        Eigen::Quaterniond q;
+        q.coeffs() = q_sum[c] / weight_sum;
+        state_.base_from_camera[c] = Rigid3d(q, t_sum[c] / weight_sum);
       }
     }
   }

@@ -79,7 +79,17 @@ class Pipeline {
   // indices global), appended to `out`.
   void EdgeMatches(const Edge& e, int first, int per_pair,
                    std::vector<PointMatch>* out) const;
+  // Pose-graph initialisation of poses_ (SfmOptions::pose_graph), with the
+  // rejection of the pairs it contradicts (sfm_initialise.cc).
+  Status InitialisePoses();
+  StatusOr<PoseGraphSummary> SolvePoseGraph(std::vector<Edge*>* used);
+  // Writes poses_ (or the adjusted state when `adjusted`) to
+  // SfmOptions::debug_dir/NAME.txt; no-op when debug_dir is empty.
+  Status DumpStage(const std::string& name, bool adjusted) const;
   Status Adjust();
+  // Long sequences: the transform that carries segment [s0, s1], adjusted
+  // alone into `local` (indices from s0), into the frame of the others.
+  Rigid3d SegmentCorrection(int s0, int s1, const BundleState& local) const;
   int RejectInconsistentEdges(double threshold_m);
   void FlagBadFrames();
 

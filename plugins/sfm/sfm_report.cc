@@ -98,7 +98,14 @@ Status SfmOptions::Check() const {
     return Violated("loop_prior_m", loop_prior_m,
                     "loop_prior_m >= 0 and loop_prior_per_m >= 0");
   }
+  if (!(pose_graph_max_error_m > 0) || !(pose_graph_max_error_deg > 0)) {
+    return Violated("pose_graph_max_error_m", pose_graph_max_error_m,
+                    "pose_graph_max_error_m > 0 and "
+                    "pose_graph_max_error_deg > 0");
+  }
   if (num_threads < 1) return Violated("num_threads", num_threads, ">= 1");
+  RIR_RETURN_IF_ERROR(
+      pose_graph_options.Check().WithContext("SfmOptions.pose_graph_options"));
   RIR_RETURN_IF_ERROR(pairwise.Check().WithContext("SfmOptions.pairwise"));
   RIR_RETURN_IF_ERROR(
       depth_check.Check().WithContext("SfmOptions.depth_check"));
@@ -191,6 +198,18 @@ std::string SfmResult::ReportJson() const {
     j["segments"].push_back(SummaryJson(s));
   }
   j["global_bundle_adjustment"] = SummaryJson(global_summary);
+  j["pose_graph"] = nlohmann::json::array();
+  for (const PoseGraphSummary& s : pose_graph_summaries) {
+    j["pose_graph"].push_back({{"edges", s.num_edges},
+                               {"variable_frames", s.num_variable_frames},
+                               {"rounds", s.rounds},
+                               {"iterations", s.iterations},
+                               {"initial_cost", s.initial_cost},
+                               {"final_cost", s.final_cost},
+                               {"termination", s.termination},
+                               {"time_s", s.time_s}});
+  }
+  j["pose_graph_rejected"] = pose_graph_rejected;
   nlohmann::json flagged = nlohmann::json::array();
   for (size_t n = 0; n < world_from_base.size(); ++n) {
     if (!world_from_base[n]) {
