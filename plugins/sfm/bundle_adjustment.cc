@@ -157,25 +157,6 @@ struct ExtrinsicPriorCost {
   }
 };
 
-std::array<double, 6> ToAngleAxis(const Rigid3d& pose) {
-  const Eigen::AngleAxisd aa(pose.rotation);
-  const Eigen::Vector3d v = aa.axis() * aa.angle();
-  return {v.x(),
-          v.y(),
-          v.z(),
-          pose.translation.x(),
-          pose.translation.y(),
-          pose.translation.z()};
-}
-
-Rigid3d FromAngleAxis(const double* b) {
-  const Eigen::Vector3d v(b[0], b[1], b[2]);
-  const double angle = v.norm();
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  if (angle > 0) q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
-  return Rigid3d(q, Eigen::Vector3d(b[3], b[4], b[5]));
-}
-
 Status CheckMatches(const std::vector<PointMatch>& matches, int num_frames,
                     int num_cameras) {
   for (size_t i = 0; i < matches.size(); ++i) {
@@ -208,6 +189,25 @@ Status CheckMatches(const std::vector<PointMatch>& matches, int num_frames,
 }
 
 }  // namespace
+
+std::array<double, 6> ToAngleAxis(const Rigid3d& pose) {
+  const Eigen::AngleAxisd aa(pose.rotation);
+  const Eigen::Vector3d v = aa.axis() * aa.angle();
+  return {v.x(),
+          v.y(),
+          v.z(),
+          pose.translation.x(),
+          pose.translation.y(),
+          pose.translation.z()};
+}
+
+Rigid3d FromAngleAxis(const double* b) {
+  const Eigen::Vector3d v(b[0], b[1], b[2]);
+  const double angle = v.norm();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  if (angle > 0) q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
+  return Rigid3d(q, Eigen::Vector3d(b[3], b[4], b[5]));
+}
 
 double DepthSigmaM(double depth_m) {
   const double d = depth_m - 0.4;

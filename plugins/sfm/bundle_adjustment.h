@@ -38,6 +38,7 @@
 //    correspondences keeps the nominal calibration instead of drifting.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,11 @@ StatusOr<BundleSummary> BundleAdjust(const BundleOptions& options,
 // The per-match distance |world_a - world_b| in metres under `state`.
 std::vector<double> MatchDistancesM(const std::vector<PointMatch>& matches,
                                     const BundleState& state);
+
+// A pose as the 6-DoF parameter block of the adjustments (angle-axis
+// radians, then translation metres), and back.
+std::array<double, 6> ToAngleAxis(const Rigid3d& pose);
+Rigid3d FromAngleAxis(const double* angle_axis_translation);
 
 // Yaw (about world z) of a pose's rotation, radians: the heading of its
 // x axis projected on the floor.

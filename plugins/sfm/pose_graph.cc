@@ -3,7 +3,6 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -57,26 +56,6 @@ struct SixDofCost {
     return true;
   }
 };
-
-std::array<double, 6> SixDofOf(const Rigid3d& pose) {
-  const Eigen::AngleAxisd aa(pose.rotation);
-  const Eigen::Vector3d v = aa.angle() * aa.axis();
-  return {v.x(),
-          v.y(),
-          v.z(),
-          pose.translation.x(),
-          pose.translation.y(),
-          pose.translation.z()};
-}
-
-Rigid3d FromSixDof(const double* b) {
-  const Eigen::Vector3d v(b[0], b[1], b[2]);
-  const double angle = v.norm();
-  const Eigen::Quaterniond q =
-      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle))
-                : Eigen::Quaterniond::Identity();
-  return Rigid3d(q, Eigen::Vector3d(b[3], b[4], b[5]));
-}
 
 bool Finite(const Rigid3d& p) {
   return p.translation.allFinite() && p.rotation.coeffs().allFinite();
@@ -143,7 +122,7 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
       p[1] = pose->translation.y();
       p[2] = YawOf(pose->rotation);
     } else {
-      const auto v = SixDofOf(*pose);
+      const auto v = ToAngleAxis(*pose);
       std::copy(v.begin(), v.end(), p);
     }
   }
@@ -246,7 +225,7 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
     if (!pose || !problem.HasParameterBlock(const_cast<double*>(p))) continue;
     pose = options.planar
                ? Pose2d{p[0], p[1], p[2]}.ToRigid3d(options.base_height_m)
-               : FromSixDof(p);
+               : FromAngleAxis(p);
   }
   summary.time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
