@@ -4,7 +4,8 @@
 # to its .cc files.
 add_library(rir_sfm_core STATIC
   bundle_adjustment.cc depth_check.cc keypoints.cc loop_search.cc
-  pair_checks.cc panoramic_sfm.cc sfm_adjust.cc sfm_report.cc vocabulary.cc)
+  memory_accounting.cc pair_checks.cc panoramic_sfm.cc sfm_adjust.cc
+  sfm_report.cc vocabulary.cc)
 target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
 
 # Synthetic scenes with known ground truth, for tests and benchmarks only.
@@ -48,3 +49,12 @@ endforeach()
 # Loop candidate scoring at tea-area scale against the session-4 scorer.
 rir_benchmark(sfm_loop_search_bench SOURCES loop_search_bench.cc
   DEPS rir_sfm_core)
+
+# What the SfM holds per image, measured (memory_accounting.h):
+# rir_sfm_memory DATASET [MAX_FRAMES [CACHE_MB]] (README, Memory).
+add_executable(rir_sfm_memory memory_main.cc)
+target_link_libraries(rir_sfm_memory PRIVATE rir_sfm_core)
+foreach(test_name memory_accounting_test)
+  rir_test(sfm_${test_name} SOURCES ${test_name}.cc DEPS rir_sfm_core
+    LABELS sfm)
+endforeach()

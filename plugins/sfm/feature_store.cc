@@ -20,6 +20,14 @@ struct Header {
   int32_t num_detected = 0;
 };
 
+// A coarse depth record: this header, then per map int32 rows, cols,
+// cell_px and rows x cols x 3 floats (min, median, max).
+constexpr uint32_t kCoarseMagic = 0x44524952;  // "RIRD"
+struct CoarseHeader {
+  uint32_t magic = kCoarseMagic;
+  int32_t num_maps = 0;
+};
+
 // cv::KeyPoint field by field (its layout is not a documented contract).
 struct StoredKeypoint {
   float x, y, size, angle, response;
@@ -32,8 +40,12 @@ void Append(std::vector<char>* out, const T* data, size_t count) {
   out->insert(out->end(), p, p + sizeof(T) * count);
 }
 
-std::string Where(const std::string& path, int64_t id) {
-  return "feature store " + path + ", image " + std::to_string(id);
+// Records of features are "image N" (their ids are per image), the others
+// "coarse depth record N".
+std::string Where(const std::string& path, int64_t id, bool features = true) {
+  return "feature store " + path +
+         (features ? ", image " : ", coarse depth record ") +
+         std::to_string(id);
 }
 
 }  // namespace
@@ -93,7 +105,11 @@ StatusOr<int64_t> FeatureStore::Put(const LiftedFeatures& f) {
   const cv::Mat d =
       f.descriptors.isContinuous() ? f.descriptors : f.descriptors.clone();
   if (n > 0) Append(&bytes, d.ptr<char>(), d.total() * d.elemSize());
+  return Write(bytes, Kind::kFeatures);
+}
 
+StatusOr<int64_t> FeatureStore::Write(const std::vector<char>& bytes,
+                                      Kind kind) {
   std::lock_guard<std::mutex> lock(mutex_);
   const int64_t id = static_cast<int64_t>(records_.size());
   size_t written = 0;
@@ -102,12 +118,12 @@ StatusOr<int64_t> FeatureStore::Put(const LiftedFeatures& f) {
                              bytes.size() - written, end_ + written);
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) {
-      return InternalError(Where(path_, id) +
+      return InternalError(Where(path_, id, kind == Kind::kFeatures) +
                            ": write failed: " + std::strerror(errno));
     }
     written += static_cast<size_t>(w);
   }
-  records_.push_back({end_, static_cast<int64_t>(bytes.size())});
+  records_.push_back({end_, static_cast<int64_t>(bytes.size()), kind});
   end_ += static_cast<int64_t>(bytes.size());
   return id;
 }
@@ -115,24 +131,35 @@ StatusOr<int64_t> FeatureStore::Put(const LiftedFeatures& f) {
 StatusOr<int64_t> FeatureStore::Put(LiftedFeatures&& f) {
   RIR_ASSIGN_OR_RETURN(const int64_t id,
                        Put(static_cast<const LiftedFeatures&>(f)));
-  Remember(id, std::make_shared<const LiftedFeatures>(std::move(f)));
+  const size_t bytes = MemoryBytes(f);
+  Remember(id, std::make_shared<const LiftedFeatures>(std::move(f)), bytes);
   return id;
 }
 
-StatusOr<std::shared_ptr<const LiftedFeatures>> FeatureStore::Get(int64_t id) {
+StatusOr<std::vector<char>> FeatureStore::Read(
+    int64_t id, Kind kind, std::shared_ptr<const void>* cached) {
   Record record;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (id < 0 || id >= static_cast<int64_t>(records_.size())) {
-      return NotFoundError(Where(path_, id) + ": no such image (" +
+      return NotFoundError(Where(path_, id, kind == Kind::kFeatures) +
+                           ": no such record (" +
                            std::to_string(records_.size()) + " stored)");
+    }
+    record = records_[id];
+    if (record.kind != kind) {
+      return InvalidArgumentError(
+          Where(path_, id, kind == Kind::kFeatures) + ": holds " +
+          (record.kind == Kind::kFeatures ? "features" : "coarse depth") +
+          ", asked for " +
+          (kind == Kind::kFeatures ? "features" : "coarse depth"));
     }
     auto it = cached_.find(id);
     if (it != cached_.end()) {
       lru_.splice(lru_.begin(), lru_, it->second);
-      return it->second->second;
+      *cached = it->second->data;
+      return std::vector<char>();
     }
-    record = records_[id];
     ++reads_from_file_;
   }
   std::vector<char> bytes(record.bytes);
@@ -142,19 +169,29 @@ StatusOr<std::shared_ptr<const LiftedFeatures>> FeatureStore::Get(int64_t id) {
         pread(fd_, bytes.data() + got, bytes.size() - got, record.offset + got);
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) {
-      return DataLossError(Where(path_, id) + ": short read at byte " +
+      return DataLossError(Where(path_, id, kind == Kind::kFeatures) +
+                           ": short read at byte " +
                            std::to_string(record.offset + got) + ": " +
                            (r == 0 ? "end of file" : std::strerror(errno)));
     }
     got += static_cast<size_t>(r);
   }
+  return bytes;
+}
+
+StatusOr<std::shared_ptr<const LiftedFeatures>> FeatureStore::Get(int64_t id) {
+  std::shared_ptr<const void> cached;
+  RIR_ASSIGN_OR_RETURN(std::vector<char> bytes,
+                       Read(id, Kind::kFeatures, &cached));
+  if (cached) return std::static_pointer_cast<const LiftedFeatures>(cached);
   Header h;
-  std::memcpy(&h, bytes.data(), sizeof(h));
+  if (bytes.size() >= sizeof(h)) std::memcpy(&h, bytes.data(), sizeof(h));
   const size_t n = static_cast<size_t>(h.num_keypoints);
   const size_t elem = CV_ELEM_SIZE(h.descriptor_type);
   const size_t expected = sizeof(Header) + n * sizeof(StoredKeypoint) +
                           n * 3 * sizeof(double) + n * h.descriptor_cols * elem;
-  if (h.magic != kMagic || expected != bytes.size()) {
+  if (bytes.size() < sizeof(h) || h.magic != kMagic ||
+      expected != bytes.size()) {
     return DataLossError(Where(path_, id) +
                          ": corrupt record (bad magic or size)");
   }
@@ -176,22 +213,97 @@ StatusOr<std::shared_ptr<const LiftedFeatures>> FeatureStore::Get(int64_t id) {
                         h.descriptor_type);
   if (n > 0) std::memcpy(f->descriptors.data, p, n * h.descriptor_cols * elem);
   std::shared_ptr<const LiftedFeatures> shared = std::move(f);
-  Remember(id, shared);
+  Remember(id, shared, MemoryBytes(*shared));
   return shared;
 }
 
-void FeatureStore::Remember(int64_t id,
-                            std::shared_ptr<const LiftedFeatures> f) {
-  const size_t bytes = MemoryBytes(*f);
+size_t FeatureStore::MemoryBytes(const std::vector<CoarseDepth>& maps) {
+  size_t bytes = sizeof(maps) + maps.size() * sizeof(CoarseDepth);
+  for (const CoarseDepth& m : maps) {
+    bytes += m.min_med_max.total() * m.min_med_max.elemSize();
+  }
+  return bytes;
+}
+
+StatusOr<int64_t> FeatureStore::PutCoarseDepth(
+    std::vector<CoarseDepth>&& maps) {
+  std::vector<char> bytes;
+  const CoarseHeader h{kCoarseMagic, static_cast<int32_t>(maps.size())};
+  Append(&bytes, &h, 1);
+  for (size_t c = 0; c < maps.size(); ++c) {
+    const cv::Mat& m = maps[c].min_med_max;
+    if (!m.empty() && m.type() != CV_32FC3) {
+      return InvalidArgumentError("feature store " + path_ +
+                                  ": coarse depth map " + std::to_string(c) +
+                                  " has type " + std::to_string(m.type()) +
+                                  ", expected CV_32FC3 or empty");
+    }
+    const int32_t dims[3] = {m.rows, m.cols, maps[c].cell_px};
+    Append(&bytes, dims, 3);
+    for (int i = 0; i < m.rows; ++i) {
+      Append(&bytes, m.ptr<float>(i), static_cast<size_t>(m.cols) * 3);
+    }
+  }
+  RIR_ASSIGN_OR_RETURN(const int64_t id, Write(bytes, Kind::kCoarseDepth));
+  const size_t memory = MemoryBytes(maps);
+  Remember(id,
+           std::make_shared<const std::vector<CoarseDepth>>(std::move(maps)),
+           memory);
+  return id;
+}
+
+StatusOr<std::shared_ptr<const std::vector<CoarseDepth>>>
+FeatureStore::GetCoarseDepth(int64_t id) {
+  std::shared_ptr<const void> cached;
+  RIR_ASSIGN_OR_RETURN(std::vector<char> bytes,
+                       Read(id, Kind::kCoarseDepth, &cached));
+  if (cached) {
+    return std::static_pointer_cast<const std::vector<CoarseDepth>>(cached);
+  }
+  const auto corrupt = [&] {
+    return DataLossError(Where(path_, id, false) +
+                         ": corrupt record (bad magic or size)");
+  };
+  CoarseHeader h;
+  if (bytes.size() < sizeof(h)) return corrupt();
+  std::memcpy(&h, bytes.data(), sizeof(h));
+  if (h.magic != kCoarseMagic || h.num_maps < 0) return corrupt();
+  auto maps = std::make_shared<std::vector<CoarseDepth>>(h.num_maps);
+  size_t at = sizeof(h);
+  for (CoarseDepth& map : *maps) {
+    int32_t dims[3];
+    if (bytes.size() < at + sizeof(dims)) return corrupt();
+    std::memcpy(dims, bytes.data() + at, sizeof(dims));
+    at += sizeof(dims);
+    map.cell_px = dims[2];
+    const size_t floats = static_cast<size_t>(dims[0]) * dims[1] * 3;
+    if (dims[0] < 0 || dims[1] < 0 ||
+        bytes.size() < at + floats * sizeof(float)) {
+      return corrupt();
+    }
+    if (floats == 0) continue;
+    map.min_med_max.create(dims[0], dims[1], CV_32FC3);
+    std::memcpy(map.min_med_max.data, bytes.data() + at,
+                floats * sizeof(float));
+    at += floats * sizeof(float);
+  }
+  if (at != bytes.size()) return corrupt();
+  std::shared_ptr<const std::vector<CoarseDepth>> shared = std::move(maps);
+  Remember(id, shared, MemoryBytes(*shared));
+  return shared;
+}
+
+void FeatureStore::Remember(int64_t id, std::shared_ptr<const void> data,
+                            size_t bytes) {
   if (bytes > cache_bytes_) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (cached_.count(id) > 0) return;  // another reader was faster
-  lru_.emplace_front(id, std::move(f));
+  lru_.push_front({id, std::move(data), bytes});
   cached_[id] = lru_.begin();
   cached_bytes_ += bytes;
   while (cached_bytes_ > cache_bytes_) {
-    cached_bytes_ -= MemoryBytes(*lru_.back().second);
-    cached_.erase(lru_.back().first);
+    cached_bytes_ -= lru_.back().bytes;
+    cached_.erase(lru_.back().id);
     lru_.pop_back();
   }
 }

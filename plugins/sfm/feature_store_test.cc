@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <thread>
@@ -164,6 +165,76 @@ TEST(FeatureStoreTest, BadInputIsReportedAndTheFileIsRemoved) {
     EXPECT_EQ((*store)->cached_bytes(), 0u);
   }
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// Coarse depth maps of a random depth image (MakeCoarseDepth), with holes.
+std::vector<CoarseDepth> RandomCoarse(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> z(0.5f, 4.0f);
+  cv::Mat depth(120, 160, CV_32F);
+  for (int i = 0; i < depth.rows; ++i) {
+    for (int j = 0; j < depth.cols; ++j) {
+      depth.at<float>(i, j) = (i / 20 + j / 20) % 3 == 0 ? 0.0f : z(rng);
+    }
+  }
+  // Camera 1 had no depth: an empty map.
+  return {MakeCoarseDepth(depth), CoarseDepth{}, MakeCoarseDepth(depth, 20)};
+}
+
+void ExpectSameMaps(const std::vector<CoarseDepth>& a,
+                    const std::vector<CoarseDepth>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t c = 0; c < a.size(); ++c) {
+    EXPECT_EQ(a[c].cell_px, b[c].cell_px);
+    ASSERT_EQ(a[c].empty(), b[c].empty());
+    if (a[c].empty()) continue;
+    ASSERT_EQ(a[c].min_med_max.size(), b[c].min_med_max.size());
+    ASSERT_EQ(b[c].min_med_max.type(), CV_32FC3);
+    EXPECT_EQ(std::memcmp(a[c].min_med_max.data, b[c].min_med_max.data,
+                          a[c].min_med_max.total() * 12),
+              0);
+  }
+}
+
+TEST(FeatureStoreTest, CoarseDepthRoundTripsThroughTheFileAndTheCache) {
+  const std::vector<CoarseDepth> maps = RandomCoarse(5);
+  ASSERT_GT(maps[0].min_med_max.total(), 100u);
+  for (const size_t cache_bytes : {size_t{0}, size_t{1} << 20}) {
+    auto store = FeatureStore::Create(::testing::TempDir(), cache_bytes);
+    ASSERT_TRUE(store.ok()) << store.status();
+    ASSERT_TRUE((*store)->Put(Random(20, CV_8U, 3)).ok());  // id 0
+    auto copy = maps;
+    StatusOr<int64_t> id = (*store)->PutCoarseDepth(std::move(copy));
+    ASSERT_TRUE(id.ok()) << id.status();
+    EXPECT_EQ(*id, 1);
+    auto back = (*store)->GetCoarseDepth(*id);
+    ASSERT_TRUE(back.ok()) << back.status();
+    ExpectSameMaps(maps, **back);
+    // Without a cache the maps come from the file; with one, never.
+    EXPECT_EQ((*store)->reads_from_file(), cache_bytes == 0 ? 1 : 0);
+    EXPECT_EQ((*store)->cached_bytes() > 0, cache_bytes > 0);
+    // Ids of the other kind are errors that say so.
+    auto wrong = (*store)->GetCoarseDepth(0);
+    ASSERT_FALSE(wrong.ok());
+    EXPECT_NE(wrong.status().message().find("holds features"),
+              std::string::npos)
+        << wrong.status();
+    EXPECT_FALSE((*store)->Get(1).ok());
+  }
+}
+
+TEST(FeatureStoreTest, BadCoarseDepthIsReportedAndNothingIsWritten) {
+  auto store = FeatureStore::Create(::testing::TempDir(), 1 << 20);
+  ASSERT_TRUE(store.ok()) << store.status();
+  std::vector<CoarseDepth> bad(2);
+  bad[1].min_med_max = cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3));
+  StatusOr<int64_t> id = (*store)->PutCoarseDepth(std::move(bad));
+  ASSERT_FALSE(id.ok());
+  EXPECT_NE(id.status().message().find("coarse depth map 1"), std::string::npos)
+      << id.status();
+  EXPECT_EQ((*store)->size(), 0);
+  EXPECT_EQ((*store)->file_bytes(), 0);
+  EXPECT_FALSE((*store)->GetCoarseDepth(0).ok());
 }
 
 }  // namespace

@@ -65,6 +65,18 @@ Status SpillToStore(const std::shared_ptr<FeatureStore>& store,
     }
     frame->store_ids[c] = *id;
   }
+  // The coarse depth (~14 KB per 640x480 image) goes too: the SfM reads it
+  // only when it checks a pair.
+  if (!frame->coarse_depth.empty()) {
+    StatusOr<int64_t> id =
+        store->PutCoarseDepth(std::move(frame->coarse_depth));
+    if (!id.ok()) {
+      return id.status().WithContext("tick " + std::to_string(frame->tick) +
+                                     ", coarse depth");
+    }
+    frame->coarse_depth = {};
+    frame->coarse_depth_id = *id;
+  }
   frame->store = store;
   return Status::Ok();
 }

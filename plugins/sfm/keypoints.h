@@ -20,10 +20,11 @@ StatusOr<FrameKeypoints> ExtractFrameKeypoints(const Rig& rig,
                                                const RigFrame& frame,
                                                const SiftOptions& options);
 
-// Moves every image's descriptors and cv::KeyPoints into `store` (which
-// also caches them, up to its budget) and records the store and the ids in
-// the frame (FrameKeypoints::store); the points, colours and coarse depth
-// stay in the frame. Errors (the store cannot write) name the tick.
+// Moves every image's descriptors and cv::KeyPoints, and the frame's coarse
+// depth maps, into `store` (which also caches them, up to its budget) and
+// records the store and the ids in the frame (FrameKeypoints::store,
+// store_ids, coarse_depth_id); the points and colours stay in the frame.
+// Errors (the store cannot write) name the tick.
 Status SpillToStore(const std::shared_ptr<FeatureStore>& store,
                     FrameKeypoints* frame);
 

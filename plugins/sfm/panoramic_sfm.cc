@@ -29,6 +29,21 @@ StatusOr<FeaturesPtr> Pipeline::Features(int frame, int camera) const {
   return f;
 }
 
+StatusOr<std::shared_ptr<const std::vector<CoarseDepth>>>
+Pipeline::CoarseDepths(int frame) const {
+  const FrameKeypoints& k = *frames_[frame];
+  if (k.store == nullptr || k.coarse_depth_id < 0) {
+    // Not owned: the frames outlive the pipeline.
+    return std::shared_ptr<const std::vector<CoarseDepth>>(
+        std::shared_ptr<const std::vector<CoarseDepth>>(), &k.coarse_depth);
+  }
+  auto maps = k.store->GetCoarseDepth(k.coarse_depth_id);
+  if (!maps.ok()) {
+    return maps.status().WithContext("tick " + std::to_string(k.tick));
+  }
+  return maps;
+}
+
 StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
                                bool loop) const {
   RIR_ASSIGN_OR_RETURN(FeaturesPtr a, Features(fa, ca));
@@ -48,8 +63,10 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
     for (size_t i = 0; i < p.inliers.size(); i += step) {
       e.inliers.push_back(p.inliers[i]);
     }
-    const auto& da = frames_[fa]->coarse_depth;
-    const auto& db = frames_[fb]->coarse_depth;
+    RIR_ASSIGN_OR_RETURN(const auto coarse_a, CoarseDepths(fa));
+    RIR_ASSIGN_OR_RETURN(const auto coarse_b, CoarseDepths(fb));
+    const std::vector<CoarseDepth>& da = *coarse_a;
+    const std::vector<CoarseDepth>& db = *coarse_b;
     if (ca < static_cast<int>(da.size()) && cb < static_cast<int>(db.size())) {
       e.record.depth =
           CheckDepthConsistency(rig_.cameras[ca], da[ca], rig_.cameras[cb],
@@ -66,6 +83,10 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
       e.record.accepted = false;
       e.record.failure = e.record.rig.failure;
     }
+    // The checks' messages live on in `failure` when they decided; nothing
+    // reads them from the results, and every tried pair is kept.
+    std::string().swap(e.record.depth.failure);
+    std::string().swap(e.record.rig.failure);
   }
   return e;
 }

@@ -56,9 +56,12 @@ struct FrameKeypoints {
   std::vector<CoarseDepth> coarse_depth;
   // When set, image c's descriptors and cv::KeyPoints are in `store` under
   // id store_ids[c] (-1: no keypoints) and images[c] holds only its
-  // points_camera and num_detected (SpillToStore, keypoints.h).
+  // points_camera and num_detected (SpillToStore, keypoints.h); when
+  // coarse_depth_id >= 0 the coarse depth maps are in `store` under that id
+  // (FeatureStore::GetCoarseDepth) and `coarse_depth` is empty.
   std::shared_ptr<FeatureStore> store;
   std::vector<int64_t> store_ids;
+  int64_t coarse_depth_id = -1;
 };
 
 struct SfmOptions {

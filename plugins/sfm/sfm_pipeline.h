@@ -53,6 +53,10 @@ class Pipeline {
   // An image's descriptors and points: from the frame, or read through its
   // FeatureStore (a cache hit for recent images).
   StatusOr<FeaturesPtr> Features(int frame, int camera) const;
+  // A frame's coarse depth maps (one per camera, or none): from the frame,
+  // or read through its FeatureStore.
+  StatusOr<std::shared_ptr<const std::vector<CoarseDepth>>> CoarseDepths(
+      int frame) const;
   // An image's 3D points (always held by the frame).
   const std::vector<Eigen::Vector3d>& Points(int frame, int camera) const {
     return frames_[frame]->images[camera].points_camera;
