@@ -54,7 +54,7 @@ rir_benchmark(sfm_loop_search_bench SOURCES loop_search_bench.cc
 # rir_sfm_memory DATASET [MAX_FRAMES [CACHE_MB]] (README, Memory).
 add_executable(rir_sfm_memory memory_main.cc)
 target_link_libraries(rir_sfm_memory PRIVATE rir_sfm_core)
-foreach(test_name memory_accounting_test)
+foreach(test_name memory_accounting_test spill_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc DEPS rir_sfm_core
     LABELS sfm)
 endforeach()
