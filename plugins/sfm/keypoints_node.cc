@@ -3,11 +3,11 @@
 // Inputs:  FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig).
 // Outputs: KEYPOINTS (stream, rir.sfm.FrameKeypoints).
 // Params:  max_features, contrast_threshold, scratch_dir, feature_cache_mb.
-// Descriptors and cv::KeyPoints go to a FeatureStore (a scratch file in
-// scratch_dir, default $TMPDIR or /tmp, with a cache of feature_cache_mb)
-// as soon as they are extracted; the packets carry the store and the ids,
-// plus the points, colours and coarse depth (issue 5: the tea area's 85,628
-// images must not hold every descriptor in memory). The file is removed
+// Descriptors, cv::KeyPoints and the coarse depth maps go to a FeatureStore
+// (a scratch file in scratch_dir, default $TMPDIR or /tmp, with a cache of
+// feature_cache_mb) as soon as they are extracted; the packets carry the
+// store and the ids, plus the points and colours (issue 5: the tea area's
+// 85,628 images must not hold every descriptor in memory). The file is removed
 // when the last packet is released.
 // Parallel: keeps no state between ticks (the store is created in Open and
 // is thread-safe).
