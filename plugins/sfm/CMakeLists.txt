@@ -4,7 +4,7 @@
 # to its .cc files.
 add_library(rir_sfm_core STATIC
   bundle_adjustment.cc depth_check.cc keypoints.cc loop_search.cc
-  memory_accounting.cc pair_checks.cc panoramic_sfm.cc pose_graph.cc
+  memory_accounting.cc pair_checks.cc panoramic_sfm.cc pose_graph.cc pose_graph_init.cc
   sfm_adjust.cc sfm_initialise.cc sfm_report.cc vocabulary.cc)
 target_link_libraries(rir_sfm_core PUBLIC rir_vision PRIVATE Ceres::ceres)
 
@@ -13,7 +13,7 @@ add_library(rir_sfm_testing STATIC testing/synthetic_scene.cc)
 target_link_libraries(rir_sfm_testing PUBLIC rir_sfm_core)
 
 foreach(test_name bundle_adjustment_test depth_check_test pair_checks_test
-    rig_check_test panoramic_sfm_test pose_graph_test)
+    rig_check_test panoramic_sfm_test pose_graph_test pose_graph_init_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc
     DEPS rir_sfm_core rir_sfm_testing LABELS sfm)
 endforeach()
@@ -58,3 +58,8 @@ foreach(test_name memory_accounting_test spill_test)
   rir_test(sfm_${test_name} SOURCES ${test_name}.cc DEPS rir_sfm_core
     LABELS sfm)
 endforeach()
+
+# Replay of the pose-graph stage (loop gate, final check) from a run's
+# report.json: rir_sfm_pose_graph REPORT RIG OUT [KEY=VALUE...] (README).
+add_executable(rir_sfm_pose_graph pose_graph_main.cc)
+target_link_libraries(rir_sfm_pose_graph PRIVATE rir_sfm_core)

@@ -17,20 +17,59 @@ Rigid3d Planar(const Rigid3d& pose, bool planar, double height_m) {
 
 }  // namespace
 
-Rigid3d BasePredictor::BaseB(const PairRecord& r,
-                             const Rigid3d& world_from_base_a) const {
+Rigid3d BasePredictor::Relative(const PairRecord& r) const {
   const Rigid3d& ba = rig.cameras[r.camera_a].base_from_camera;
   const Rigid3d& bb = rig.cameras[r.camera_b].base_from_camera;
-  return Planar(world_from_base_a * ba * r.a_from_b * bb.Inverse(), planar,
-                height_m);
+  return ba * r.a_from_b * bb.Inverse();
+}
+
+Rigid3d BasePredictor::BaseB(const PairRecord& r,
+                             const Rigid3d& world_from_base_a) const {
+  return Planar(world_from_base_a * Relative(r), planar, height_m);
 }
 
 Rigid3d BasePredictor::BaseA(const PairRecord& r,
                              const Rigid3d& world_from_base_b) const {
-  const Rigid3d& ba = rig.cameras[r.camera_a].base_from_camera;
-  const Rigid3d& bb = rig.cameras[r.camera_b].base_from_camera;
-  return Planar(world_from_base_b * bb * r.a_from_b.Inverse() * ba.Inverse(),
-                planar, height_m);
+  return Planar(world_from_base_b * Relative(r).Inverse(), planar, height_m);
+}
+
+int PlaceFramesByPairs(const BasePredictor& predict,
+                       const std::vector<PairRecord*>& pairs,
+                       std::vector<std::optional<Rigid3d>>* world_from_base) {
+  std::vector<std::optional<Rigid3d>>& poses = *world_from_base;
+  const int num_frames = static_cast<int>(poses.size());
+  // Accepted pairs by the frames they touch, so that a sweep costs the
+  // pairs of the unplaced frames only (not frames x pairs).
+  std::vector<std::vector<const PairRecord*>> touching(num_frames);
+  for (const PairRecord* r : pairs) {
+    if (!r->accepted || r->frame_a < 0 || r->frame_b < 0 ||
+        r->frame_a >= num_frames || r->frame_b >= num_frames) {
+      continue;
+    }
+    touching[r->frame_a].push_back(r);
+    touching[r->frame_b].push_back(r);
+  }
+  int placed = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int n = 0; n < num_frames; ++n) {
+      if (poses[n]) continue;
+      const PairRecord* best = nullptr;
+      for (const PairRecord* r : touching[n]) {
+        const bool forward = r->frame_b == n && poses[r->frame_a];
+        const bool backward = r->frame_a == n && poses[r->frame_b];
+        if (!forward && !backward) continue;
+        if (!best || r->inliers > best->inliers) best = r;
+      }
+      if (!best) continue;
+      poses[n] = best->frame_b == n
+                     ? predict.BaseB(*best, *poses[best->frame_a])
+                     : predict.BaseA(*best, *poses[best->frame_b]);
+      ++placed;
+      changed = true;
+    }
+  }
+  return placed;
 }
 
 int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
@@ -111,13 +150,9 @@ int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
   return rejected;
 }
 
-void RejectLoopsAgainstOdometry(
-    const BasePredictor& predict,
-    const std::vector<std::optional<Rigid3d>>& world_from_base,
-    double tolerance_m, double per_m, const std::vector<PairRecord*>& pairs) {
-  if (!(tolerance_m > 0)) return;
+std::vector<double> PathLengthsM(
+    const std::vector<std::optional<Rigid3d>>& world_from_base) {
   const int num_frames = static_cast<int>(world_from_base.size());
-  // Path length along the chain up to each frame (placed frames only).
   std::vector<double> path(num_frames, 0.0);
   int last = -1;
   for (int n = 0; n < num_frames; ++n) {
@@ -130,6 +165,15 @@ void RejectLoopsAgainstOdometry(
     }
     last = n;
   }
+  return path;
+}
+
+void RejectLoopsAgainstOdometry(
+    const BasePredictor& predict,
+    const std::vector<std::optional<Rigid3d>>& world_from_base,
+    double tolerance_m, double per_m, const std::vector<PairRecord*>& pairs) {
+  if (!(tolerance_m > 0)) return;
+  const std::vector<double> path = PathLengthsM(world_from_base);
   for (PairRecord* r : pairs) {
     if (!r->loop || !r->accepted || !world_from_base[r->frame_a] ||
         !world_from_base[r->frame_b]) {

@@ -22,7 +22,18 @@ struct BasePredictor {
   Rigid3d BaseB(const PairRecord& r, const Rigid3d& world_from_base_a) const;
   // The inverse direction: world_from_base_a from frame b's pose.
   Rigid3d BaseA(const PairRecord& r, const Rigid3d& world_from_base_b) const;
+  // The pair's base motion base_a_from_base_b through the nominal rig (not
+  // projected): what the pose graph measures.
+  Rigid3d Relative(const PairRecord& r) const;
 };
+
+// Places unplaced frames (nullopt in `world_from_base`) through accepted
+// pairs, in either direction, to placed ones: per frame the pair with most
+// inliers, sweeping until nothing changes. Placed frames are left alone;
+// returns the number placed.
+int PlaceFramesByPairs(const BasePredictor& predict,
+                       const std::vector<PairRecord*>& pairs,
+                       std::vector<std::optional<Rigid3d>>* world_from_base);
 
 // Sequential consensus. Each frame has several sequential pairs (every
 // camera to the previous frames, same camera and neighbours), and each
@@ -37,6 +48,11 @@ struct BasePredictor {
 int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
                                 double tolerance_m, double tolerance_deg,
                                 const std::vector<PairRecord*>& pairs);
+
+// Distance travelled up to each frame along the placed frames' positions
+// (unplaced frames carry the last value).
+std::vector<double> PathLengthsM(
+    const std::vector<std::optional<Rigid3d>>& world_from_base);
 
 // Odometry prior of loops. The chained poses (`world_from_base`, nullopt
 // for an unplaced frame) are locally accurate and drift slowly; an accepted

@@ -186,26 +186,9 @@ std::vector<PairRecord*> Pipeline::Records() {
 // Places unplaced frames through accepted edges (either direction) to
 // placed ones, best edge (most inliers) first, until nothing changes.
 void Pipeline::PlaceFrames() {
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (int n = 0; n < num_frames_; ++n) {
-      if (poses_[n]) continue;
-      const Edge* best = nullptr;
-      for (const Edge& e : edges_) {
-        if (!e.record.accepted) continue;
-        const bool forward = e.record.frame_b == n && poses_[e.record.frame_a];
-        const bool backward = e.record.frame_a == n && poses_[e.record.frame_b];
-        if (!forward && !backward) continue;
-        if (!best || e.record.inliers > best->record.inliers) best = &e;
-      }
-      if (!best) continue;
-      poses_[n] =
-          best->record.frame_b == n
-              ? Predictor().BaseB(best->record, *poses_[best->record.frame_a])
-              : Predictor().BaseA(best->record, *poses_[best->record.frame_b]);
-      reasons_[n].clear();
-      changed = true;
-    }
+  PlaceFramesByPairs(Predictor(), Records(), &poses_);
+  for (int n = 0; n < num_frames_; ++n) {
+    if (poses_[n]) reasons_[n].clear();
   }
 }
 

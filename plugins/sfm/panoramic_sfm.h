@@ -123,6 +123,11 @@ struct SfmOptions {
   PoseGraphOptions pose_graph_options;  // planar / height set from above
   double pose_graph_max_error_m = 0.25;
   double pose_graph_max_error_deg = 8.0;
+  // The loop gate of the first pose-graph solve (pose_graph_init.h): loops
+  // admitted in order of frame gap against the graph of the shorter ones,
+  // so that a coherent twin (repeated furniture) is refused by the odometry
+  // between its frames. Only with pose_graph.
+  LoopGateOptions loop_gate;
   // When set, a folder that receives the base trajectory after each stage,
   // as TUM files named by round: chain_R.txt, pose_graph_R.txt,
   // adjusted_R.txt (placed frames only; for rir_eval_sfm or plotting).
@@ -171,6 +176,8 @@ struct SfmResult {
   int sequential_disagreeing_rejected = 0;    // by the sequential consensus
   std::vector<PoseGraphSummary> pose_graph_summaries;  // one per solve
   int pose_graph_rejected = 0;  // pairs dropped by the pose graph
+  int loop_gate_rejected = 0;   // loops the loop gate refused
+  int loop_gate_stages = 0;     // pose-graph solves of the gate
   BundleSummary global_summary;
   // Sparse map: world points of the matched keypoints with their colour.
   std::vector<Eigen::Vector3d> map_points_world;

@@ -105,6 +105,28 @@ class PanoramicSfmNode : public Node {
              "dropped")
         .Range(1e-3, 180)
         .Units("deg");
+    p.Bool("loop_gate", true,
+           "with pose_graph: admit loops in order of frame gap, each "
+           "against the pose graph of the shorter ones (refuses a twin "
+           "that contradicts the odometry between its frames)");
+    p.Int("loop_gate_first_gap_frames", 50,
+          "loops of up to this frame gap are judged against the graph of "
+          "the sequential pairs alone; the gap doubles per stage")
+        .Range(1, 1000000);
+    p.Double("loop_gate_tolerance_m", 0.25,
+             "a loop is admitted within this plus loop_gate_per_m times the "
+             "path between its frames of the graph of the shorter loops")
+        .Range(1e-3, 100)
+        .Units("m");
+    p.Double("loop_gate_per_m", 0.1,
+             "allowed drift per metre of path between a loop's frames "
+             "(loop gate)")
+        .Range(0, 10);
+    p.Double("loop_gate_tolerance_deg", 8.0,
+             "a loop turned further than this from the graph of the shorter "
+             "loops is refused")
+        .Range(1e-3, 180)
+        .Units("deg");
     p.String("debug_dir", "",
              "when set, the base trajectory after each stage (chain, pose "
              "graph, adjustment, per rejection round) as TUM files here");
@@ -174,6 +196,12 @@ class PanoramicSfmNode : public Node {
     o.pose_graph = params.GetBool("pose_graph");
     o.pose_graph_max_error_m = params.GetDouble("pose_graph_max_error_m");
     o.pose_graph_max_error_deg = params.GetDouble("pose_graph_max_error_deg");
+    o.loop_gate.enabled = params.GetBool("loop_gate");
+    o.loop_gate.first_gap_frames =
+        static_cast<int>(params.GetInt("loop_gate_first_gap_frames"));
+    o.loop_gate.tolerance_m = params.GetDouble("loop_gate_tolerance_m");
+    o.loop_gate.tolerance_per_m = params.GetDouble("loop_gate_per_m");
+    o.loop_gate.tolerance_deg = params.GetDouble("loop_gate_tolerance_deg");
     o.debug_dir = params.GetString("debug_dir");
     o.depth_check.enabled = params.GetBool("depth_check");
     o.depth_check.min_agree_fraction =

@@ -63,6 +63,18 @@ bool Finite(const Rigid3d& p) {
 
 }  // namespace
 
+Status LoopGateOptions::Check() const {
+  auto bad = [](const std::string& what) {
+    return InvalidArgumentError("Invalid LoopGateOptions: " + what);
+  };
+  if (first_gap_frames < 1) return bad("first_gap_frames must be >= 1");
+  if (!(gap_step > 1)) return bad("gap_step must be > 1");
+  if (!(tolerance_m > 0)) return bad("tolerance_m must be > 0");
+  if (!(tolerance_per_m >= 0)) return bad("tolerance_per_m must be >= 0");
+  if (!(tolerance_deg > 0)) return bad("tolerance_deg must be > 0");
+  return Status::Ok();
+}
+
 Status PoseGraphOptions::Check() const {
   auto bad = [](const std::string& what) {
     return InvalidArgumentError("Invalid PoseGraphOptions: " + what);

@@ -72,6 +72,20 @@ struct PoseGraphOptions {
   Status Check() const;
 };
 
+// The loop gate of InitialiseByPoseGraph (pose_graph_init.h): loops are
+// admitted in stages of growing frame gap (first_gap_frames, then times
+// gap_step) when within tolerance_m + tolerance_per_m * (path between their
+// frames) and tolerance_deg of the graph solved with the shorter ones.
+struct LoopGateOptions {
+  bool enabled = true;
+  int first_gap_frames = 50;
+  double gap_step = 2.0;
+  double tolerance_m = 0.25;
+  double tolerance_per_m = 0.1;
+  double tolerance_deg = 8.0;
+  Status Check() const;
+};
+
 struct PoseGraphSummary {
   int num_edges = 0, num_variable_frames = 0, rounds = 0, iterations = 0;
   double initial_cost = 0, final_cost = 0;  // first and last round (Ceres)

@@ -1,74 +1,49 @@
 // Pose-graph initialisation stage of RunPanoramicSfm (sfm_pipeline.h,
 // pose_graph.h) and the debug dumps of the stages.
 
-#include <cmath>
 #include <filesystem>
-#include <sstream>
 
 #include "engine/vision/trajectory_io.h"
+#include "plugins/sfm/pose_graph_init.h"
 #include "plugins/sfm/sfm_pipeline.h"
 
 namespace rir::sfm::internal {
 
-StatusOr<PoseGraphSummary> Pipeline::SolvePoseGraph(std::vector<Edge*>* used) {
-  std::vector<PoseGraphEdge> graph;
-  used->clear();
+Status Pipeline::InitialisePoses() {
+  if (!options_.pose_graph) return Status::Ok();
   int anchor = -1;
   for (int n = 0; n < num_frames_ && anchor < 0; ++n) {
     if (poses_[n]) anchor = n;
   }
-  for (Edge& e : edges_) {
-    const PairRecord& r = e.record;
-    if (!r.accepted || !poses_[r.frame_a] || !poses_[r.frame_b]) continue;
-    // The pair's base motion through the nominal rig (what Predict uses).
-    const Rigid3d& ba = rig_.cameras[r.camera_a].base_from_camera;
-    const Rigid3d& bb = rig_.cameras[r.camera_b].base_from_camera;
-    graph.push_back(
-        {r.frame_a, r.frame_b, ba * e.a_from_b * bb.Inverse(), r.loop});
-    used->push_back(&e);
+  if (anchor < 0) return Status::Ok();  // nothing placed: nothing to adjust
+  PoseGraphInitOptions o;
+  o.graph = options_.pose_graph_options;
+  o.graph.planar = options_.planar;
+  o.graph.base_height_m = options_.base_height_m;
+  o.graph.num_threads = options_.num_threads;
+  o.gate = options_.loop_gate;
+  o.max_error_m = options_.pose_graph_max_error_m;
+  o.max_error_deg = options_.pose_graph_max_error_deg;
+  // The gate runs once, before the first adjustment; the solves after the
+  // rejection rounds keep the loops it admitted.
+  RIR_ASSIGN_OR_RETURN(PoseGraphInitResult r,
+                       InitialiseByPoseGraph(Predictor(), o, !loops_gated_,
+                                             anchor, Records(), &poses_));
+  loops_gated_ = true;
+  for (const PoseGraphSummary& s : r.summaries) {
+    result_.pose_graph_summaries.push_back(s);
   }
-  PoseGraphOptions po = options_.pose_graph_options;
-  po.planar = options_.planar;
-  po.base_height_m = options_.base_height_m;
-  po.num_threads = options_.num_threads;
-  RIR_ASSIGN_OR_RETURN(PoseGraphSummary summary,
-                       OptimizePoseGraph(po, graph, {anchor}, &poses_));
-  result_.pose_graph_summaries.push_back(summary);
-  return summary;
-}
-
-Status Pipeline::InitialisePoses() {
-  if (!options_.pose_graph) return Status::Ok();
-  std::vector<Edge*> used;
-  RIR_RETURN_IF_ERROR(SolvePoseGraph(&used).status());
-  // Pairs the adjusted graph contradicts grossly are false alignments; the
-  // rest is left to bundle adjustment and its rejection rounds.
-  int rejected = 0;
-  for (Edge* e : used) {
-    PairRecord& r = e->record;
-    const Rigid3d& ba = rig_.cameras[r.camera_a].base_from_camera;
-    const Rigid3d& bb = rig_.cameras[r.camera_b].base_from_camera;
-    const PoseGraphEdge g{r.frame_a, r.frame_b,
-                          ba * e->a_from_b * bb.Inverse()};
-    const PoseGraphError err =
-        EdgeError(g, options_.planar, *poses_[r.frame_a], *poses_[r.frame_b]);
-    if (err.translation_m <= options_.pose_graph_max_error_m &&
-        err.rotation_deg <= options_.pose_graph_max_error_deg) {
-      continue;
+  result_.loop_gate_stages += r.gate_stages;
+  result_.loop_gate_rejected += r.gate_rejected;
+  result_.pose_graph_rejected += r.rejected;
+  for (int n = 0; n < num_frames_; ++n) {
+    if (!poses_[n] && reasons_[n].empty()) {
+      reasons_[n] =
+          "disconnected from the anchor frame once the pose graph "
+          "dropped the pairs it contradicts";
     }
-    r.accepted = false;
-    std::ostringstream m;
-    m << "pose graph error " << err.translation_m << " m / " << err.rotation_deg
-      << " deg > pose_graph_max_error";
-    r.failure = m.str();
-    ++rejected;
   }
-  result_.pose_graph_rejected += rejected;
-  if (rejected == 0) return Status::Ok();
-  // Dropping pairs may disconnect frames: chain again from the remaining
-  // pairs and adjust the graph once more.
-  ChainInitialPoses();
-  return SolvePoseGraph(&used).status();
+  return Status::Ok();
 }
 
 Status Pipeline::DumpStage(const std::string& name, bool adjusted) const {

@@ -83,10 +83,10 @@ class Pipeline {
   // indices global), appended to `out`.
   void EdgeMatches(const Edge& e, int first, int per_pair,
                    std::vector<PointMatch>* out) const;
-  // Pose-graph initialisation of poses_ (SfmOptions::pose_graph), with the
-  // rejection of the pairs it contradicts (sfm_initialise.cc).
+  // Pose-graph initialisation of poses_ (SfmOptions::pose_graph,
+  // pose_graph_init.h), with the loop gate on the first call and the
+  // rejection of the pairs the graph contradicts (sfm_initialise.cc).
   Status InitialisePoses();
-  StatusOr<PoseGraphSummary> SolvePoseGraph(std::vector<Edge*>* used);
   // Writes poses_ (or the adjusted state when `adjusted`) to
   // SfmOptions::debug_dir/NAME.txt; no-op when debug_dir is empty.
   Status DumpStage(const std::string& name, bool adjusted) const;
@@ -107,6 +107,7 @@ class Pipeline {
   std::vector<std::string> reasons_;
   BundleState state_;
   SfmResult result_;
+  bool loops_gated_ = false;
 };
 
 }  // namespace rir::sfm::internal

@@ -106,6 +106,7 @@ Status SfmOptions::Check() const {
   if (num_threads < 1) return Violated("num_threads", num_threads, ">= 1");
   RIR_RETURN_IF_ERROR(
       pose_graph_options.Check().WithContext("SfmOptions.pose_graph_options"));
+  RIR_RETURN_IF_ERROR(loop_gate.Check().WithContext("SfmOptions.loop_gate"));
   RIR_RETURN_IF_ERROR(pairwise.Check().WithContext("SfmOptions.pairwise"));
   RIR_RETURN_IF_ERROR(
       depth_check.Check().WithContext("SfmOptions.depth_check"));
@@ -210,6 +211,8 @@ std::string SfmResult::ReportJson() const {
                                {"time_s", s.time_s}});
   }
   j["pose_graph_rejected"] = pose_graph_rejected;
+  j["loop_gate"] = {{"stages", loop_gate_stages},
+                    {"rejected", loop_gate_rejected}};
   nlohmann::json flagged = nlohmann::json::array();
   for (size_t n = 0; n < world_from_base.size(); ++n) {
     if (!world_from_base[n]) {

@@ -1,0 +1,215 @@
+// The pose-graph stage with its loop gate (pose_graph_init.h) on pair
+// records built from a known trajectory: a robot drives two laps of a room
+// with a miscalibrated rig (the chain curls), every frame of the second lap
+// sees its first-lap twin (true loops), and on the first lap a stretch of
+// repeated furniture gives a coherent false twin: many loops that all
+// claim the frames 40 steps on stand beside the ones they see, in the same
+// way — what sank the 5,000-frame tea slice in session 6.
+#include "plugins/sfm/pose_graph_init.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace rir::sfm {
+namespace {
+
+constexpr double kHeight = 0.2;
+constexpr int kLap = 120;
+
+Rig OneCameraRig() {
+  Rig rig;
+  Camera cam;
+  cam.name = "cam0";
+  cam.base_from_camera = Pose2d{0.1, 0.0, 0.0}.ToRigid3d(1.0);
+  rig.cameras.push_back(cam);
+  return rig;
+}
+
+struct Scene {
+  Rig rig = OneCameraRig();
+  std::vector<Rigid3d> truth;
+  std::vector<PairRecord> records;
+  std::vector<bool> is_false;
+  std::vector<PairRecord*> Pointers() {
+    std::vector<PairRecord*> out;
+    for (PairRecord& r : records) out.push_back(&r);
+    return out;
+  }
+};
+
+// A pair whose camera transform is the true one times a yaw bias and
+// noise, or (false twin) the one that puts frame b at `twin * truth[b]`.
+PairRecord Pair(const Scene& s, int a, int b, bool loop, double yaw_bias,
+                const Rigid3d& twin, std::mt19937* rng) {
+  std::normal_distribution<double> t_noise(0, 0.002), r_noise(0, 0.001);
+  const Rigid3d& mount = s.rig.cameras[0].base_from_camera;
+  const Rigid3d base_a_from_base_b =
+      s.truth[a].Inverse() * twin * s.truth[b] *
+      Pose2d{t_noise(*rng), t_noise(*rng), r_noise(*rng) + yaw_bias}.ToRigid3d(
+          0.0);
+  PairRecord r{a, 0, b, 0, loop, true, 60, 0.01, 0, ""};
+  r.aligned = true;
+  r.a_from_b = mount.Inverse() * base_a_from_base_b * mount;
+  return r;
+}
+
+Scene MakeScene(int twin_loops_per_frame) {
+  Scene s;
+  for (int lap = 0; lap < 2; ++lap) {
+    for (int i = 0; i < kLap; ++i) {
+      const double a = 2 * M_PI * i / kLap;
+      s.truth.push_back(
+          Pose2d{2.5 * std::cos(a), 2.0 * std::sin(a), a + M_PI / 2}.ToRigid3d(
+              kHeight));
+    }
+  }
+  std::mt19937 rng(11);
+  const Rigid3d none;
+  for (int i = 1; i < 2 * kLap; ++i) {
+    s.records.push_back(Pair(s, i - 1, i, false, 0.001, none, &rng));
+    s.is_false.push_back(false);
+  }
+  for (int i = kLap; i < 2 * kLap; i += 2) {
+    s.records.push_back(Pair(s, i - kLap, i, true, 0, none, &rng));
+    s.is_false.push_back(false);
+  }
+  // The twin: frames 40 + a + k (k < twin_loops_per_frame) look as if
+  // they stood 0.3 m from frame a, for a < 30; one world transform for all.
+  const Rigid3d twin =
+      s.truth[0] * Pose2d{0.3, 0.0, 0.0}.ToRigid3d(0.0) * s.truth[40].Inverse();
+  for (int a = 0; a < 30; ++a) {
+    for (int k = 0; k < twin_loops_per_frame; ++k) {
+      s.records.push_back(Pair(s, a, a + 40 + k, true, 0, twin, &rng));
+      s.is_false.push_back(true);
+    }
+  }
+  return s;
+}
+
+std::vector<std::optional<Rigid3d>> Chain(Scene* s, const BasePredictor& p) {
+  std::vector<std::optional<Rigid3d>> poses(s->truth.size());
+  poses[0] = s->truth[0];
+  PlaceFramesByPairs(p, s->Pointers(), &poses);
+  return poses;
+}
+
+double AteM(const Scene& s, const std::vector<std::optional<Rigid3d>>& p) {
+  double sum = 0;
+  for (size_t i = 0; i < s.truth.size(); ++i) {
+    sum += (s.truth[i].translation - p[i]->translation).squaredNorm();
+  }
+  return std::sqrt(sum / s.truth.size());
+}
+
+struct Outcome {
+  double ate_m = 0;
+  int false_kept = 0, true_dropped = 0;
+  PoseGraphInitResult result;
+};
+
+Outcome Initialise(Scene* s, bool gate) {
+  const BasePredictor predict{s->rig, true, kHeight};
+  std::vector<std::optional<Rigid3d>> poses = Chain(s, predict);
+  PoseGraphInitOptions o;
+  o.graph.base_height_m = kHeight;
+  o.gate.enabled = gate;
+  auto r = InitialiseByPoseGraph(predict, o, true, 0, s->Pointers(), &poses);
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  Outcome out;
+  if (!r.ok()) return out;
+  out.result = *r;
+  out.ate_m = AteM(*s, poses);
+  for (size_t i = 0; i < s->records.size(); ++i) {
+    if (s->is_false[i] && s->records[i].accepted) ++out.false_kept;
+    if (!s->is_false[i] && !s->records[i].accepted) ++out.true_dropped;
+  }
+  return out;
+}
+
+TEST(PoseGraphInitTest, ChainDriftsAndTheTwinIsCoherent) {
+  Scene s = MakeScene(3);
+  const BasePredictor predict{s.rig, true, kHeight};
+  EXPECT_GT(AteM(s, Chain(&s, predict)), 0.2);
+  EXPECT_EQ(s.records.size(), 239u + 60u + 90u);
+}
+
+TEST(PoseGraphInitTest, WithoutTheGateTheTwinSurvives) {
+  // Negative control: the robust loss alone keeps false loops and bends
+  // the trajectory.
+  Scene s = MakeScene(3);
+  const Outcome o = Initialise(&s, false);
+  EXPECT_GT(o.false_kept, 0);
+  EXPECT_GT(o.ate_m, 0.1);
+  EXPECT_EQ(o.result.gate_stages, 0);
+}
+
+TEST(PoseGraphInitTest, TheGateRefusesTheTwinAndKeepsTheTrueLoops) {
+  Scene s = MakeScene(3);
+  const Outcome o = Initialise(&s, true);
+  EXPECT_EQ(o.false_kept, 0);
+  EXPECT_EQ(o.true_dropped, 0);
+  EXPECT_LT(o.ate_m, 0.05);
+  // Gaps 40..42 (twin) and 120 (true): stages 50, 100, 120, then one
+  // more to re-judge after the last admissions.
+  EXPECT_GE(o.result.gate_stages, 3);
+  EXPECT_EQ(o.result.gate_rejected, 90);
+  for (size_t i = 0; i < s.records.size(); ++i) {
+    if (!s.is_false[i]) continue;
+    EXPECT_EQ(s.records[i].failure.rfind("loop gate: ", 0), 0u)
+        << s.records[i].failure;
+  }
+}
+
+TEST(PoseGraphInitTest, PairsTheGraphContradictsAreDropped) {
+  // One more frame, joined by a true sequential pair and by one that puts
+  // it 2 m away: the stiff odometry keeps the frame near the first (the
+  // chain placed it there: equal inliers, first pair wins), the final
+  // check drops the second, and the graph is solved again without it.
+  Scene s = MakeScene(0);
+  std::mt19937 rng(3);
+  const int last = 2 * kLap;
+  s.truth.push_back(s.truth.back() * Pose2d{0.1, 0.0, 0.0}.ToRigid3d(0.0));
+  s.records.push_back(Pair(s, last - 1, last, false, 0, Rigid3d(), &rng));
+  s.records.push_back(Pair(s, last - 2, last, false, 0,
+                           Pose2d{2.0, 0.0, 0.0}.ToRigid3d(0.0), &rng));
+  const BasePredictor predict{s.rig, true, kHeight};
+  std::vector<std::optional<Rigid3d>> poses = Chain(&s, predict);
+  PoseGraphInitOptions o;
+  o.graph.base_height_m = kHeight;
+  o.gate.enabled = false;
+  auto r = InitialiseByPoseGraph(predict, o, true, 0, s.Pointers(), &poses);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->rejected, 1);
+  EXPECT_TRUE(s.records[s.records.size() - 2].accepted);
+  EXPECT_FALSE(s.records.back().accepted);
+  EXPECT_EQ(s.records.back().failure.rfind("pose graph error ", 0), 0u)
+      << s.records.back().failure;
+  EXPECT_EQ(r->summaries.size(), 2u);  // solved again without it
+  ASSERT_TRUE(poses[last].has_value());
+  // Relative to its neighbour (the whole chain still curls: no gate, and
+  // the loops are left to the robust loss here).
+  const Rigid3d rel = poses[last - 1]->Inverse() * *poses[last];
+  EXPECT_LT((rel.translation - Eigen::Vector3d(0.1, 0, 0)).norm(), 0.02);
+}
+
+TEST(PoseGraphInitTest, BadInputIsAnError) {
+  Scene s = MakeScene(0);
+  const BasePredictor predict{s.rig, true, kHeight};
+  std::vector<std::optional<Rigid3d>> poses = Chain(&s, predict);
+  PoseGraphInitOptions o;
+  o.gate.gap_step = 1.0;
+  auto r = InitialiseByPoseGraph(predict, o, true, 0, s.Pointers(), &poses);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("gap_step"), std::string::npos);
+  o = PoseGraphInitOptions();
+  poses[5].reset();
+  r = InitialiseByPoseGraph(predict, o, true, 5, s.Pointers(), &poses);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("anchor frame 5 is not placed"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace rir::sfm
