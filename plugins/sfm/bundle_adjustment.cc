@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "plugins/sfm/ceres_options.h"
+
 namespace rir::sfm {
 namespace {
 
@@ -410,14 +412,8 @@ StatusOr<BundleSummary> BundleAdjust(const BundleOptions& options,
   }
 
   if (!matches.empty()) {
-    ceres::Solver::Options solver_options;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.num_threads = options.num_threads;
-    solver_options.linear_solver_type =
-        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-            ? ceres::SPARSE_NORMAL_CHOLESKY
-            : ceres::DENSE_QR;
-    solver_options.function_tolerance = 1e-8;
+    ceres::Solver::Options solver_options = internal::SparseSolverOptions(
+        options.max_iterations, options.num_threads);
     solver_options.parameter_tolerance = 1e-10;
     ceres::Solver::Summary ceres_summary;
     ceres::Solve(solver_options, &problem, &ceres_summary);

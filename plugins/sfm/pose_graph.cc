@@ -9,6 +9,7 @@
 #include <set>
 
 #include "plugins/sfm/bundle_adjustment.h"
+#include "plugins/sfm/ceres_options.h"
 
 namespace rir::sfm {
 namespace {
@@ -202,14 +203,8 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
   }
 
   if (summary.num_edges > 0 && summary.num_variable_frames > 0) {
-    ceres::Solver::Options so;
-    so.max_num_iterations = options.max_iterations;
-    so.num_threads = options.num_threads;
-    so.linear_solver_type =
-        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-            ? ceres::SPARSE_NORMAL_CHOLESKY
-            : ceres::DENSE_QR;
-    so.function_tolerance = 1e-8;
+    const ceres::Solver::Options so = internal::SparseSolverOptions(
+        options.max_iterations, options.num_threads);
     double scale =
         options.loss_scale * std::pow(options.scale_step, options.rounds - 1);
     for (int round = 0; round < options.rounds; ++round) {
