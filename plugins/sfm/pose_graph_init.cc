@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
+#include <numeric>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -69,6 +72,127 @@ void UnplaceDisconnected(const std::vector<PairRecord*>& pairs, int anchor,
   }
 }
 
+// Union-find over the frames joined by the admitted edges.
+class Components {
+ public:
+  Components(const Graph& g, const std::vector<bool>& in, int num_frames)
+      : parent_(num_frames) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+    for (size_t i = 0; i < g.edges.size(); ++i) {
+      if (in[i]) parent_[Find(g.edges[i].frame_a)] = Find(g.edges[i].frame_b);
+    }
+  }
+  int Find(int x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+Rigid3d OnPlane(const Rigid3d& t, bool planar) {
+  if (!planar) return t;
+  return Pose2d{t.translation.x(), t.translation.y(), YawOf(t.rotation)}
+      .ToRigid3d(0.0);
+}
+
+// Loops between two components of the admitted graph cannot be judged by
+// the solution: the components' relative placement is the chain's guess
+// (through whichever loop placed the frames after a break in the
+// sequential pairs). Per component pair, each such loop proposes the rigid
+// move of one component (the one without the anchor) that makes it exact;
+// the move most of them agree with — each within the gate tolerance, the
+// path counted from the proposing loop's two ends — is applied, and those
+// loops are admitted. Returns the number admitted.
+int BridgeComponents(const Graph& g, const LoopGateOptions& go, bool planar,
+                     int anchor, const std::vector<double>& path, double limit,
+                     std::vector<int>* pending, std::vector<bool>* in,
+                     std::vector<std::optional<Rigid3d>>* poses) {
+  constexpr size_t kMaxProposals = 200;
+  const int num_frames = static_cast<int>(poses->size());
+  int admitted = 0;
+  for (;;) {
+    Components c(g, *in, num_frames);
+    std::map<std::pair<int, int>, std::vector<int>> groups;
+    for (int i : *pending) {
+      const PoseGraphEdge& e = g.edges[i];
+      if (std::abs(e.frame_b - e.frame_a) > limit) continue;
+      const int ra = c.Find(e.frame_a), rb = c.Find(e.frame_b);
+      if (ra != rb) groups[std::minmax(ra, rb)].push_back(i);
+    }
+    if (groups.empty()) return admitted;
+    auto group = groups.begin();
+    for (auto it = groups.begin(); it != groups.end(); ++it) {
+      if (it->second.size() > group->second.size()) group = it;
+    }
+    const int root_anchor = c.Find(anchor);
+    const int moving = group->first.first == root_anchor ? group->first.second
+                                                         : group->first.first;
+    const std::vector<int>& loops = group->second;
+    // The end of loop i in the moving component, and the move it proposes.
+    auto moves_b = [&](int i) { return c.Find(g.edges[i].frame_b) == moving; };
+    auto proposal = [&](int i) {
+      const PoseGraphEdge& e = g.edges[i];
+      const Rigid3d& pa = *(*poses)[e.frame_a];
+      const Rigid3d& pb = *(*poses)[e.frame_b];
+      return OnPlane(moves_b(i)
+                         ? pa * e.base_a_from_base_b * pb.Inverse()
+                         : pb * e.base_a_from_base_b.Inverse() * pa.Inverse(),
+                     planar);
+    };
+    auto agrees = [&](int j, int by, const Rigid3d& move) {
+      const PoseGraphEdge& e = g.edges[j];
+      const bool mb = moves_b(j);
+      const Rigid3d pa =
+          mb ? *(*poses)[e.frame_a] : move * *(*poses)[e.frame_a];
+      const Rigid3d pb =
+          mb ? move * *(*poses)[e.frame_b] : *(*poses)[e.frame_b];
+      const PoseGraphEdge& h = g.edges[by];
+      const int fixed_j = mb ? e.frame_a : e.frame_b;
+      const int moved_j = mb ? e.frame_b : e.frame_a;
+      const int fixed_h = moves_b(by) ? h.frame_a : h.frame_b;
+      const int moved_h = moves_b(by) ? h.frame_b : h.frame_a;
+      const double allowed_m =
+          go.tolerance_m +
+          go.tolerance_per_m * (std::abs(path[fixed_j] - path[fixed_h]) +
+                                std::abs(path[moved_j] - path[moved_h]));
+      const PoseGraphError err = EdgeError(e, planar, pa, pb);
+      return err.translation_m <= allowed_m &&
+             err.rotation_deg <= go.tolerance_deg;
+    };
+    const size_t stride = std::max<size_t>(1, loops.size() / kMaxProposals);
+    int best = loops.front(), best_count = -1;
+    Rigid3d best_move;
+    for (size_t k = 0; k < loops.size(); k += stride) {
+      const Rigid3d move = proposal(loops[k]);
+      int count = 0;
+      for (int j : loops) count += agrees(j, loops[k], move) ? 1 : 0;
+      if (count > best_count) {
+        best_count = count;
+        best = loops[k];
+        best_move = move;
+      }
+    }
+    for (int f = 0; f < num_frames; ++f) {
+      if ((*poses)[f] && c.Find(f) == moving) {
+        (*poses)[f] = best_move * *(*poses)[f];
+      }
+    }
+    // After the move: the agreeing loops of the group are admitted (at
+    // least the proposing one), the rest wait for the normal judgement.
+    std::set<int> taken;
+    for (int j : loops) {
+      if (j == best || agrees(j, best, Rigid3d())) taken.insert(j);
+    }
+    for (int j : taken) (*in)[j] = true;
+    admitted += static_cast<int>(taken.size());
+    pending->erase(std::remove_if(pending->begin(), pending->end(),
+                                  [&](int j) { return taken.count(j) > 0; }),
+                   pending->end());
+  }
+}
+
 // The loop gate of the header: stages of growing frame gap.
 Status GateLoops(const BasePredictor& predict,
                  const PoseGraphInitOptions& options, int anchor,
@@ -107,8 +231,10 @@ Status GateLoops(const BasePredictor& predict,
         OptimizePoseGraph(options.graph, admitted, {anchor}, poses));
     result->summaries.push_back(summary);
     ++result->gate_stages;
-    const std::vector<double> path = PathLengthsM(*poses);
-    int newly = 0;
+    std::vector<double> path = PathLengthsM(*poses);
+    int newly = BridgeComponents(g, go, options.graph.planar, anchor, path,
+                                 limit, &pending, &in, poses);
+    if (newly > 0) path = PathLengthsM(*poses);  // components moved
     std::vector<int> still;
     for (int i : pending) {
       const PoseGraphEdge& e = g.edges[i];

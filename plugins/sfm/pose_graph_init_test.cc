@@ -162,6 +162,38 @@ TEST(PoseGraphInitTest, TheGateRefusesTheTwinAndKeepsTheTrueLoops) {
   }
 }
 
+TEST(PoseGraphInitTest, AnIslandAfterABreakIsPlacedByTheLoopsMostAgreeOn) {
+  // No sequential pair joins frames 149 and 150, so the rest of the second
+  // lap hangs on loops only, and the chain places it through a false loop
+  // (more inliers than the true ones) 3 m off. Its loops cannot be judged
+  // against that placement; the gate moves the island by the move most of
+  // them agree on, refuses the false one and the twin, and keeps the rest.
+  Scene s = MakeScene(3);
+  const int brk = 150;
+  for (size_t i = 0; i < s.records.size(); ++i) {
+    if (!s.records[i].loop && s.records[i].frame_b == brk) {
+      s.records.erase(s.records.begin() + i);
+      s.is_false.erase(s.is_false.begin() + i);
+      break;
+    }
+  }
+  std::mt19937 rng(5);
+  PairRecord wrong = Pair(s, brk - kLap, brk, true, 0,
+                          Pose2d{3.0, 0.0, 0.0}.ToRigid3d(0.0), &rng);
+  wrong.inliers = 80;
+  s.records.insert(s.records.begin(), wrong);  // the chain meets it first
+  s.is_false.insert(s.is_false.begin(), true);
+  const BasePredictor predict{s.rig, true, kHeight};
+  std::vector<std::optional<Rigid3d>> poses = Chain(&s, predict);
+  ASSERT_TRUE(poses.back().has_value());
+  EXPECT_GT((poses[brk]->translation - s.truth[brk].translation).norm(), 2.5);
+  const Outcome o = Initialise(&s, true);
+  EXPECT_EQ(o.false_kept, 0);
+  EXPECT_EQ(o.true_dropped, 0);
+  EXPECT_LT(o.ate_m, 0.05);
+  EXPECT_FALSE(s.records.front().accepted);
+}
+
 TEST(PoseGraphInitTest, PairsTheGraphContradictsAreDropped) {
   // One more frame, joined by a true sequential pair and by one that puts
   // it 2 m away: the stiff odometry keeps the frame near the first (the

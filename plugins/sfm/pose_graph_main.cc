@@ -17,8 +17,10 @@
 // KEY=VALUE: planar (true), base_height_m (0), gate (true),
 // first_gap_frames (50), gap_step (2), tolerance_m (0.25), per_m (0.1),
 // tolerance_deg (8), sigma_m (0.01), sigma_deg (0.5), max_error_m (0.25),
-// max_error_deg (8), threads (2).
+// max_error_deg (8), threads (2), start (a TUM file, e.g. a run's
+// debug_dir/chain_0.txt: the initial poses by stamp instead of chaining).
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -48,7 +50,8 @@ bool StartsWith(const std::string& s, const std::string& prefix) {
 }
 
 // The options from KEY=VALUE words; unknown keys and bad numbers are errors.
-Status ParseOptions(int argc, char** argv, PoseGraphInitOptions* o) {
+Status ParseOptions(int argc, char** argv, PoseGraphInitOptions* o,
+                    std::string* start) {
   for (int i = 4; i < argc; ++i) {
     const std::string word = argv[i];
     const size_t eq = word.find('=');
@@ -65,6 +68,10 @@ Status ParseOptions(int argc, char** argv, PoseGraphInitOptions* o) {
       *out = value == "true";
       return Status::Ok();
     };
+    if (key == "start") {
+      *start = value;
+      continue;
+    }
     double v = 0;
     if (key != "planar" && key != "gate") {
       try {
@@ -119,7 +126,8 @@ int main(int argc, char** argv) {
   }
   const std::string report_path = argv[1], rig_path = argv[2], out = argv[3];
   PoseGraphInitOptions options;
-  if (Status s = ParseOptions(argc, argv, &options); !s.ok()) {
+  std::string start;
+  if (Status s = ParseOptions(argc, argv, &options, &start); !s.ok()) {
     return Fail(s.message());
   }
   StatusOr<rir::Rig> rig = rir::ReadRigYaml(rig_path);
@@ -179,7 +187,28 @@ int main(int argc, char** argv) {
       options.graph.planar ? options.graph.base_height_m : 0.0);
   const BasePredictor predict{*rig, options.graph.planar,
                               options.graph.base_height_m};
-  const int chained = PlaceFramesByPairs(predict, pairs, &poses) + 1;
+  int chained = 0;
+  if (start.empty()) {
+    chained = PlaceFramesByPairs(predict, pairs, &poses) + 1;
+  } else {
+    StatusOr<rir::Trajectory> t = rir::ReadTumTrajectory(start);
+    if (!t.ok()) return Fail(t.status().message());
+    std::map<long long, int> frame_of_stamp;  // stamps in microseconds
+    for (const auto& [frame, stamp] : stamp_of_frame) {
+      frame_of_stamp[std::llround(stamp * 1e6)] = frame;
+    }
+    poses.assign(num_frames, std::nullopt);
+    for (const auto& e : t->entries) {
+      auto it = frame_of_stamp.find(std::llround(e.timestamp_s * 1e6));
+      if (it == frame_of_stamp.end()) continue;
+      poses[it->second] = e.pose;
+      ++chained;
+    }
+    if (!poses[anchor]) {
+      return Fail(start + ": no pose for the first frame (stamp " +
+                  std::to_string(stamp_of_frame.begin()->second) + " s)");
+    }
+  }
   StatusOr<PoseGraphInitResult> result =
       InitialiseByPoseGraph(predict, options, true, anchor, pairs, &poses);
   if (!result.ok()) return Fail(result.status().message());
