@@ -189,7 +189,14 @@ int main(int argc, char** argv) {
                               options.graph.base_height_m};
   int chained = 0;
   if (start.empty()) {
-    chained = PlaceFramesByPairs(predict, pairs, &poses) + 1;
+    // As the run does: the sequential pairs first (ChainInitialPoses runs
+    // before the loops exist), then the loops place what is left.
+    std::vector<PairRecord*> sequential;
+    for (PairRecord* r : pairs) {
+      if (!r->loop) sequential.push_back(r);
+    }
+    chained = PlaceFramesByPairs(predict, sequential, &poses) + 1;
+    chained += PlaceFramesByPairs(predict, pairs, &poses);
   } else {
     StatusOr<rir::Trajectory> t = rir::ReadTumTrajectory(start);
     if (!t.ok()) return Fail(t.status().message());
