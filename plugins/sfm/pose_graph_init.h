@@ -20,7 +20,13 @@
 //    have moved since);
 //  - a loop is admitted when its relative pose is within `tolerance_m +
 //    tolerance_per_m * path` (path: the distance travelled between its two
-//    frames on the current solution) and `tolerance_deg` of the solution.
+//    frames on the current solution) and `tolerance_deg` of the solution;
+//  - a loop between two parts of the graph that no admitted pair joins
+//    (frames after a break in the sequential pairs) cannot be judged so:
+//    the parts' relative placement is the chain's guess. Each such loop
+//    proposes the rigid move of the part without the anchor that makes it
+//    exact; the move most of them agree with is applied and those loops
+//    are admitted (the others are judged as above).
 // Long loops are thus judged against a trajectory already straightened by
 // the shorter ones, not against the raw chain. Loops still refused after
 // the stage that covers the longest gap are dropped (LoopGateOptions is in
