@@ -56,7 +56,6 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
   if (p.success) {
     e.record.aligned = true;
     e.record.a_from_b = p.a_from_b;
-    e.a_from_b = p.a_from_b;
     const int step = std::max<int>(
         1, static_cast<int>(p.inliers.size()) / options_.max_matches_per_pair);
     e.inliers.reserve((p.inliers.size() + step - 1) / step);

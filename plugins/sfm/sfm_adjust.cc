@@ -31,7 +31,7 @@ void Pipeline::EdgeMatches(const Edge& e, int first, int per_pair,
                                 options_.pixel_sigma_px),
           LiftedPointCovariance(m.point_b_m, rig_.cameras[r.camera_b].fx,
                                 options_.pixel_sigma_px),
-          e.a_from_b.rotation.toRotationMatrix());
+          e.record.a_from_b.rotation.toRotationMatrix());
     } else {
       m.weight = MatchWeight(m.point_a_m.z(), m.point_b_m.z());
     }

@@ -24,7 +24,6 @@ inline double Seconds(Clock::time_point since) {
 
 struct Edge {
   PairRecord record;
-  Rigid3d a_from_b;  // camera frames
   // At most ~max_matches_per_pair of the pair's inliers, evenly spread:
   // what BA uses (all other inliers were never used) and the sparse map.
   std::vector<std::pair<int, int>> inliers;
