@@ -138,6 +138,7 @@ int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
     for (size_t j = 0; j < ids.size(); ++j) {
       if (agree(best, j)) continue;
       ids[j]->accepted = false;
+      ids[j]->rejected_by = PairStage::kSequentialConsensus;
       ids[j]->failure =
           "disagrees with " + std::to_string(best_count) +
           " other sequential pairs of its frame by " +
@@ -166,32 +167,6 @@ std::vector<double> PathLengthsM(
     last = n;
   }
   return path;
-}
-
-void RejectLoopsAgainstOdometry(
-    const BasePredictor& predict,
-    const std::vector<std::optional<Rigid3d>>& world_from_base,
-    double tolerance_m, double per_m, const std::vector<PairRecord*>& pairs) {
-  if (!(tolerance_m > 0)) return;
-  const std::vector<double> path = PathLengthsM(world_from_base);
-  for (PairRecord* r : pairs) {
-    if (!r->loop || !r->accepted || !world_from_base[r->frame_a] ||
-        !world_from_base[r->frame_b]) {
-      continue;
-    }
-    const Rigid3d predicted = predict.BaseB(*r, *world_from_base[r->frame_a]);
-    const double deviation_m =
-        (predicted.translation - world_from_base[r->frame_b]->translation)
-            .norm();
-    const double path_m = std::abs(path[r->frame_b] - path[r->frame_a]);
-    const double allowed_m = tolerance_m + per_m * path_m;
-    r->prior_deviation_m = deviation_m;
-    if (deviation_m <= allowed_m) continue;
-    r->accepted = false;
-    r->failure = "loop moves its frame " + std::to_string(deviation_m) +
-                 " m from the chained odometry > " + std::to_string(allowed_m) +
-                 " m allowed for " + std::to_string(path_m) + " m of path";
-  }
 }
 
 }  // namespace rir::sfm

@@ -54,15 +54,4 @@ int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
 std::vector<double> PathLengthsM(
     const std::vector<std::optional<Rigid3d>>& world_from_base);
 
-// Odometry prior of loops. The chained poses (`world_from_base`, nullopt
-// for an unplaced frame) are locally accurate and drift slowly; an accepted
-// loop that moves its frame b further from the chained pose than
-// tolerance_m + per_m * (chained path length between its two frames) is
-// dropped (records prior_deviation_m for every judged loop). tolerance_m
-// <= 0 disables it.
-void RejectLoopsAgainstOdometry(
-    const BasePredictor& predict,
-    const std::vector<std::optional<Rigid3d>>& world_from_base,
-    double tolerance_m, double per_m, const std::vector<PairRecord*>& pairs);
-
 }  // namespace rir::sfm

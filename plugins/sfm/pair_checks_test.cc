@@ -1,5 +1,5 @@
-// Sequential consensus and the loop odometry prior (pair_checks.h) on pair
-// records built from known base poses: true pairs carry the exact relative
+// Sequential consensus and path lengths (pair_checks.h) on pair records
+// built from known base poses: true pairs carry the exact relative
 // transform, a false one is a 0.30 m slide of it.
 #include "plugins/sfm/pair_checks.h"
 
@@ -77,6 +77,7 @@ TEST(PairChecksTest, ConsensusDropsTheSlideAgainstTwoAgreeingPairs) {
   EXPECT_EQ(dropped, 1);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(pairs[i].accepted) << i;
   EXPECT_FALSE(pairs[3].accepted);
+  EXPECT_EQ(pairs[3].rejected_by, PairStage::kSequentialConsensus);
   EXPECT_NE(pairs[3].failure.find("disagrees with 3"), std::string::npos)
       << pairs[3].failure;
 }
@@ -95,24 +96,19 @@ TEST(PairChecksTest, ConsensusLeavesOneAgainstOneAndCanBeDisabled) {
   for (const PairRecord& p : pairs) EXPECT_TRUE(p.accepted);
 }
 
-TEST(PairChecksTest, LoopPriorDropsASlideAndKeepsATrueLoop) {
-  const Rig rig = TwoCameraRig();
-  std::vector<std::optional<Rigid3d>> chained;
-  for (int n = 0; n < 10; ++n) chained.push_back(WorldFromBase(n));
-  chained[5].reset();  // an unplaced frame does not stop the path count
-  std::vector<PairRecord> pairs = {TruePair(rig, 1, 0, 9, 1, true),
-                                   SlidPair(rig, 2, 0, 8, 0, true),
-                                   SlidPair(rig, 0, 0, 5, 0, true)};
-  RejectLoopsAgainstOdometry({rig, true, 0.0}, chained, 0.2, 0.02,
-                             Pointers(pairs));
-  EXPECT_TRUE(pairs[0].accepted);
-  EXPECT_NEAR(pairs[0].prior_deviation_m, 0.0, 1e-9);
-  EXPECT_FALSE(pairs[1].accepted);
-  EXPECT_NEAR(pairs[1].prior_deviation_m, 0.3, 1e-9);
-  EXPECT_NE(pairs[1].failure.find("chained odometry"), std::string::npos);
-  // Frame 5 is not placed: the loop is not judged.
-  EXPECT_TRUE(pairs[2].accepted);
-  EXPECT_EQ(pairs[2].prior_deviation_m, -1);
+TEST(PairChecksTest, PathLengthsSkipUnplacedFrames) {
+  std::vector<std::optional<Rigid3d>> placed;
+  for (int n = 0; n < 6; ++n) placed.push_back(WorldFromBase(n));
+  placed[0].reset();  // nothing travelled before the first placed frame
+  placed[3].reset();  // carries frame 2's value; frame 4 counts from 2
+  const std::vector<double> path = PathLengthsM(placed);
+  ASSERT_EQ(path.size(), 6u);
+  EXPECT_DOUBLE_EQ(path[0], 0.0);
+  EXPECT_DOUBLE_EQ(path[1], 0.0);
+  EXPECT_NEAR(path[2], 0.3, 1e-12);
+  EXPECT_NEAR(path[3], 0.3, 1e-12);
+  EXPECT_NEAR(path[4], 0.9, 1e-12);
+  EXPECT_NEAR(path[5], 1.2, 1e-12);
 }
 
 }  // namespace

@@ -53,6 +53,7 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
   Edge e;
   e.record = {fa,       ca, fb,       cb, loop, p.success, p.num_inliers(),
               p.rmse_m, 0,  p.failure};
+  if (!p.success) e.record.rejected_by = PairStage::kAlignment;
   if (p.success) {
     e.record.aligned = true;
     e.record.a_from_b = p.a_from_b;
@@ -73,6 +74,7 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
       if (options_.depth_check.enabled && !e.record.depth.passed) {
         e.record.accepted = false;
         e.record.failure = e.record.depth.failure;
+        e.record.rejected_by = PairStage::kDepthCheck;
       }
     }
     e.record.rig = CheckRigConsistency(rig_, da, db, ca, cb, p.a_from_b,
@@ -81,6 +83,7 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
         !e.record.rig.passed) {
       e.record.accepted = false;
       e.record.failure = e.record.rig.failure;
+      e.record.rejected_by = PairStage::kRigCheck;
     }
     // The checks' messages live on in `failure` when they decided; nothing
     // reads them from the results, and every tried pair is kept.
@@ -256,8 +259,6 @@ Status Pipeline::LoopPairs() {
     e.record.score = candidates[i].score;
     edges_.push_back(std::move(e));
   }
-  RejectLoopsAgainstOdometry(Predictor(), poses_, options_.loop_prior_m,
-                             options_.loop_prior_per_m, Records());
   // A loop may place frames the chain could not (after a gap).
   PlaceFrames();
   return Status::Ok();

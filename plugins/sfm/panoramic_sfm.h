@@ -105,13 +105,6 @@ struct SfmOptions {
   // outside the best-supported group are dropped. 0 m disables it.
   double sequential_consensus_m = 0.2;
   double sequential_consensus_deg = 10.0;
-  // Odometry prior of loops: a loop that moves its frame further than
-  // loop_prior_m + loop_prior_per_m * (chained path length between its two
-  // frames) from the chained pose is dropped. 0 m disables it: off by
-  // default, because the chain before adjustment runs on the nominal rig and
-  // drifts more than that (kitchen: it dropped 583 true loops).
-  double loop_prior_m = 0.0;
-  double loop_prior_per_m = 0.02;
   // Pose-graph initialisation (pose_graph.h) before every bundle
   // adjustment: the chained poses are first adjusted to the accepted pairs'
   // relative poses (through the nominal rig), then a pair that still
@@ -146,6 +139,25 @@ struct SfmOptions {
   Status Check() const;
 };
 
+// The check that dropped a pair, in the order the pipeline runs them
+// (kNone while the pair is accepted). report.json names it in each aligned
+// pair's `rejected_by`, so that a tool replaying one stage
+// (rir_sfm_pose_graph) can tell the pairs the stage saw from those refused
+// before it without parsing `failure` messages.
+enum class PairStage : uint8_t {
+  kNone,
+  kAlignment,            // pairwise alignment failed (too few inliers, ...)
+  kDepthCheck,           // the dense depth check (depth_check.h)
+  kRigCheck,             // the other cameras' depth (CheckRigConsistency)
+  kSequentialConsensus,  // outvoted by its frame's other sequential pairs
+  kLoopGate,             // refused by the loop gate (pose_graph_init.h)
+  kPoseGraph,            // contradicted by the adjusted pose graph
+  kBundle,               // median error after a bundle adjustment
+};
+// "", "alignment", "depth_check", "rig_check", "sequential_consensus",
+// "loop_gate", "pose_graph", "bundle".
+const char* PairStageName(PairStage stage);
+
 struct PairRecord {
   int frame_a, camera_a, frame_b, camera_b;
   bool loop = false;  // a loop candidate (else consecutive or link)
@@ -154,13 +166,13 @@ struct PairRecord {
   double rmse_m = 0;
   double score = 0;     // bag-of-words score (0 when not chosen by it)
   std::string failure;  // why a pair was rejected (PairwiseAlignment)
+  PairStage rejected_by = PairStage::kNone;  // set with `failure`
   // Pairwise alignment succeeded (a_from_b is its estimate); `accepted`
   // may still be false when a later check dropped the pair.
   bool aligned = false;
   Rigid3d a_from_b;               // camera a from camera b, when aligned
   DepthCheckResult depth;         // the dense check of a_from_b, when aligned
   RigCheckResult rig;             // the other cameras' check, when aligned
-  double prior_deviation_m = -1;  // loops: distance from the chained pose
 };
 
 struct SfmResult {

@@ -83,15 +83,6 @@ class PanoramicSfmNode : public Node {
              "(0: off)")
         .Range(0, 100)
         .Units("m");
-    p.Double("loop_prior_m", 0.0,
-             "a loop moving its frame further than this plus "
-             "loop_prior_per_m times the chained path between its frames "
-             "from the chained odometry is dropped (0: off)")
-        .Range(0, 100)
-        .Units("m");
-    p.Double("loop_prior_per_m", 0.02,
-             "allowed odometry drift per metre of path (loop prior)")
-        .Range(0, 10);
     p.Bool("pose_graph", true,
            "adjust a pose graph of the pairs' relative poses before every "
            "bundle adjustment (loops robust, odometry stiff) and drop the "
@@ -191,8 +182,6 @@ class PanoramicSfmNode : public Node {
     o.bundle.loss_scale_m = params.GetDouble("loss_scale_m");
     o.max_pair_median_error_m = params.GetDouble("max_pair_median_error_m");
     o.sequential_consensus_m = params.GetDouble("sequential_consensus_m");
-    o.loop_prior_m = params.GetDouble("loop_prior_m");
-    o.loop_prior_per_m = params.GetDouble("loop_prior_per_m");
     o.pose_graph = params.GetBool("pose_graph");
     o.pose_graph_max_error_m = params.GetDouble("pose_graph_max_error_m");
     o.pose_graph_max_error_deg = params.GetDouble("pose_graph_max_error_deg");

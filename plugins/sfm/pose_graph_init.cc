@@ -267,6 +267,7 @@ Status GateLoops(const BasePredictor& predict,
   for (int i : pending) {
     PairRecord& r = *g.pairs[i];
     r.accepted = false;
+    r.rejected_by = PairStage::kLoopGate;
     r.failure = "loop gate: " + Format(last_error[i].translation_m) + " m / " +
                 Format(last_error[i].rotation_deg) +
                 " deg from the pose graph of the shorter loops > " +
@@ -318,6 +319,7 @@ StatusOr<PoseGraphInitResult> InitialiseByPoseGraph(
     }
     PairRecord& r = *g.pairs[i];
     r.accepted = false;
+    r.rejected_by = PairStage::kPoseGraph;
     r.failure = "pose graph error " + Format(err.translation_m) + " m / " +
                 Format(err.rotation_deg) + " deg > pose_graph_max_error";
     ++result.rejected;

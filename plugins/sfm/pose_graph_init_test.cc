@@ -159,6 +159,7 @@ TEST(PoseGraphInitTest, TheGateRefusesTheTwinAndKeepsTheTrueLoops) {
     if (!s.is_false[i]) continue;
     EXPECT_EQ(s.records[i].failure.rfind("loop gate: ", 0), 0u)
         << s.records[i].failure;
+    EXPECT_EQ(s.records[i].rejected_by, PairStage::kLoopGate);
   }
 }
 
@@ -218,6 +219,7 @@ TEST(PoseGraphInitTest, PairsTheGraphContradictsAreDropped) {
   EXPECT_FALSE(s.records.back().accepted);
   EXPECT_EQ(s.records.back().failure.rfind("pose graph error ", 0), 0u)
       << s.records.back().failure;
+  EXPECT_EQ(s.records.back().rejected_by, PairStage::kPoseGraph);
   EXPECT_EQ(r->summaries.size(), 2u);  // solved again without it
   ASSERT_TRUE(poses[last].has_value());
   // Relative to its neighbour (the whole chain still curls: no gate, and

@@ -10,8 +10,8 @@
 // from), the stage runs with the options below, and OUT_DIR receives
 //  - trajectory.txt: the adjusted base poses (TUM, placed frames only);
 //  - rig.yaml: a copy of RIG_YAML;
-//  - report.json: the input report, aligned_pairs' `accepted` and `failure`
-//    replaced by the replay's, plus `replay` (options, counts, solves),
+//  - report.json: the input report, aligned_pairs' `accepted`, `failure`
+//    and `rejected_by` replaced by the replay's, plus `replay` (options, counts, solves),
 // which `rir_eval_sfm DATASET OUT_DIR --pairs` scores like a run's output.
 //
 // KEY=VALUE: planar (true), base_height_m (0), gate (true),
@@ -152,13 +152,21 @@ int main(int argc, char** argv) {
       r.camera_b = p.at("camera_b");
       r.loop = p.at("loop");
       r.inliers = p.at("inliers");
-      const std::string failure = p.at("failure");
       // Accepted when the stage started: kept, or dropped by the stage or
-      // by a later rejection round.
-      r.accepted = p.at("accepted").get<bool>() ||
-                   StartsWith(failure, "pose graph error") ||
-                   StartsWith(failure, "loop gate") ||
-                   StartsWith(failure, "median error");
+      // by a later rejection round. Reports before `rejected_by` existed
+      // (session 8) are read by the failure messages of those stages.
+      bool dropped_later = false;
+      if (p.contains("rejected_by")) {
+        const std::string by = p.at("rejected_by");
+        dropped_later =
+            by == "loop_gate" || by == "pose_graph" || by == "bundle";
+      } else {
+        const std::string failure = p.at("failure");
+        dropped_later = StartsWith(failure, "pose graph error") ||
+                        StartsWith(failure, "loop gate") ||
+                        StartsWith(failure, "median error");
+      }
+      r.accepted = p.at("accepted").get<bool>() || dropped_later;
       r.aligned = true;
       const auto& q = p.at("a_from_b_q_wxyz");
       const auto& t = p.at("a_from_b_t_m");
@@ -244,8 +252,10 @@ int main(int argc, char** argv) {
     // The run's failure stays for the pairs the stage never saw.
     if (records[i].accepted) {
       p["failure"] = "";
+      p["rejected_by"] = "";
     } else if (!records[i].failure.empty()) {
       p["failure"] = records[i].failure;
+      p["rejected_by"] = PairStageName(records[i].rejected_by);
     }
   }
   double time_s = 0;

@@ -211,6 +211,7 @@ int Pipeline::RejectInconsistentEdges(double threshold_m) {
     const double median = v[v.size() / 2];
     if (median <= threshold_m) continue;
     e.record.accepted = false;
+    e.record.rejected_by = PairStage::kBundle;
     e.record.failure = "median error " + std::to_string(median) +
                        " m after adjustment > " + std::to_string(threshold_m) +
                        " m";

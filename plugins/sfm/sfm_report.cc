@@ -47,6 +47,28 @@ std::string FailureKind(const std::string& failure) {
 
 }  // namespace
 
+const char* PairStageName(PairStage stage) {
+  switch (stage) {
+    case PairStage::kNone:
+      return "";
+    case PairStage::kAlignment:
+      return "alignment";
+    case PairStage::kDepthCheck:
+      return "depth_check";
+    case PairStage::kRigCheck:
+      return "rig_check";
+    case PairStage::kSequentialConsensus:
+      return "sequential_consensus";
+    case PairStage::kLoopGate:
+      return "loop_gate";
+    case PairStage::kPoseGraph:
+      return "pose_graph";
+    case PairStage::kBundle:
+      return "bundle";
+  }
+  return "?";
+}
+
 Status SfmOptions::Check() const {
   if (max_back_frames < 1) {
     return Violated("max_back_frames", max_back_frames, "max_back_frames >= 1");
@@ -93,10 +115,6 @@ Status SfmOptions::Check() const {
     return Violated("sequential_consensus_m", sequential_consensus_m,
                     "sequential_consensus_m >= 0 and "
                     "sequential_consensus_deg > 0");
-  }
-  if (!(loop_prior_m >= 0) || !(loop_prior_per_m >= 0)) {
-    return Violated("loop_prior_m", loop_prior_m,
-                    "loop_prior_m >= 0 and loop_prior_per_m >= 0");
   }
   if (!(pose_graph_max_error_m > 0) || !(pose_graph_max_error_deg > 0)) {
     return Violated("pose_graph_max_error_m", pose_graph_max_error_m,
@@ -167,12 +185,12 @@ std::string SfmResult::ReportJson() const {
          {"loop", p.loop},
          {"accepted", p.accepted},
          {"failure", p.failure},
+         {"rejected_by", PairStageName(p.rejected_by)},
          {"inliers", p.inliers},
          {"rmse_m", p.rmse_m},
          {"score", p.score},
          {"a_from_b_q_wxyz", {q.w(), q.x(), q.y(), q.z()}},
          {"a_from_b_t_m", {t.x(), t.y(), t.z()}},
-         {"prior_deviation_m", p.prior_deviation_m},
          {"depth_b_in_a",
           {p.depth.b_in_a.overlap, p.depth.b_in_a.agree,
            p.depth.b_in_a.violation}},
