@@ -153,6 +153,14 @@ class NodeContext {
   virtual void SetExpectedTicks(int64_t total) = 0;
   // Free-form counters that end up in the run report under the node.
   virtual void AddCounter(const std::string& name, double delta) = 0;
+  // What a long call is doing now, for whoever watches the run (e.g. a
+  // collector's stages after the streams ended: "pose graph, round 1"). The
+  // text (one line) is shown on the progress line as "<node>: <text>" until
+  // the next status, and kept with the time since the run started in the
+  // run report (`status`, the first 1,000 per node). Meant for stages, not
+  // items: a few calls per second at most. May be called from threads the
+  // call started, while the call lasts.
+  virtual void SetStatus(const std::string& text) = 0;
 
   // Typed helpers.
   template <typename T>

@@ -1,6 +1,7 @@
 #include "engine/runtime/node_runner.h"
 
 #include <algorithm>
+#include <mutex>
 #include <set>
 
 #include "engine/runtime/graph.h"
@@ -18,8 +19,9 @@ using internal::PortTable;
 class RunnerSink : public internal::EmitSink {
  public:
   RunnerSink(const PortTable& ports,
-             std::map<std::string, std::vector<Packet>>* outputs)
-      : ports_(ports), outputs_(outputs) {}
+             std::map<std::string, std::vector<Packet>>* outputs,
+             std::vector<std::string>* statuses)
+      : ports_(ports), outputs_(outputs), statuses_(statuses) {}
   void StartCall() { emitted_.clear(); }
   Status EmitStream(int out, Packet packet) override {
     if (!emitted_.insert(out).second) {
@@ -40,10 +42,16 @@ class RunnerSink : public internal::EmitSink {
     return Status::Ok();
   }
   void SetExpectedTicks(int64_t) override {}
+  void SetStatus(const std::string& text) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    statuses_->push_back(text);
+  }
 
  private:
   const PortTable& ports_;
   std::map<std::string, std::vector<Packet>>* outputs_;
+  std::mutex mu_;  // SetStatus may come from the node's own threads
+  std::vector<std::string>* statuses_;
   std::set<int> emitted_;
 };
 
@@ -163,7 +171,7 @@ Status NodeRunner::RunNode(Node* node, const NodeTypeEntry& entry) {
     }
   }
 
-  RunnerSink sink(ports, &outputs_);
+  RunnerSink sink(ports, &outputs_, &statuses_);
   auto call = [&](const char* what, int64_t tick, double stamp_s, bool streams,
                   auto&& fn) {
     // As in a run, only collectors see whole streams.

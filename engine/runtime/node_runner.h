@@ -54,6 +54,8 @@ class NodeRunner {
   const std::vector<Packet>& Outputs(const std::string& port) const;
   // Counters the node added via NodeContext::AddCounter.
   const std::map<std::string, double>& counters() const { return counters_; }
+  // Texts the node passed to NodeContext::SetStatus, in call order.
+  const std::vector<std::string>& statuses() const { return statuses_; }
 
  private:
   Status RunNode(Node* node, const NodeTypeEntry& entry);
@@ -67,6 +69,7 @@ class NodeRunner {
   std::map<std::string, Packet> sides_;
   std::map<std::string, std::vector<Packet>> outputs_;
   std::map<std::string, double> counters_;
+  std::vector<std::string> statuses_;
   int64_t max_source_ticks_ = 1000000;
 };
 

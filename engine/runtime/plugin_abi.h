@@ -29,7 +29,7 @@
 
 // Bump when RirPluginHeader, Node, NodeContext, Packet, Params or the
 // registries change in a way that breaks binary compatibility.
-#define RIR_PLUGIN_ABI_VERSION 1u
+#define RIR_PLUGIN_ABI_VERSION 2u  // 2: NodeContext::SetStatus
 
 #ifndef RIR_ENGINE_VERSION
 #define RIR_ENGINE_VERSION "0.0.0"

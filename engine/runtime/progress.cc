@@ -47,13 +47,35 @@ ProgressLine::ProgressLine(std::FILE* out, double min_interval_s)
 ProgressLine::~ProgressLine() { Finish(); }
 
 void ProgressLine::Update(int64_t ticks_done, int64_t expected_ticks) {
+  std::lock_guard<std::mutex> lock(mu_);
   auto now = std::chrono::steady_clock::now();
   if (drawn_ && std::chrono::duration<double>(now - last_draw_).count() <
                     min_interval_s_) {
     return;
   }
   double elapsed_s = std::chrono::duration<double>(now - start_).count();
-  std::string line = FormatProgress(ticks_done, expected_ticks, elapsed_s);
+  ticks_text_ = FormatProgress(ticks_done, expected_ticks, elapsed_s);
+  DrawLocked(now);
+}
+
+void ProgressLine::SetStatus(const std::string& status) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto now = std::chrono::steady_clock::now();
+  const double elapsed_s = std::chrono::duration<double>(now - start_).count();
+  status_ =
+      status.empty() ? "" : status + " (at " + FormatDuration(elapsed_s) + ")";
+  DrawLocked(now);
+}
+
+int ProgressLine::draws() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return draws_;
+}
+
+void ProgressLine::DrawLocked(std::chrono::steady_clock::time_point now) {
+  std::string line = ticks_text_.empty() || status_.empty()
+                         ? ticks_text_ + status_
+                         : ticks_text_ + " | " + status_;
   // Pad with spaces so a shorter line fully covers the previous one.
   size_t width = line.size();
   if (width < last_width_) line.append(last_width_ - width, ' ');
@@ -66,6 +88,7 @@ void ProgressLine::Update(int64_t ticks_done, int64_t expected_ticks) {
 }
 
 void ProgressLine::Finish() {
+  std::lock_guard<std::mutex> lock(mu_);
   if (!drawn_) return;
   // Erase the whole line and return to its start (ANSI "erase in line").
   std::fprintf(out_, "\r\033[K");

@@ -1,16 +1,20 @@
 #pragma once
 // The live progress line of a run: "ticks done, rate, ETA" on one terminal
-// line, rewritten in place (carriage return), at most ~4 times per second.
-// The CLI enables it only when stdout is a terminal, so pipes and CI logs
-// stay quiet.
+// line, rewritten in place (carriage return), at most ~4 times per second,
+// followed by the latest node status when there is one ("| sfm: pose graph
+// (at 1h02m)"; NodeContext::SetStatus), which is what moves once the
+// streams have ended and a collector works alone. The CLI enables it only
+// when stdout is a terminal, so pipes and CI logs stay quiet.
 //
 //   ProgressLine progress(stderr);
 //   progress.Update(ticks_done, expected_ticks);  // per tick; throttled
+//   progress.SetStatus("sfm: pose graph");        // drawn at once
 //   progress.Finish();                            // clears the line
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <mutex>
 #include <string>
 
 namespace rir {
@@ -30,17 +34,26 @@ class ProgressLine {
   ~ProgressLine();  // calls Finish()
 
   // Redraws the line when at least min_interval_s passed since the last
-  // draw. Not thread-safe: callers serialise.
+  // draw. The methods are thread-safe.
   void Update(int64_t ticks_done, int64_t expected_ticks);
+  // Replaces the status shown after the ticks (one line of text) and
+  // redraws at once: statuses are rare, and a throttled one could stay
+  // hidden for the whole of a long stage.
+  void SetStatus(const std::string& status);
   // Clears the line if anything was drawn. Idempotent.
   void Finish();
 
-  int draws() const { return draws_; }
+  int draws() const;
 
  private:
+  void DrawLocked(std::chrono::steady_clock::time_point now);
+
   std::FILE* out_;
   double min_interval_s_;
+  mutable std::mutex mu_;
   std::chrono::steady_clock::time_point start_, last_draw_;
+  std::string ticks_text_;  // the last Update's "ticks, rate, ETA"
+  std::string status_;      // "" or "<status> (at <run time>)"
   bool drawn_ = false;
   int draws_ = 0;
   size_t last_width_ = 0;

@@ -29,6 +29,16 @@ std::string RunReport::ToJson() const {
                           {"packets_out", n.packets_out},
                           {"dropped_ticks", n.dropped_ticks},
                           {"counters", n.counters}});
+    if (!n.status.empty()) {
+      nlohmann::json status = nlohmann::json::array();
+      for (const NodeStatusEntry& e : n.status) {
+        status.push_back({{"at_s", e.at_s}, {"text", e.text}});
+      }
+      nodes_json.back()["status"] = std::move(status);
+      if (n.status_dropped > 0) {
+        nodes_json.back()["status_dropped"] = n.status_dropped;
+      }
+    }
   }
   nlohmann::json doc = {{"graph", graph_name},
                         {"graph_file", graph_file},

@@ -11,6 +11,15 @@
 
 namespace rir {
 
+// One NodeContext::SetStatus call: seconds since the run started, text.
+struct NodeStatusEntry {
+  double at_s = 0;
+  std::string text;
+};
+
+// NodeContext::SetStatus calls kept per node in the run report.
+inline constexpr int kMaxStatusEntries = 1000;
+
 struct NodeStats {
   std::string name;
   std::string type;
@@ -20,6 +29,8 @@ struct NodeStats {
   int64_t packets_out = 0;
   int64_t dropped_ticks = 0;
   std::map<std::string, double> counters;  // NodeContext::AddCounter
+  std::vector<NodeStatusEntry> status;     // NodeContext::SetStatus
+  int64_t status_dropped = 0;              // calls past kMaxStatusEntries
 };
 
 struct RunReport {

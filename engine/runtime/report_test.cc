@@ -93,6 +93,48 @@ TEST(ReportTest, JsonHasEveryField) {
   }
 }
 
+std::string StatusGraph(int statuses) {
+  return R"(graph: statuses
+nodes:
+  - {name: src, type: test/Count, outputs: {OUT: raw}, params: {count: "4"}}
+  - {name: sum, type: test/Sum, inputs: {IN: raw},
+     params: {statuses: ")" +
+         std::to_string(statuses) + R"("}}
+)";
+}
+
+TEST(ReportTest, StatusesAreKeptInOrderOneLineEachUpToTheCap) {
+  Harness h;
+  RunOptions options;
+  options.progress = true;
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(h.Run(StatusGraph(3), options).ok()) << h.report.status;
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("/4 ticks"), std::string::npos) << err;
+  EXPECT_NE(err.find(" | sum: step 2 (at 0s)"), std::string::npos) << err;
+  EXPECT_EQ(err.find("hidden"), std::string::npos) << err;
+  nlohmann::json j = nlohmann::json::parse(h.report.ToJson());
+  EXPECT_FALSE(j["nodes"][0].contains("status")) << "src set none";
+  const nlohmann::json& status = j["nodes"][1]["status"];
+  ASSERT_EQ(status.size(), 3u) << status;
+  EXPECT_EQ(status[0]["text"], "step 0") << "cut at the newline";
+  EXPECT_EQ(status[2]["text"], "step 2");
+  EXPECT_GE(status[0]["at_s"].get<double>(), 0.0);
+  EXPECT_LE(status[0]["at_s"].get<double>(), status[2]["at_s"].get<double>());
+  EXPECT_LE(status[2]["at_s"].get<double>(), j["wall_s"].get<double>());
+  EXPECT_FALSE(j["nodes"][1].contains("status_dropped"));
+
+  Harness many;
+  ASSERT_TRUE(many.Run(StatusGraph(kMaxStatusEntries + 5)).ok())
+      << many.report.status;
+  j = nlohmann::json::parse(many.report.ToJson());
+  EXPECT_EQ(j["nodes"][1]["status"].size(),
+            static_cast<size_t>(kMaxStatusEntries));
+  EXPECT_EQ(j["nodes"][1]["status"].back()["text"],
+            "step " + std::to_string(kMaxStatusEntries - 1));
+  EXPECT_EQ(j["nodes"][1]["status_dropped"], 5);
+}
+
 TEST(ReportTest, TimingsOfKnownDurations) {
   // 1..100 ms, shuffled: the order of calls must not matter.
   DurationStats d;
@@ -216,6 +258,29 @@ TEST(ProgressTest, ThrottlesAndClearsTheLine) {
   std::fclose(quiet);
 }
 
+TEST(ProgressTest, StatusIsDrawnAtOnceAfterTheTicks) {
+  std::FILE* out = std::tmpfile();
+  ASSERT_NE(out, nullptr);
+  {
+    ProgressLine line(out, /*min_interval_s=*/3600);
+    line.SetStatus("sfm: vocabulary");  // before any tick: the status alone
+    line.Update(1, 10);                 // throttled: not drawn
+    line.SetStatus("sfm: pose graph");  // within the interval, drawn anyway
+    EXPECT_EQ(line.draws(), 2);
+    line.Finish();
+  }
+  std::rewind(out);
+  std::string text;
+  char buf[256];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), out)) > 0) text.append(buf, n);
+  std::fclose(out);
+  EXPECT_EQ(text.rfind("\rsfm: vocabulary (at 0s)", 0), 0u) << text;
+  EXPECT_NE(text.find("\rsfm: pose graph (at 0s)"), std::string::npos)
+      << "no ticks drawn yet, so no separator: " << text;
+  EXPECT_EQ(text.find("1/10"), std::string::npos);
+}
+
 TEST(ProgressTest, RunDrawsOnStderrOnlyWhenAsked) {
   Harness h;
   RunOptions options;
@@ -238,6 +303,7 @@ TEST(ProgressTest, RunDrawsOnStderrOnlyWhenAsked) {
   ASSERT_TRUE(h.Run(kGraph, options).ok()) << h.report.status;
   std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(err.rfind("\r1/25 ticks", 0), 0u) << err;
+  EXPECT_EQ(err.find(" | "), std::string::npos) << "no node set a status";
   ASSERT_GE(err.size(), 4u);
   EXPECT_EQ(err.substr(err.size() - 4), "\r\033[K")
       << "line cleared at the end";

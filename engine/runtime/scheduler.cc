@@ -25,6 +25,8 @@ void FillNodeStats(const RunState& rs, RunReport* report) {
     stats.packets_out = a.packets_out;
     stats.dropped_ticks = a.dropped_ticks;
     stats.counters = a.counters;
+    stats.status = a.status;
+    stats.status_dropped = a.status_dropped;
     FillTimings(a.durations, &stats);
     report->nodes.push_back(std::move(stats));
   }

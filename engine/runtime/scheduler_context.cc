@@ -92,6 +92,8 @@ void CallContext::AddCounter(const std::string& name, double delta) {
   counters_[name] += delta;
 }
 
+void CallContext::SetStatus(const std::string& text) { sink_->SetStatus(text); }
+
 std::string NodeLabel(const std::string& name, const std::string& type) {
   return "node '" + name + "' (type " + type + ")";
 }

@@ -73,6 +73,8 @@ class EmitSink {
   virtual Status EmitStream(int out, Packet packet) = 0;
   virtual Status EmitSide(int out, Packet packet) = 0;
   virtual void SetExpectedTicks(int64_t total) = 0;
+  // NodeContext::SetStatus of the sink's node; thread-safe.
+  virtual void SetStatus(const std::string& text) = 0;
 };
 
 // The NodeContext of one call. Inputs are given per input port index
@@ -102,6 +104,7 @@ class CallContext : public NodeContext {
   Status EmitPacket(const std::string& port, Packet packet) override;
   void SetExpectedTicks(int64_t total) override;
   void AddCounter(const std::string& name, double delta) override;
+  void SetStatus(const std::string& text) override;
 
   // Counters added during this call.
   std::map<std::string, double>& counters() { return counters_; }

@@ -70,6 +70,9 @@ class TickSink : public EmitSink {
   void SetExpectedTicks(int64_t total) override {
     state_->RaiseExpectedTicks(total);
   }
+  void SetStatus(const std::string& text) override {
+    state_->SetStatus(node_, text);
+  }
 
  private:
   RunState* state_;

@@ -167,11 +167,31 @@ void RunState::RaiseExpectedTicks(int64_t total) {
   }
 }
 
+void RunState::SetStatus(int node, const std::string& text) {
+  // One line: a newline would break the progress line and the report's
+  // one-entry-per-status reading.
+  std::string line = text.substr(0, text.find_first_of("\r\n"));
+  const double at_s = SinceStartUs(std::chrono::steady_clock::now()) * 1e-6;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    NodeAccum& a = accum[node];
+    if (static_cast<int>(a.status.size()) < kMaxStatusEntries) {
+      a.status.push_back({at_s, line});
+    } else {
+      ++a.status_dropped;
+    }
+  }
+  if (progress) progress->SetStatus(plan.nodes[node].name + ": " + line);
+}
+
 Status SideSink::EmitSide(int out, Packet packet) {
   return state_->SetSide(node_, out, std::move(packet));
 }
 void SideSink::SetExpectedTicks(int64_t total) {
   state_->RaiseExpectedTicks(total);
+}
+void SideSink::SetStatus(const std::string& text) {
+  state_->SetStatus(node_, text);
 }
 
 std::vector<const Packet*> RunState::SideInputPointers(int node) const {

@@ -15,6 +15,7 @@
 #include "engine/runtime/graph.h"
 #include "engine/runtime/node.h"
 #include "engine/runtime/progress.h"
+#include "engine/runtime/report.h"
 #include "engine/runtime/scheduler.h"
 #include "engine/runtime/scheduler_internal.h"
 #include "engine/runtime/trace.h"
@@ -57,6 +58,8 @@ struct NodeAccum {
   DurationStats durations;  // of the Process calls
   int64_t packets_in = 0, packets_out = 0, dropped_ticks = 0;
   std::map<std::string, double> counters;
+  std::vector<NodeStatusEntry> status;  // NodeContext::SetStatus, capped
+  int64_t status_dropped = 0;           // statuses past the cap
 };
 
 struct RunState {
@@ -92,6 +95,8 @@ struct RunState {
   // Sets the side value of output `out` of `node` (once). Thread-safe.
   Status SetSide(int node, int out, Packet packet);
   void RaiseExpectedTicks(int64_t total);
+  // Records a status of `node` (locks mu) and shows it on the progress line.
+  void SetStatus(int node, const std::string& text);
   // Pointers to the captured side inputs of `node` (nullptr = none).
   std::vector<const Packet*> SideInputPointers(int node) const;
 };
@@ -120,6 +125,7 @@ class SideSink : public EmitSink {
   }
   Status EmitSide(int out, Packet packet) override;
   void SetExpectedTicks(int64_t total) override;
+  void SetStatus(const std::string& text) override;
 
  private:
   RunState* state_;

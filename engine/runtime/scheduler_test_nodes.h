@@ -190,15 +190,20 @@ class Serial : public Node {
 };
 
 // Collector: sums the stream into a side double; records the tick order.
+// `statuses` > 0: first reports that many statuses ("step 0", "step 1", ...).
 class Sum : public Node {
  public:
   static NodeContract Contract() {
     NodeContract c("test/Sum", "Sums a whole stream.");
     c.Input(StreamPort<int64_t>("IN", "numbers").Collect());
     c.Output(SidePort<double>("SUM", "the sum"));
+    c.params.Int("statuses", 0, "NodeContext::SetStatus calls").Range(0, 5000);
     return c;
   }
   Status Process(NodeContext& ctx) override {
+    for (int64_t i = 0; i < ctx.params().GetInt("statuses"); ++i) {
+      ctx.SetStatus("step " + std::to_string(i) + (i == 0 ? "\nhidden" : ""));
+    }
     double sum = 0;
     for (const Packet& p : ctx.Collected("IN")) {
       GetProbe().Seen(ctx.node_name(), p.tick());

@@ -79,6 +79,16 @@ TEST_F(SfmNodesTest, KeypointsSfmAndWriterOnRealFrames) {
   auto trajectory = sfm.Outputs("TRAJECTORY").at(0).Get<Trajectory>();
   ASSERT_TRUE(trajectory.ok());
   EXPECT_EQ((*trajectory)->entries.size(), 12u);
+  // Its stages, in order, through NodeContext::SetStatus.
+  const std::vector<std::string>& stages = sfm.statuses();
+  ASSERT_GE(stages.size(), 6u);
+  EXPECT_EQ(stages.front(), "vocabulary and bag of words of 12 frames");
+  EXPECT_EQ(stages[1], "sequential pairs of 12 frames");
+  EXPECT_EQ(stages[2], "loop search over 12 images");
+  EXPECT_EQ(stages[3].rfind("verifying ", 0), 0u) << stages[3];
+  EXPECT_EQ(stages[4], "pose graph and loop gate");
+  EXPECT_EQ(stages[5], "bundle adjustment round 0: all 12 frames");
+  EXPECT_EQ(stages.back(), "flagging frames");
 
   const std::string dir = ::testing::TempDir() + "/sfm_nodes_test";
   NodeRunner writer("type: sfm/WriteSfm\nparams: {dir: " + dir + "}");

@@ -232,6 +232,7 @@ Status Pipeline::LoopPairs() {
   lo.min_score = options_.min_loop_score;
   lo.min_frame_gap = options_.min_loop_frame_gap;
   lo.num_threads = options_.num_threads;
+  Stage("loop search over " + std::to_string(bow_.images) + " images");
   RIR_ASSIGN_OR_RETURN(std::vector<LoopCandidate> found,
                        FindLoopCandidates(bow_, lo));
   std::vector<Candidate> candidates;
@@ -242,6 +243,7 @@ Status Pipeline::LoopPairs() {
     if (tried.insert({c.fa, c.ca, c.fb, c.cb}).second) candidates.push_back(c);
   }
   std::vector<LoopCandidate>().swap(found);
+  Stage("verifying " + std::to_string(candidates.size()) + " loop candidates");
   std::vector<StatusOr<Edge>> verified(candidates.size(),
                                        StatusOr<Edge>(InternalError("unset")));
   cv::parallel_for_(
@@ -285,11 +287,14 @@ StatusOr<SfmResult> Pipeline::Run() {
     }
   }
   auto t0 = Clock::now();
+  const std::string frames_text = std::to_string(num_frames_) + " frames";
   if (options_.loop_closure || options_.neighbour_candidates > 0) {
+    Stage("vocabulary and bag of words of " + frames_text);
     RIR_RETURN_IF_ERROR(BuildBagOfWords());
   }
   result_.time_vocabulary_s = Seconds(t0);
   t0 = Clock::now();
+  Stage("sequential pairs of " + frames_text);
   RIR_RETURN_IF_ERROR(ConsecutivePairs());
   result_.sequential_disagreeing_rejected = RejectDisagreeingSequential(
       Predictor(), num_frames_, options_.sequential_consensus_m,
@@ -306,6 +311,7 @@ StatusOr<SfmResult> Pipeline::Run() {
   // Adjust, drop the pairs that the adjusted poses contradict, re-place the
   // frames from the remaining pairs and adjust again.
   for (int round = 0;; ++round) {
+    round_ = round;
     result_.segment_summaries.clear();
     RIR_RETURN_IF_ERROR(Adjust());
     RIR_RETURN_IF_ERROR(DumpStage("adjusted_" + std::to_string(round), true));
@@ -317,6 +323,7 @@ StatusOr<SfmResult> Pipeline::Run() {
     const double threshold_m =
         options_.max_pair_median_error_m *
         std::pow(2.0, options_.max_rejection_rounds - 1 - round);
+    Stage("rejection round " + std::to_string(round));
     const int rejected = RejectInconsistentEdges(threshold_m);
     result_.rejected_pairs_per_round.push_back(rejected);
     if (rejected == 0 && round == options_.max_rejection_rounds - 1) break;
@@ -328,6 +335,7 @@ StatusOr<SfmResult> Pipeline::Run() {
       RIR_RETURN_IF_ERROR(DumpStage("pose_graph_" + next, false));
     }
   }
+  Stage("flagging frames");
   FlagBadFrames();
   result_.time_bundle_s = Seconds(t0);
 

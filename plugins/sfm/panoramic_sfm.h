@@ -28,6 +28,7 @@
 // been adjusted with all of them.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -135,6 +136,12 @@ struct SfmOptions {
   RigCheckOptions rig_check;
   BundleOptions bundle;  // planar / base_height_m are set from above
   int num_threads = 2;
+  // Called with a one-line description as each stage starts ("sequential
+  // pairs of 21175 frames", "bundle adjustment round 0: segment 3 of 22",
+  // ...), from the calling thread; empty: nobody is told. sfm/PanoramicSfm
+  // passes NodeContext::SetStatus, so the progress line and the run report
+  // show where a long run is.
+  std::function<void(const std::string&)> on_stage;
 
   Status Check() const;
 };
@@ -170,9 +177,9 @@ struct PairRecord {
   // Pairwise alignment succeeded (a_from_b is its estimate); `accepted`
   // may still be false when a later check dropped the pair.
   bool aligned = false;
-  Rigid3d a_from_b;               // camera a from camera b, when aligned
-  DepthCheckResult depth;         // the dense check of a_from_b, when aligned
-  RigCheckResult rig;             // the other cameras' check, when aligned
+  Rigid3d a_from_b;        // camera a from camera b, when aligned
+  DepthCheckResult depth;  // the dense check of a_from_b, when aligned
+  RigCheckResult rig;      // the other cameras' check, when aligned
 };
 
 struct SfmResult {

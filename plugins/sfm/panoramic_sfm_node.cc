@@ -202,6 +202,8 @@ class PanoramicSfmNode : public Node {
     o.rig_check.max_violation_fraction =
         params.GetDouble("rig_check_max_free_space");
     o.num_threads = static_cast<int>(params.GetInt("threads"));
+    // The stages after the streams end take most of a long run's time.
+    o.on_stage = [&ctx](const std::string& stage) { ctx.SetStatus(stage); };
     RIR_ASSIGN_OR_RETURN(SfmResult r, RunPanoramicSfm(*rig, frames, o));
 
     Trajectory trajectory;

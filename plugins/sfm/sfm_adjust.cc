@@ -133,8 +133,12 @@ Status Pipeline::Adjust() {
     std::vector<Eigen::Vector4d> q_sum(num_cameras_, Eigen::Vector4d::Zero());
     std::vector<Eigen::Vector3d> t_sum(num_cameras_, Eigen::Vector3d::Zero());
     double weight_sum = 0;
+    const int num_segments = (num_frames_ + seg - 1) / seg;
     for (int s0 = 0; s0 < num_frames_; s0 += seg) {
       const int s1 = std::min(num_frames_, s0 + seg) - 1;
+      Stage("bundle adjustment round " + std::to_string(round_) + ": segment " +
+            std::to_string(s0 / seg + 1) + " of " +
+            std::to_string(num_segments));
       int first = -1;
       for (int n = s0; n <= s1 && first < 0; ++n) {
         if (poses_[n]) first = n;
@@ -184,6 +188,8 @@ Status Pipeline::Adjust() {
   // adjustment of all of them together only needs to bend the segments
   // into one another, with a few matches per pair.
   const int per_pair = num_frames_ > seg ? options_.global_matches_per_pair : 0;
+  Stage("bundle adjustment round " + std::to_string(round_) + ": all " +
+        std::to_string(num_frames_) + " frames");
   RIR_ASSIGN_OR_RETURN(
       result_.global_summary,
       BundleAdjust(bo, Matches(0, num_frames_ - 1, nullptr, per_pair),

@@ -24,6 +24,8 @@ Status Pipeline::InitialisePoses() {
   o.gate = options_.loop_gate;
   o.max_error_m = options_.pose_graph_max_error_m;
   o.max_error_deg = options_.pose_graph_max_error_deg;
+  Stage(loops_gated_ ? "pose graph, round " + std::to_string(round_ + 1)
+                     : "pose graph and loop gate");
   // The gate runs once, before the first adjustment; the solves after the
   // rejection rounds keep the loops it admitted.
   RIR_ASSIGN_OR_RETURN(PoseGraphInitResult r,

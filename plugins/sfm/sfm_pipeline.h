@@ -96,6 +96,11 @@ class Pipeline {
   int RejectInconsistentEdges(double threshold_m);
   void FlagBadFrames();
 
+  // Tells options_.on_stage, if set, that a stage starts.
+  void Stage(const std::string& text) const {
+    if (options_.on_stage) options_.on_stage(text);
+  }
+
   const Rig& rig_;
   const std::vector<const FrameKeypoints*>& frames_;
   SfmOptions options_;
@@ -107,6 +112,7 @@ class Pipeline {
   BundleState state_;
   SfmResult result_;
   bool loops_gated_ = false;
+  int round_ = 0;  // the bundle adjustment / rejection round running
 };
 
 }  // namespace rir::sfm::internal

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/runtime/plugin_abi.h"
 #include "tests/cli/cli_runner.h"
 
 namespace rir::cli_test {
@@ -194,7 +195,9 @@ TEST_F(CliTest, DescribeAndPlugins) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   EXPECT_TRUE(Contains(p.out, "librir_core.so")) << p.out;
   EXPECT_TRUE(Contains(p.out, "core/WriteText")) << p.out;
-  EXPECT_TRUE(Contains(p.out, "abi 1")) << p.out;
+  EXPECT_TRUE(Contains(
+      p.out, "abi " + std::to_string(RIR_PLUGIN_ABI_VERSION) + ", engine"))
+      << p.out;
 }
 
 TEST_F(CliTest, SchemaCheckPassesOnCommittedSchemas) {

@@ -15,7 +15,8 @@
 # the per-node timing table), time.txt (GNU time -v), rss.log ("epoch_s
 # rss_kib" every 10 s), progress.log (every 10 s: elapsed, RSS, CPU seconds,
 # load average and the engine's progress line "done/total ticks, rate, ETA";
-# after the last tick the SfM collector runs: "sfm: collector running"),
+# after the last tick the SfM collector runs: its stage, e.g. "sfm: pose
+# graph and loop gate (at 1h02m)", or "sfm: collector running" before any),
 # eval.json (rir_eval_sfm --pairs) and summary.txt (what is printed at the
 # end). `rir run` draws its progress line only when stdout is a terminal, so
 # the run is started under script(1), which gives it a pseudo-terminal.
@@ -88,9 +89,13 @@ while kill -0 "$runner" 2> /dev/null; do
       done_ticks=${BASH_REMATCH[1]} total_ticks=${BASH_REMATCH[2]}
       if [ "$line" = "${prev_line:-}" ]; then same=$((${same:-0} + 1)); else same=0; fi
       prev_line="$line"
+      # After the ticks, the line shows the collector's latest status
+      # (NodeContext::SetStatus): "... | sfm: pose graph (at 1h02m)".
+      status=""
+      [[ "$line" == *" | "* ]] && status="${line#* | }"
       if [ "$done_ticks" = "$total_ticks" ] ||
         { [ "$same" -ge 2 ] && [ $((done_ticks * 100)) -ge $((total_ticks * 99)) ]; }; then
-        phase="streams done (last draw: $line); sfm: collector running"
+        phase="streams done (last draw: ${line%% | *}); ${status:-sfm: collector running}"
       fi
     fi
     printf '%s elapsed %ds rss %d MiB cpu %ss load %s | %s\n' \
@@ -161,6 +166,16 @@ try:
     print("sfm stages       " + ", ".join(f"{k} {v:.1f} s" for k, v in stages.items()))
 except (OSError, ValueError):
     pass
+# The collector's statuses (NodeContext::SetStatus): when each stage began,
+# in seconds since the run started, and how long it lasted.
+for n in run["nodes"]:
+    status = n.get("status", [])
+    if not status:
+        continue
+    print(f"stages of {n['name']} (start, duration; the run ended at {run['wall_s']:.0f} s):")
+    for i, e in enumerate(status):
+        end = status[i + 1]["at_s"] if i + 1 < len(status) else run["wall_s"]
+        print(f"  {e['at_s']:8.0f} s {end - e['at_s']:8.1f} s  {e['text']}")
 # The fixed part of the memory (libraries, the place's scene and textures)
 # is the RSS when the first tick is done, read from progress.log.
 fixed_mib = None
