@@ -232,6 +232,17 @@ TEST(ProgressTest, FormatsTicksRateAndEta) {
   EXPECT_EQ(FormatDuration(7380), "2h03m");
 }
 
+// What was written to a tmpfile; closes it.
+std::string ReadAndClose(std::FILE* out) {
+  std::rewind(out);
+  std::string text;
+  char buf[256];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), out)) > 0) text.append(buf, n);
+  std::fclose(out);
+  return text;
+}
+
 TEST(ProgressTest, ThrottlesAndClearsTheLine) {
   std::FILE* out = std::tmpfile();
   ASSERT_NE(out, nullptr);
@@ -242,12 +253,7 @@ TEST(ProgressTest, ThrottlesAndClearsTheLine) {
     EXPECT_EQ(line.draws(), 1);
     line.Finish();
   }
-  std::rewind(out);
-  std::string text;
-  char buf[256];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), out)) > 0) text.append(buf, n);
-  std::fclose(out);
+  const std::string text = ReadAndClose(out);
   EXPECT_EQ(text.rfind("\r1/10 ticks", 0), 0u) << text;
   EXPECT_EQ(text.find("2/10"), std::string::npos);
   EXPECT_NE(text.find("\r\033[K"), std::string::npos);
@@ -269,12 +275,7 @@ TEST(ProgressTest, StatusIsDrawnAtOnceAfterTheTicks) {
     EXPECT_EQ(line.draws(), 2);
     line.Finish();
   }
-  std::rewind(out);
-  std::string text;
-  char buf[256];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), out)) > 0) text.append(buf, n);
-  std::fclose(out);
+  const std::string text = ReadAndClose(out);
   EXPECT_EQ(text.rfind("\rsfm: vocabulary (at 0s)", 0), 0u) << text;
   EXPECT_NE(text.find("\rsfm: pose graph (at 0s)"), std::string::npos)
       << "no ticks drawn yet, so no separator: " << text;
