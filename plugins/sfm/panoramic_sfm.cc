@@ -306,6 +306,7 @@ StatusOr<SfmResult> Pipeline::Run() {
   result_.time_loops_s = Seconds(t0);
   t0 = Clock::now();
   RIR_RETURN_IF_ERROR(DumpStage("chain_0", false));
+  RIR_RETURN_IF_ERROR(DumpPairs("pairs_0"));
   RIR_RETURN_IF_ERROR(InitialisePoses());
   RIR_RETURN_IF_ERROR(DumpStage("pose_graph_0", false));
   // Adjust, drop the pairs that the adjusted poses contradict, re-place the

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -109,7 +110,13 @@ TEST(PanoramicSfmTest, HandheldSevenScenesUnderLooseAteBound) {
   if (!HaveSevenScenes()) GTEST_SKIP() << "real data not found (RIR_DATA_DIR)";
   const auto& keypoints = SevenScenesKeypoints();
   ASSERT_EQ(keypoints.size(), 50u);
-  auto result = RunPanoramicSfm(SevenScenes().rig, keypoints, Handheld());
+  SfmOptions options = Handheld();
+  const std::string debug_dir = ::testing::TempDir() + "/sfm_debug_dir_test";
+  std::filesystem::remove_all(debug_dir);
+  options.debug_dir = debug_dir;
+  std::vector<std::string> stages;
+  options.on_stage = [&](const std::string& s) { stages.push_back(s); };
+  auto result = RunPanoramicSfm(SevenScenes().rig, keypoints, options);
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_EQ(result->num_flagged(), 0) << result->ReportJson();
   auto ate = ComputeAte(SevenScenes().truth, Estimated(*result, keypoints));
@@ -125,6 +132,29 @@ TEST(PanoramicSfmTest, HandheldSevenScenesUnderLooseAteBound) {
   const auto report = nlohmann::json::parse(result->ReportJson());
   EXPECT_TRUE(report.contains("pair_failures"));
   EXPECT_GT(report["pairs"]["consecutive_accepted"].get<int>(), 49);
+
+  // The stages were announced, and debug_dir holds their trajectories and
+  // the pairs as they stood before the pose graph: the same aligned pairs
+  // as the final report, each accepted then if it is accepted at the end.
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), "vocabulary and bag of words of 50 frames");
+  EXPECT_EQ(stages.back(), "flagging frames");
+  for (const char* f :
+       {"chain_0.txt", "pose_graph_0.txt", "adjusted_0.txt", "pairs_0.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(debug_dir + "/" + f)) << f;
+  }
+  std::ifstream in(debug_dir + "/pairs_0.json");
+  const auto before = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(before.is_discarded());
+  const auto& early = before["aligned_pairs"];
+  const auto& late = report["aligned_pairs"];
+  ASSERT_EQ(early.size(), late.size());
+  for (size_t i = 0; i < late.size(); ++i) {
+    EXPECT_EQ(early[i]["frame_a"], late[i]["frame_a"]) << i;
+    EXPECT_EQ(early[i]["stamp_b_s"], late[i]["stamp_b_s"]) << i;
+    if (late[i]["accepted"].get<bool>()) EXPECT_TRUE(early[i]["accepted"]) << i;
+  }
+  std::filesystem::remove_all(debug_dir);
 }
 
 // Segment linking: the same sequence solved in three segments of 20 frames

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "engine/runtime/report.h"
 #include "engine/vision/trajectory_io.h"
 #include "plugins/sfm/pose_graph_init.h"
 #include "plugins/sfm/sfm_pipeline.h"
@@ -68,6 +69,19 @@ Status Pipeline::DumpStage(const std::string& name, bool adjusted) const {
   }
   return WriteTumTrajectory(t, options_.debug_dir + "/" + name + ".txt",
                             "rir PanoramicSfm stage " + name);
+}
+
+Status Pipeline::DumpPairs(const std::string& name) const {
+  if (options_.debug_dir.empty()) return Status::Ok();
+  SfmResult partial;
+  for (const FrameKeypoints* f : frames_) {
+    partial.ticks.push_back(f->tick);
+    partial.timestamps_s.push_back(f->timestamp_s);
+  }
+  for (const Edge& e : edges_) partial.pairs.push_back(e.record);
+  // DumpStage made the folder.
+  return WriteFileAtomically(options_.debug_dir + "/" + name + ".json",
+                             partial.ReportJson());
 }
 
 }  // namespace rir::sfm::internal

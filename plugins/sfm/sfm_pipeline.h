@@ -89,6 +89,11 @@ class Pipeline {
   // Writes poses_ (or the adjusted state when `adjusted`) to
   // SfmOptions::debug_dir/NAME.txt; no-op when debug_dir is empty.
   Status DumpStage(const std::string& name, bool adjusted) const;
+  // Writes the pairs as they stand to debug_dir/NAME.json, in report.json's
+  // form (aligned_pairs with stamps), so that rir_sfm_pose_graph can replay
+  // the stages after it without the run reaching its end; no-op when
+  // debug_dir is empty.
+  Status DumpPairs(const std::string& name) const;
   Status Adjust();
   // Long sequences: the transform that carries segment [s0, s1], adjusted
   // alone into `local` (indices from s0), into the frame of the others.
