@@ -137,14 +137,13 @@ int RejectDisagreeingSequential(const BasePredictor& predict, int num_frames,
     if (best_count < 2) continue;
     for (size_t j = 0; j < ids.size(); ++j) {
       if (agree(best, j)) continue;
-      ids[j]->accepted = false;
-      ids[j]->rejected_by = PairStage::kSequentialConsensus;
-      ids[j]->failure =
-          "disagrees with " + std::to_string(best_count) +
-          " other sequential pairs of its frame by " +
-          std::to_string(
-              (predicted[j].translation - predicted[best].translation).norm()) +
-          " m";
+      ids[j]->Reject(PairStage::kSequentialConsensus,
+                     "disagrees with " + std::to_string(best_count) +
+                         " other sequential pairs of its frame by " +
+                         std::to_string((predicted[j].translation -
+                                         predicted[best].translation)
+                                            .norm()) +
+                         " m");
       ++rejected;
     }
   }

@@ -72,18 +72,14 @@ StatusOr<Edge> Pipeline::Align(int fa, int ca, int fb, int cb,
           CheckDepthConsistency(rig_.cameras[ca], da[ca], rig_.cameras[cb],
                                 db[cb], p.a_from_b, options_.depth_check);
       if (options_.depth_check.enabled && !e.record.depth.passed) {
-        e.record.accepted = false;
-        e.record.failure = e.record.depth.failure;
-        e.record.rejected_by = PairStage::kDepthCheck;
+        e.record.Reject(PairStage::kDepthCheck, e.record.depth.failure);
       }
     }
     e.record.rig = CheckRigConsistency(rig_, da, db, ca, cb, p.a_from_b,
                                        options_.rig_check);
     if (options_.rig_check.enabled && e.record.accepted &&
         !e.record.rig.passed) {
-      e.record.accepted = false;
-      e.record.failure = e.record.rig.failure;
-      e.record.rejected_by = PairStage::kRigCheck;
+      e.record.Reject(PairStage::kRigCheck, e.record.rig.failure);
     }
     // The checks' messages live on in `failure` when they decided; nothing
     // reads them from the results, and every tried pair is kept.

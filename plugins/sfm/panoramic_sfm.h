@@ -180,6 +180,14 @@ struct PairRecord {
   Rigid3d a_from_b;        // camera a from camera b, when aligned
   DepthCheckResult depth;  // the dense check of a_from_b, when aligned
   RigCheckResult rig;      // the other cameras' check, when aligned
+
+  // Drops an accepted pair: the one place that keeps accepted, rejected_by
+  // and failure in step.
+  void Reject(PairStage stage, std::string why) {
+    accepted = false;
+    rejected_by = stage;
+    failure = std::move(why);
+  }
 };
 
 struct SfmResult {

@@ -266,13 +266,12 @@ Status GateLoops(const BasePredictor& predict,
   }
   for (int i : pending) {
     PairRecord& r = *g.pairs[i];
-    r.accepted = false;
-    r.rejected_by = PairStage::kLoopGate;
-    r.failure = "loop gate: " + Format(last_error[i].translation_m) + " m / " +
-                Format(last_error[i].rotation_deg) +
-                " deg from the pose graph of the shorter loops > " +
-                Format(last_allowed_m[i]) + " m / " + Format(go.tolerance_deg) +
-                " deg allowed";
+    r.Reject(PairStage::kLoopGate,
+             "loop gate: " + Format(last_error[i].translation_m) + " m / " +
+                 Format(last_error[i].rotation_deg) +
+                 " deg from the pose graph of the shorter loops > " +
+                 Format(last_allowed_m[i]) + " m / " +
+                 Format(go.tolerance_deg) + " deg allowed");
     ++result->gate_rejected;
   }
   if (!pending.empty()) UnplaceDisconnected(pairs, anchor, poses);
@@ -318,10 +317,9 @@ StatusOr<PoseGraphInitResult> InitialiseByPoseGraph(
       continue;
     }
     PairRecord& r = *g.pairs[i];
-    r.accepted = false;
-    r.rejected_by = PairStage::kPoseGraph;
-    r.failure = "pose graph error " + Format(err.translation_m) + " m / " +
-                Format(err.rotation_deg) + " deg > pose_graph_max_error";
+    r.Reject(PairStage::kPoseGraph,
+             "pose graph error " + Format(err.translation_m) + " m / " +
+                 Format(err.rotation_deg) + " deg > pose_graph_max_error");
     ++result.rejected;
   }
   if (result.rejected == 0) return result;

@@ -216,11 +216,10 @@ int Pipeline::RejectInconsistentEdges(double threshold_m) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     const double median = v[v.size() / 2];
     if (median <= threshold_m) continue;
-    e.record.accepted = false;
-    e.record.rejected_by = PairStage::kBundle;
-    e.record.failure = "median error " + std::to_string(median) +
-                       " m after adjustment > " + std::to_string(threshold_m) +
-                       " m";
+    e.record.Reject(PairStage::kBundle, "median error " +
+                                            std::to_string(median) +
+                                            " m after adjustment > " +
+                                            std::to_string(threshold_m) + " m");
     ++rejected;
   }
   return rejected;
