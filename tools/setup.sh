@@ -9,6 +9,11 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev liboctomap-dev
   nlohmann-json3-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The BLAS under CHOLMOD (Ceres' sparse Cholesky: pose graph, bundle
+  # adjustment). Without it apt resolves libblas.so.3 to ATLAS' generic
+  # build; Debian's alternatives prefer OpenBLAS once it is installed
+  # (plugins/sfm/pose_graph_bench.cc measures the difference).
+  libopenblas0-pthread
   chromium nodejs  # annotator browser test (tests/annotator); npm comes with nodejs or Debian's npm
 )
 

@@ -148,6 +148,7 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   PoseGraphSummary summary;
+  bool any_loop = false;
   const double w_r_unit = 1.0 / (options.rotation_sigma_deg * kDegToRad);
   const double w_t_unit = 1.0 / options.translation_sigma_m;
   for (size_t i = 0; i < edges.size(); ++i) {
@@ -190,6 +191,7 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
           pa, pb);
     }
     ++summary.num_edges;
+    any_loop = any_loop || e.loop;
   }
   std::set<int> fixed(fixed_frames.begin(), fixed_frames.end());
   for (int f = 0; f < num_frames; ++f) {
@@ -207,7 +209,10 @@ StatusOr<PoseGraphSummary> OptimizePoseGraph(
         options.max_iterations, options.num_threads);
     double scale =
         options.loss_scale * std::pow(options.scale_step, options.rounds - 1);
-    for (int round = 0; round < options.rounds; ++round) {
+    // The rounds only change the loops' loss: without loops (the gate's
+    // first stage, odometry alone) one solve is the answer.
+    const int rounds = any_loop ? options.rounds : 1;
+    for (int round = 0; round < rounds; ++round) {
       loss.Reset(new ceres::CauchyLoss(scale), ceres::TAKE_OWNERSHIP);
       ceres::Solver::Summary s;
       ceres::Solve(so, &problem, &s);
