@@ -42,7 +42,21 @@ if(NOT RIR_ENGINE_ONLY)
   find_package(Eigen3 REQUIRED NO_MODULE)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
   # Ceres: sfm plugin (required: a missing install must fail, not skip SfM).
+  # BLAS: Debian's Ceres config names ATLAS' libf77blas and libatlas beside
+  # libblas and liblapack, and CMake's FindBLAS (run by it for SuiteSparse)
+  # prefers ATLAS too. Linked directly, libf77blas comes first in the symbol
+  # lookup and its dgemm_ serves CHOLMOD whatever BLAS Debian's alternatives
+  # select. Generic libblas/liblapack only, so that the BLAS is the
+  # alternatives' choice (OpenBLAS, tools/setup.sh; the difference is
+  # measured by plugins/sfm/pose_graph_bench.cc).
+  set(BLA_VENDOR Generic)
   find_package(Ceres REQUIRED)
+  get_target_property(_rir_ceres_libs Ceres::ceres INTERFACE_LINK_LIBRARIES)
+  if(_rir_ceres_libs)
+    list(FILTER _rir_ceres_libs EXCLUDE REGEX "/lib(f77blas|atlas)\\.so")
+    set_target_properties(Ceres::ceres PROPERTIES
+      INTERFACE_LINK_LIBRARIES "${_rir_ceres_libs}")
+  endif()
   # OctoMap: no code uses it yet (background model, paper §5.1); recorded in
   # the plugin ABI header when present.
   find_package(octomap QUIET)

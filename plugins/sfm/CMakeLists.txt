@@ -50,6 +50,11 @@ endforeach()
 rir_benchmark(sfm_loop_search_bench SOURCES loop_search_bench.cc
   DEPS rir_sfm_core)
 
+# The planar pose graph at tea-area scale on a synthetic tour (and the BLAS
+# it runs on: pose_graph_bench.cc).
+rir_benchmark(sfm_pose_graph_bench SOURCES pose_graph_bench.cc
+  DEPS rir_sfm_core)
+
 # What the SfM holds per image, measured (memory_accounting.h):
 # rir_sfm_memory DATASET [MAX_FRAMES [CACHE_MB]] (README, Memory).
 add_executable(rir_sfm_memory memory_main.cc)
