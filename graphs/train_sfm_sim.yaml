@@ -16,7 +16,7 @@
 # Memory: at most max_ticks_in_flight (2 * threads + 2) rendered frames exist
 # at once (the scheduler's back-pressure), so rendering ahead of the
 # keypoints stage holds ~6 frames, not the place; what grows with the place
-# is what sfm/PanoramicSfm collects and keeps (plugins/sfm/README.md,
+# is what sfm/PanoramicSfm collects and keeps (plugins/sfm/MEASUREMENTS.md,
 # Memory). tools/bench/sfm_tea.sh runs this graph on the tea area.
 graph: train_sfm_sim
 description: Panoramic RGB-D SfM of a simulated place rendered on the fly, with its ground truth.

@@ -51,7 +51,7 @@ struct FrameFolderCalibration {
 // file's 585 px), colour camera fx = fy = 525, centred, 2.5 cm along the
 // depth camera's +x, poses of the depth camera, and the same radial
 // distortion k1 = kKinectV1LensK1 on both lenses (reader_frame_folder.cc
-// and plugins/sfm/README.md say how each figure was measured: the edge
+// and plugins/sfm/MEASUREMENTS.md say how each figure was measured: the edge
 // chamfer of depth to colour wants the two lenses alike, the plumb line of
 // straight edges wants little distortion, the 7-Scenes goal needs -0.1).
 inline constexpr double kKinectV1LensK1 = -0.1;

@@ -22,7 +22,7 @@
 // depth camera's +x; chamfer distance of depth edges to colour edges over
 // the 7-Scenes sample 6.1 px as read before, 3.1 px with it, best fit fx
 // 524, cx 320, cy 238, -2.5 cm) and the same radial distortion k1 = -0.1 on
-// both lenses. Why those (plugins/sfm/README.md, `rir_sfm_sweep --lens`):
+// both lenses. Why those (plugins/sfm/MEASUREMENTS.md, `rir_sfm_sweep --lens`):
 // the edge chamfer (edge_registration.h) sees only the difference of the two
 // lenses and is smallest with equal k1 (periphery 1.63 px at -0.1 / -0.1,
 // 4.03 px with the colour lens alone at -0.2, session 4's default); the

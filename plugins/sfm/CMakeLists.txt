@@ -56,7 +56,7 @@ rir_benchmark(sfm_pose_graph_bench SOURCES pose_graph_bench.cc
   DEPS rir_sfm_core)
 
 # What the SfM holds per image, measured (memory_accounting.h):
-# rir_sfm_memory DATASET [MAX_FRAMES [CACHE_MB]] (README, Memory).
+# rir_sfm_memory DATASET [MAX_FRAMES [CACHE_MB]] (MEASUREMENTS.md, Memory).
 add_executable(rir_sfm_memory memory_main.cc)
 target_link_libraries(rir_sfm_memory PRIVATE rir_sfm_core)
 foreach(test_name memory_accounting_test spill_test)
