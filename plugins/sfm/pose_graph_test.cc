@@ -125,6 +125,29 @@ TEST(PoseGraphTest, PlanarClosesTheLoopAndExposesFalseLoops) {
   }
 }
 
+TEST(PoseGraphTest, OdometryAloneIsSolvedOnce) {
+  // The rounds only change the loops' loss: without a loop edge (the
+  // loop gate's first stage) one solve; the graph with loops gets them all.
+  Scene s = MakeScene(true);
+  std::vector<PoseGraphEdge> odometry;
+  for (const PoseGraphEdge& e : s.edges) {
+    if (!e.loop) odometry.push_back(e);
+  }
+  ASSERT_EQ(odometry.size(), 239u);
+  PoseGraphOptions o;
+  o.base_height_m = kHeight;
+  ASSERT_GT(o.rounds, 1);
+  std::vector<std::optional<Rigid3d>> poses = s.chain;
+  auto summary = OptimizePoseGraph(o, odometry, {0}, &poses);
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ(summary->rounds, 1);
+  // Odometry alone is consistent: the solve keeps the chain.
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_LT((poses[i]->translation - s.chain[i]->translation).norm(), 1e-3)
+        << i;
+  }
+}
+
 TEST(PoseGraphTest, WithoutRobustRoundsFalseLoopsBendTheGraph) {
   // Negative control: a single near-least-squares round lets the three
   // false loops pull the path (what the Cauchy rounds prevent).
