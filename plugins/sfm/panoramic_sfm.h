@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -205,6 +206,7 @@ struct SfmResult {
   int pose_graph_rejected = 0;  // pairs dropped by the pose graph
   int loop_gate_rejected = 0;   // loops the loop gate refused
   int loop_gate_stages = 0;     // pose-graph solves of the gate
+  std::vector<BridgeDecision> loop_gate_bridges;  // parts only loops join
   BundleSummary global_summary;
   // Sparse map: world points of the matched keypoints with their colour.
   std::vector<Eigen::Vector3d> map_points_world;
@@ -226,5 +228,10 @@ StatusOr<SfmResult> RunPanoramicSfm(const Rig& rig,
 StatusOr<SfmResult> RunPanoramicSfm(
     const Rig& rig, const std::vector<const FrameKeypoints*>& frames,
     const SfmOptions& options);
+
+// The loop gate's decisions on parts of the scan (report.json
+// `loop_gate.bridges`, the replay's `replay.bridges`): one object per
+// decision with the fields of BridgeDecision.
+nlohmann::json BridgeDecisionsJson(const std::vector<BridgeDecision>& bridges);
 
 }  // namespace rir::sfm

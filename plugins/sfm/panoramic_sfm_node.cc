@@ -118,6 +118,12 @@ class PanoramicSfmNode : public Node {
              "loops is refused")
         .Range(1e-3, 180)
         .Units("deg");
+    p.Double("loop_gate_bridge_margin", 2.0,
+             "a part of the scan that only loops join to the rest is moved "
+             "by the move its loops' inliers support most once that has "
+             "this many times the support of any disagreeing move; "
+             "otherwise it is left unplaced (loop gate)")
+        .Range(1, 1000);
     p.String("debug_dir", "",
              "when set, the base trajectory after each stage (chain, pose "
              "graph, adjustment, per rejection round) as TUM files here");
@@ -191,6 +197,7 @@ class PanoramicSfmNode : public Node {
     o.loop_gate.tolerance_m = params.GetDouble("loop_gate_tolerance_m");
     o.loop_gate.tolerance_per_m = params.GetDouble("loop_gate_per_m");
     o.loop_gate.tolerance_deg = params.GetDouble("loop_gate_tolerance_deg");
+    o.loop_gate.bridge_margin = params.GetDouble("loop_gate_bridge_margin");
     o.debug_dir = params.GetString("debug_dir");
     o.depth_check.enabled = params.GetBool("depth_check");
     o.depth_check.min_agree_fraction =

@@ -73,6 +73,7 @@ Status LoopGateOptions::Check() const {
   if (!(tolerance_m > 0)) return bad("tolerance_m must be > 0");
   if (!(tolerance_per_m >= 0)) return bad("tolerance_per_m must be >= 0");
   if (!(tolerance_deg > 0)) return bad("tolerance_deg must be > 0");
+  if (!(bridge_margin >= 1)) return bad("bridge_margin must be >= 1");
   return Status::Ok();
 }
 

@@ -76,6 +76,9 @@ struct PoseGraphOptions {
 // admitted in stages of growing frame gap (first_gap_frames, then times
 // gap_step) when within tolerance_m + tolerance_per_m * (path between their
 // frames) and tolerance_deg of the graph solved with the shorter ones.
+// A part of the scan only loops join to the anchor's is moved by the move
+// its loops' inliers support most, once that has bridge_margin times the
+// support of any move that disagrees with it (pose_graph_init.h).
 struct LoopGateOptions {
   bool enabled = true;
   int first_gap_frames = 50;
@@ -83,7 +86,24 @@ struct LoopGateOptions {
   double tolerance_m = 0.25;
   double tolerance_per_m = 0.1;
   double tolerance_deg = 8.0;
+  double bridge_margin = 2.0;
   Status Check() const;
+};
+
+// One decision of the loop gate on a part of the scan that only loops join
+// to the anchor's part (pose_graph_init.h;
+// report.json `loop_gate.bridges`).
+struct BridgeDecision {
+  int stage = 0;      // the gate stage (solve) after which it was taken
+  bool moved = true;  // false: never decided, the part is left unplaced
+  int first_frame = 0, last_frame = 0, num_frames = 0;  // the part
+  int loops = 0;            // its loops to the anchor's part when weighed
+  int admitted = 0;         // of them, admitted with the move
+  double support = 0;       // inliers of the loops the best move makes exact
+  double next_support = 0;  // the same for the best move disagreeing
+  // How far that rival is: its proposing loop's error under the best move.
+  double next_offset_m = 0;
+  double move_x_m = 0, move_y_m = 0, move_yaw_deg = 0;  // applied (world)
 };
 
 struct PoseGraphSummary {

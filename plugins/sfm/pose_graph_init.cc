@@ -97,100 +97,246 @@ Rigid3d OnPlane(const Rigid3d& t, bool planar) {
       .ToRigid3d(0.0);
 }
 
+// The error of loop `e` once `move` is applied to its end in the moving
+// part (b if `moves_b`), and whether that is within tolerance_m /
+// tolerance_deg.
+PoseGraphError ErrorWithMove(const PoseGraphEdge& e, bool moves_b,
+                             const Rigid3d& move, bool planar,
+                             const std::vector<std::optional<Rigid3d>>& poses) {
+  Rigid3d pa = *poses[e.frame_a], pb = *poses[e.frame_b];
+  if (moves_b) {
+    pb = move * pb;
+  } else {
+    pa = move * pa;
+  }
+  return EdgeError(e, planar, pa, pb);
+}
+
+bool AgreesWithMove(const PoseGraphEdge& e, bool moves_b, const Rigid3d& move,
+                    const LoopGateOptions& go, bool planar,
+                    const std::vector<std::optional<Rigid3d>>& poses) {
+  const PoseGraphError err = ErrorWithMove(e, moves_b, move, planar, poses);
+  return err.translation_m <= go.tolerance_m &&
+         err.rotation_deg <= go.tolerance_deg;
+}
+
+// The moves a part's loops to the anchor's component propose, and their
+// support (inliers of the loops that agree with each).
+struct PartEvaluation {
+  size_t loops = 0;
+  double support = 0;        // of the best move
+  double next_support = 0;   // of the best move that disagrees with it
+  double next_offset_m = 0;  // its proposer's error under the best move
+  Rigid3d move;              // the best, world_from_world
+  int best_loop = -1;        // the loop that proposed it
+};
+
+PartEvaluation EvaluatePart(const Graph& g, const LoopGateOptions& go,
+                            bool planar, Components* c, int root,
+                            const std::vector<int>& loops,
+                            const std::vector<std::optional<Rigid3d>>& poses) {
+  // The strongest loops propose: a true revisit has more inliers than a
+  // twin's loops, and 200 proposals bound the cost of a part with
+  // thousands of loops.
+  constexpr size_t kMaxProposals = 200;
+  PartEvaluation out;
+  out.loops = loops.size();
+  std::vector<bool> moves_b(loops.size());
+  for (size_t k = 0; k < loops.size(); ++k) {
+    moves_b[k] = c->Find(g.edges[loops[k]].frame_b) == root;
+  }
+  auto weight = [&](size_t k) {
+    return static_cast<double>(std::max(1, g.pairs[loops[k]]->inliers));
+  };
+  std::vector<size_t> proposers(loops.size());
+  std::iota(proposers.begin(), proposers.end(), size_t{0});
+  std::stable_sort(proposers.begin(), proposers.end(),
+                   [&](size_t x, size_t y) { return weight(x) > weight(y); });
+  proposers.resize(std::min(proposers.size(), kMaxProposals));
+  std::vector<std::pair<size_t, Rigid3d>> moves;
+  std::vector<double> supports;
+  size_t best = 0;
+  for (size_t k : proposers) {
+    const PoseGraphEdge& e = g.edges[loops[k]];
+    const Rigid3d& pa = *poses[e.frame_a];
+    const Rigid3d& pb = *poses[e.frame_b];
+    const Rigid3d move =
+        OnPlane(moves_b[k] ? pa * e.base_a_from_base_b * pb.Inverse()
+                           : pb * e.base_a_from_base_b.Inverse() * pa.Inverse(),
+                planar);
+    double support = 0;
+    for (size_t j = 0; j < loops.size(); ++j) {
+      if (AgreesWithMove(g.edges[loops[j]], moves_b[j], move, go, planar,
+                         poses)) {
+        support += weight(j);
+      }
+    }
+    moves.push_back({k, move});
+    supports.push_back(support);
+    if (support > supports[best]) best = supports.size() - 1;
+  }
+  out.support = supports[best];
+  out.move = moves[best].second;
+  out.best_loop = loops[moves[best].first];
+  for (size_t m = 0; m < moves.size(); ++m) {
+    const size_t k = moves[m].first;
+    if (!AgreesWithMove(g.edges[loops[k]], moves_b[k], out.move, go, planar,
+                        poses) &&
+        supports[m] > out.next_support) {
+      out.next_support = supports[m];
+      out.next_offset_m =
+          ErrorWithMove(g.edges[loops[k]], moves_b[k], out.move, planar, poses)
+              .translation_m;
+    }
+  }
+  return out;
+}
+
 // Loops between two components of the admitted graph cannot be judged by
 // the solution: the components' relative placement is the chain's guess
 // (through whichever loop placed the frames after a break in the
-// sequential pairs). Per component pair, each such loop proposes the rigid
-// move of one component (the one without the anchor) that makes it exact;
-// the move most of them agree with — each within the gate tolerance, the
-// path counted from the proposing loop's two ends — is applied, and those
-// loops are admitted. Returns the number admitted.
+// sequential pairs). A part is only ever joined to the anchor's component
+// A, never to another unplaced part: two such parts can match each other
+// through a twin alone (neighbouring stations of furniture repeated every
+// 1.6 m), and a merged pair would then be placed by the bigger one's loops.
+// Each loop between part X and A proposes the rigid move of X that makes it
+// exact; a move's support is the inliers of X's loops to A that agree with
+// it to within tolerance_m / tolerance_deg (every loop counts, whatever its
+// gap; no allowance for drift, which would let a 1.6 m shift agree).
+// Inliers, not loops: a twin gives many weak loops per wrong shift, true
+// revisits fewer, stronger ones (session 9, MEASUREMENTS.md). X is decided
+// when its best move has bridge_margin times the support of the best move
+// that disagrees with it; of the decided parts the best supported is moved
+// first, its agreeing loops admitted, and the rest grouped again (A grew).
+// Undecided parts wait for a later stage or call. Returns the number of
+// loops admitted; `log` receives one decision per part moved.
 int BridgeComponents(const Graph& g, const LoopGateOptions& go, bool planar,
-                     int anchor, const std::vector<double>& path, double limit,
-                     std::vector<int>* pending, std::vector<bool>* in,
-                     std::vector<std::optional<Rigid3d>>* poses) {
-  constexpr size_t kMaxProposals = 200;
+                     int anchor, int stage, std::vector<int>* pending,
+                     std::vector<bool>* in,
+                     std::vector<std::optional<Rigid3d>>* poses,
+                     std::vector<BridgeDecision>* log) {
   const int num_frames = static_cast<int>(poses->size());
   int admitted = 0;
+  std::map<int, PartEvaluation> cache;  // by X's root; valid for this call
   for (;;) {
     Components c(g, *in, num_frames);
-    std::map<std::pair<int, int>, std::vector<int>> groups;
-    for (int i : *pending) {
-      const PoseGraphEdge& e = g.edges[i];
-      if (std::abs(e.frame_b - e.frame_a) > limit) continue;
-      const int ra = c.Find(e.frame_a), rb = c.Find(e.frame_b);
-      if (ra != rb) groups[std::minmax(ra, rb)].push_back(i);
-    }
-    if (groups.empty()) return admitted;
-    auto group = groups.begin();
-    for (auto it = groups.begin(); it != groups.end(); ++it) {
-      if (it->second.size() > group->second.size()) group = it;
-    }
     const int root_anchor = c.Find(anchor);
-    const int moving = group->first.first == root_anchor ? group->first.second
-                                                         : group->first.first;
-    const std::vector<int>& loops = group->second;
-    // The end of loop i in the moving component, and the move it proposes.
-    auto moves_b = [&](int i) { return c.Find(g.edges[i].frame_b) == moving; };
-    auto proposal = [&](int i) {
-      const PoseGraphEdge& e = g.edges[i];
-      const Rigid3d& pa = *(*poses)[e.frame_a];
-      const Rigid3d& pb = *(*poses)[e.frame_b];
-      return OnPlane(moves_b(i)
-                         ? pa * e.base_a_from_base_b * pb.Inverse()
-                         : pb * e.base_a_from_base_b.Inverse() * pa.Inverse(),
-                     planar);
-    };
-    auto agrees = [&](int j, int by, const Rigid3d& move) {
-      const PoseGraphEdge& e = g.edges[j];
-      const bool mb = moves_b(j);
-      const Rigid3d pa =
-          mb ? *(*poses)[e.frame_a] : move * *(*poses)[e.frame_a];
-      const Rigid3d pb =
-          mb ? move * *(*poses)[e.frame_b] : *(*poses)[e.frame_b];
-      const PoseGraphEdge& h = g.edges[by];
-      const int fixed_j = mb ? e.frame_a : e.frame_b;
-      const int moved_j = mb ? e.frame_b : e.frame_a;
-      const int fixed_h = moves_b(by) ? h.frame_a : h.frame_b;
-      const int moved_h = moves_b(by) ? h.frame_b : h.frame_a;
-      const double allowed_m =
-          go.tolerance_m +
-          go.tolerance_per_m * (std::abs(path[fixed_j] - path[fixed_h]) +
-                                std::abs(path[moved_j] - path[moved_h]));
-      const PoseGraphError err = EdgeError(e, planar, pa, pb);
-      return err.translation_m <= allowed_m &&
-             err.rotation_deg <= go.tolerance_deg;
-    };
-    const size_t stride = std::max<size_t>(1, loops.size() / kMaxProposals);
-    int best = loops.front(), best_count = -1;
-    Rigid3d best_move;
-    for (size_t k = 0; k < loops.size(); k += stride) {
-      const Rigid3d move = proposal(loops[k]);
-      int count = 0;
-      for (int j : loops) count += agrees(j, loops[k], move) ? 1 : 0;
-      if (count > best_count) {
-        best_count = count;
-        best = loops[k];
-        best_move = move;
-      }
+    std::map<int, std::vector<int>> to_anchor;  // X's root -> loops to A
+    for (int i : *pending) {
+      const int ra = c.Find(g.edges[i].frame_a);
+      const int rb = c.Find(g.edges[i].frame_b);
+      if (ra == rb) continue;
+      if (ra == root_anchor) to_anchor[rb].push_back(i);
+      if (rb == root_anchor) to_anchor[ra].push_back(i);
     }
+    int chosen = -1;
+    for (const auto& [root, loops] : to_anchor) {
+      auto it = cache.find(root);
+      if (it == cache.end() || it->second.loops != loops.size()) {
+        it = cache
+                 .insert_or_assign(
+                     root, EvaluatePart(g, go, planar, &c, root, loops, *poses))
+                 .first;
+      }
+      const PartEvaluation& e = it->second;
+      if (e.support < go.bridge_margin * e.next_support) continue;
+      if (chosen < 0 || e.support > cache[chosen].support) chosen = root;
+    }
+    if (chosen < 0) return admitted;
+    const PartEvaluation e = cache[chosen];
+    cache.erase(chosen);
+    BridgeDecision d;
+    d.stage = stage;
+    d.first_frame = num_frames;
     for (int f = 0; f < num_frames; ++f) {
-      if ((*poses)[f] && c.Find(f) == moving) {
-        (*poses)[f] = best_move * *(*poses)[f];
-      }
+      if (!(*poses)[f] || c.Find(f) != chosen) continue;
+      (*poses)[f] = e.move * *(*poses)[f];
+      d.first_frame = std::min(d.first_frame, f);
+      d.last_frame = f;
+      ++d.num_frames;
     }
-    // After the move: the agreeing loops of the group are admitted (at
-    // least the proposing one), the rest wait for the normal judgement.
-    std::set<int> taken;
-    for (int j : loops) {
-      if (j == best || agrees(j, best, Rigid3d())) taken.insert(j);
+    // After the move: the loops of X to A that agree are admitted (at least
+    // the proposing one), the rest wait for the normal judgement.
+    std::set<int> taken{e.best_loop};
+    for (int j : to_anchor[chosen]) {
+      if (AgreesWithMove(g.edges[j], false, Rigid3d(), go, planar, *poses))
+        taken.insert(j);
     }
     for (int j : taken) (*in)[j] = true;
     admitted += static_cast<int>(taken.size());
     pending->erase(std::remove_if(pending->begin(), pending->end(),
                                   [&](int j) { return taken.count(j) > 0; }),
                    pending->end());
+    d.loops = static_cast<int>(e.loops);
+    d.admitted = static_cast<int>(taken.size());
+    d.support = e.support;
+    d.next_support = e.next_support;
+    d.next_offset_m = e.next_offset_m;
+    d.move_x_m = e.move.translation.x();
+    d.move_y_m = e.move.translation.y();
+    d.move_yaw_deg = YawOf(e.move.rotation) * 180.0 / M_PI;
+    log->push_back(d);
   }
+}
+
+// After the last stage: the loops still between two components are
+// dropped (their parts stay apart, and the ones without the anchor become
+// unplaced), each part without a clear move logged as such. Returns them.
+std::set<int> RejectUnbridged(const Graph& g, const LoopGateOptions& go,
+                              bool planar, int anchor,
+                              const std::vector<int>& pending,
+                              const std::vector<bool>& in,
+                              const std::vector<std::optional<Rigid3d>>& poses,
+                              PoseGraphInitResult* result) {
+  const int num_frames = static_cast<int>(poses.size());
+  Components c(g, in, num_frames);
+  const int root_anchor = c.Find(anchor);
+  std::map<int, std::vector<int>> to_anchor;
+  std::set<int> between;
+  for (int i : pending) {
+    const int ra = c.Find(g.edges[i].frame_a);
+    const int rb = c.Find(g.edges[i].frame_b);
+    if (ra == rb) continue;
+    between.insert(i);
+    if (ra == root_anchor || rb == root_anchor) {
+      to_anchor[ra == root_anchor ? rb : ra].push_back(i);
+    } else {
+      g.pairs[i]->Reject(PairStage::kLoopGate,
+                         "loop gate: joins two parts of the scan that no "
+                         "admitted pair joins to the anchor frame's part");
+    }
+  }
+  for (const auto& [root, loops] : to_anchor) {
+    const PartEvaluation e =
+        EvaluatePart(g, go, planar, &c, root, loops, poses);
+    BridgeDecision d;
+    d.stage = result->gate_stages;
+    d.moved = false;
+    d.first_frame = num_frames;
+    for (int f = 0; f < num_frames; ++f) {
+      if (!poses[f] || c.Find(f) != root) continue;
+      d.first_frame = std::min(d.first_frame, f);
+      d.last_frame = f;
+      ++d.num_frames;
+    }
+    d.loops = static_cast<int>(loops.size());
+    d.support = e.support;
+    d.next_support = e.next_support;
+    d.next_offset_m = e.next_offset_m;
+    result->bridges.push_back(d);
+    for (int i : loops) {
+      g.pairs[i]->Reject(
+          PairStage::kLoopGate,
+          "loop gate: joins frames " + std::to_string(d.first_frame) + "-" +
+              std::to_string(d.last_frame) +
+              " (a part of the scan no admitted pair joins) to the anchor's "
+              "part, and no move of it has bridge_margin times the support "
+              "of another (inliers " +
+              Format(e.support) + " against " + Format(e.next_support) + ")");
+    }
+  }
+  result->gate_rejected += static_cast<int>(between.size());
+  return between;
 }
 
 // The loop gate of the header: stages of growing frame gap.
@@ -231,14 +377,17 @@ Status GateLoops(const BasePredictor& predict,
         OptimizePoseGraph(options.graph, admitted, {anchor}, poses));
     result->summaries.push_back(summary);
     ++result->gate_stages;
-    std::vector<double> path = PathLengthsM(*poses);
-    int newly = BridgeComponents(g, go, options.graph.planar, anchor, path,
-                                 limit, &pending, &in, poses);
-    if (newly > 0) path = PathLengthsM(*poses);  // components moved
+    int newly = BridgeComponents(g, go, options.graph.planar, anchor,
+                                 result->gate_stages, &pending, &in, poses,
+                                 &result->bridges);
+    const std::vector<double> path = PathLengthsM(*poses);
+    // Loops still between components are the bridging's to decide: their
+    // error against the chain's guess of the parts' placement says nothing.
+    Components parts(g, in, static_cast<int>(poses->size()));
     std::vector<int> still;
     for (int i : pending) {
       const PoseGraphEdge& e = g.edges[i];
-      if (gap(i) > limit) {
+      if (gap(i) > limit || parts.Find(e.frame_a) != parts.Find(e.frame_b)) {
         still.push_back(i);
         continue;
       }
@@ -264,7 +413,10 @@ Status GateLoops(const BasePredictor& predict,
     }
     limit = std::min<double>(std::ceil(limit * go.gap_step), max_gap);
   }
+  std::set<int> between = RejectUnbridged(g, go, options.graph.planar, anchor,
+                                          pending, in, *poses, result);
   for (int i : pending) {
+    if (between.count(i)) continue;
     PairRecord& r = *g.pairs[i];
     r.Reject(PairStage::kLoopGate,
              "loop gate: " + Format(last_error[i].translation_m) + " m / " +

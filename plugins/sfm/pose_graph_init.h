@@ -23,10 +23,18 @@
 //    frames on the current solution) and `tolerance_deg` of the solution;
 //  - a loop between two parts of the graph that no admitted pair joins
 //    (frames after a break in the sequential pairs) cannot be judged so:
-//    the parts' relative placement is the chain's guess. Each such loop
-//    proposes the rigid move of the part without the anchor that makes it
-//    exact; the move most of them agree with is applied and those loops
-//    are admitted (the others are judged as above).
+//    the parts' relative placement is the chain's guess. A part is only
+//    joined to the anchor's part, never to another unplaced one. Each of
+//    its loops to the anchor's part (whatever the gap) proposes the rigid
+//    move of the part that makes it exact; a move's support is the inliers
+//    of the loops it makes exact to within tolerance_m / tolerance_deg.
+//    A part whose best move has `bridge_margin` times the support of the
+//    best move that disagrees with it is decided; the best supported of
+//    the decided parts is moved first and its agreeing loops admitted
+//    (the others are judged as above), then the rest are weighed again.
+//    A part never decided is left unplaced, its loops dropped: repeated
+//    furniture gives many weak loops for each wrong shift, and a part
+//    placed by them would be garbage the run does not flag.
 // Long loops are thus judged against a trajectory already straightened by
 // the shorter ones, not against the raw chain. Loops still refused after
 // the stage that covers the longest gap are dropped (LoopGateOptions is in
@@ -53,6 +61,7 @@ struct PoseGraphInitOptions {
 
 struct PoseGraphInitResult {
   std::vector<PoseGraphSummary> summaries;  // every solve, gate stages first
+  std::vector<BridgeDecision> bridges;      // in the order taken
   int gate_stages = 0;                      // solves of the gate
   int gate_rejected = 0;                    // loops the gate dropped
   int rejected = 0;                         // pairs the final check dropped

@@ -195,6 +195,172 @@ TEST(PoseGraphInitTest, AnIslandAfterABreakIsPlacedByTheLoopsMostAgreeOn) {
   EXPECT_FALSE(s.records.front().accepted);
 }
 
+// Parts of the second lap cut off by breaks in the sequential pairs (no
+// pair joins frames b - 1 and b for b in `breaks`), the chain of the rest.
+struct Islands {
+  Scene scene = MakeScene(0);
+  std::vector<std::optional<Rigid3d>> chain;
+  void Break(int b) {
+    for (size_t i = 0; i < scene.records.size(); ++i) {
+      if (!scene.records[i].loop && scene.records[i].frame_b == b) {
+        scene.records.erase(scene.records.begin() + i);
+        scene.is_false.erase(scene.is_false.begin() + i);
+        return;
+      }
+    }
+  }
+  // Twin loops: frames b in [first, last) seen from frames b - back (each
+  // of `backs`) as if they stood 1.6 m on (furniture repeated every 1.6 m),
+  // each with `inliers`. Inserted first, so that the chain meets them.
+  void Twin(int first, int last, std::vector<int> backs, int inliers) {
+    std::mt19937 rng(7);
+    const Rigid3d shift = Pose2d{1.6, 0.0, 0.0}.ToRigid3d(0.0);
+    std::vector<PairRecord> twin;
+    for (int b = first; b < last; ++b) {
+      for (int back : backs) {
+        twin.push_back(Pair(scene, b - back, b, true, 0, shift, &rng));
+        twin.back().inliers = inliers;
+      }
+    }
+    scene.records.insert(scene.records.begin(), twin.begin(), twin.end());
+    scene.is_false.insert(scene.is_false.begin(), twin.size(), true);
+  }
+  void MakeChain() {
+    const BasePredictor predict{scene.rig, true, kHeight};
+    chain = Chain(&scene, predict);
+  }
+  // Gate and graph from the chain, with `margin`.
+  StatusOr<PoseGraphInitResult> Run(double margin,
+                                    std::vector<std::optional<Rigid3d>>* p) {
+    *p = chain;
+    const BasePredictor predict{scene.rig, true, kHeight};
+    PoseGraphInitOptions o;
+    o.graph.base_height_m = kHeight;
+    o.gate.bridge_margin = margin;
+    return InitialiseByPoseGraph(predict, o, true, 0, scene.Pointers(), p);
+  }
+  // Frames placed more than 0.5 m from the truth.
+  int Misplaced(const std::vector<std::optional<Rigid3d>>& p) const {
+    int n = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (p[i] &&
+          (p[i]->translation - scene.truth[i].translation).norm() > 0.5) {
+        ++n;
+      }
+    }
+    return n;
+  }
+};
+
+// The island of AnIslandAfterABreak... also joined to the frames just
+// before the break by a twin: island frames b look 1.6 m on from where
+// frames b - 40 and b - 41 see them (80 loops, more than the island's 45
+// true ones, and gaps of 40, under the true loops' 120). One strong twin
+// loop (more inliers than any true one) places the island in the chain.
+Islands TwinnedIsland(int twin_inliers) {
+  Islands is;
+  is.Break(150);
+  is.Twin(150, 190, {40, 41}, twin_inliers);
+  is.scene.records.front().inliers = 80;
+  is.MakeChain();
+  return is;
+}
+
+TEST(PoseGraphInitTest, AnIslandJoinedByAWeakTwinIsPlacedByItsStrongLoops) {
+  // The twin's loops outnumber the true ones and are shorter, but carry
+  // 1,028 inliers against 2,700: the island is moved by the true loops.
+  Islands is = TwinnedIsland(12);
+  ASSERT_TRUE(is.chain[150].has_value());
+  EXPECT_GT(
+      (is.chain[150]->translation - is.scene.truth[150].translation).norm(),
+      1.0);
+  std::vector<std::optional<Rigid3d>> poses;
+  auto r = is.Run(2.0, &poses);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_LT(AteM(is.scene, poses), 0.05);
+  for (size_t i = 0; i < is.scene.records.size(); ++i) {
+    EXPECT_EQ(is.scene.records[i].accepted, !is.scene.is_false[i]) << i;
+  }
+  ASSERT_EQ(r->bridges.size(), 1u);
+  const BridgeDecision& d = r->bridges.front();
+  EXPECT_TRUE(d.moved);
+  EXPECT_EQ(d.first_frame, 150);
+  EXPECT_EQ(d.last_frame, 239);
+  EXPECT_EQ(d.num_frames, 90);
+  EXPECT_EQ(d.loops, 80 + 45);
+  EXPECT_EQ(d.admitted, 45);
+  EXPECT_DOUBLE_EQ(d.support, 45 * 60);
+  EXPECT_DOUBLE_EQ(d.next_support, 79 * 12 + 80);
+}
+
+TEST(PoseGraphInitTest, AnIslandWithoutAClearMoveIsLeftUnplaced) {
+  // Twin loops as strong as the true ones (4,820 inliers against 2,700:
+  // under bridge_margin 2): no move is clear, so the island's frames are
+  // unplaced (the run flags them), never placed by the twin.
+  Islands is = TwinnedIsland(60);
+  std::vector<std::optional<Rigid3d>> poses;
+  auto r = is.Run(2.0, &poses);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  for (int f = 0; f < 150; ++f) EXPECT_TRUE(poses[f].has_value()) << f;
+  for (int f = 150; f < 2 * kLap; ++f) EXPECT_FALSE(poses[f]) << f;
+  int refused = 0;
+  for (const PairRecord& p : is.scene.records) {
+    if (p.accepted || p.failure.find("bridge_margin") == std::string::npos) {
+      continue;
+    }
+    EXPECT_EQ(p.rejected_by, PairStage::kLoopGate);
+    EXPECT_NE(p.failure.find("frames 150-239"), std::string::npos) << p.failure;
+    ++refused;
+  }
+  EXPECT_EQ(refused, 80 + 45);
+  ASSERT_EQ(r->bridges.size(), 1u);
+  EXPECT_FALSE(r->bridges.front().moved);
+  EXPECT_DOUBLE_EQ(r->bridges.front().support, 79 * 60 + 80);
+  EXPECT_DOUBLE_EQ(r->bridges.front().next_support, 45 * 60);
+  // Negative control: a margin of 1 takes the strongest move, the twin.
+  r = is.Run(1.0, &poses);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(poses[150].has_value());
+  EXPECT_GT((poses[150]->translation - is.scene.truth[150].translation).norm(),
+            1.0);
+}
+
+TEST(PoseGraphInitTest, TwoIslandsATwinJoinsAreNeverPlacedByIt) {
+  // Breaks before frames 150 and 190 cut the second lap into islands X
+  // (150-189: 20 true loops to the first lap) and Y (190-239: 25), and a
+  // twin joins them: frames 190-229 of Y look 1.6 m on from the frames 40
+  // and 41 back (80 loops, 79 of them to X, 1,580 inliers: more than
+  // either island's true 1,200 and 1,500). Islands are only joined to the
+  // anchor's part: Y by its true loops, then X weighs its true loops against
+  // the twin through Y, finds no clear move, and is left unplaced. Merging X
+  // and Y first (the twin is all that joins them, so nothing contradicts it)
+  // would have placed one of them 1.6 m off.
+  Islands is;
+  is.Break(150);
+  is.Break(190);
+  is.Twin(190, 230, {40, 41}, 20);
+  is.MakeChain();
+  std::vector<std::optional<Rigid3d>> poses;
+  auto r = is.Run(2.0, &poses);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(is.Misplaced(poses), 0);
+  for (int f = 190; f < 2 * kLap; ++f) {
+    ASSERT_TRUE(poses[f].has_value()) << f;
+    EXPECT_LT((poses[f]->translation - is.scene.truth[f].translation).norm(),
+              0.05)
+        << f;
+  }
+  for (int f = 150; f < 190; ++f) EXPECT_FALSE(poses[f]) << f;
+  ASSERT_EQ(r->bridges.size(), 2u);
+  EXPECT_TRUE(r->bridges[0].moved);
+  EXPECT_EQ(r->bridges[0].first_frame, 190);
+  EXPECT_DOUBLE_EQ(r->bridges[0].support, 25 * 60);
+  EXPECT_FALSE(r->bridges[1].moved);
+  EXPECT_EQ(r->bridges[1].first_frame, 150);
+  EXPECT_DOUBLE_EQ(r->bridges[1].support, 79 * 20);  // 149-190 is to A
+  EXPECT_DOUBLE_EQ(r->bridges[1].next_support, 20 * 60);
+}
+
 TEST(PoseGraphInitTest, PairsTheGraphContradictsAreDropped) {
   // One more frame, joined by a true sequential pair and by one that puts
   // it 2 m away: the stiff odometry keeps the frame near the first (the

@@ -11,14 +11,15 @@
 //  - trajectory.txt: the adjusted base poses (TUM, placed frames only);
 //  - rig.yaml: a copy of RIG_YAML;
 //  - report.json: the input report, aligned_pairs' `accepted`, `failure`
-//    and `rejected_by` replaced by the replay's, plus `replay` (options, counts, solves),
+//    and `rejected_by` replaced by the replay's, plus `replay` (options,
+//    counts, solves),
 // which `rir_eval_sfm DATASET OUT_DIR --pairs` scores like a run's output.
 //
 // KEY=VALUE: planar (true), base_height_m (0), gate (true),
 // first_gap_frames (50), gap_step (2), tolerance_m (0.25), per_m (0.1),
-// tolerance_deg (8), sigma_m (0.01), sigma_deg (0.5), max_error_m (0.25),
-// max_error_deg (8), threads (2), start (a TUM file, e.g. a run's
-// debug_dir/chain_0.txt: the initial poses by stamp instead of chaining).
+// tolerance_deg (8), bridge_margin (2), sigma_m (0.01), sigma_deg (0.5),
+// max_error_m (0.25), max_error_deg (8), threads (2), start (a TUM file, e.g. a
+// run's debug_dir/chain_0.txt: the initial poses by stamp instead of chaining).
 
 #include <cmath>
 #include <filesystem>
@@ -32,6 +33,7 @@
 #include "engine/runtime/report.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
+#include "plugins/sfm/panoramic_sfm.h"
 #include "plugins/sfm/pose_graph_init.h"
 
 namespace {
@@ -98,6 +100,8 @@ Status ParseOptions(int argc, char** argv, PoseGraphInitOptions* o,
       o->gate.tolerance_per_m = v;
     } else if (key == "tolerance_deg") {
       o->gate.tolerance_deg = v;
+    } else if (key == "bridge_margin") {
+      o->gate.bridge_margin = v;
     } else if (key == "sigma_m") {
       o->graph.translation_sigma_m = v;
     } else if (key == "sigma_deg") {
@@ -266,9 +270,20 @@ int main(int argc, char** argv) {
                       {"gate_rejected", result->gate_rejected},
                       {"rejected", result->rejected},
                       {"solves", result->summaries.size()},
-                      {"time_s", time_s}};
+                      {"time_s", time_s},
+                      {"bridges", BridgeDecisionsJson(result->bridges)}};
   s = rir::WriteFileAtomically(out + "/report.json", report.dump(1) + "\n");
   if (!s.ok()) return Fail(s.message());
+  for (const BridgeDecision& d : result->bridges) {
+    std::cout << "stage " << d.stage << ": frames " << d.first_frame << "-"
+              << d.last_frame << " (" << d.num_frames << ") "
+              << (d.moved ? "moved" : "left unplaced") << ", " << d.loops
+              << " loops to the anchor's part, support " << d.support
+              << " inliers against " << d.next_support << " (at "
+              << d.next_offset_m << " m); admitted " << d.admitted << ", move "
+              << d.move_x_m << " m, " << d.move_y_m << " m, " << d.move_yaw_deg
+              << " deg\n";
+  }
   std::cout << "chained " << chained
             << " frames; loop gate: " << result->gate_stages << " solves, "
             << result->gate_rejected << " loops refused; final check dropped "

@@ -38,6 +38,8 @@ Status Pipeline::InitialisePoses() {
   }
   result_.loop_gate_stages += r.gate_stages;
   result_.loop_gate_rejected += r.gate_rejected;
+  result_.loop_gate_bridges.insert(result_.loop_gate_bridges.end(),
+                                   r.bridges.begin(), r.bridges.end());
   result_.pose_graph_rejected += r.rejected;
   for (int n = 0; n < num_frames_; ++n) {
     if (!poses_[n] && reasons_[n].empty()) {

@@ -230,7 +230,8 @@ std::string SfmResult::ReportJson() const {
   }
   j["pose_graph_rejected"] = pose_graph_rejected;
   j["loop_gate"] = {{"stages", loop_gate_stages},
-                    {"rejected", loop_gate_rejected}};
+                    {"rejected", loop_gate_rejected},
+                    {"bridges", BridgeDecisionsJson(loop_gate_bridges)}};
   nlohmann::json flagged = nlohmann::json::array();
   for (size_t n = 0; n < world_from_base.size(); ++n) {
     if (!world_from_base[n]) {
@@ -245,6 +246,26 @@ std::string SfmResult::ReportJson() const {
                  {"loops", time_loops_s},
                  {"bundle", time_bundle_s}};
   return j.dump(2);
+}
+
+nlohmann::json BridgeDecisionsJson(const std::vector<BridgeDecision>& bridges) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const BridgeDecision& d : bridges) {
+    out.push_back({{"stage", d.stage},
+                   {"moved", d.moved},
+                   {"first_frame", d.first_frame},
+                   {"last_frame", d.last_frame},
+                   {"frames", d.num_frames},
+                   {"loops", d.loops},
+                   {"admitted", d.admitted},
+                   {"support_inliers", d.support},
+                   {"next_support_inliers", d.next_support},
+                   {"next_offset_m", d.next_offset_m},
+                   {"move_x_m", d.move_x_m},
+                   {"move_y_m", d.move_y_m},
+                   {"move_yaw_deg", d.move_yaw_deg}});
+  }
+  return out;
 }
 
 }  // namespace rir::sfm
