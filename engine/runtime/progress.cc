@@ -49,12 +49,17 @@ ProgressLine::~ProgressLine() { Finish(); }
 void ProgressLine::Update(int64_t ticks_done, int64_t expected_ticks) {
   std::lock_guard<std::mutex> lock(mu_);
   auto now = std::chrono::steady_clock::now();
-  if (drawn_ && std::chrono::duration<double>(now - last_draw_).count() <
-                    min_interval_s_) {
+  // The text is kept even when the draw is throttled: a later status draws
+  // it, and the last tick of a run may be followed by an hour of collector
+  // work under that line.
+  const double elapsed_s = std::chrono::duration<double>(now - start_).count();
+  ticks_text_ = FormatProgress(ticks_done, expected_ticks, elapsed_s);
+  const bool last = expected_ticks > 0 && ticks_done >= expected_ticks;
+  if (drawn_ && !last &&
+      std::chrono::duration<double>(now - last_draw_).count() <
+          min_interval_s_) {
     return;
   }
-  double elapsed_s = std::chrono::duration<double>(now - start_).count();
-  ticks_text_ = FormatProgress(ticks_done, expected_ticks, elapsed_s);
   DrawLocked(now);
 }
 

@@ -34,7 +34,8 @@ class ProgressLine {
   ~ProgressLine();  // calls Finish()
 
   // Redraws the line when at least min_interval_s passed since the last
-  // draw. The methods are thread-safe.
+  // draw, or at the last expected tick; a throttled update's text is still
+  // what the next draw (e.g. SetStatus) shows. The methods are thread-safe.
   void Update(int64_t ticks_done, int64_t expected_ticks);
   // Replaces the status shown after the ticks (one line of text) and
   // redraws at once: statuses are rare, and a throttled one could stay
@@ -52,7 +53,8 @@ class ProgressLine {
   double min_interval_s_;
   mutable std::mutex mu_;
   std::chrono::steady_clock::time_point start_, last_draw_;
-  std::string ticks_text_;  // the last Update's "ticks, rate, ETA"
+  std::string ticks_text_;  // the last Update's "ticks, rate, ETA", drawn
+                            // or not
   std::string status_;      // "" or "<status> (at <run time>)"
   bool drawn_ = false;
   int draws_ = 0;

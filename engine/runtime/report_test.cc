@@ -251,11 +251,14 @@ TEST(ProgressTest, ThrottlesAndClearsTheLine) {
     line.Update(1, 10);
     line.Update(2, 10);  // within the interval: not drawn
     EXPECT_EQ(line.draws(), 1);
+    line.Update(10, 10);  // the last tick is drawn whatever the interval
+    EXPECT_EQ(line.draws(), 2);
     line.Finish();
   }
   const std::string text = ReadAndClose(out);
   EXPECT_EQ(text.rfind("\r1/10 ticks", 0), 0u) << text;
   EXPECT_EQ(text.find("2/10"), std::string::npos);
+  EXPECT_NE(text.find("\r10/10 ticks"), std::string::npos) << text;
   EXPECT_NE(text.find("\r\033[K"), std::string::npos);
   // Nothing drawn, nothing to clear.
   std::FILE* quiet = std::tmpfile();
@@ -271,14 +274,18 @@ TEST(ProgressTest, StatusIsDrawnAtOnceAfterTheTicks) {
     ProgressLine line(out, /*min_interval_s=*/3600);
     line.SetStatus("sfm: vocabulary");  // before any tick: the status alone
     line.Update(1, 10);                 // throttled: not drawn
+    line.Update(2, 10);                 // throttled: not drawn
     line.SetStatus("sfm: pose graph");  // within the interval, drawn anyway
     EXPECT_EQ(line.draws(), 2);
     line.Finish();
   }
   const std::string text = ReadAndClose(out);
   EXPECT_EQ(text.rfind("\rsfm: vocabulary (at 0s)", 0), 0u) << text;
-  EXPECT_NE(text.find("\rsfm: pose graph (at 0s)"), std::string::npos)
-      << "no ticks drawn yet, so no separator: " << text;
+  // The status is drawn with the latest ticks, not the last drawn ones.
+  const size_t ticks = text.find("\r2/10 ticks");
+  ASSERT_NE(ticks, std::string::npos) << text;
+  EXPECT_NE(text.find(" | sfm: pose graph (at 0s)", ticks), std::string::npos)
+      << text;
   EXPECT_EQ(text.find("1/10"), std::string::npos);
 }
 
