@@ -192,6 +192,40 @@ PartEvaluation EvaluatePart(const Graph& g, const LoopGateOptions& go,
   return out;
 }
 
+// The pending loops between the anchor's component and each other one,
+// by the other's root; `between` (optional) receives every pending loop
+// whose ends are in different components.
+std::map<int, std::vector<int>> LoopsToAnchor(const Graph& g, Components* c,
+                                              int anchor,
+                                              const std::vector<int>& pending,
+                                              std::set<int>* between) {
+  const int root_anchor = c->Find(anchor);
+  std::map<int, std::vector<int>> out;
+  for (int i : pending) {
+    const int ra = c->Find(g.edges[i].frame_a);
+    const int rb = c->Find(g.edges[i].frame_b);
+    if (ra == rb) continue;
+    if (between) between->insert(i);
+    if (ra == root_anchor) out[rb].push_back(i);
+    if (rb == root_anchor) out[ra].push_back(i);
+  }
+  return out;
+}
+
+// The frame range and count of component `root` into `d`.
+void DescribePart(Components* c, int root,
+                  const std::vector<std::optional<Rigid3d>>& poses,
+                  BridgeDecision* d) {
+  const int num_frames = static_cast<int>(poses.size());
+  d->first_frame = num_frames;
+  for (int f = 0; f < num_frames; ++f) {
+    if (!poses[f] || c->Find(f) != root) continue;
+    d->first_frame = std::min(d->first_frame, f);
+    d->last_frame = f;
+    ++d->num_frames;
+  }
+}
+
 // Loops between two components of the admitted graph cannot be judged by
 // the solution: the components' relative placement is the chain's guess
 // (through whichever loop placed the frames after a break in the
@@ -220,15 +254,8 @@ int BridgeComponents(const Graph& g, const LoopGateOptions& go, bool planar,
   std::map<int, PartEvaluation> cache;  // by X's root; valid for this call
   for (;;) {
     Components c(g, *in, num_frames);
-    const int root_anchor = c.Find(anchor);
-    std::map<int, std::vector<int>> to_anchor;  // X's root -> loops to A
-    for (int i : *pending) {
-      const int ra = c.Find(g.edges[i].frame_a);
-      const int rb = c.Find(g.edges[i].frame_b);
-      if (ra == rb) continue;
-      if (ra == root_anchor) to_anchor[rb].push_back(i);
-      if (rb == root_anchor) to_anchor[ra].push_back(i);
-    }
+    std::map<int, std::vector<int>> to_anchor =  // X's root -> loops to A
+        LoopsToAnchor(g, &c, anchor, *pending, nullptr);
     int chosen = -1;
     for (const auto& [root, loops] : to_anchor) {
       auto it = cache.find(root);
@@ -247,13 +274,11 @@ int BridgeComponents(const Graph& g, const LoopGateOptions& go, bool planar,
     cache.erase(chosen);
     BridgeDecision d;
     d.stage = stage;
-    d.first_frame = num_frames;
-    for (int f = 0; f < num_frames; ++f) {
-      if (!(*poses)[f] || c.Find(f) != chosen) continue;
-      (*poses)[f] = e.move * *(*poses)[f];
-      d.first_frame = std::min(d.first_frame, f);
-      d.last_frame = f;
-      ++d.num_frames;
+    DescribePart(&c, chosen, *poses, &d);
+    for (int f = d.first_frame; f <= d.last_frame; ++f) {
+      if ((*poses)[f] && c.Find(f) == chosen) {
+        (*poses)[f] = e.move * *(*poses)[f];
+      }
     }
     // After the move: the loops of X to A that agree are admitted (at least
     // the proposing one), the rest wait for the normal judgement.
@@ -290,21 +315,18 @@ std::set<int> RejectUnbridged(const Graph& g, const LoopGateOptions& go,
                               PoseGraphInitResult* result) {
   const int num_frames = static_cast<int>(poses.size());
   Components c(g, in, num_frames);
-  const int root_anchor = c.Find(anchor);
-  std::map<int, std::vector<int>> to_anchor;
   std::set<int> between;
-  for (int i : pending) {
-    const int ra = c.Find(g.edges[i].frame_a);
-    const int rb = c.Find(g.edges[i].frame_b);
-    if (ra == rb) continue;
-    between.insert(i);
-    if (ra == root_anchor || rb == root_anchor) {
-      to_anchor[ra == root_anchor ? rb : ra].push_back(i);
-    } else {
-      g.pairs[i]->Reject(PairStage::kLoopGate,
-                         "loop gate: joins two parts of the scan that no "
-                         "admitted pair joins to the anchor frame's part");
+  const std::map<int, std::vector<int>> to_anchor =
+      LoopsToAnchor(g, &c, anchor, pending, &between);
+  const int root_anchor = c.Find(anchor);
+  for (int i : between) {
+    if (c.Find(g.edges[i].frame_a) == root_anchor ||
+        c.Find(g.edges[i].frame_b) == root_anchor) {
+      continue;  // weighed below
     }
+    g.pairs[i]->Reject(PairStage::kLoopGate,
+                       "loop gate: joins two parts of the scan that no "
+                       "admitted pair joins to the anchor frame's part");
   }
   for (const auto& [root, loops] : to_anchor) {
     const PartEvaluation e =
@@ -312,13 +334,7 @@ std::set<int> RejectUnbridged(const Graph& g, const LoopGateOptions& go,
     BridgeDecision d;
     d.stage = result->gate_stages;
     d.moved = false;
-    d.first_frame = num_frames;
-    for (int f = 0; f < num_frames; ++f) {
-      if (!poses[f] || c.Find(f) != root) continue;
-      d.first_frame = std::min(d.first_frame, f);
-      d.last_frame = f;
-      ++d.num_frames;
-    }
+    DescribePart(&c, root, poses, &d);
     d.loops = static_cast<int>(loops.size());
     d.support = e.support;
     d.next_support = e.next_support;
