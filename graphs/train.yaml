@@ -74,7 +74,7 @@ nodes:
     params: {path: "${output}", place_manifest: true, sequence: "${input}", sfm_dir: sfm, top_view: top_view.png, made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
-    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}
+    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir, TRAJECTORY: world_from_base}
     outputs: {SUMMARY: metrics_summary}
     params: {dataset: "${input}", dataset_stride: "${stride}", report_path: "${output}/label_metrics.json"}
   - name: write_summary

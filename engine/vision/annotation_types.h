@@ -22,6 +22,15 @@
 
 namespace rir {
 
+// A frame takes a trajectory's pose interpolated at its timestamp only when
+// it lies between the trajectory's first and last pose and at most this many
+// seconds from the nearer neighbour (Trajectory::Interpolate's max_gap_s);
+// otherwise it is unplaced. SfM leaves
+// frames it cannot place out of its trajectory; a pose made up from distant
+// neighbours would warp labels wrongly. The annotation nodes, ReadSfm and
+// evaluation/LabelMetrics share this rule.
+inline constexpr double kMaxTrajectoryGapS = 0.2;
+
 struct ImageKey {
   int64_t tick = 0;
   int camera = 0;  // index into the rig's cameras

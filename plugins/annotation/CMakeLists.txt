@@ -33,3 +33,9 @@ rir_benchmark(annotation_bench SOURCES annotation_bench.cc
 if(TARGET annotation_bench)
   add_dependencies(annotation_bench rir_plugin_annotation)
 endif()
+
+# The skipping of unplaced frames is checked through the label metric too
+# (the evaluation plugin's target is defined later; CMake resolves it then).
+if(TARGET annotation_unplaced_frames_test)
+  add_dependencies(annotation_unplaced_frames_test rir_plugin_evaluation)
+endif()

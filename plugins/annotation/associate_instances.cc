@@ -141,11 +141,16 @@ class AssociateInstances : public Node {
     std::vector<Annotated> images;
     int num_nodes = 0;
     bool has_truth = true;
+    std::vector<ImageKey> skipped;  // annotated, but the frame is unplaced
     for (const auto& [key, doc] : set->images) {
       const std::string name = ImageKeyName(key, views.camera_names);
       Annotated a;
       a.key = key;
       a.view = views.Find(key);
+      if (a.view == nullptr && views.IsUnplaced(key.tick)) {
+        skipped.push_back(key);
+        continue;
+      }
       if (a.view == nullptr) {
         return InvalidArgumentError("ANNOTATIONS: image " + name +
                                     " is not among the frames");
@@ -175,6 +180,7 @@ class AssociateInstances : public Node {
       num_nodes += static_cast<int>(a.raster.labels.size()) + 1;
       images.push_back(std::move(a));
     }
+    ReportSkippedImages(ctx, "ANNOTATIONS", skipped, views);
     UnionFind components(num_nodes);
     WarpResult warped;  // splat's scratch
     const double max_diff = p.GetDouble("max_relative_depth_diff");

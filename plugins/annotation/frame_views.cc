@@ -1,6 +1,8 @@
 #include "plugins/annotation/frame_views.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <iostream>
 
 namespace rir::annotation {
 namespace {
@@ -15,22 +17,6 @@ Status CheckFrame(const RigFrame& frame, const Rig& rig) {
   return Status::Ok();
 }
 
-// world_from_base of a frame from the trajectory, or nullopt.
-StatusOr<std::optional<Rigid3d>> TrajectoryPose(const Trajectory* trajectory,
-                                                int64_t tick, double stamp_s) {
-  if (trajectory == nullptr) return std::optional<Rigid3d>();
-  // A frame far from every trajectory pose was not reconstructed.
-  std::optional<Rigid3d> pose =
-      trajectory->Interpolate(stamp_s, kMaxTrajectoryGapS);
-  if (!pose) {
-    return NotFoundError("FRAMES tick " + std::to_string(tick) +
-                         ": no trajectory pose within " +
-                         std::to_string(kMaxTrajectoryGapS) +
-                         " s of t = " + std::to_string(stamp_s) + " s");
-  }
-  return pose;
-}
-
 Status NoPose(int64_t tick, const Camera& camera) {
   return FailedPreconditionError(
       "FRAMES tick " + std::to_string(tick) + ", camera " + camera.name +
@@ -38,7 +24,58 @@ Status NoPose(int64_t tick, const Camera& camera) {
       "poses)");
 }
 
+// "0.2 s".
+std::string GapText() {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g s", kMaxTrajectoryGapS);
+  return text;
+}
+
+// Ticks as "0, 7, 9" (the first 10, then "...").
+std::string TickList(const std::vector<int64_t>& ticks) {
+  std::string out;
+  for (size_t i = 0; i < ticks.size() && i < 10; ++i) {
+    out += (i ? ", " : "") + std::to_string(ticks[i]);
+  }
+  if (ticks.size() > 10) out += ", ...";
+  return out;
+}
+
+// Counter, node status and a stderr line: a skipped frame is never silent.
+void ReportUnplaced(NodeContext& ctx, const FrameViews& views) {
+  ctx.AddCounter("unplaced_frames",
+                 static_cast<double>(views.unplaced_ticks.size()));
+  if (views.unplaced_ticks.empty()) return;
+  const std::string text =
+      "skipped " + std::to_string(views.unplaced_ticks.size()) + " of " +
+      std::to_string(views.num_frames) +
+      " frames without a trajectory pose within " + GapText() +
+      " (unplaced by SfM): ticks " + TickList(views.unplaced_ticks);
+  ctx.SetStatus(text);
+  std::cerr << ctx.node_name() << ": " << text << "\n";
+}
+
 }  // namespace
+
+void ReportSkippedImages(NodeContext& ctx, const std::string& what,
+                         const std::vector<ImageKey>& keys,
+                         const FrameViews& views) {
+  ctx.AddCounter("skipped_unplaced_images", static_cast<double>(keys.size()));
+  if (keys.empty()) return;
+  std::string text = what + ": skipped " + std::to_string(keys.size()) +
+                     " image" + (keys.size() == 1 ? "" : "s") +
+                     " of unplaced frames:";
+  for (size_t i = 0; i < keys.size() && i < 10; ++i) {
+    text += (i ? ", " : " ") + ImageKeyName(keys[i], views.camera_names);
+  }
+  if (keys.size() > 10) text += ", ...";
+  ctx.SetStatus(text);
+  std::cerr << ctx.node_name() << ": " << text << "\n";
+}
+
+bool FrameViews::IsUnplaced(int64_t tick) const {
+  return std::binary_search(unplaced_ticks.begin(), unplaced_ticks.end(), tick);
+}
 
 const View* FrameViews::Find(const ImageKey& key) const {
   auto it = std::lower_bound(
@@ -110,8 +147,17 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   }
   auto add_views = [&](int64_t index, int64_t tick, double stamp_s,
                        const RigFrame* frame) -> Status {
-    RIR_ASSIGN_OR_RETURN(std::optional<Rigid3d> world_from_base,
-                         TrajectoryPose(trajectory, tick, stamp_s));
+    ++out.num_frames;
+    std::optional<Rigid3d> world_from_base;
+    if (trajectory != nullptr) {
+      world_from_base = trajectory->Interpolate(stamp_s, kMaxTrajectoryGapS);
+      if (!world_from_base) {
+        // Not reconstructed: the trajectory's pose, not the ground truth,
+        // is what the run uses, so the frame has none.
+        out.unplaced_ticks.push_back(tick);
+        return Status::Ok();
+      }
+    }
     // Ground truth without images: the dataset's base pose and its true
     // rig (the simulator's perturbed rig), as the frames' per-camera poses.
     std::optional<Rigid3d> gt_world_from_base;
@@ -162,6 +208,15 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   }
   std::sort(out.views.begin(), out.views.end(),
             [](const View& a, const View& b) { return a.key < b.key; });
+  std::sort(out.unplaced_ticks.begin(), out.unplaced_ticks.end());
+  ReportUnplaced(ctx, out);
+  if (out.views.empty() && !out.unplaced_ticks.empty()) {
+    return NotFoundError(
+        "TRAJECTORY: none of the " + std::to_string(out.num_frames) +
+        " frames has a pose within " + GapText() +
+        " of its timestamp (SfM placed none, or the trajectory is of "
+        "another sequence)");
+  }
   return out;
 }
 

@@ -28,11 +28,11 @@
 namespace rir::annotation {
 
 // A frame with a trajectory connected takes the trajectory's pose
-// interpolated at its timestamp, provided a pose lies within this many
-// seconds (SfM leaves single frames unplaced; a pose made up from distant
-// neighbours would warp labels wrongly). annotation/ReadSfm checks a
-// sequence against it.
-inline constexpr double kMaxTrajectoryGapS = 0.2;
+// interpolated at its timestamp under the rule of kMaxTrajectoryGapS
+// (annotation_types.h: SfM leaves frames it cannot place out of its
+// trajectory, and a pose made up from distant neighbours would warp labels
+// wrongly). A frame without such a pose is *unplaced*: it
+// has no views, every node skips it and says how many it skipped.
 
 struct View {
   ImageKey key;
@@ -59,8 +59,12 @@ struct FrameViews {
   Rig rig;
   std::vector<Packet> frames;              // collected mode: the payloads
   std::shared_ptr<DatasetReader> dataset;  // dataset mode: the reader
-  std::vector<View> views;                 // by (tick, camera)
+  std::vector<View> views;                 // by (tick, camera), placed only
   std::vector<std::string> camera_names;
+  int64_t num_frames = 0;               // frames read, placed or not
+  std::vector<int64_t> unplaced_ticks;  // frames without a pose, ascending
+  // True when frame `tick` exists but has no trajectory pose.
+  bool IsUnplaced(int64_t tick) const;
   // The view of `key`, or nullptr.
   const View* Find(const ImageKey& key) const;
   // The images of `view`. In dataset mode this reads the frame from disk
@@ -76,11 +80,23 @@ struct FrameViews {
 
 // Reads ports FRAMES (collected rir.RigFrame, optional), RIG (side rir.Rig),
 // TRAJECTORY (optional side rir.Trajectory) and params `dataset`,
-// `dataset_stride`. Fails naming the frame when a pose is missing (no
-// trajectory entry near its timestamp and no ground truth) or a frame's
-// images do not match the rig; fails when FRAMES is connected and `dataset`
-// set, or neither.
+// `dataset_stride`. With TRAJECTORY, frames without a pose there are
+// unplaced: left out of `views`, listed in `unplaced_ticks`, and reported on
+// `ctx` (counter `unplaced_frames`, a node status and a line on stderr
+// naming the first ticks). Fails when no frame is placed, when a frame has no
+// pose at all (no TRAJECTORY and no ground truth), when a frame's images do
+// not match the rig, and when FRAMES is connected and `dataset` set, or
+// neither.
 StatusOr<FrameViews> CollectViews(NodeContext& ctx);
+
+// Reports the images of input `what` (e.g. "ANNOTATIONS") that a node
+// skipped because their frames are unplaced: counter
+// `skipped_unplaced_images`, and when there are any a node status and a
+// stderr line naming them ("ANNOTATIONS: skipped 2 images of unplaced
+// frames: cam0/000000, cam1/000000").
+void ReportSkippedImages(NodeContext& ctx, const std::string& what,
+                         const std::vector<ImageKey>& keys,
+                         const FrameViews& views);
 
 // Ports and params CollectViews reads, for node contracts.
 void AddViewPorts(NodeContract& c);

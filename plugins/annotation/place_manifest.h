@@ -16,9 +16,19 @@
 //       count: 576                   # optional: images, instances, ...
 //
 // The writer writes place.yaml last, after every file it lists, so a place
-// directory with a place.yaml is complete (an interrupted run leaves none).
+// directory with a place.yaml is complete: the first writer of a run that
+// changes listed files (annotation/PropagateLabels, annotation/WriteResults)
+// removes the old place.yaml first, so an interrupted rerun leaves none.
+//
+// Rerunning into the same folder: every writer owns the files of its own
+// kind and name in its sub-folders (labels/<camera>/NNNNNN.png,
+// annotations/<camera>/NNNNNN.json, <camera> a camera of the rig) and removes
+// those it did not write in this run, so the folder holds exactly what
+// place.yaml lists. Any other file (another name, extension or folder) is
+// never removed.
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,5 +51,29 @@ struct PlaceEntry {
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
                           const std::string& sequence,
                           const std::vector<PlaceEntry>& entries);
+
+// Removes DIR/place.yaml if there is one: the caller is about to change
+// files it lists. Fails naming the file when it cannot be removed.
+Status RemovePlaceManifest(const std::string& dir);
+
+// Removes the files FOLDER/<camera>/NNNNNN<ext> (six digits; `ext` with its
+// dot) of `cameras` whose lexically normal path is not in `written`: a
+// writer's files of an earlier run. Files of other names are left alone.
+// Returns how many it removed; fails naming a file it cannot remove.
+StatusOr<int64_t> RemoveStaleNumbered(const std::string& folder,
+                                      const std::vector<std::string>& cameras,
+                                      const std::string& ext,
+                                      const std::set<std::string>& written);
+
+// True for "000012.png" with ext ".png": six digits and `ext`.
+bool IsNumberedFileName(const std::string& name, const std::string& ext);
+
+// The lexically normal form of `path`, as RemoveStaleNumbered compares.
+std::string NormalPath(const std::string& path);
+
+// A rig sequence (frames.txt or rig.yaml in DIR) keeps ground truth in the
+// same labels/<camera>/NNNNNN.png layout: writing a place there would
+// destroy it. Fails naming `param` and the file that marks it.
+Status RefuseRigSequence(const std::string& dir, const std::string& param);
 
 }  // namespace rir::annotation

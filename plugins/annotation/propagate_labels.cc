@@ -27,10 +27,15 @@
 //                     for the ablation: it loses votes on slanted surfaces)
 //          output_dir (path, default "") write DIR/labels/<camera>/
 //                     NNNNNN.png as each map is made, and DIR/instances.yaml;
-//                     label maps of an earlier run there are removed (their
-//                     ids belong to another instance table); a folder that
-//                     is a rig sequence (frames.txt or rig.yaml) is refused,
-//                     its labels/ being ground truth
+//                     DIR/place.yaml is removed first (the maps it counts
+//                     change), and label maps NNNNNN.png of an earlier run
+//                     there are removed at the end (their ids belong to
+//                     another instance table; other files stay); a folder
+//                     that is a rig sequence (frames.txt or rig.yaml) is
+//                     refused, its labels/ being ground truth
+//          Frames without a TRAJECTORY pose are skipped (frame_views.h):
+//          they get no map; LABELS of such frames are skipped and counted
+//          (skipped_unplaced_images).
 //          dataset, dataset_stride: see frame_views.h
 // Per target image and annotated source image, a target pixel gets a vote
 // for the source's label when the target has valid depth there, the
@@ -61,6 +66,7 @@
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 #include "plugins/annotation/label_lookup.h"
+#include "plugins/annotation/place_manifest.h"
 
 namespace rir::annotation {
 namespace {
@@ -108,8 +114,13 @@ class PropagateLabels : public Node {
     // Copies of the annotated images only: holding their whole rig frames
     // would keep the other cameras' images too.
     std::vector<RgbdImage> source_images;
+    std::vector<ImageKey> skipped;  // annotated, but the frame is unplaced
     for (const auto& [key, ids] : annotated->ids) {
       const View* v = views.Find(key);
+      if (v == nullptr && views.IsUnplaced(key.tick)) {
+        skipped.push_back(key);
+        continue;
+      }
       if (v == nullptr) {
         return InvalidArgumentError("LABELS: image " +
                                     ImageKeyName(key, views.camera_names) +
@@ -124,8 +135,14 @@ class PropagateLabels : public Node {
       sources.push_back(v);
       source_images.push_back(*images.image);
     }
+    ReportSkippedImages(ctx, "LABELS", skipped, views);
     const std::string& dir = p.GetString("output_dir");
-    RIR_RETURN_IF_ERROR(CheckOutputDir(dir));
+    if (!dir.empty()) {
+      RIR_RETURN_IF_ERROR(RefuseRigSequence(dir, "output_dir"));
+      // The maps of a place are about to change: its old manifest no
+      // longer describes it (place_manifest.h).
+      RIR_RETURN_IF_ERROR(RemovePlaceManifest(dir));
+    }
     const double max_depth = p.GetDouble("max_relative_depth_diff");
     const int min_votes = static_cast<int>(p.GetInt("min_votes"));
     const double max_dist = p.GetDouble("max_source_distance_m");
@@ -202,22 +219,6 @@ class PropagateLabels : public Node {
   }
 
  private:
-  // A rig sequence keeps its ground-truth label maps in the same
-  // labels/<camera>/NNNNNN.png layout, so writing (and removing stale maps)
-  // there would destroy them: refuse any folder that is one.
-  static Status CheckOutputDir(const std::string& dir) {
-    if (dir.empty()) return Status::Ok();
-    for (const char* mark : {"frames.txt", "rig.yaml"}) {
-      if (std::filesystem::exists(std::filesystem::path(dir) / mark)) {
-        return InvalidArgumentError(
-            "param output_dir: " + dir + " holds " + mark +
-            ", so it is a rig sequence; its labels/ are ground truth and "
-            "would be overwritten. Write to another folder");
-      }
-    }
-    return Status::Ok();
-  }
-
   // Writes the map to `dir` when set (one file at a time, atomically), else
   // keeps it in `out`.
   Status Keep(const ImageKey& key, const cv::Mat& ids, const std::string& dir,
@@ -229,37 +230,20 @@ class PropagateLabels : public Node {
     }
     const std::string path =
         dir + "/labels/" + ImageKeyName(key, out->camera_names) + ".png";
-    written_.insert(std::filesystem::path(path).lexically_normal().string());
+    written_.insert(NormalPath(path));
     return WriteLabelImage(path, ids);
   }
 
   // Label maps of an earlier run in DIR/labels/<camera>/ carry the ids of an
-  // earlier instance table: readers of the folder would mix them with this
-  // run's, so they go.
+  // earlier instance table, or are of frames this run has not labelled
+  // (another stride, unplaced frames): readers of the folder would mix them
+  // with this run's, so they go (only NNNNNN.png, place_manifest.h).
   Status RemoveStale(const std::string& dir,
                      const std::vector<std::string>& cameras,
                      NodeContext& ctx) {
-    namespace fs = std::filesystem;
-    std::vector<fs::path> stale;
-    for (const std::string& cam : cameras) {
-      std::error_code ec;
-      for (const auto& entry :
-           fs::directory_iterator(dir + "/labels/" + cam, ec)) {
-        const fs::path& f = entry.path();
-        if (f.extension() == ".png" &&
-            !written_.count(f.lexically_normal().string())) {
-          stale.push_back(f);
-        }
-      }
-    }
-    for (const fs::path& f : stale) {
-      std::error_code ec;
-      if (!fs::remove(f, ec) || ec) {
-        return InternalError("cannot remove stale label map " + f.string() +
-                             ": " + ec.message());
-      }
-    }
-    const int64_t removed = static_cast<int64_t>(stale.size());
+    RIR_ASSIGN_OR_RETURN(
+        int64_t removed,
+        RemoveStaleNumbered(dir + "/labels", cameras, ".png", written_));
     ctx.AddCounter("stale_maps_removed", static_cast<double>(removed));
     return Status::Ok();
   }

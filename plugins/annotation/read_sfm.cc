@@ -15,14 +15,17 @@
 //          dataset_stride (frames, default 1) the stride the poses are used
 //                 at, as the annotation nodes' `dataset_stride`
 // Errors name the file and line (the TUM and rig readers do), and, with
-// `dataset`, the tick: the rig must have the sequence's cameras (names and
-// image sizes, in order); every frame at the stride must get a pose the way
-// the annotation nodes look it up (interpolated, at most
-// kMaxTrajectoryGapS from a pose: SfM leaves single frames unplaced and
-// they are interpolated); and at least one pose must be at a frame's
-// timestamp, else the folder belongs to another sequence.
+// `dataset`: the rig must have the sequence's cameras (names and image
+// sizes, in order), and at least one pose must be at a frame's timestamp,
+// else the folder belongs to another sequence. Frames at the stride that get
+// no pose the way the annotation nodes look it up (interpolated, at most
+// kMaxTrajectoryGapS from a pose, annotation_types.h) are the frames SfM did
+// not place: the annotation nodes skip them; here they are counted and named
+// (node status and stderr: "trajectory.txt: no pose for 2 of 8 frames of
+// SEQ at stride 1 (unplaced, skipped downstream): ticks 6 (t = 0.2 s), 7
+// (...)").
 // Counters: poses, and with `dataset` frames_with_pose (a pose at the
-// frame's own timestamp) and frames_interpolated.
+// frame's own timestamp), frames_interpolated and frames_unplaced.
 //
 // Example:
 //   - name: sfm
@@ -31,6 +34,7 @@
 //     params: {dir: "${sfm}", dataset: "${input}", dataset_stride: 3}
 
 #include <cmath>
+#include <iostream>
 
 #include "engine/vision/dataset.h"
 #include "engine/vision/rig_io.h"
@@ -73,25 +77,24 @@ Status CheckRigAgainst(const Rig& rig, const Rig& sequence_rig,
   return Status::Ok();
 }
 
-// Every frame of `reader` gets a pose as CollectViews looks it up.
+// Which frames of `reader` get a pose as CollectViews looks it up.
 Status CheckPosesAgainst(const Trajectory& trajectory,
                          const DatasetReader& reader,
                          const std::string& trajectory_path,
                          const std::string& sequence, int64_t stride,
                          NodeContext& ctx) {
-  int64_t exact = 0;
-  size_t next = 0;  // both sequences are in increasing time
+  int64_t exact = 0, unplaced = 0;
+  std::string named;  // the first unplaced ticks
+  size_t next = 0;    // both sequences are in increasing time
   for (int64_t i = 0; i < reader.num_frames(); ++i) {
     const double t = reader.timestamp_s(i);
     if (!trajectory.Interpolate(t, kMaxTrajectoryGapS)) {
-      return NotFoundError(
-          trajectory_path + ": no pose for tick " + std::to_string(i) +
-          " (t = " + std::to_string(t) + " s, dataset frame " +
-          std::to_string(reader.dataset_index(i)) + ") of " + sequence +
-          " at stride " + std::to_string(stride) + ": none within " +
-          std::to_string(kMaxTrajectoryGapS) +
-          " s (SfM did not place it or its neighbours; the annotation "
-          "nodes would fail on it)");
+      if (++unplaced <= 5) {
+        named += std::string(unplaced > 1 ? ", " : "") + std::to_string(i) +
+                 " (t = " + std::to_string(t) + " s, dataset frame " +
+                 std::to_string(reader.dataset_index(i)) + ")";
+      }
+      continue;
     }
     while (next < trajectory.entries.size() &&
            trajectory.entries[next].timestamp_s < t - kSameStampS) {
@@ -108,7 +111,18 @@ Status CheckPosesAgainst(const Trajectory& trajectory,
   }
   ctx.AddCounter("frames_with_pose", static_cast<double>(exact));
   ctx.AddCounter("frames_interpolated",
-                 static_cast<double>(reader.num_frames() - exact));
+                 static_cast<double>(reader.num_frames() - exact - unplaced));
+  ctx.AddCounter("frames_unplaced", static_cast<double>(unplaced));
+  if (unplaced > 0) {
+    const std::string text =
+        trajectory_path + ": no pose for " + std::to_string(unplaced) + " of " +
+        std::to_string(reader.num_frames()) + " frames of " + sequence +
+        " at stride " + std::to_string(stride) +
+        " (unplaced, skipped downstream): ticks " + named +
+        (unplaced > 5 ? ", ..." : "");
+    ctx.SetStatus(text);
+    std::cerr << ctx.node_name() << ": " << text << "\n";
+  }
   return Status::Ok();
 }
 

@@ -143,17 +143,17 @@ TEST_F(ReadSfmTest, StridesOfSfmAndAnnotationMayDiffer) {
   }
   WriteFolder(every_second, rig_);
   NodeRunner* runner = nullptr;
-  // Frame 7 lies after the last pose (frame 6): no pose for tick 7.
+  // Frame 7 lies after the last pose (frame 6): unplaced.
   Status status = Run(1, &runner);
-  EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.ToString().find("no pose for tick 7"), std::string::npos)
-      << status;
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(runner->counters().at("frames_unplaced"), 1);
   every_second.entries.push_back(trajectory_.entries.back());
   WriteFolder(every_second, rig_);
   status = Run(1, &runner);
   ASSERT_TRUE(status.ok()) << status;
   EXPECT_EQ(runner->counters().at("frames_with_pose"), 5);
   EXPECT_EQ(runner->counters().at("frames_interpolated"), 3);
+  EXPECT_EQ(runner->counters().at("frames_unplaced"), 0);
   WriteFolder(trajectory_, rig_);
   ASSERT_TRUE(Run(3, &runner).ok());
   EXPECT_EQ(runner->counters().at("frames_with_pose"), 3);  // 0, 3, 6
@@ -209,20 +209,29 @@ TEST_F(ReadSfmTest, BadLinesAreNamedByFileAndLine) {
   EXPECT_NE(status.ToString().find("fx"), std::string::npos) << status;
 }
 
-// SfM did not place the last frames: the tick, its time and the file are
-// named (the annotation nodes would otherwise fail later, on FRAMES).
-TEST_F(ReadSfmTest, TickWithoutPoseIsNamed) {
+// SfM did not place the last frames: they are counted as unplaced (the
+// annotation nodes skip them) and named with their time and the file.
+TEST_F(ReadSfmTest, TickWithoutPoseIsCountedAndNamed) {
   Trajectory t = trajectory_;
   t.entries.resize(kFrames - 2);
   WriteFolder(t, rig_);
-  const Status status = Run(1);
-  EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.ToString().find(Sfm() + "/trajectory.txt: no pose for "
-                                           "tick 6 (t = 0.2"),
+  NodeRunner* runner = nullptr;
+  ASSERT_TRUE(Run(1, &runner).ok());
+  EXPECT_EQ(runner->counters().at("frames_unplaced"), 2);
+  EXPECT_EQ(runner->counters().at("frames_with_pose"), kFrames - 2);
+  ASSERT_FALSE(runner->statuses().empty());
+  EXPECT_NE(runner->statuses().back().find(
+                Sfm() + "/trajectory.txt: no pose for 2 of 8 frames"),
             std::string::npos)
-      << status;
+      << runner->statuses().back();
+  EXPECT_NE(runner->statuses().back().find("ticks 6 (t = 0.2"),
+            std::string::npos)
+      << runner->statuses().back();
   // At stride 2 the sequence's tick 3 is dataset frame 6.
-  EXPECT_NE(Run(2).ToString().find("tick 3 (t = 0.2"), std::string::npos);
+  ASSERT_TRUE(Run(2, &runner).ok());
+  EXPECT_NE(runner->statuses().back().find("ticks 3 (t = 0.2"),
+            std::string::npos)
+      << runner->statuses().back();
 }
 
 TEST_F(ReadSfmTest, AnotherSequencesRunIsRefused) {

@@ -106,11 +106,17 @@ class SimulatedAnnotator : public Node {
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
     RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
                          ctx.Input<InstanceTable>("TRUTH"));
-    std::vector<ImageKey> keys;
+    std::vector<ImageKey> keys, skipped;  // skipped: of unplaced frames
     if (ctx.IsConnected("SELECTION")) {
       RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
                            ctx.Input<ImageSelection>("SELECTION"));
-      keys = sel->images;
+      for (const ImageKey& key : sel->images) {
+        if (views.Find(key) == nullptr && views.IsUnplaced(key.tick)) {
+          skipped.push_back(key);
+        } else {
+          keys.push_back(key);
+        }
+      }
     } else {
       std::set<int64_t> ticks;
       for (double t : p.GetNumbers("ticks")) {
@@ -121,15 +127,25 @@ class SimulatedAnnotator : public Node {
         for (const View& v : views.views) {
           if (v.key.tick == t) keys.push_back(v.key), found = true;
         }
-        if (!found) {
+        if (!found && views.IsUnplaced(t)) {
+          for (size_t c = 0; c < views.camera_names.size(); ++c) {
+            skipped.push_back(ImageKey{t, static_cast<int>(c)});
+          }
+        } else if (!found) {
           return InvalidArgumentError("ticks: no frame with tick " +
                                       std::to_string(t));
         }
       }
     }
+    ReportSkippedImages(ctx,
+                        ctx.IsConnected("SELECTION") ? "SELECTION" : "ticks",
+                        skipped, views);
     if (keys.empty()) {
       return InvalidArgumentError(
-          "nothing to annotate: connect SELECTION or set ticks");
+          skipped.empty()
+              ? "nothing to annotate: connect SELECTION or set ticks"
+              : "nothing to annotate: every image asked for is of "
+                "an unplaced frame");
     }
     AnnotationSet set;
     set.camera_names = views.camera_names;

@@ -32,8 +32,13 @@
 //          sequence (path, default "") the training sequence folder:
 //                 place.yaml `sequence:`, what `rir annotate export PLACE`
 //                 makes tasks from
-// Every file is written atomically, place.yaml last. At least one input
-// must be connected.
+// Every file is written atomically, place.yaml last (an old place.yaml is
+// removed before anything is written). Rerun into the same folder, it
+// removes the files of its own kind it did not write in this run,
+// annotations/<camera>/NNNNNN.json and (with LABELS) labels/<camera>/
+// NNNNNN.png, so the folder holds what place.yaml lists; files of other
+// names are left alone (place_manifest.h). A folder that is a rig sequence
+// (frames.txt or rig.yaml) is refused. At least one input must be connected.
 //
 // Example:
 //   - name: place
@@ -46,6 +51,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <set>
 
 #include "engine/runtime/report.h"
 #include "engine/vision/labelme.h"
@@ -75,14 +81,18 @@ Status WriteSelection(const ImageSelection& sel,
   return WriteFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
-// Label PNGs under DIR/labels/<camera>/.
+// Label maps DIR/labels/<camera>/NNNNNN.png (other files are not ours).
 int64_t CountLabelFiles(const std::string& dir) {
   namespace fs = std::filesystem;
   int64_t n = 0;
   std::error_code ec;
-  for (fs::recursive_directory_iterator it(dir + "/labels", ec), end;
-       !ec && it != end; it.increment(ec)) {
-    n += it->is_regular_file() && it->path().extension() == ".png";
+  for (const auto& cam : fs::directory_iterator(dir + "/labels", ec)) {
+    if (!cam.is_directory()) continue;
+    std::error_code inner;
+    for (const auto& f : fs::directory_iterator(cam.path(), inner)) {
+      n += f.is_regular_file() &&
+           IsNumberedFileName(f.path().filename().string(), ".png");
+    }
   }
   return n;
 }
@@ -127,6 +137,9 @@ class WriteResults : public Node {
     const Params& p = ctx.params();
     const std::string& dir = p.GetString("path");
     if (dir.empty()) return InvalidArgumentError("path must not be empty");
+    RIR_RETURN_IF_ERROR(RefuseRigSequence(dir, "path"));
+    RIR_RETURN_IF_ERROR(RemovePlaceManifest(dir));
+    int64_t stale = 0;  // files of an earlier run removed
     std::vector<PlaceEntry> entries;
     std::vector<std::string> cameras;
     if (ctx.IsConnected("RIG")) {
@@ -164,12 +177,19 @@ class WriteResults : public Node {
     if (ctx.IsConnected("ANNOTATIONS")) {
       RIR_ASSIGN_OR_RETURN(const AnnotationSet* set,
                            ctx.Input<AnnotationSet>("ANNOTATIONS"));
+      std::set<std::string> written;
       for (const auto& [key, doc] : set->images) {
-        const std::string name = ImageKeyName(key, set->camera_names);
-        RIR_RETURN_IF_ERROR(
-            WriteLabelMe(doc, dir + "/annotations/" + name + ".json"));
+        const std::string path = dir + "/annotations/" +
+                                 ImageKeyName(key, set->camera_names) + ".json";
+        RIR_RETURN_IF_ERROR(WriteLabelMe(doc, path));
+        written.insert(NormalPath(path));
       }
       RIR_RETURN_IF_ERROR(WriteCocoJson(*set, dir + "/annotations/coco.json"));
+      RIR_ASSIGN_OR_RETURN(
+          int64_t removed,
+          RemoveStaleNumbered(dir + "/annotations", set->camera_names, ".json",
+                              written));
+      stale += removed;
       entries.push_back({"annotations", "annotations", true,
                          "LabelMe JSON of the annotated views: "
                          "annotations/<camera>/NNNNNN.json, group_id = "
@@ -195,6 +215,16 @@ class WriteResults : public Node {
       RIR_ASSIGN_OR_RETURN(const LabelMapSet* set,
                            ctx.Input<LabelMapSet>("LABELS"));
       RIR_RETURN_IF_ERROR(WriteLabelMapSet(*set, dir));
+      std::set<std::string> written;
+      for (const auto& [key, ids] : set->ids) {
+        written.insert(NormalPath(
+            dir + "/labels/" + ImageKeyName(key, set->camera_names) + ".png"));
+      }
+      RIR_ASSIGN_OR_RETURN(
+          int64_t removed,
+          RemoveStaleNumbered(dir + "/labels", set->camera_names, ".png",
+                              written));
+      stale += removed;
       ctx.AddCounter("label_maps", static_cast<double>(set->ids.size()));
       entries.push_back({"labels", "labels", true, kLabelsWhat, "LABELS input",
                          static_cast<int64_t>(set->ids.size())});
@@ -216,6 +246,7 @@ class WriteResults : public Node {
       entries.push_back({"instances", "instances.yaml", false, kInstancesWhat,
                          "annotation/PropagateLabels", -1});
     }
+    ctx.AddCounter("stale_files_removed", static_cast<double>(stale));
     if (entries.empty()) {
       return FailedPreconditionError(
           "nothing to write: connect RIG, TRAJECTORY, LABELS, "

@@ -32,9 +32,22 @@
 //          folder written earlier (rescoring a run)
 //          dataset (path), dataset_stride: the frames when FRAMES is not
 //          connected; the stride must be the one the predictions used
+//          unplaced (enum unlabelled|excluded, default unlabelled) with
+//          TRAJECTORY: how the images of unplaced frames count (below)
+//          TRAJECTORY (side, optional) rir.Trajectory: the poses the
+//                 predictions were made with (SfM's); a frame without a
+//                 pose there (kMaxTrajectoryGapS, annotation_types.h) is
+//                 unplaced, and the annotation nodes made no prediction
+//                 for it
 // Images evaluated: those in PREDICTED whose frame has ground-truth labels;
 // an image in PREDICTED without a frame or without ground truth is an error
-// (a silently smaller test set would inflate nothing but trust).
+// (a silently smaller test set would inflate nothing but trust). With
+// TRAJECTORY, every image with ground truth of an unplaced frame that has no
+// prediction is scored as unlabelled (all its labelled pixels are missed:
+// recall falls; precision changes only on pixels of new objects) or, with
+// `unplaced: excluded`, left out; either way the report's "unplaced" section
+// and the summary line say how many images and pixels that is, and the counter
+// unplaced_images counts them.
 //
 // Example:
 //   - name: metrics
@@ -47,9 +60,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
@@ -155,6 +170,7 @@ std::string Percent(double x) {
 struct Item {
   ImageKey key;
   std::string predicted_path;  // PREDICTED_DIR mode, else ""
+  bool unplaced = false;       // no prediction: its frame has no pose
 };
 
 // The maps of one item, kept alive by `frame` and `predicted_store` (or
@@ -198,6 +214,20 @@ class TruthSource {
     dataset_ = std::move(reader).value();
     return Status::Ok();
   }
+  // (tick, timestamp) of every frame, in tick order.
+  std::vector<std::pair<int64_t, double>> Ticks() const {
+    std::vector<std::pair<int64_t, double>> out;
+    if (dataset_) {
+      for (int64_t i = 0; i < dataset_->num_frames(); ++i) {
+        out.emplace_back(i, dataset_->timestamp_s(i));
+      }
+    } else {
+      for (const auto& [tick, frame] : frames_) {
+        out.emplace_back(tick, frame->timestamp_s);
+      }
+    }
+    return out;
+  }
   bool Has(int64_t tick) const {
     return dataset_ ? tick >= 0 && tick < dataset_->num_frames()
                     : frames_.count(tick) > 0;
@@ -223,6 +253,33 @@ class TruthSource {
   int64_t last_tick_ = -1;
 };
 
+// The frames without a pose in the trajectory and their images with ground
+// truth (counted while scoring).
+struct Unplaced {
+  std::vector<int64_t> ticks;
+  int64_t images = 0;
+  int64_t truth_px = 0;  // labelled pixels with depth: what recall misses
+};
+
+// Adds an unplaced item for every image of a frame without a pose in
+// `trajectory` that has no prediction (one made anyway is scored as it is).
+void AddUnplaced(const Trajectory& trajectory, const TruthSource& source,
+                 size_t num_cameras, std::vector<Item>* items,
+                 Unplaced* unplaced) {
+  std::set<ImageKey> predicted;
+  for (const Item& item : *items) predicted.insert(item.key);
+  for (const auto& [tick, stamp_s] : source.Ticks()) {
+    if (trajectory.Interpolate(stamp_s, kMaxTrajectoryGapS)) continue;
+    unplaced->ticks.push_back(tick);
+    for (size_t c = 0; c < num_cameras; ++c) {
+      const ImageKey key{tick, static_cast<int>(c)};
+      if (!predicted.count(key)) items->push_back({key, "", true});
+    }
+  }
+  std::sort(items->begin(), items->end(),
+            [](const Item& a, const Item& b) { return a.key < b.key; });
+}
+
 class LabelMetrics : public Node {
  public:
   static NodeContract Contract() {
@@ -239,7 +296,14 @@ class LabelMetrics : public Node {
                                   "folder of predicted labels/ and "
                                   "instances.yaml, read one map at a time")
                 .Optional());
+    c.Input(SidePort<Trajectory>("TRAJECTORY",
+                                 "the poses the predictions were made "
+                                 "with: frames without one are unplaced")
+                .Optional());
     c.Output(SidePort<std::string>("SUMMARY", "one-line summary, percent"));
+    c.params.Enum("unplaced", "unlabelled", {"unlabelled", "excluded"},
+                  "with TRAJECTORY: images of unplaced frames are scored "
+                  "as unlabelled, or excluded (reported either way)");
     c.params.Enum("match", "overlap", {"overlap", "identity"},
                   "how predicted ids relate to ground-truth ids");
     c.params.Path("report_path", "", "JSON report file");
@@ -295,6 +359,12 @@ class LabelMetrics : public Node {
     } else {
       for (const auto& [key, ids] : predicted->ids) items.push_back({key, ""});
     }
+    Unplaced unplaced;
+    if (ctx.IsConnected("TRAJECTORY")) {
+      RIR_ASSIGN_OR_RETURN(const Trajectory* trajectory,
+                           ctx.Input<Trajectory>("TRAJECTORY"));
+      AddUnplaced(*trajectory, source, cameras.size(), &items, &unplaced);
+    }
     if (items.empty()) {
       return FailedPreconditionError(
           "no predicted label maps (PREDICTED holds none and PREDICTED_DIR "
@@ -313,12 +383,15 @@ class LabelMetrics : public Node {
       if (static_cast<int>(f.labels.size()) <= item.key.camera ||
           !f.labels[item.key.camera] ||
           static_cast<int>(f.images.size()) <= item.key.camera) {
+        if (item.unplaced) return m;  // nothing to score: m.truth stays null
         return FailedPreconditionError("PREDICTED: image " + name +
                                        " has no ground-truth labels");
       }
       m.truth = &f.labels[item.key.camera]->ids;
       m.depth = &f.images[item.key.camera].depth;
-      if (item.predicted_path.empty()) {
+      if (item.unplaced) {
+        m.predicted_store = cv::Mat(m.truth->size(), CV_32SC1, cv::Scalar(0));
+      } else if (item.predicted_path.empty()) {
         m.predicted_in_memory = &predicted->ids.at(item.key);
       } else {
         RIR_ASSIGN_OR_RETURN(m.predicted_store,
@@ -330,6 +403,7 @@ class LabelMetrics : public Node {
     if (ctx.params().GetString("match") == "overlap") {
       OverlapMatcher matcher;
       for (const Item& item : items) {
+        if (item.unplaced) continue;  // predicts nothing: no overlap
         RIR_ASSIGN_OR_RETURN(ItemMaps m, load(item));
         RIR_RETURN_IF_ERROR(matcher.Add(*m.truth, *m.depth, m.predicted(),
                                         ImageKeyName(item.key, cameras)));
@@ -340,26 +414,50 @@ class LabelMetrics : public Node {
     LabelScores place;
     Overlaps overlaps;
     nlohmann::json per_image = nlohmann::json::array();
+    const bool score_unplaced =
+        ctx.params().GetString("unplaced") == "unlabelled";
+    int64_t scored = 0;
     for (const Item& item : items) {
       const std::string name = ImageKeyName(item.key, cameras);
       RIR_ASSIGN_OR_RETURN(ItemMaps m, load(item));
+      if (m.truth == nullptr) continue;  // unplaced, without ground truth
       RIR_ASSIGN_OR_RETURN(
           LabelScores s,
           evaluator.Evaluate(*m.truth, *m.depth, m.predicted(), name));
+      if (item.unplaced) {
+        ++unplaced.images;
+        unplaced.truth_px += s.instance.evaluated;
+        if (!score_unplaced) continue;
+      }
       AddOverlaps(*m.truth, *m.depth, m.predicted(), &overlaps);
       place += s;
+      ++scored;
       nlohmann::json j = ScoresJson(s);
       j["image"] = name;
+      if (item.unplaced) j["unplaced"] = true;
       per_image.push_back(j);
+    }
+    std::string unplaced_text;
+    if (unplaced.images > 0) {
+      unplaced_text = "; " + std::to_string(unplaced.images) + " images of " +
+                      std::to_string(unplaced.ticks.size()) +
+                      " unplaced frames (" + std::to_string(unplaced.truth_px) +
+                      " px) " +
+                      (score_unplaced ? "scored as unlabelled" : "excluded");
     }
     const std::string summary =
         "instance recall " + Percent(place.instance.recall()) + " precision " +
         Percent(place.instance.precision()) + ", category recall " +
         Percent(place.category.recall()) + " precision " +
-        Percent(place.category.precision()) + " (" +
-        std::to_string(items.size()) + " images, " +
-        std::to_string(place.instance.evaluated) + " px)";
-    ctx.AddCounter("images", static_cast<double>(items.size()));
+        Percent(place.category.precision()) + " (" + std::to_string(scored) +
+        " images, " + std::to_string(place.instance.evaluated) + " px" +
+        unplaced_text + ")";
+    if (unplaced.images > 0) {
+      ctx.SetStatus(unplaced_text.substr(2));
+      std::cerr << ctx.node_name() << ": " << unplaced_text.substr(2) << "\n";
+    }
+    ctx.AddCounter("images", static_cast<double>(scored));
+    ctx.AddCounter("unplaced_images", static_cast<double>(unplaced.images));
     // NaN (nothing evaluated) would make the run report invalid JSON.
     auto counter = [&ctx](const char* name, double x) {
       if (!std::isnan(x)) ctx.AddCounter(name, x);
@@ -376,6 +474,15 @@ class LabelMetrics : public Node {
                                {"place", ScoresJson(place)},
                                {"identity", IdentityJson(overlaps, *truth)},
                                {"images", per_image}};
+      if (ctx.IsConnected("TRAJECTORY")) {
+        report["unplaced"] = {
+            {"frames", unplaced.ticks.size()},
+            {"ticks", unplaced.ticks},
+            {"images", unplaced.images},
+            {"truth_px", unplaced.truth_px},
+            {"treatment",
+             score_unplaced ? "scored as unlabelled" : "excluded"}};
+      }
       RIR_RETURN_IF_ERROR(WriteFileAtomically(path, report.dump(2) + "\n"));
     }
     return ctx.Emit("SUMMARY", summary);

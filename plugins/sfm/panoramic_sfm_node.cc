@@ -3,8 +3,10 @@
 // Inputs:  KEYPOINTS (stream, collect, rir.sfm.FrameKeypoints),
 //          RIG (side, rir.Rig: the nominal rig).
 // Outputs: TRAJECTORY (side, rir.Trajectory: world_from_base, placed ticks
-//          only), CALIBRATED_RIG (side, rir.Rig), REPORT (side, std.string:
-//          JSON diagnostics), CLOUD (side, rir.ColoredCloud: sparse map).
+//          only: a flagged frame has no entry, and the later stages skip
+//          it; counter flagged_frames and a node status name them),
+//          CALIBRATED_RIG (side, rir.Rig), REPORT (side, std.string: JSON
+//          diagnostics), CLOUD (side, rir.ColoredCloud: sparse map).
 //
 // Example:
 //   - name: sfm
@@ -214,14 +216,26 @@ class PanoramicSfmNode : public Node {
     RIR_ASSIGN_OR_RETURN(SfmResult r, RunPanoramicSfm(*rig, frames, o));
 
     Trajectory trajectory;
+    std::string flagged;  // the first flagged ticks, for the status
+    int named = 0;
     for (size_t n = 0; n < frames.size(); ++n) {
       if (r.world_from_base[n]) {
         trajectory.entries.push_back(
             {frames[n]->timestamp_s, *r.world_from_base[n]});
+      } else if (named++ < 10) {
+        flagged += (named > 1 ? ", " : "") + std::to_string(frames[n]->tick);
       }
     }
     ctx.AddCounter("frames", static_cast<double>(frames.size()));
     ctx.AddCounter("flagged_frames", r.num_flagged());
+    if (r.num_flagged() > 0) {
+      // The later stages skip these frames; say so where the run is read.
+      ctx.SetStatus(std::to_string(r.num_flagged()) + " of " +
+                    std::to_string(frames.size()) +
+                    " frames flagged (not placed, left out of TRAJECTORY; "
+                    "reasons in REPORT flagged_frames): ticks " +
+                    flagged + (r.num_flagged() > 10 ? ", ..." : ""));
+    }
     ColoredCloud cloud{r.map_points_world, r.map_colors};
     RIR_RETURN_IF_ERROR(ctx.Emit("TRAJECTORY", std::move(trajectory)));
     RIR_RETURN_IF_ERROR(ctx.Emit("CALIBRATED_RIG", r.calibrated_rig));
