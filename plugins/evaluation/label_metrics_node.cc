@@ -60,6 +60,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -351,6 +352,11 @@ class LabelMetrics : public Node {
       for (size_t c = 0; c < cameras.size(); ++c) {
         for (const NumberedFile& f :
              ListNumberedFiles(*dir + "/labels/" + cameras[c], "", ".png")) {
+          // Only the layout's NNNNNN.png: another numbered file ("12.png")
+          // in the folder is not a prediction of this run.
+          const std::string name =
+              std::filesystem::path(f.path).filename().string();
+          if (name.size() != 10) continue;
           items.push_back({ImageKey{f.number, static_cast<int>(c)}, f.path});
         }
       }

@@ -21,3 +21,14 @@ add_dependencies(annotation_place_directory_test rir rir_plugin_sources
                  rir_plugin_core rir_plugin_sim)
 target_compile_definitions(annotation_place_directory_test PRIVATE
   RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
+
+# graphs/train.yaml on the demo: frames SfM leaves unplaced are skipped, and
+# a rerun into the same folder leaves exactly what place.yaml lists.
+rir_test(annotation_train_rerun_test
+         SOURCES train_rerun_test.cc place_validator.cc
+         DEPS yaml-cpp ${OpenCV_LIBS} LABELS integration)
+add_dependencies(annotation_train_rerun_test rir rir_plugin_sources
+                 rir_plugin_sfm rir_plugin_annotation rir_plugin_evaluation
+                 rir_plugin_core rir_plugin_sim)
+target_compile_definitions(annotation_train_rerun_test PRIVATE
+  RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
