@@ -10,6 +10,7 @@
 #include "engine/runtime/closest_name.h"
 #include "engine/runtime/graph.h"
 #include "engine/runtime/graph_substitute.h"
+#include "engine/runtime/yaml_error.h"
 
 namespace rir {
 
@@ -143,7 +144,13 @@ class Parser {
         "name", "type", "inputs", "outputs", "params", "on_error"};
     const bool has_name = static_cast<bool>(n["name"]);
     bool has_type = false;
-    if (has_name) Scalar(n["name"], "node name", &node.name);
+    // An empty name would leave the node out of validation (which skips
+    // what the parser reported) and so out of the run.
+    if (has_name && Scalar(n["name"], "node name", &node.name) &&
+        node.name.empty()) {
+      // A null value's mark is where the next token starts: use the entry's.
+      Error(n["name"].IsNull() ? n : n["name"], "node name is empty");
+    }
     const std::string context =
         node.name.empty() ? "node entry" : "node '" + node.name + "'";
     std::set<std::string> seen;
@@ -286,6 +293,24 @@ class Parser {
   Diagnostics* diags_;
 };
 
+// YAML text -> node; false with the error in the parser's diagnostics.
+bool LoadYaml(const std::string& text, Parser& parser, YAML::Node* root) {
+  try {
+    *root = YAML::Load(text);
+    return true;
+  } catch (const YAML::ParserException& e) {
+    parser.diags()->Add(
+        parser.Where(e.mark),
+        std::string(IsYamlDepthLimit(e) ? "YAML error: "
+                                        : "YAML syntax error: ") +
+            YamlErrorText(e));
+  } catch (const YAML::Exception& e) {
+    parser.diags()->Add(parser.Where(YAML::Mark::null_mark()),
+                        "YAML error: " + YamlErrorText(e));
+  }
+  return false;
+}
+
 }  // namespace
 
 GraphConfig ParseGraphString(const std::string& yaml_text,
@@ -294,15 +319,7 @@ GraphConfig ParseGraphString(const std::string& yaml_text,
   config.file = file_name;
   Parser parser(file_name, diags);
   YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    diags->Add(parser.Where(e.mark), "YAML syntax error: " + e.msg);
-    return config;
-  } catch (const YAML::Exception& e) {
-    diags->Add(SourceLocation{file_name, 0, 0}, "YAML error: " + e.msg);
-    return config;
-  }
+  if (!LoadYaml(yaml_text, parser, &root)) return config;
   if (root.IsNull()) {
     diags->Add(SourceLocation{file_name, 0, 0}, "the graph file is empty");
     return config;
@@ -331,15 +348,7 @@ NodeConfig ParseNodeString(const std::string& yaml_text,
                            const std::string& file_name, Diagnostics* diags) {
   Parser parser(file_name, diags);
   YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    diags->Add(parser.Where(e.mark), "YAML syntax error: " + e.msg);
-    return NodeConfig();
-  } catch (const YAML::Exception& e) {
-    diags->Add(SourceLocation{file_name, 0, 0}, "YAML error: " + e.msg);
-    return NodeConfig();
-  }
+  if (!LoadYaml(yaml_text, parser, &root)) return NodeConfig();
   NodeConfig node = parser.Node(root, /*require_name=*/false);
   GraphConfig holder;  // no args: any ${x} is an error
   holder.nodes.push_back(std::move(node));

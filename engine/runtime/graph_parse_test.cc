@@ -103,6 +103,50 @@ TEST(GraphParseTest, YamlSyntaxErrorHasItsLine) {
   EXPECT_EQ(d.ToString().rfind("bad.yaml:", 0), 0u) << d.ToString();
 }
 
+// A node with an empty name was left out of validation and of the run
+// without a word (found by fuzz/graph_fuzz.cc).
+TEST(GraphParseTest, EmptyNodeNameIsAnError) {
+  for (const char* name : {"\"\"", "", "!"}) {
+    Diagnostics diags;
+    ParseGraphString(
+        std::string("nodes:\n  - name: ") + name + "\n    type: test/Numbers\n",
+        "g.yaml", &diags);
+    EXPECT_TRUE(OneErrorAt(diags, 2, "node name is empty")) << name;
+  }
+}
+
+// yaml-cpp refuses nesting past a fixed depth with only "bad file"; the
+// message says that the nesting is too deep and what the limit is.
+TEST(GraphParseTest, DeepNestingNamesTheFileAndTheLimit) {
+  for (const bool block : {false, true}) {
+    std::string deep;
+    if (block) {
+      // 2,000 nested block maps under a node's params.
+      for (int i = 0; i < 2000; ++i) {
+        deep += std::string(6 + 2 * i, ' ') + "k" + std::to_string(i) + ":\n";
+      }
+      deep =
+          "graph: deep\nnodes:\n  - name: a\n    type: test/Numbers\n"
+          "    params:\n" +
+          deep;
+    } else {
+      // 2,000 nested flow lists as a parameter value.
+      deep =
+          "graph: deep\nnodes:\n  - {name: a, type: test/Numbers, params: "
+          "{count: " +
+          std::string(2000, '[') + std::string(2000, ']') + "}}\n";
+    }
+    Diagnostics diags;
+    ParseGraphString(deep, "deep.yaml", &diags);
+    ASSERT_EQ(diags.items().size(), 1u) << diags.ToString();
+    const std::string text = diags.items()[0].ToString();
+    EXPECT_EQ(text.rfind("deep.yaml:", 0), 0u) << text;
+    EXPECT_NE(text.find("nested too deeply"), std::string::npos) << text;
+    EXPECT_NE(text.find("nesting level 500"), std::string::npos) << text;
+    EXPECT_EQ(text.find("bad file"), std::string::npos) << text;
+  }
+}
+
 TEST(GraphParseTest, UnknownTopLevelKeySuggestsClosest) {
   Diagnostics diags;
   ParseGraphString("graph: x\nnodez: []\nnodes: []\n", "g.yaml", &diags);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/runtime/params.h"
+#include "engine/runtime/yaml_error.h"
 
 namespace rir {
 
@@ -135,7 +136,7 @@ Status ListItems(const ParamDef& def, const std::string& text,
     n = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(def.name + " = " + text +
-                                " is not a list: " + e.msg);
+                                " is not a list: " + YamlErrorText(e));
   }
   if (n.IsNull()) return Status::Ok();
   if (n.IsScalar()) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <set>
 
+#include "engine/runtime/yaml_error.h"
+
 namespace rir {
 namespace {
 
@@ -85,7 +87,7 @@ StatusOr<FrameFolderCalibration> ReadFrameFolderCalibration(
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    return InvalidArgumentError(path + ": not valid YAML: " + e.what());
+    return InvalidArgumentError(path + ": not valid YAML: " + YamlErrorText(e));
   }
   if (!root.IsMap()) {
     return InvalidArgumentError(path + ": expected a map of calibration keys");

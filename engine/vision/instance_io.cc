@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/runtime/report.h"
+#include "engine/runtime/yaml_error.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
 
@@ -28,7 +29,7 @@ StatusOr<InstanceTable> ParseInstanceTable(const std::string& text,
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(source + ":" + std::to_string(e.mark.line + 1) +
-                                ": not valid YAML: " + e.msg);
+                                ": not valid YAML: " + YamlErrorText(e));
   }
   const YAML::Node list = root.IsMap() ? root["instances"] : YAML::Node();
   if (!list || !(list.IsSequence() || list.IsNull())) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "engine/runtime/report.h"
+#include "engine/runtime/yaml_error.h"
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
 #include "engine/vision/rig_io.h"
@@ -23,7 +24,7 @@ StatusOr<YAML::Node> LoadYamlFile(const std::string& path) {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(path + ":" + std::to_string(e.mark.line + 1) +
-                                ": not valid YAML: " + e.msg);
+                                ": not valid YAML: " + YamlErrorText(e));
   }
 }
 
