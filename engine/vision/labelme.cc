@@ -15,6 +15,10 @@ namespace {
 
 using nlohmann::json;
 
+// Largest imageWidth / imageHeight accepted: far above any camera, and small
+// enough that a label map of that side is addressable with int.
+constexpr int64_t kMaxImageSidePx = 100000;
+
 std::string ShapeWhere(const std::string& source, size_t i) {
   return source + ": shapes[" + std::to_string(i) + "]";
 }
@@ -175,7 +179,8 @@ StatusOr<LabelMeDocument> ParseLabelMe(const std::string& text,
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number too large for a double.
     return InvalidArgumentError(source + ": bad JSON: " + e.what());
   }
   if (!root.is_object()) {
@@ -194,6 +199,17 @@ StatusOr<LabelMeDocument> ParseLabelMe(const std::string& text,
       if (!root.contains(key) || !root[key].is_number_integer()) {
         return InvalidArgumentError(source + ": needs an integer \"" +
                                     std::string(key) + "\"");
+      }
+      // Checked before the conversion to int, which would wrap around.
+      const bool in_range =
+          root[key].is_number_unsigned()
+              ? root[key].get<uint64_t>() <= kMaxImageSidePx
+              : root[key].get<int64_t>() >= 1 &&
+                    root[key].get<int64_t>() <= kMaxImageSidePx;
+      if (!in_range) {
+        return InvalidArgumentError(source + ": \"" + std::string(key) +
+                                    "\" must be in 1.." +
+                                    std::to_string(kMaxImageSidePx) + " px");
       }
     }
     doc.image_width = root["imageWidth"].get<int>();

@@ -14,7 +14,8 @@
 //
 // Validation (every error names the file and, for shapes, "shapes[i]"):
 // bad JSON; missing or mistyped keys; an imagePath whose file name differs
-// from the expected image; imageWidth/imageHeight differing from the image;
+// from the expected image; imageWidth/imageHeight outside 1..100000 or
+// differing from the image; a number too large for a double;
 // shape_type other than polygon (>= 3 points) or rectangle (2 corners);
 // a polygon with fewer than 3 points; a point outside the image
 // ([-0.5, width - 0.5] x [-0.5, height - 0.5]); an empty label; two shapes

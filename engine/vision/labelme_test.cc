@@ -66,6 +66,25 @@ TEST(LabelMeTest, BadJsonNamesTheFile) {
   ExpectError(ParseError("{\"imagePath\": "), "task/a.json: bad JSON");
 }
 
+// nlohmann-json throws out_of_range, not parse_error, for a number too
+// large for a double (found by fuzz/labelme_fuzz.cc).
+TEST(LabelMeTest, NumberTooLargeForADoubleNamesTheFile) {
+  ExpectError(ParseError(R"({"imagePath": "000005.png", "imageWidth": 6e666,
+                             "imageHeight": 10, "shapes": []})"),
+              "task/a.json: bad JSON");
+}
+
+// An image size that does not fit an int is refused, not wrapped around
+// (4294967316 would become 20).
+TEST(LabelMeTest, ImageSizeOutsideTheIntRangeIsRefused) {
+  for (const char* width : {"4294967316", "-4294967276", "100001"}) {
+    ExpectError(ParseError(std::string(R"({"imagePath": "000005.png",
+                 "imageWidth": )") +
+                           width + R"(, "imageHeight": 10, "shapes": []})"),
+                "task/a.json: \"imageWidth\" must be in 1..100000 px");
+  }
+}
+
 TEST(LabelMeTest, PolygonWithTwoPointsNamesTheShape) {
   ExpectError(
       ParseError(WithShape(R"({"label": "cup", "points": [[1, 1], [2, 2]]})")),
