@@ -2,12 +2,23 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 
 #include "engine/runtime/report.h"
+#include "engine/runtime/yaml_error.h"
 #include "engine/vision/trajectory_io.h"
 
 namespace rir {
 namespace {
+
+// Largest camera width / height accepted: far above any camera.
+constexpr int kMaxImageSidePx = 100000;
+
+std::string FormatNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 std::string LineOf(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
@@ -137,6 +148,12 @@ StatusOr<Camera> CameraFromYaml(const YAML::Node& node,
   if (w != std::floor(w) || h != std::floor(h)) {
     return InvalidArgumentError(where + ": width and height must be integers");
   }
+  // Checked before the conversion to int, which is undefined out of range.
+  if (!(w >= 1 && w <= kMaxImageSidePx && h >= 1 && h <= kMaxImageSidePx)) {
+    return InvalidArgumentError(where + ": width and height must be in 1.." +
+                                std::to_string(kMaxImageSidePx) + " px, got " +
+                                FormatNumber(w) + "x" + FormatNumber(h));
+  }
   c.width = static_cast<int>(w);
   c.height = static_cast<int>(h);
   RIR_ASSIGN_OR_RETURN(c.fx, GetNumber(node, "fx", where));
@@ -191,7 +208,7 @@ StatusOr<Rig> ParseRigYaml(const std::string& text, const std::string& source) {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(source + ":" + std::to_string(e.mark.line + 1) +
-                                ": not valid YAML: " + e.msg);
+                                ": not valid YAML: " + YamlErrorText(e));
   }
   if (!root.IsMap()) {
     return InvalidArgumentError(source +
@@ -252,7 +269,7 @@ StatusOr<Camera> ReadCameraYaml(const std::string& path) {
     return CameraFromYaml(root, YamlWhere(path, root) + "camera");
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(path + ":" + std::to_string(e.mark.line + 1) +
-                                ": not valid YAML: " + e.msg);
+                                ": not valid YAML: " + YamlErrorText(e));
   }
 }
 

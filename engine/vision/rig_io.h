@@ -17,9 +17,9 @@
 //         quaternion_xyzw: [-0.5, 0.5, -0.5, 0.5]
 //
 // A single Camera file is the mapping of one camera entry. Readers check
-// every field (present, numeric, in range: sizes > 0, focal lengths > 0,
-// 0 <= depth_min_m < depth_max_m, unit quaternion, unique camera names that
-// are valid folder names) and report "file:line: cameras[1].fx: ...".
+// every field (present, numeric, in range: sizes in 1..100000 px, focal lengths
+// > 0, 0 <= depth_min_m < depth_max_m, unit quaternion, unique camera names
+// that are valid folder names) and report "file:line: cameras[1].fx: ...".
 // Writers write atomically and round-trip exactly (17 significant digits).
 
 #include <yaml-cpp/yaml.h>

@@ -113,6 +113,34 @@ TEST(RigYaml, BadFieldsNameFileLineAndField) {
             StatusCode::kNotFound);
 }
 
+// A size beyond int is refused before the conversion (undefined
+// behaviour; found by fuzz/rig_fuzz.cc).
+TEST(RigYaml, HugeImageSizeIsRefusedWithTheLine) {
+  const std::string text =
+      "depth_png_scale: 1000\ncameras:\n  - {name: cam0, width: 6.4e44, "
+      "height: 480, fx: 570, fy: 570, cx: 320, cy: 240, depth_min_m: 0.5, "
+      "depth_max_m: 4.5, base_from_camera: {translation_m: [0, 0, 1], "
+      "quaternion_xyzw: [0, 0, 0, 1]}}\n";
+  StatusOr<Rig> rig = ParseRigYaml(text, "rig.yaml");
+  ASSERT_FALSE(rig.ok());
+  EXPECT_TRUE(Contains(rig.status().ToString(),
+                       "rig.yaml:3: cameras[0]: width and height must be in "
+                       "1..100000 px, got 6.4e+44x480"))
+      << rig.status();
+}
+
+TEST(RigYaml, DeepNestingNamesTheFileAndTheLimit) {
+  const std::string deep =
+      "depth_png_scale: 1000\ncameras: " + std::string(2000, '[') +
+      std::string(2000, ']') + "\n";
+  StatusOr<Rig> rig = ParseRigYaml(deep, "rig.yaml");
+  ASSERT_FALSE(rig.ok());
+  const std::string text = rig.status().ToString();
+  EXPECT_TRUE(Contains(text, "rig.yaml:")) << text;
+  EXPECT_TRUE(Contains(text, "nesting level 500")) << text;
+  EXPECT_FALSE(Contains(text, "bad file")) << text;
+}
+
 TEST(CameraYaml, RoundTrip) {
   TempDir dir;
   const Camera cam = FourCameraRig().cameras[3];
