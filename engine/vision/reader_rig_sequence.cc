@@ -2,7 +2,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sstream>
+#include <utility>
 
 #include "engine/vision/dataset.h"
 #include "engine/vision/image_io.h"
@@ -108,35 +108,9 @@ class RigSequenceReader : public DatasetReader {
                            ": missing frames.txt (one line per tick: "
                            "\"tick timestamp_s\")");
     }
-    std::istringstream is(*text);
-    std::string line;
-    for (int line_no = 1; std::getline(is, line); ++line_no) {
-      const size_t start = line.find_first_not_of(" \t\r");
-      if (start == std::string::npos || line[start] == '#') continue;
-      std::istringstream ls(line);
-      long long tick = 0;
-      double stamp = 0;
-      std::string extra;
-      const std::string where = file + ":" + std::to_string(line_no) + ": ";
-      if (!(ls >> tick >> stamp) || (ls >> extra) || !std::isfinite(stamp)) {
-        return InvalidArgumentError(
-            where + "expected \"tick timestamp_s\", got '" + line + "'");
-      }
-      if (!ticks_.empty() && tick <= ticks_.back()) {
-        return InvalidArgumentError(where + "tick " + std::to_string(tick) +
-                                    " is not after tick " +
-                                    std::to_string(ticks_.back()));
-      }
-      if (tick < 0) return InvalidArgumentError(where + "negative tick");
-      if (!stamps->empty() && !(stamp > stamps->back())) {
-        return InvalidArgumentError(
-            where + "timestamp " + std::to_string(stamp) +
-            " is not after the previous one; timestamps must increase "
-            "strictly");
-      }
-      ticks_.push_back(tick);
-      stamps->push_back(stamp);
-    }
+    RIR_ASSIGN_OR_RETURN(FrameStamps frames, ParseFramesTxt(*text, file));
+    ticks_ = std::move(frames.ticks);
+    *stamps = std::move(frames.stamps_s);
     stamps_ = *stamps;
     return Status::Ok();
   }

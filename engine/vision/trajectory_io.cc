@@ -94,6 +94,40 @@ StatusOr<Trajectory> ParseTumTrajectory(const std::string& text,
   return trajectory;
 }
 
+StatusOr<FrameStamps> ParseFramesTxt(const std::string& text,
+                                     const std::string& source) {
+  FrameStamps frames;
+  std::istringstream is(text);
+  std::string line;
+  for (int line_no = 1; std::getline(is, line); ++line_no) {
+    if (IsBlankOrComment(line)) continue;
+    std::istringstream ls(line);
+    long long tick = 0;
+    double stamp = 0;
+    std::string extra;
+    const std::string where = Where(source, line_no);
+    if (!(ls >> tick >> stamp) || (ls >> extra) || !std::isfinite(stamp)) {
+      return InvalidArgumentError(
+          where + "expected \"tick timestamp_s\", got '" + line + "'");
+    }
+    if (!frames.ticks.empty() && tick <= frames.ticks.back()) {
+      return InvalidArgumentError(where + "tick " + std::to_string(tick) +
+                                  " is not after tick " +
+                                  std::to_string(frames.ticks.back()));
+    }
+    if (tick < 0) return InvalidArgumentError(where + "negative tick");
+    if (!frames.stamps_s.empty() && !(stamp > frames.stamps_s.back())) {
+      return InvalidArgumentError(
+          where + "timestamp " + std::to_string(stamp) +
+          " is not after the previous one; timestamps must increase "
+          "strictly");
+    }
+    frames.ticks.push_back(tick);
+    frames.stamps_s.push_back(stamp);
+  }
+  return frames;
+}
+
 StatusOr<Trajectory> ReadTumTrajectory(const std::string& path) {
   RIR_ASSIGN_OR_RETURN(std::string text, ReadTextFile(path));
   return ParseTumTrajectory(text, path);
@@ -207,6 +241,11 @@ StatusOr<Rigid3d> ReadPoseMatrixFile(const std::string& path) {
 
 StatusOr<std::vector<Open3dLogEntry>> ReadOpen3dLog(const std::string& path) {
   RIR_ASSIGN_OR_RETURN(std::string text, ReadTextFile(path));
+  return ParseOpen3dLog(text, path);
+}
+
+StatusOr<std::vector<Open3dLogEntry>> ParseOpen3dLog(const std::string& text,
+                                                     const std::string& path) {
   std::istringstream is(text);
   std::vector<std::string> lines;
   std::vector<int> line_numbers;
@@ -227,9 +266,17 @@ StatusOr<std::vector<Open3dLogEntry>> ReadOpen3dLog(const std::string& path) {
   std::vector<double> v;
   std::string bad;
   for (size_t b = 0; b < lines.size(); b += 5) {
-    if (!ParseNumbers(lines[b], &v, &bad) || v.size() != 3) {
+    // Integers exactly representable in a double, so that the conversion
+    // below is defined and loses nothing.
+    const auto is_integer = [](double x) {
+      return std::isfinite(x) && x == std::floor(x) && std::abs(x) <= 9.0e15;
+    };
+    if (!ParseNumbers(lines[b], &v, &bad) || v.size() != 3 ||
+        !is_integer(v[0]) || !is_integer(v[1]) || !is_integer(v[2])) {
       return InvalidArgumentError(Where(path, line_numbers[b]) +
-                                  "expected a header \"id id n\"");
+                                  "expected a header \"id id n\" of three "
+                                  "integers, got '" +
+                                  lines[b] + "'");
     }
     Open3dLogEntry e;
     e.id0 = static_cast<int64_t>(v[0]);

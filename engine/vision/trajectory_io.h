@@ -39,6 +39,9 @@ struct Open3dLogEntry {
   Rigid3d pose;                         // world_from_camera
 };
 StatusOr<std::vector<Open3dLogEntry>> ReadOpen3dLog(const std::string& path);
+// Parses the same from text; `source` names the file in messages.
+StatusOr<std::vector<Open3dLogEntry>> ParseOpen3dLog(const std::string& text,
+                                                     const std::string& source);
 
 // Reads a matrix of exactly rows x cols numbers, one row per non-empty line
 // ('#' comment lines skipped). "pose.txt: expected 4 rows of 4 numbers,
@@ -56,6 +59,17 @@ StatusOr<Rigid3d> ReadPoseMatrixFile(const std::string& path);
 // Checks and converts a 4x4 matrix; `source` names it in messages.
 StatusOr<Rigid3d> PoseFromMatrix(const Eigen::Matrix4d& m,
                                  const std::string& source);
+
+// frames.txt of a rig sequence (rig_sequence_writer.h): one line per tick,
+// "tick timestamp_s"; ticks >= 0 and increasing, timestamps finite and
+// increasing strictly; blank and '#' comment lines are skipped. Errors read
+// "source:LINE: what is wrong".
+struct FrameStamps {
+  std::vector<int64_t> ticks;
+  std::vector<double> stamps_s;  // one per tick
+};
+StatusOr<FrameStamps> ParseFramesTxt(const std::string& text,
+                                     const std::string& source);
 
 // The whole file as a string; kNotFound naming the path.
 StatusOr<std::string> ReadTextFile(const std::string& path);

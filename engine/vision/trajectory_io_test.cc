@@ -66,6 +66,23 @@ TEST(TumTrajectory, BadLinesNameFileAndLine) {
   EXPECT_TRUE(Contains(t.status().ToString(), "quaternion"));
 }
 
+// The header's ids are integers: a fraction or a number beyond int64 was
+// converted silently (undefined behaviour for the latter; found by
+// fuzz/trajectory_fuzz.cc).
+TEST(Open3dLog, HeaderOfNonIntegersNamesTheLine) {
+  const std::string matrix = "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  EXPECT_TRUE(ParseOpen3dLog("0 0 1\n" + matrix, "t.log").ok());
+  for (const char* header : {"0 0 3e97", "0 0.5 1", "nan 0 1"}) {
+    auto log =
+        ParseOpen3dLog("0 0 1\n" + matrix + header + "\n" + matrix, "t.log");
+    ASSERT_FALSE(log.ok()) << header;
+    EXPECT_TRUE(Contains(log.status().ToString(),
+                         "t.log:6: expected a header \"id id n\" of three "
+                         "integers"))
+        << log.status();
+  }
+}
+
 TEST(PoseMatrixFile, ThreeRowsIsAClearError) {
   TempDir dir;
   testing::WriteText(dir / "frame-000000.pose.txt",
