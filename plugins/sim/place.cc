@@ -10,11 +10,17 @@
 #include <set>
 #include <sstream>
 
+#include "engine/runtime/yaml_error.h"
 #include "plugins/sim/catalogue.h"
 #include "plugins/sim/place_gen.h"
 
 namespace rir::sim {
 namespace {
+
+// Bounds of integers in a place file. A group of kMaxRepeat x kMaxRepeat
+// copies is far beyond any building; an unbounded one only exhausts memory.
+constexpr int64_t kMaxRepeat = 100;
+constexpr int64_t kMaxLevel = 100;  // shelf boards
 
 // Parse errors carry file:line; thrown inside the parser only and turned
 // into a Status at its border.
@@ -35,12 +41,34 @@ class Parser {
   }
   int Line(const YAML::Node& node) const { return node.Mark().line + 1; }
 
+  // A finite number (YAML's .nan and .inf are refused: every range check
+  // below would let NaN through).
   double Num(const YAML::Node& n, const std::string& key) {
+    double v = 0;
     try {
-      return n.as<double>();
+      v = n.as<double>();
     } catch (const YAML::Exception&) {
       Fail(n, key + " must be a number, got '" + Scalar(n) + "'");
     }
+    if (!std::isfinite(v)) {
+      Fail(n, key + " must be a finite number, got '" + Scalar(n) + "'");
+    }
+    return v;
+  }
+  // An integer in [lo, hi], checked before the conversion (undefined for a
+  // double out of the target's range).
+  int64_t Int(const YAML::Node& n, const std::string& key, int64_t lo,
+              int64_t hi) {
+    const double v = Num(n, key);
+    if (v != std::floor(v) || v < static_cast<double>(lo) ||
+        v > static_cast<double>(hi)) {
+      Fail(n, key + " must be an integer in [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "], got '" + Scalar(n) + "'");
+    }
+    return static_cast<int64_t>(v);
+  }
+  uint32_t Seed(const YAML::Node& n, const std::string& key) {
+    return static_cast<uint32_t>(Int(n, key, 0, 4294967295LL));
   }
   std::string Str(const YAML::Node& n, const std::string& key) {
     if (!n.IsScalar()) Fail(n, key + " must be a string");
@@ -86,7 +114,7 @@ class Parser {
     if (n["recipe"]) base.recipe = Str(n["recipe"], "recipe");
     if (n["color"]) base.color = Vec3(n["color"], "color");
     if (n["color2"]) base.color2 = Vec3(n["color2"], "color2");
-    if (n["seed"]) base.seed = static_cast<uint32_t>(Num(n["seed"], "seed"));
+    if (n["seed"]) base.seed = Seed(n["seed"], "seed");
     return base;
   }
 
@@ -98,7 +126,8 @@ class Parser {
     if (n["yaw_deg"]) p.yaw_deg = Num(n["yaw_deg"], "yaw_deg");
     if (n["z_m"]) p.z_m = Num(n["z_m"], "z_m");
     if (n["on"]) p.on = Str(n["on"], "on");
-    if (n["level"]) p.level = static_cast<int>(Num(n["level"], "level"));
+    if (n["level"])
+      p.level = static_cast<int>(Int(n["level"], "level", -1, kMaxLevel));
     return p;
   }
 
@@ -154,8 +183,16 @@ class Parser {
          {"group", "repeat", "spacing_m", "origin_m", "yaw_deg", "twins",
           "objects"});
     const std::string name = Str(n["group"], "group");
-    const auto rep = n["repeat"] ? Nums(n["repeat"], "repeat", 2)
-                                 : std::vector<double>{1, 1};
+    int64_t rep[2] = {1, 1};
+    if (n["repeat"]) {
+      const YAML::Node& r = n["repeat"];
+      if (!r.IsSequence() || r.size() != 2) {
+        Fail(r, "repeat must be a list of 2 numbers");
+      }
+      for (size_t k = 0; k < 2; ++k) {
+        rep[k] = Int(r[k], "repeat", 0, kMaxRepeat);
+      }
+    }
     const Eigen::Vector2d spacing = n["spacing_m"]
                                         ? Vec2(n["spacing_m"], "spacing_m")
                                         : Eigen::Vector2d(0, 0);
@@ -173,8 +210,8 @@ class Parser {
       local.insert(proto.back().id);
     }
     const double c = std::cos(yaw * M_PI / 180), s = std::sin(yaw * M_PI / 180);
-    for (int i = 0; i < static_cast<int>(rep[0]); ++i) {
-      for (int j = 0; j < static_cast<int>(rep[1]); ++j) {
+    for (int i = 0; i < rep[0]; ++i) {
+      for (int j = 0; j < rep[1]; ++j) {
         const std::string suffix =
             "_" + std::to_string(i) + "_" + std::to_string(j);
         const Eigen::Vector2d cell(i * spacing.x(), j * spacing.y());
@@ -276,7 +313,7 @@ class Parser {
       TestChanges::Generate& gen = t->generate;
       gen.enabled = true;
       gen.line = Line(g);
-      if (g["seed"]) gen.seed = static_cast<uint32_t>(Num(g["seed"], "seed"));
+      if (g["seed"]) gen.seed = Seed(g["seed"], "seed");
       auto fraction = [&](const char* key, double* v) {
         if (!g[key]) return;
         *v = Num(g[key], key);
@@ -317,7 +354,7 @@ class Parser {
     p.name = Str(root["place"], "place");
     if (root["description"])
       p.description = Str(root["description"], "description");
-    if (root["seed"]) p.seed = static_cast<uint32_t>(Num(root["seed"], "seed"));
+    if (root["seed"]) p.seed = Seed(root["seed"], "seed");
     if (!root["rooms"] || !root["rooms"].IsSequence() ||
         root["rooms"].size() == 0) {
       Fail(root, "a place needs at least one room under 'rooms'");
@@ -393,7 +430,7 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
     return InvalidArgumentError(e.message);
   } catch (const YAML::Exception& e) {
     return InvalidArgumentError(file + ":" + std::to_string(e.mark.line + 1) +
-                                ": YAML error: " + e.msg);
+                                ": YAML error: " + YamlErrorText(e));
   }
   // The hand-written file must be valid on its own; the generated changes
   // are checked again with the same rules.

@@ -81,6 +81,39 @@ TEST(PlaceTest, OtherErrorsNameTheLine) {
             std::string::npos);
 }
 
+// Integers are checked before their conversion (undefined behaviour out of
+// range; found by fuzz/place_fuzz.cc), and NaN or infinity is no number:
+// every range check would let NaN through.
+TEST(PlaceTest, OutOfRangeIntegersAndNonFiniteNumbersNameTheLine) {
+  std::string e = ErrorOf("place: t\n", "place: t\nseed: 6.6e115\n");
+  EXPECT_NE(e.find("bad.yaml:2: seed must be an integer in [0, 4294967295]"),
+            std::string::npos)
+      << e;
+  e = ErrorOf("place: t\n", "place: t\nseed: -1\n");
+  EXPECT_NE(e.find("bad.yaml:2: seed must be an integer"), std::string::npos)
+      << e;
+  e = ErrorOf("on: desk}", "on: desk, level: 1e40}");
+  EXPECT_NE(e.find("bad.yaml:7: level must be an integer in [-1, 100]"),
+            std::string::npos)
+      << e;
+  e = ErrorOf("polygon_m: [[0, 0], [3, 0], [3, 3], [0, 3]]",
+              "polygon_m: [[0, 0], [3, 0], [3, 3], [0, 3]]\n"
+              "    wall_height_m: .nan");
+  EXPECT_NE(e.find("bad.yaml:5: wall_height_m must be a finite number"),
+            std::string::npos)
+      << e;
+}
+
+TEST(PlaceTest, HugeGroupRepeatIsRefused) {
+  const std::string e = ErrorOf(
+      "  - {id: desk, model: desk, pose: {xy_m: [1, 1]}}\n",
+      "  - {group: g, repeat: [100000, 100000], objects: [{id: desk, model: "
+      "desk, pose: {xy_m: [1, 1]}}]}\n");
+  EXPECT_NE(e.find("bad.yaml:6: repeat must be an integer in [0, 100]"),
+            std::string::npos)
+      << e;
+}
+
 TEST(PlaceTest, GroupsRenameSupportsAndTwinsPerCopy) {
   const char* text = R"(place: g
 rooms:
