@@ -17,6 +17,20 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(RIR_ENGINE_ONLY "Build only the engine runtime and its tests (sanitizer CI build)" OFF)
 option(RIR_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+option(RIR_BUILD_FUZZERS
+  "Build only the parsers and their libFuzzer harnesses (fuzz/; clang)" OFF)
+
+if(RIR_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RIR_BUILD_FUZZERS needs clang (libFuzzer): "
+                        "-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Everything built here carries coverage for libFuzzer and the sanitizers;
+  # the harnesses add libFuzzer's main (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Where built plugin libraries go; the loader searches here after RIR_PLUGIN_PATH.
 set(RIR_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
@@ -38,7 +52,11 @@ set(RIR_OPENCV_VERSION "none")
 set(RIR_CERES_VERSION "none")
 set(RIR_PCL_VERSION "none")
 set(RIR_OCTOMAP_VERSION "none")
-if(NOT RIR_ENGINE_ONLY)
+if(RIR_BUILD_FUZZERS)
+  # The parsers need Eigen and OpenCV's core and imgproc only.
+  find_package(Eigen3 REQUIRED NO_MODULE)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+elseif(NOT RIR_ENGINE_ONLY)
   find_package(Eigen3 REQUIRED NO_MODULE)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
   # Ceres: sfm plugin (required: a missing install must fail, not skip SfM).
@@ -86,6 +104,12 @@ enable_testing()
 include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(engine/runtime)
+if(RIR_BUILD_FUZZERS)
+  # The harnesses build the parsers they need from their sources; nothing
+  # else of the tree is configured.
+  add_subdirectory(fuzz)
+  return()
+endif()
 if(NOT RIR_ENGINE_ONLY)
   add_subdirectory(engine/vision)
   add_subdirectory(tools)

@@ -9,6 +9,9 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev liboctomap-dev
   nlohmann-json3-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The parsers' libFuzzer harnesses (fuzz/): clang and its runtimes
+  # (libFuzzer, ASan, UBSan), which clang only recommends.
+  clang libclang-rt-14-dev
   # The BLAS under CHOLMOD (Ceres' sparse Cholesky: pose graph, bundle
   # adjustment). Without it apt resolves libblas.so.3 to ATLAS' generic
   # build; Debian's alternatives prefer OpenBLAS once it is installed

@@ -1,0 +1,1 @@
+{depth_png_scale: 5000, cameras: [{name: kinect, width: 647777777777777777777777777777777777777777770, height: 480, fx: 525, fy: 525, cx: 319.5, cy: 239.5, depth_min_m5 0,depth_max_m: 10, base_from_camera: {translation_m: [0, 0, 0], quaternion_xyzw: [0, 0, 0, 1]}}]}
