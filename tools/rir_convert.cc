@@ -30,13 +30,16 @@ int CmdConvert(int argc, char** argv) {
   ArgParser args("convert", "convert [options] SRC DST",
                  "Reads any supported dataset (rig sequence, TUM RGB-D, "
                  "7-Scenes/SUN3D frame folder, APC, ICL/Open3D) and writes it "
-                 "as a rig sequence (design §5), with its ground truth.");
+                 "as a rig sequence (design §5), with its ground truth. DST "
+                 "is written aside and appears only when complete: a failure "
+                 "leaves it as it was.");
   args.Option("format", "F", &format, "source format (default auto)");
   args.Option("first", "N", &first, "first frame (default 0)");
   args.Option("last", "N", &last, "last frame, inclusive (default -1: end)");
   args.Option("stride", "N", &stride, "every N-th frame (default 1)");
   args.Repeated("camera", "NAME", &cameras, "keep this camera (repeatable)");
-  args.Flag("overwrite", &overwrite, "write over an existing rig sequence");
+  args.Flag("overwrite", &overwrite,
+            "replace an existing rig sequence (once the new one is complete)");
   args.Flag("no-labels", &no_labels, "do not write ground-truth labels");
   args.Flag("quiet", &quiet, "no progress line");
   args.Positionals("SRC DST", 2, 2, &paths, "source dataset, output folder");
@@ -87,9 +90,10 @@ int CmdConvert(int argc, char** argv) {
     StatusOr<RigFrame> frame = r.ReadFrame(i);
     Status s = frame.ok() ? (*writer)->Write(*frame) : frame.status();
     if (!s.ok()) {
-      // Keep what was written: the index files cover the frames so far.
-      (void)(*writer)->Finish();
-      std::cerr << "\nrir convert: " << s << "\n";
+      // The writer removes the partial folder; DST stays as it was.
+      writer->reset();
+      std::cerr << "\nrir convert: " << s << "\n"
+                << "rir convert: nothing written to " << paths[1] << "\n";
       return kExitRunFailed;
     }
     if (progress) {

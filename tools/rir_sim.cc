@@ -30,7 +30,8 @@ constexpr const char* kUsage =
     "  --resolution  image size, default 640x480\n"
     "  --threads N   frames rendered in parallel (default: cores)\n"
     "  --no-noise    ideal sensor (exact depth, no colour noise)\n"
-    "  --overwrite   write into a folder that already holds a sequence\n";
+    "  --overwrite   replace a folder that holds a sequence (once the new\n"
+    "                one is complete; a failure leaves DIR as it was)\n";
 
 bool ParseInt(const std::string& text, long lo, long hi, long* out) {
   char* end = nullptr;

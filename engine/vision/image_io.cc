@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -85,7 +86,17 @@ Status CheckSize(const std::string& path, const cv::Mat& m, ImageSize want,
 
 StatusOr<std::string> ReadImageBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": no such image file");
+  if (!in) {
+    // Say why when the name is there but cannot be opened (a symlink loop,
+    // a frame linked to itself, no permission).
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    if (st.type() == std::filesystem::file_type::not_found) {
+      return NotFoundError(path + ": no such image file");
+    }
+    return NotFoundError(path + ": cannot open image file" +
+                         (ec ? ": " + ec.message() : std::string()));
+  }
   std::string bytes((std::istreambuf_iterator<char>(in)),
                     std::istreambuf_iterator<char>());
   if (bytes.empty()) return DataLossError(path + ": image file is empty");

@@ -26,6 +26,11 @@ class RigSequenceReader : public DatasetReader {
     if (!fs::is_directory(path, ec)) {
       return NotFoundError(path + ": no such rig sequence folder");
     }
+    if (fs::exists(fs::path(path) / kUnfinishedMarker, ec)) {
+      return FailedPreconditionError(
+          path + ": an unfinished rig sequence (it holds " + kUnfinishedMarker +
+          "): its writer stopped before completing it; write it again");
+    }
     RIR_ASSIGN_OR_RETURN(full_rig_, ReadRigYaml(path + "/rig.yaml"));
     if (fs::exists(path + "/rig_groundtruth.yaml", ec)) {
       RIR_ASSIGN_OR_RETURN(Rig true_rig,
@@ -42,6 +47,7 @@ class RigSequenceReader : public DatasetReader {
     }
     std::vector<double> stamps;
     RIR_RETURN_IF_ERROR(ReadFramesTxt(path + "/frames.txt", &stamps));
+    RIR_RETURN_IF_ERROR(CheckImageFilesExist());
     if (fs::exists(path + "/groundtruth.txt", ec)) {
       RIR_ASSIGN_OR_RETURN(Trajectory gt,
                            ReadTumTrajectory(path + "/groundtruth.txt"));
@@ -101,6 +107,47 @@ class RigSequenceReader : public DatasetReader {
   }
 
  private:
+  // Every tick of frames.txt has its colour and depth file for every camera
+  // (a stat each; ReadFrame decodes them and finds truncation). A folder
+  // without any camera image folder is an image-less truth folder
+  // (sim/WriteGroundTruth), whose readers never read a frame.
+  Status CheckImageFilesExist() const {
+    bool has_images = false;
+    for (const Camera& cam : full_rig_.cameras) {
+      std::error_code ec;
+      has_images = has_images ||
+                   fs::exists(path_ + "/" + cam.name + "/color", ec) ||
+                   fs::exists(path_ + "/" + cam.name + "/depth", ec);
+    }
+    if (!has_images) return Status::Ok();
+    for (size_t i = 0; i < ticks_.size(); ++i) {
+      const std::string stem = TickFileStem(ticks_[i]) + ".png";
+      for (const Camera& cam : full_rig_.cameras) {
+        for (const char* kind : {"/color/", "/depth/"}) {
+          const std::string file = path_ + "/" + cam.name + kind + stem;
+          std::error_code ec;
+          const fs::file_status st = fs::status(file, ec);
+          std::string problem;
+          if (st.type() == fs::file_type::not_found) {
+            problem = "no such file";
+          } else if (ec) {
+            problem = ec.message();
+          } else if (!fs::is_regular_file(st)) {
+            problem = "not a regular file";
+          } else if (fs::file_size(file, ec) == 0 || ec) {
+            problem = "empty file";
+          }
+          if (!problem.empty()) {
+            return DataLossError(file + ": " + problem + " (frames.txt line " +
+                                 std::to_string(lines_[i]) + " lists tick " +
+                                 std::to_string(ticks_[i]) + ")");
+          }
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
   Status ReadFramesTxt(const std::string& file, std::vector<double>* stamps) {
     StatusOr<std::string> text = ReadTextFile(file);
     if (!text.ok()) {
@@ -135,6 +182,7 @@ class RigSequenceReader : public DatasetReader {
             "strictly");
       }
       ticks_.push_back(tick);
+      lines_.push_back(line_no);
       stamps->push_back(stamp);
     }
     stamps_ = *stamps;
@@ -145,6 +193,7 @@ class RigSequenceReader : public DatasetReader {
   bool read_labels_ = true;  // DatasetOptions::labels
   std::optional<Rig> full_true_rig_;
   std::vector<int64_t> ticks_;
+  std::vector<int> lines_;  // frames.txt line of each tick
   std::vector<double> stamps_;
   std::map<long long, Rigid3d> poses_;  // by timestamp in microseconds
 };

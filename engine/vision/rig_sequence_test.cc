@@ -85,7 +85,6 @@ TEST(RigSequence, MultiCameraRoundTripWithGroundTruth) {
   table.instances[2] = {2, "table", false, {4, 5, 6}, ""};
   {
     RigSequenceWriterOptions options;
-    options.flush_every = 2;
     auto writer =
         RigSequenceWriter::Create(dir / "seq", rig, true_rig, options);
     ASSERT_TRUE(writer.ok()) << writer.status();

@@ -1,8 +1,12 @@
 #include "engine/vision/rig_sequence_writer.h"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <random>
 #include <vector>
 
 #include "engine/runtime/report.h"
@@ -20,6 +24,72 @@ std::string TickFileStem(int64_t tick) {
   return buf;
 }
 
+namespace {
+
+std::string ErrnoText(int err) {
+  return std::error_code(err, std::generic_category()).message();
+}
+
+// `path` without a trailing separator or a last "." / ".." component, so
+// that it names the folder itself (a rename target); empty for "/".
+fs::path FolderName(const std::string& path) {
+  fs::path p = fs::path(path).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  if (p.filename() == "." || p.filename() == "..") {
+    std::error_code ec;
+    p = fs::absolute(p, ec).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();
+  }
+  return p.has_filename() ? p : fs::path();
+}
+
+// A new empty sibling folder of `folder` named <folder><infix>XXXXXX
+// (6 random letters). mkdir, unlike mkdtemp, gives it the permissions the
+// umask allows, which the sequence keeps after the rename.
+StatusOr<std::string> MakeSiblingFolder(const fs::path& folder,
+                                        const std::string& infix) {
+  static const char kLetters[] =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+  std::random_device random;
+  std::string name;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    name = folder.string() + infix;
+    for (int i = 0; i < 6; ++i) name += kLetters[random() % 62];
+    if (::mkdir(name.c_str(), 0777) == 0) return name;
+    if (errno != EEXIST) break;
+  }
+  return FailedPreconditionError(folder.string() + ": cannot create " + name +
+                                 ": " + ErrnoText(errno));
+}
+
+// What is at the destination: nothing or an empty folder (fine), a rig
+// sequence (fine with `overwrite`), anything else (refused).
+Status CheckDestination(const fs::path& folder, const std::string& path,
+                        bool overwrite) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(folder, ec);
+  if (st.type() == fs::file_type::not_found) return Status::Ok();
+  if (ec) return FailedPreconditionError(path + ": " + ec.message());
+  if (!fs::is_directory(st)) {
+    return FailedPreconditionError(path + " exists and is not a folder");
+  }
+  if (fs::is_empty(folder, ec) && !ec) return Status::Ok();
+  if (!fs::exists(folder / "rig.yaml", ec)) {
+    return FailedPreconditionError(
+        path +
+        " is a folder that holds files but no rig sequence (no rig.yaml); "
+        "a rig sequence is written into a new or empty folder");
+  }
+  if (!overwrite) {
+    return AlreadyExistsError(path +
+                              " already holds a rig sequence (rig.yaml); "
+                              "choose another folder or allow overwriting");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<std::unique_ptr<RigSequenceWriter>> RigSequenceWriter::Create(
     const std::string& path, const Rig& rig, const std::optional<Rig>& true_rig,
     const RigSequenceWriterOptions& options) {
@@ -30,46 +100,57 @@ StatusOr<std::unique_ptr<RigSequenceWriter>> RigSequenceWriter::Create(
                                 ": the ground-truth rig must have as many "
                                 "cameras as the rig");
   }
-  if (options.flush_every < 1) {
-    return InvalidArgumentError(path + ": flush_every must be >= 1");
+  const fs::path folder = FolderName(path);
+  if (folder.empty()) {
+    return InvalidArgumentError("'" + path +
+                                "' does not name a folder to write into");
   }
+  RIR_RETURN_IF_ERROR(CheckDestination(folder, path, options.overwrite));
   std::error_code ec;
-  if (!options.overwrite && fs::exists(fs::path(path) / "rig.yaml", ec)) {
-    return AlreadyExistsError(path +
-                              " already holds a rig sequence (rig.yaml); "
-                              "choose another folder or allow overwriting");
-  }
-  fs::create_directories(path, ec);
+  if (folder.has_parent_path())
+    fs::create_directories(folder.parent_path(), ec);
   if (ec) {
-    return NotFoundError(path + ": cannot create folder: " + ec.message());
+    return NotFoundError(path + ": cannot create folder " +
+                         folder.parent_path().string() + ": " + ec.message());
   }
   std::unique_ptr<RigSequenceWriter> writer(new RigSequenceWriter());
-  writer->path_ = path;
+  writer->path_ = folder.string();
   writer->rig_ = rig;
   writer->options_ = options;
-  RIR_RETURN_IF_ERROR(WriteRigYaml(rig, path + "/rig.yaml"));
+  RIR_ASSIGN_OR_RETURN(writer->write_path_,
+                       MakeSiblingFolder(folder, ".partial-"));
+  // From here on the writer's destructor removes the partial folder.
+  const std::string& dir = writer->write_path_;
+  RIR_RETURN_IF_ERROR(WriteFileAtomically(
+      dir + "/" + kUnfinishedMarker,
+      "This rig sequence is still being written, or its writer stopped "
+      "before finishing it; readers refuse it.\n"));
+  RIR_RETURN_IF_ERROR(WriteRigYaml(rig, dir + "/rig.yaml"));
   if (true_rig) {
-    RIR_RETURN_IF_ERROR(
-        WriteRigYaml(*true_rig, path + "/rig_groundtruth.yaml"));
-  } else {
-    fs::remove(fs::path(path) / "rig_groundtruth.yaml", ec);
+    RIR_RETURN_IF_ERROR(WriteRigYaml(*true_rig, dir + "/rig_groundtruth.yaml"));
   }
-  // Optional files of an overwritten sequence would otherwise be taken for
-  // this one's ground truth.
-  fs::remove(fs::path(path) / "groundtruth.txt", ec);
-  fs::remove(fs::path(path) / "instances.yaml", ec);
-  // Start with an empty index so the folder is a valid (empty) sequence
-  // from the beginning, and a stale index from an overwritten run is gone.
-  RIR_RETURN_IF_ERROR(writer->WriteIndexFiles());
   return writer;
 }
 
+RigSequenceWriter::~RigSequenceWriter() {
+  // After the move write_path_ is path_: the sequence stays.
+  if (finished_ || keep_partial_ || write_path_.empty() ||
+      write_path_ == path_) {
+    return;
+  }
+  std::error_code ec;
+  fs::remove_all(write_path_, ec);
+}
+
 Status RigSequenceWriter::WriteInstances(const InstanceTable& table) {
-  return WriteInstanceTable(table, path_ + "/instances.yaml");
+  return WriteInstanceTable(table, write_path_ + "/instances.yaml");
 }
 
 Status RigSequenceWriter::Write(const RigFrame& frame) {
   const int64_t tick = frames_written();
+  if (finished_) {
+    return FailedPreconditionError(path_ + ": Write after Finish");
+  }
   const std::string where = path_ + ": frame " + std::to_string(tick) +
                             " (input tick " + std::to_string(frame.tick) + ")";
   if (frame.images.size() != rig_.cameras.size()) {
@@ -133,7 +214,6 @@ Status RigSequenceWriter::Write(const RigFrame& frame) {
   if (world_from_base) {
     groundtruth_.entries.push_back({frame.timestamp_s, *world_from_base});
   }
-  if (frames_written() % options_.flush_every == 0) return WriteIndexFiles();
   return Status::Ok();
 }
 
@@ -142,7 +222,7 @@ Status RigSequenceWriter::WriteJob(const RigFrame& frame,
                                    size_t camera) const {
   const Camera& cam = rig_.cameras[camera];
   const RgbdImage& image = frame.images[camera];
-  const std::string dir = path_ + "/" + cam.name;
+  const std::string dir = write_path_ + "/" + cam.name;
   switch (kind) {
     case 0:
       return WriteColorImage(dir + "/color/" + stem, image.color);
@@ -150,7 +230,7 @@ Status RigSequenceWriter::WriteJob(const RigFrame& frame,
       return WriteDepthImage(dir + "/depth/" + stem, image.depth,
                              rig_.depth_png_scale);
     default:
-      return WriteLabelImage(path_ + "/labels/" + cam.name + "/" + stem,
+      return WriteLabelImage(write_path_ + "/labels/" + cam.name + "/" + stem,
                              frame.labels[camera]->ids);
   }
 }
@@ -173,11 +253,70 @@ Status WriteGroundTruthTxt(const Trajectory& world_from_base,
 }
 
 Status RigSequenceWriter::WriteIndexFiles() {
-  RIR_RETURN_IF_ERROR(WriteFramesTxt(stamps_, path_ + "/frames.txt"));
+  RIR_RETURN_IF_ERROR(WriteFramesTxt(stamps_, write_path_ + "/frames.txt"));
   if (groundtruth_.entries.empty()) return Status::Ok();
-  return WriteGroundTruthTxt(groundtruth_, path_ + "/groundtruth.txt");
+  return WriteGroundTruthTxt(groundtruth_, write_path_ + "/groundtruth.txt");
 }
 
-Status RigSequenceWriter::Finish() { return WriteIndexFiles(); }
+Status RigSequenceWriter::MoveIntoPlace() {
+  const fs::path folder(path_);
+  std::error_code ec;
+  if (write_path_ == path_) {  // moved by an earlier call
+    fs::remove(folder / kUnfinishedMarker, ec);
+    return ec ? FailedPreconditionError(path_ + ": cannot remove " +
+                                        kUnfinishedMarker + ": " + ec.message())
+              : Status::Ok();
+  }
+  const std::string kept = "; the complete sequence stays in " + write_path_ +
+                           " (remove its " + kUnfinishedMarker +
+                           " file to use it)";
+  std::string aside;  // the old sequence, moved out of the way
+  if (fs::exists(fs::symlink_status(folder, ec)) &&
+      !(fs::is_directory(folder, ec) && fs::is_empty(folder, ec))) {
+    // Checked by Create, but the folder may have changed since.
+    Status check = CheckDestination(folder, path_, options_.overwrite);
+    if (!check.ok()) return FailedPreconditionError(check.message() + kept);
+    StatusOr<std::string> old = MakeSiblingFolder(folder, ".old-");
+    if (!old.ok())
+      return FailedPreconditionError(old.status().message() + kept);
+    aside = *old;
+    if (::rename(path_.c_str(), aside.c_str()) != 0) {
+      const int err = errno;
+      fs::remove(aside, ec);
+      return FailedPreconditionError(path_ +
+                                     ": cannot move the old sequence "
+                                     "aside to " +
+                                     aside + ": " + ErrnoText(err) + kept);
+    }
+  }
+  if (::rename(write_path_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    if (!aside.empty()) (void)::rename(aside.c_str(), path_.c_str());
+    return FailedPreconditionError(path_ + ": cannot move " + write_path_ +
+                                   " into place: " + ErrnoText(err) + kept);
+  }
+  const std::string partial = write_path_;
+  write_path_ = path_;
+  if (!aside.empty()) fs::remove_all(aside, ec);
+  fs::remove(folder / kUnfinishedMarker, ec);
+  if (ec) {
+    return FailedPreconditionError(path_ + ": cannot remove " +
+                                   kUnfinishedMarker + " after moving " +
+                                   partial + " into place: " + ec.message());
+  }
+  return Status::Ok();
+}
+
+Status RigSequenceWriter::Finish() {
+  if (finished_) return Status::Ok();
+  RIR_RETURN_IF_ERROR(WriteIndexFiles());
+  Status moved = MoveIntoPlace();
+  if (!moved.ok()) {
+    keep_partial_ = write_path_ != path_;
+    return moved;
+  }
+  finished_ = true;
+  return Status::Ok();
+}
 
 }  // namespace rir

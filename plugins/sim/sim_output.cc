@@ -125,10 +125,13 @@ Status WriteSimulation(const Simulator& sim, const std::string& out_dir,
                        RigSequenceWriter::Create(out_dir, sim.nominal_rig(),
                                                  sim.true_rig(), wopt));
   RIR_RETURN_IF_ERROR(writer->WriteInstances(sim.scene().instances));
+  // Into the folder being written: it moves into place at Finish, and a
+  // failure below removes it (out_dir stays as it was).
+  const std::string dir = writer->write_path();
   RIR_RETURN_IF_ERROR(
-      WriteFileAtomically(out_dir + "/place_mesh.ply", FormatPly(sim.scene())));
+      WriteFileAtomically(dir + "/place_mesh.ply", FormatPly(sim.scene())));
   RIR_RETURN_IF_ERROR(
-      WriteImageAtomically(out_dir + "/top_view.png", DrawTopView(sim)));
+      WriteImageAtomically(dir + "/top_view.png", DrawTopView(sim)));
   const int64_t total = sim.NumFrames();
   const int threads = std::max(1, options.threads);
   // Frames render on a pool, ahead of this thread, which writes them in

@@ -48,3 +48,12 @@ add_dependencies(cli_dataset_test rir)
 target_compile_definitions(cli_dataset_test PRIVATE
   RIR_CLI_BINARY="$<TARGET_FILE:rir>"
   RIR_CLI_PLUGIN_DIR="${RIR_PLUGIN_OUTPUT_DIR}")
+
+# `rir convert` on broken copies of a real sample: DST appears whole or not
+# at all.
+rir_test(cli_convert_atomic_test SOURCES cli_convert_atomic_test.cc
+         cli_runner.cc DEPS rir_vision LABELS cli)
+add_dependencies(cli_convert_atomic_test rir)
+target_compile_definitions(cli_convert_atomic_test PRIVATE
+  RIR_CLI_BINARY="$<TARGET_FILE:rir>"
+  RIR_CLI_PLUGIN_DIR="${RIR_PLUGIN_OUTPUT_DIR}")
