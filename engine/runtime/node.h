@@ -36,7 +36,8 @@
 // Side inputs are available in Open and in every Process call.
 //
 // Lifecycle: Open once, Process (per tick or once), Close once — Close is
-// called whenever Open succeeded, even if the run failed.
+// called whenever Open succeeded, even if the run failed (then
+// NodeContext::run_failed() is true).
 //
 // Concurrency: kSerial nodes are called from one thread at a time, in tick
 // order (the thread may change). kParallel nodes must keep no state between
@@ -161,6 +162,10 @@ class NodeContext {
   // items: a few calls per second at most. May be called from threads the
   // call started, while the call lasts.
   virtual void SetStatus(const std::string& text) = 0;
+  // In Close: true when the run failed (this node's or another node's
+  // error), so that a writer discards what it has not completed instead of
+  // publishing it as a whole. False in Open and Process.
+  virtual bool run_failed() const { return false; }
 
   // Typed helpers.
   template <typename T>

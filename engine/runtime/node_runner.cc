@@ -172,6 +172,7 @@ Status NodeRunner::RunNode(Node* node, const NodeTypeEntry& entry) {
   }
 
   RunnerSink sink(ports, &outputs_, &statuses_);
+  bool run_failed = false;  // for Close
   auto call = [&](const char* what, int64_t tick, double stamp_s, bool streams,
                   auto&& fn) {
     // As in a run, only collectors see whole streams.
@@ -179,6 +180,7 @@ Status NodeRunner::RunNode(Node* node, const NodeTypeEntry& entry) {
                     role == NodeRole::kCollector ? collected.data() : nullptr,
                     &sink);
     ctx.set_streams_allowed(streams);
+    ctx.set_run_failed(run_failed);
     sink.StartCall();
     Status status = GuardedCall(label, tick, what, [&]() { return fn(ctx); });
     for (const auto& [name, value] : ctx.counters()) counters_[name] += value;
@@ -243,6 +245,7 @@ Status NodeRunner::RunNode(Node* node, const NodeTypeEntry& entry) {
           label + ": Process returned Stop, but only sources may");
     }
   }
+  run_failed = !status.ok();
   Status closed = call("Close", kSideTick, 0.0, false,
                        [node](NodeContext& ctx) { return node->Close(ctx); });
   if (status.ok() && !closed.ok() && !closed.IsStop()) status = closed;

@@ -29,7 +29,8 @@
 
 // Bump when RirPluginHeader, Node, NodeContext, Packet, Params or the
 // registries change in a way that breaks binary compatibility.
-#define RIR_PLUGIN_ABI_VERSION 2u  // 2: NodeContext::SetStatus
+#define RIR_PLUGIN_ABI_VERSION 3u  // 3: NodeContext::run_failed,
+                                   // ParamDef::path_role
 
 #ifndef RIR_ENGINE_VERSION
 #define RIR_ENGINE_VERSION "0.0.0"

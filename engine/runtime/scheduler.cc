@@ -87,7 +87,7 @@ Status RunGraph(const ValidatedGraph& graph, const RunOptions& options,
   // Close in reverse order so consumers close before what they read from.
   for (size_t i = n; i-- > 0;) {
     if (!rs.opened[i]) continue;
-    Status closed = rs.Close(static_cast<int>(i));
+    Status closed = rs.Close(static_cast<int>(i), !status.ok());
     if (status.ok() && !closed.ok()) status = closed;
   }
   if (rs.trace) {

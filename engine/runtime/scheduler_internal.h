@@ -105,6 +105,7 @@ class CallContext : public NodeContext {
   void SetExpectedTicks(int64_t total) override;
   void AddCounter(const std::string& name, double delta) override;
   void SetStatus(const std::string& text) override;
+  bool run_failed() const override { return run_failed_; }
 
   // Counters added during this call.
   std::map<std::string, double>& counters() { return counters_; }
@@ -112,6 +113,7 @@ class CallContext : public NodeContext {
   // Whether stream emission is allowed (false in Open/Close and for
   // collectors and side nodes).
   void set_streams_allowed(bool allowed) { streams_allowed_ = allowed; }
+  void set_run_failed(bool failed) { run_failed_ = failed; }
 
  private:
   const Params& params_;
@@ -123,6 +125,7 @@ class CallContext : public NodeContext {
   const std::vector<Packet>* const* collected_;
   EmitSink* sink_;
   bool streams_allowed_ = true;
+  bool run_failed_ = false;
   int64_t packets_out_ = 0;
   std::map<std::string, double> counters_;
 };

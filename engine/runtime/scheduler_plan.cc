@@ -251,13 +251,14 @@ Status RunState::Open(int i) {
   return status;
 }
 
-Status RunState::Close(int i) {
+Status RunState::Close(int i, bool run_failed) {
   const PlanNode& pn = plan.nodes[i];
   std::vector<const Packet*> ptrs = SideInputPointers(i);
   SideSink sink(this, i);
   CallContext ctx(pn.vn->params, pn.name, pn.ports, kSideTick, 0.0, ptrs.data(),
                   nullptr, &sink);
   ctx.set_streams_allowed(false);
+  ctx.set_run_failed(run_failed);
   auto begin = std::chrono::steady_clock::now();
   Status status = GuardedCall(pn.label, kSideTick, "Close",
                               [&]() { return instances[i]->Close(ctx); });

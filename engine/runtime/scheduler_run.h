@@ -90,8 +90,8 @@ struct RunState {
                   int64_t packets_in);
   // Creates and opens node `i` (side inputs captured first). Thread-safe.
   Status Open(int i);
-  // Closes an opened node.
-  Status Close(int i);
+  // Closes an opened node; `run_failed` is what its run_failed() says.
+  Status Close(int i, bool run_failed);
   // Sets the side value of output `out` of `node` (once). Thread-safe.
   Status SetSide(int node, int out, Packet packet);
   void RaiseExpectedTicks(int64_t total);

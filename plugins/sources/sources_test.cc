@@ -138,5 +138,32 @@ TEST_F(SourcesTest, WritersProduceReadableSequenceTrajectoryAndCloud) {
   EXPECT_TRUE(Contains(run.ToString(), "no label map")) << run;
 }
 
+// A run that fails part way (here a frame of the wrong size) leaves no
+// sequence at `path`, neither a prefix that reads as a whole one nor the
+// partial folder beside it.
+TEST_F(SourcesTest, FailedWriteRigSequenceRunLeavesNoSequence) {
+  NodeRunner source("type: sources/FrameFolder\nparams: {path: " + seven_ +
+                    ", last: 3}\n");
+  ASSERT_TRUE(source.Run().ok());
+  std::vector<Packet> frames = source.Outputs("FRAMES");
+  ASSERT_EQ(frames.size(), 4u);
+  RigFrame bad = *frames[3].Get<RigFrame>().value();
+  bad.images[0].color = bad.images[0].color(cv::Rect(0, 0, 320, 240)).clone();
+  bad.images[0].depth = bad.images[0].depth(cv::Rect(0, 0, 320, 240)).clone();
+  frames[3] = Packet::Make<RigFrame>(bad, frames[3].tick(),
+                                     frames[3].timestamp_s());
+  TempDir dir;
+  NodeRunner seq("type: sources/WriteRigSequence\nparams: {path: " +
+                 (dir / "seq") + "}\n");
+  ASSERT_TRUE(seq.status().ok()) << seq.status();
+  seq.SetSide("RIG", source.Outputs("RIG")[0]);
+  for (const Packet& p : frames) seq.AddInput("FRAMES", p);
+  const Status run = seq.Run();
+  ASSERT_FALSE(run.ok());
+  EXPECT_TRUE(Contains(run.ToString(), "320x240")) << run;
+  EXPECT_TRUE(fs::is_empty(dir.path())) << "left in " << dir.path();
+  EXPECT_FALSE(OpenDataset(dir / "seq", {}).ok());
+}
+
 }  // namespace
 }  // namespace rir

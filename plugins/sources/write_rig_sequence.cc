@@ -4,7 +4,8 @@
 // Inputs:  FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig),
 //          TRUE_RIG (side, rir.Rig, optional) -> rig_groundtruth.yaml,
 //          INSTANCES (side, rir.InstanceTable, optional) -> instances.yaml.
-// Outputs: none (files; every file written atomically).
+// Outputs: none (files; every file written atomically, and the folder
+//          appears only when the stream ended and the run succeeded).
 // Params:  path (path, required) output folder; overwrite (bool, false)
 //          allow writing over an existing rig sequence; write_labels (bool,
 //          true) write GT label maps when frames carry them.
@@ -30,7 +31,7 @@ class WriteRigSequence : public Node {
     c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with"));
     c.Input(SidePort<Rig>("TRUE_RIG", "ground-truth rig").Optional());
     c.Input(SidePort<InstanceTable>("INSTANCES", "instance table").Optional());
-    c.params.Path("path", "", "output folder").Required();
+    c.params.Path("path", "", "output folder").Required().OutputFolder();
     c.params.Bool("overwrite", false,
                   "allow writing into a folder that holds a rig sequence");
     c.params.Bool("write_labels", true,
@@ -69,8 +70,14 @@ class WriteRigSequence : public Node {
   }
 
   Status Close(NodeContext& ctx) override {
-    // Also after a failed run: the frames written so far stay readable.
-    return writer_ ? writer_->Finish() : Status::Ok();
+    if (!writer_) return Status::Ok();
+    // A failed run leaves no sequence that looks whole: the partial folder
+    // goes with the writer, and `path` stays as it was.
+    if (ctx.run_failed()) {
+      writer_.reset();
+      return Status::Ok();
+    }
+    return writer_->Finish().WithContext("param path");
   }
 
  private:
