@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/runtime/output_check.h"
 #include "engine/runtime/report.h"
 #include "engine/runtime/scheduler.h"
 #include "tools/cli_util.h"
@@ -35,11 +36,8 @@ bool ParseThreads(const std::string& text, int* threads) {
 // folder when it has a non-empty `output` arg (design §5); otherwise nowhere.
 // A relative default resolves against the graph file's folder, a relative
 // --set value against the current directory: the same rule as kPath params.
-std::string ReportPath(const GraphConfig& config, const std::string& flag,
-                       bool no_report) {
+std::string OutputFolder(const GraphConfig& config) {
   namespace fs = std::filesystem;
-  if (no_report) return "";
-  if (!flag.empty()) return flag;
   auto it = config.args.find("output");
   if (it == config.args.end() || it->second.value.empty()) return "";
   fs::path output(it->second.value);
@@ -47,7 +45,28 @@ std::string ReportPath(const GraphConfig& config, const std::string& flag,
       !config.file.empty()) {
     output = fs::path(config.file).parent_path() / output;
   }
-  return (output / kReportFileName).lexically_normal().string();
+  return output.lexically_normal().string();
+}
+
+std::string ReportPath(const GraphConfig& config, const std::string& flag,
+                       bool no_report) {
+  if (no_report) return "";
+  if (!flag.empty()) return flag;
+  const std::string output = OutputFolder(config);
+  if (output.empty()) return "";
+  return (std::filesystem::path(output) / kReportFileName).string();
+}
+
+// Every output the run will write, checked before any node runs
+// (output_check.h): the writer nodes' output params, the graph's `output`
+// folder, the report and the trace.
+Status CheckOutputs(const LoadedGraph& loaded, const std::string& report_path,
+                    const std::string& trace_path) {
+  std::vector<OutputPath> outputs = GraphOutputPaths(loaded.graph);
+  outputs.push_back({"graph arg output", OutputFolder(loaded.config), true});
+  outputs.push_back({"the run report", report_path, false});
+  outputs.push_back({"--trace", trace_path, false});
+  return CheckOutputPaths(outputs);
 }
 
 }  // namespace
@@ -61,7 +80,9 @@ int CmdRun(int argc, char** argv) {
       "run GRAPH [--set k=v]... [--threads N] [--report FILE] "
       "[--trace FILE]",
       "Parses GRAPH, applies the --set overrides, loads the plugins it lists,\n"
-      "validates it (every error is printed; exit 2) and runs it. At the end\n"
+      "validates it (every error is printed; exit 2), checks that every\n"
+      "output it names can be written (exit 2 otherwise) and runs it. At the "
+      "end\n"
       "it prints a per-node timing table and writes the run report (JSON).\n"
       "A failed run prints its status, still writes the report, and exits 1.");
   parser.Positionals("GRAPH", 1, 1, &graph_files, "the graph file (YAML)");
@@ -95,6 +116,16 @@ int CmdRun(int argc, char** argv) {
       LoadGraph(graph_files[0], sets, /*validate=*/true, std::cerr);
   if (!loaded) return kExitUsage;
 
+  const std::string report_path =
+      ReportPath(loaded->config, report_flag, no_report);
+  const Status writable = CheckOutputs(*loaded, report_path, trace_path);
+  if (!writable.ok()) {
+    std::cerr << "rir run: " << graph_files[0]
+              << ": an output cannot be written; nothing was run:\n"
+              << writable.message() << "\n";
+    return kExitUsage;
+  }
+
   RunReport report;
   const Status status = RunGraph(loaded->graph, options, &report);
   // The scheduler owns the timing fields; fill in what describes the run
@@ -117,8 +148,6 @@ int CmdRun(int argc, char** argv) {
               << "\n";
     code = kExitRunFailed;
   }
-  const std::string report_path =
-      ReportPath(loaded->config, report_flag, no_report);
   if (!report_path.empty()) {
     const Status written = report.WriteJson(report_path);
     if (!written.ok()) {

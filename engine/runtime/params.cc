@@ -181,6 +181,15 @@ ParamSpec::Builder& ParamSpec::Builder::Required() {
   return *this;
 }
 
+ParamSpec::Builder& ParamSpec::Builder::OutputFile() {
+  def_->path_role = PathRole::kOutputFile;
+  return *this;
+}
+ParamSpec::Builder& ParamSpec::Builder::OutputFolder() {
+  def_->path_role = PathRole::kOutputFolder;
+  return *this;
+}
+
 ParamSpec::Builder ParamSpec::Add(ParamDef def) {
   defs_.push_back(std::move(def));
   // A Builder is used right away in the chained declaration, before the next

@@ -42,6 +42,12 @@ using ParamValue = std::variant<bool, int64_t, double, std::string,
 // Renders a value the way it would be written in YAML ("0.3", "[1, 2]").
 std::string ParamValueToString(const ParamValue& value);
 
+// What a kPath parameter names: something the node reads, or an output it
+// writes. `rir run` checks every output before the graph runs
+// (output_check.h), so an unwritable folder is found in a second, not
+// after hours of computing.
+enum class PathRole { kInput, kOutputFile, kOutputFolder };
+
 struct ParamDef {
   std::string name;
   ParamType type = ParamType::kString;
@@ -51,6 +57,7 @@ struct ParamDef {
   std::optional<double> min, max;    // inclusive; numbers and list elements
   std::vector<std::string> choices;  // kEnum only
   bool required = false;             // no usable default: must be set
+  PathRole path_role = PathRole::kInput;  // kPath only
 
   // Checks `value` against type, range and choices. The message reads like
   // Ceres' option checks: "segment_frames = -3 violates segment_frames >= 1".
@@ -68,6 +75,10 @@ class ParamSpec {
     Builder& Max(double max);
     Builder& Units(std::string units);
     Builder& Required();
+    // kPath: the node writes this file (atomically, so its folder must take
+    // new files) / creates this folder and writes into it.
+    Builder& OutputFile();
+    Builder& OutputFolder();
 
    private:
     ParamDef* def_;

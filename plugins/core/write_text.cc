@@ -85,7 +85,7 @@ class WriteText : public Node {
     c.Input(
         AnyStreamPort("VALUES", "one line per packet").Collect().Optional());
     c.Input(AnySidePort("VALUE", "one value, the first line").Optional());
-    c.params.Path("path", "", "text file to write").Required();
+    c.params.Path("path", "", "text file to write").Required().OutputFile();
     c.params.Bool("append", false,
                   "keep the file's current content and add the lines");
     c.params.Bool("with_tick", false, "prefix stream lines with the tick");

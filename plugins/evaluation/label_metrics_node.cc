@@ -242,7 +242,7 @@ class LabelMetrics : public Node {
     c.Output(SidePort<std::string>("SUMMARY", "one-line summary, percent"));
     c.params.Enum("match", "overlap", {"overlap", "identity"},
                   "how predicted ids relate to ground-truth ids");
-    c.params.Path("report_path", "", "JSON report file");
+    c.params.Path("report_path", "", "JSON report file").OutputFile();
     c.params.Path("dataset", "",
                   "dataset folder read frame by frame instead of FRAMES");
     c.params.Path("predicted_dir", "",

@@ -33,7 +33,7 @@ class WriteSfmNode : public Node {
     c.Input(SidePort<Rig>("RIG", "calibrated rig"));
     c.Input(SidePort<std::string>("REPORT", "diagnostics JSON").Optional());
     c.Input(SidePort<ColoredCloud>("CLOUD", "sparse map").Optional());
-    c.params.Path("dir", "", "output folder").Required();
+    c.params.Path("dir", "", "output folder").Required().OutputFolder();
     return c;
   }
 

@@ -45,7 +45,7 @@ class WriteGroundTruth : public Node {
     c.Input(SidePort<Rig>("RIG", "nominal rig"));
     c.Input(SidePort<Rig>("TRUE_RIG", "true rig").Optional());
     c.Input(SidePort<Trajectory>("TRUTH", "ground-truth world_from_base"));
-    c.params.Path("dir", "", "truth folder").Required();
+    c.params.Path("dir", "", "truth folder").Required().OutputFolder();
     return c;
   }
 

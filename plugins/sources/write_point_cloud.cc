@@ -40,7 +40,7 @@ class WritePointCloud : public Node {
     c.Input(SidePort<Trajectory>("TRAJECTORY",
                                  "world_from_base by timestamp (else GT)")
                 .Optional());
-    c.params.Path("path", "", "output .ply file").Required();
+    c.params.Path("path", "", "output .ply file").Required().OutputFile();
     c.params.Enum("color_by", "rgb", {"rgb", "instance"},
                   "point colour: image colour or instance colour");
     c.params.Double("voxel_m", 0.01, "voxel size of the downsampling")

@@ -24,7 +24,9 @@ class WriteTrajectory : public Node {
     NodeContract c("sources/WriteTrajectory",
                    "Writes a trajectory as a TUM text file.");
     c.Input(SidePort<Trajectory>("TRAJECTORY", "poses to write"));
-    c.params.Path("path", "", "output file (TUM format)").Required();
+    c.params.Path("path", "", "output file (TUM format)")
+        .Required()
+        .OutputFile();
     c.params.String("comment", "", "header comment line");
     return c;
   }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -96,6 +97,48 @@ TEST_F(CliTest, ValidateReportsEveryErrorWithFileAndLine) {
   RunResult bad_set = RunRir({"validate", kDemo, "--set", "nosuchnode.x=1"});
   EXPECT_EQ(bad_set.exit_code, 2);
   EXPECT_TRUE(Contains(bad_set.err, "nosuchnode")) << bad_set.err;
+}
+
+// The writers of engine_demo write at the end of the run; an output they
+// cannot write is found before the first tick. A path under a regular file
+// cannot be created by anyone, root included (tests may run as root, whom
+// permission bits do not stop), and neither can a file in /proc.
+TEST_F(CliTest, RunRefusesAnUnwritableOutputBeforeComputing) {
+  WriteFileOrDie(dir_ + "/file", "not a folder\n");
+  const std::string out = dir_ + "/file/sub";
+  // Millions of ticks: computing them takes far longer than the second the
+  // check may take.
+  const auto start = std::chrono::steady_clock::now();
+  const RunResult r = RunRir({"run", kDemo, "--set", "output=" + out, "--set",
+                              "ticks=3000000", "--threads", "1"});
+  const double elapsed_s = std::chrono::duration<double>(
+                               std::chrono::steady_clock::now() - start)
+                               .count();
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_LT(elapsed_s, 1.0);
+  EXPECT_TRUE(Contains(r.err, "an output cannot be written; nothing was run"))
+      << r.err;
+  EXPECT_TRUE(Contains(r.err, "node 'write_kept' param path: " + out +
+                                  "/kept_ticks.txt: cannot write this file: " +
+                                  dir_ + "/file is a file, not a folder"))
+      << r.err;
+  EXPECT_TRUE(Contains(r.err, "node 'write_count' param path: " + out +
+                                  "/kept_count.txt"))
+      << r.err;
+  EXPECT_TRUE(Contains(r.err, "graph arg output: " + out)) << r.err;
+  // No timing table, no report: nothing ran.
+  EXPECT_EQ(r.out, "");
+
+  const RunResult proc = RunRir({"run", kDemo, "--set",
+                                 "output=/proc/rir_forbidden", "--set",
+                                 "ticks=3000000", "--threads", "1"});
+  EXPECT_EQ(proc.exit_code, 2) << proc.out;
+  EXPECT_TRUE(Contains(proc.err,
+                       "node 'write_kept' param path: "
+                       "/proc/rir_forbidden/kept_ticks.txt: cannot write this "
+                       "file: cannot create files in /proc: "))
+      << proc.err;
+  EXPECT_EQ(proc.out, "");
 }
 
 TEST_F(CliTest, RunDemoGraphWritesOutputsAndReport) {
