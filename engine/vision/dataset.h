@@ -19,8 +19,10 @@
 // and including `last` (-1 = the end) of the dataset's own frame order.
 // Frame i of the reader is the i-th selected frame and gets tick i.
 // Opening checks the folder layout and the metadata (rig, intrinsics, pose
-// files, timestamps) and fails with a message naming the file; ReadFrame
-// checks the images (sizes, bit depths, truncation). ReadFrame is const and
+// files, timestamps) and fails with a message naming the file; a rig
+// sequence's Open also refuses an unfinished folder and listed frames whose
+// image files are missing or cut short. ReadFrame checks the images (sizes,
+// bit depths, truncation). ReadFrame is const and
 // keeps no state, so frames may be read from several threads at once.
 
 #include <cstdint>

@@ -1,5 +1,11 @@
 // Reader of our own rig sequence format (design §5, rig_sequence_writer.h).
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -14,6 +20,26 @@
 namespace rir {
 namespace {
 namespace fs = std::filesystem;
+
+// "" when `file` ends with PNG's end chunk, else what is wrong. Reads 8
+// bytes: a file cut short (a writer that died, a partial copy) loses it.
+std::string PngEndProblem(const std::string& file) {
+  static const char kIend[] = "IEND\xae\x42\x60\x82";
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::error_code(errno, std::generic_category()).message();
+  struct stat st {};
+  char tail[8];
+  std::string problem;
+  if (::fstat(fd, &st) != 0 || st.st_size == 0) {
+    problem = "empty file";
+  } else if (st.st_size < 8 + 12 || ::pread(fd, tail, 8, st.st_size - 8) != 8 ||
+             std::memcmp(tail, kIend, 8) != 0) {
+    problem = "truncated PNG (" + std::to_string(st.st_size) +
+              " bytes, no IEND end chunk)";
+  }
+  ::close(fd);
+  return problem;
+}
 
 class RigSequenceReader : public DatasetReader {
  public:
@@ -107,8 +133,9 @@ class RigSequenceReader : public DatasetReader {
   }
 
  private:
-  // Every tick of frames.txt has its colour and depth file for every camera
-  // (a stat each; ReadFrame decodes them and finds truncation). A folder
+  // Every tick of frames.txt has its colour and depth file for every camera,
+  // whole (it ends with PNG's end chunk: an 8-byte read each; ReadFrame
+  // decodes them). A folder
   // without any camera image folder is an image-less truth folder
   // (sim/WriteGroundTruth), whose readers never read a frame.
   Status CheckImageFilesExist() const {
@@ -134,8 +161,8 @@ class RigSequenceReader : public DatasetReader {
             problem = ec.message();
           } else if (!fs::is_regular_file(st)) {
             problem = "not a regular file";
-          } else if (fs::file_size(file, ec) == 0 || ec) {
-            problem = "empty file";
+          } else {
+            problem = PngEndProblem(file);
           }
           if (!problem.empty()) {
             return DataLossError(file + ": " + problem + " (frames.txt line " +

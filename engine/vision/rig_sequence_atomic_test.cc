@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "engine/vision/dataset.h"
 #include "engine/vision/io_test_util.h"
@@ -39,6 +41,11 @@ RigFrame Frame(int k) {
   image.depth = cv::Mat(12, 16, CV_32FC1, cv::Scalar(1.0 + k));
   f.images.push_back(image);
   return f;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 // Entries of `dir` (names), to see what a writer left.
@@ -158,6 +165,22 @@ TEST(RigSequenceAtomic, ReaderRefusesListedFramesWithoutFiles) {
       << reader.status();
   EXPECT_TRUE(Contains(reader.status().ToString(), "symbolic links"))
       << reader.status();
+  // A PNG cut in half.
+  fs::remove(dir / "seq/cam0/depth/000001.png");
+  const std::string color = dir / "seq/cam0/color/000002.png";
+  const std::string bytes = ReadBytes(color);
+  ASSERT_GT(bytes.size(), 40u);
+  testing::WriteText(color, bytes.substr(0, bytes.size() / 2));
+  testing::WriteText(dir / "seq/cam0/depth/000001.png",
+                     ReadBytes(dir / "seq/cam0/depth/000000.png"));
+  reader = OpenDataset(dir / "seq", {});
+  ASSERT_FALSE(reader.ok());
+  EXPECT_EQ(reader.status().code(), StatusCode::kDataLoss);
+  EXPECT_TRUE(Contains(reader.status().ToString(), color + ": truncated PNG"))
+      << reader.status();
+  EXPECT_TRUE(Contains(reader.status().ToString(), "frames.txt line 4"))
+      << reader.status();
+  testing::WriteText(color, bytes);
   // An empty image file.
   fs::remove(dir / "seq/cam0/depth/000001.png");
   testing::WriteText(dir / "seq/cam0/depth/000001.png", "");

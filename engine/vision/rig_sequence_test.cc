@@ -225,11 +225,13 @@ TEST_F(BadInput, MissingFramesTxtAndNonMonotonicTicks) {
 
 TEST_F(BadInput, TruncatedAndWrongSizeImagesInASequence) {
   WriteSequence(2);
+  // Cut short after opening (opening refuses a truncated file,
+  // rig_sequence_atomic_test.cc): ReadFrame checks again.
+  auto reader = OpenDataset(dir_ / "seq", {});
+  ASSERT_TRUE(reader.ok()) << reader.status();
   const std::string color = dir_ / "seq/back/color/000001.png";
   const std::string bytes = ReadImageBytes(color).value();
   testing::WriteText(color, bytes.substr(0, bytes.size() - 30));
-  auto reader = OpenDataset(dir_ / "seq", {});
-  ASSERT_TRUE(reader.ok()) << reader.status();
   StatusOr<RigFrame> frame = (*reader)->ReadFrame(1);
   ASSERT_FALSE(frame.ok());
   EXPECT_EQ(frame.status().code(), StatusCode::kDataLoss);
