@@ -1,5 +1,11 @@
 // Reader of our own rig sequence format (design §5, rig_sequence_writer.h).
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <utility>
@@ -15,6 +21,26 @@ namespace rir {
 namespace {
 namespace fs = std::filesystem;
 
+// "" when `file` ends with PNG's end chunk, else what is wrong. Reads 8
+// bytes: a file cut short (a writer that died, a partial copy) loses it.
+std::string PngEndProblem(const std::string& file) {
+  static const char kIend[] = "IEND\xae\x42\x60\x82";
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::error_code(errno, std::generic_category()).message();
+  struct stat st {};
+  char tail[8];
+  std::string problem;
+  if (::fstat(fd, &st) != 0 || st.st_size == 0) {
+    problem = "empty file";
+  } else if (st.st_size < 8 + 12 || ::pread(fd, tail, 8, st.st_size - 8) != 8 ||
+             std::memcmp(tail, kIend, 8) != 0) {
+    problem = "truncated PNG (" + std::to_string(st.st_size) +
+              " bytes, no IEND end chunk)";
+  }
+  ::close(fd);
+  return problem;
+}
+
 class RigSequenceReader : public DatasetReader {
  public:
   std::string format() const override { return "rig_sequence"; }
@@ -25,6 +51,11 @@ class RigSequenceReader : public DatasetReader {
     std::error_code ec;
     if (!fs::is_directory(path, ec)) {
       return NotFoundError(path + ": no such rig sequence folder");
+    }
+    if (fs::exists(fs::path(path) / kUnfinishedMarker, ec)) {
+      return FailedPreconditionError(
+          path + ": an unfinished rig sequence (it holds " + kUnfinishedMarker +
+          "): its writer stopped before completing it; write it again");
     }
     RIR_ASSIGN_OR_RETURN(full_rig_, ReadRigYaml(path + "/rig.yaml"));
     if (fs::exists(path + "/rig_groundtruth.yaml", ec)) {
@@ -42,6 +73,7 @@ class RigSequenceReader : public DatasetReader {
     }
     std::vector<double> stamps;
     RIR_RETURN_IF_ERROR(ReadFramesTxt(path + "/frames.txt", &stamps));
+    RIR_RETURN_IF_ERROR(CheckImageFilesExist());
     if (fs::exists(path + "/groundtruth.txt", ec)) {
       RIR_ASSIGN_OR_RETURN(Trajectory gt,
                            ReadTumTrajectory(path + "/groundtruth.txt"));
@@ -101,6 +133,48 @@ class RigSequenceReader : public DatasetReader {
   }
 
  private:
+  // Every tick of frames.txt has its colour and depth file for every camera,
+  // whole (it ends with PNG's end chunk: an 8-byte read each; ReadFrame
+  // decodes them). A folder
+  // without any camera image folder is an image-less truth folder
+  // (sim/WriteGroundTruth), whose readers never read a frame.
+  Status CheckImageFilesExist() const {
+    bool has_images = false;
+    for (const Camera& cam : full_rig_.cameras) {
+      std::error_code ec;
+      has_images = has_images ||
+                   fs::exists(path_ + "/" + cam.name + "/color", ec) ||
+                   fs::exists(path_ + "/" + cam.name + "/depth", ec);
+    }
+    if (!has_images) return Status::Ok();
+    for (size_t i = 0; i < ticks_.size(); ++i) {
+      const std::string stem = TickFileStem(ticks_[i]) + ".png";
+      for (const Camera& cam : full_rig_.cameras) {
+        for (const char* kind : {"/color/", "/depth/"}) {
+          const std::string file = path_ + "/" + cam.name + kind + stem;
+          std::error_code ec;
+          const fs::file_status st = fs::status(file, ec);
+          std::string problem;
+          if (st.type() == fs::file_type::not_found) {
+            problem = "no such file";
+          } else if (ec) {
+            problem = ec.message();
+          } else if (!fs::is_regular_file(st)) {
+            problem = "not a regular file";
+          } else {
+            problem = PngEndProblem(file);
+          }
+          if (!problem.empty()) {
+            return DataLossError(file + ": " + problem + " (frames.txt line " +
+                                 std::to_string(lines_[i]) + " lists tick " +
+                                 std::to_string(ticks_[i]) + ")");
+          }
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
   Status ReadFramesTxt(const std::string& file, std::vector<double>* stamps) {
     StatusOr<std::string> text = ReadTextFile(file);
     if (!text.ok()) {
@@ -110,6 +184,7 @@ class RigSequenceReader : public DatasetReader {
     }
     RIR_ASSIGN_OR_RETURN(FrameStamps frames, ParseFramesTxt(*text, file));
     ticks_ = std::move(frames.ticks);
+    lines_ = std::move(frames.lines);
     *stamps = std::move(frames.stamps_s);
     stamps_ = *stamps;
     return Status::Ok();
@@ -119,6 +194,7 @@ class RigSequenceReader : public DatasetReader {
   bool read_labels_ = true;  // DatasetOptions::labels
   std::optional<Rig> full_true_rig_;
   std::vector<int64_t> ticks_;
+  std::vector<int> lines_;  // frames.txt line of each tick
   std::vector<double> stamps_;
   std::map<long long, Rigid3d> poses_;  // by timestamp in microseconds
 };

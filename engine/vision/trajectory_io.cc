@@ -124,6 +124,7 @@ StatusOr<FrameStamps> ParseFramesTxt(const std::string& text,
     }
     frames.ticks.push_back(tick);
     frames.stamps_s.push_back(stamp);
+    frames.lines.push_back(line_no);
   }
   return frames;
 }

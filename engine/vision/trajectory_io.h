@@ -67,6 +67,7 @@ StatusOr<Rigid3d> PoseFromMatrix(const Eigen::Matrix4d& m,
 struct FrameStamps {
   std::vector<int64_t> ticks;
   std::vector<double> stamps_s;  // one per tick
+  std::vector<int> lines;        // the text's line (from 1) of each tick
 };
 StatusOr<FrameStamps> ParseFramesTxt(const std::string& text,
                                      const std::string& source);

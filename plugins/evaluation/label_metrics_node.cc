@@ -307,7 +307,7 @@ class LabelMetrics : public Node {
                   "as unlabelled, or excluded (reported either way)");
     c.params.Enum("match", "overlap", {"overlap", "identity"},
                   "how predicted ids relate to ground-truth ids");
-    c.params.Path("report_path", "", "JSON report file");
+    c.params.Path("report_path", "", "JSON report file").OutputFile();
     c.params.Path("dataset", "",
                   "dataset folder read frame by frame instead of FRAMES");
     c.params.Path("predicted_dir", "",
