@@ -101,7 +101,8 @@ class PropagateLabels : public Node {
                   "forward warp of the source (ablation)");
     c.params.Path("output_dir", "",
                   "write labels/<camera>/NNNNNN.png + instances.yaml here "
-                  "as the maps are made, instead of keeping them");
+                  "as the maps are made, instead of keeping them")
+        .OutputFolder();
     return c;
   }
 

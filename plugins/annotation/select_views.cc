@@ -106,7 +106,8 @@ class SelectViews : public Node {
     c.params.Int("pixel_stride", 1, "back-project every n-th pixel per axis")
         .Range(1, 64)
         .Units("px");
-    c.params.Path("top_view_path", "", "PNG of trajectory, picks, coverage");
+    c.params.Path("top_view_path", "", "PNG of trajectory, picks, coverage")
+        .OutputFile();
     return c;
   }
 

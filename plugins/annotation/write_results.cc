@@ -123,7 +123,7 @@ class WriteResults : public Node {
         SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents").Optional());
     c.Input(
         SidePort<ImageSelection>("SELECTION", "selected images").Optional());
-    c.params.Path("path", "", "output folder").Required();
+    c.params.Path("path", "", "output folder").Required().OutputFolder();
     c.params.Bool("place_manifest", false, "also write place.yaml");
     c.params.String("sfm_dir", "", "sfm/WriteSfm's folder, relative to path");
     c.params.String("top_view", "", "top-view PNG, relative to path");
