@@ -54,6 +54,11 @@ int CmdConvert(int argc, char** argv) {
     std::cerr << "rir convert: --first, --last and --stride take integers\n";
     return kExitUsage;
   }
+  if (options.stride < 1) {
+    std::cerr << "rir convert: --stride " << stride
+              << ": must be at least 1 (every N-th frame)\n";
+    return kExitUsage;
+  }
   options.cameras = cameras;
   StatusOr<std::unique_ptr<DatasetReader>> reader =
       OpenDataset(paths[0], options, format);

@@ -95,7 +95,12 @@ int CmdSim(int argc, char** argv) {
       return 2;
     }
   }
-  if (place_arg.empty() || out.empty() || (phase != "train" && phase != "test")) {
+  if (!phase.empty() && phase != "train" && phase != "test") {
+    std::cerr << "rir sim: --phase " << phase
+              << ": not a phase (train or test)\n";
+    return 2;
+  }
+  if (place_arg.empty() || out.empty() || phase.empty()) {
     std::cerr << "rir sim: PLACE, --phase train|test and --out DIR are required\n"
               << kUsage;
     return 2;
