@@ -59,30 +59,6 @@ int CountShapes(const std::string& path) {
 
 }  // namespace
 
-int ResolveBundlePath(const std::string& bundle_dir, const std::string& rel,
-                      std::string* file) {
-  if (rel.empty() || rel[0] == '/' || rel.find('\\') != std::string::npos ||
-      rel.find('\0') != std::string::npos) {
-    return 400;
-  }
-  for (const auto& part : fs::path(rel)) {
-    if (part == "..") return 400;
-  }
-  std::error_code ec;
-  const fs::path root = fs::canonical(bundle_dir, ec);
-  if (ec) return 404;
-  const fs::path resolved = fs::canonical(root / rel, ec);
-  if (ec) return 404;
-  // Inside the root means: root's components are a prefix of resolved's.
-  auto r = root.begin(), p = resolved.begin();
-  for (; r != root.end(); ++r, ++p) {
-    if (p == resolved.end() || *p != *r) return 403;
-  }
-  if (!fs::is_regular_file(resolved, ec)) return 404;
-  *file = resolved.string();
-  return 200;
-}
-
 AnnotateServer::~AnnotateServer() { Stop(); }
 
 StatusOr<std::unique_ptr<AnnotateServer>> AnnotateServer::Create(
@@ -101,121 +77,177 @@ StatusOr<std::unique_ptr<AnnotateServer>> AnnotateServer::Create(
   s->server_->new_task_queue = [threads] {
     return new httplib::ThreadPool(threads);
   };
-  s->SetUpRoutes();
+  RIR_ASSIGN_OR_RETURN(s->guard_.token, NewSessionToken());
+  s->guard_.max_body_bytes = options.max_body_bytes;
+  RIR_RETURN_IF_ERROR(s->SetUpRoutes());
   return s;
 }
 
-void AnnotateServer::SetUpRoutes() {
+Status AnnotateServer::SetUpRoutes() {
   httplib::Server& svr = *server_;
+  // Before routing, so before any body byte is read.
+  svr.set_pre_routing_handler([this](const httplib::Request& req,
+                                     httplib::Response& res) {
+    return guard_.Check(req, res) ? httplib::Server::HandlerResponse::Unhandled
+                                  : httplib::Server::HandlerResponse::Handled;
+  });
   for (const Asset& a : kAnnotatorAssets) {
-    const std::string path =
-        std::string(a.name) == "index.html" ? "/" : "/" + std::string(a.name);
-    svr.Get(path, [a](const httplib::Request&, httplib::Response& res) {
-      res.set_content(reinterpret_cast<const char*>(a.data), a.size, a.mime);
-      res.set_header("Cache-Control", "no-store");
-    });
+    const std::string name = a.name;
+    std::string content(reinterpret_cast<const char*>(a.data), a.size);
+    if (name == "index.html") {
+      const size_t at = content.find(kTokenPlaceholder);
+      if (at == std::string::npos) {
+        return InternalError("the embedded index.html has no " +
+                             std::string(kTokenPlaceholder));
+      }
+      content.replace(at, std::string(kTokenPlaceholder).size(), guard_.token);
+    }
+    const std::string mime = a.mime;
+    svr.Get(name == "index.html" ? "/" : "/" + name,
+            [content, mime](const httplib::Request&, httplib::Response& res) {
+              res.set_content(content, mime.c_str());
+              res.set_header("Cache-Control", "no-store");
+            });
   }
-
-  svr.Get("/api/tasks",
-          [this](const httplib::Request&, httplib::Response& res) {
-            json tasks = json::array();
-            int done = 0;
-            std::set<std::string> categories(bundle_.categories.begin(),
-                                             bundle_.categories.end());
-            json extra = json::array();  // labels typed by annotators, in use
-            for (const Task& t : bundle_.tasks) {
-              const std::string path = bundle_.dir + "/" + t.annotation;
-              const int shapes = CountShapes(path);
-              if (shapes > 0) {
-                ++done;
-                auto doc = ReadLabelMe(path);
-                if (doc.ok()) {
-                  for (const LabelMeShape& s : doc->shapes) {
-                    if (categories.insert(s.label).second)
-                      extra.push_back(s.label);
-                  }
-                }
-              }
-              tasks.push_back({{"id", t.id},
-                               {"camera", t.camera},
-                               {"tick", t.tick},
-                               {"width", t.width},
-                               {"height", t.height},
-                               {"image_url", "/bundle/" + t.image},
-                               {"shapes", std::max(shapes, 0)},
-                               {"done", shapes > 0}});
-            }
-            json body = {{"tasks", tasks},
-                         {"categories", bundle_.categories},
-                         {"new_categories", extra},
-                         {"done", done},
-                         {"total", bundle_.tasks.size()}};
-            res.set_header("Cache-Control", "no-store");
-            res.set_content(body.dump(), "application/json");
-          });
-
+  svr.Get("/api/tasks", [this](const httplib::Request&,
+                               httplib::Response& res) { GetTasks(res); });
   svr.Get(R"(/api/annotation/(.*))",
           [this](const httplib::Request& req, httplib::Response& res) {
-            const std::string id = req.matches[1];
-            if (!IsValidTaskId(id)) return SendError(res, 400, "bad task id");
-            auto it = tasks_by_id_.find(id);
-            if (it == tasks_by_id_.end()) {
-              return SendError(res, 404, "no task '" + id + "'");
-            }
-            std::string text;
-            if (!ReadFile(bundle_.dir + "/" + it->second->annotation, &text)) {
-              text = EmptyLabelMe(*it->second);  // deleted by hand: start over
-            }
-            res.set_header("Cache-Control", "no-store");
-            res.set_content(text, "application/json");
+            GetAnnotation(req.matches[1], res);
           });
-
-  auto save = [this](const httplib::Request& req, httplib::Response& res) {
-    const std::string id = req.matches[1];
-    if (!IsValidTaskId(id)) return SendError(res, 400, "bad task id");
-    auto it = tasks_by_id_.find(id);
-    if (it == tasks_by_id_.end()) {
-      return SendError(res, 404, "no task '" + id + "'");
-    }
-    const std::string type = req.get_header_value("Content-Type");
-    if (type.rfind("application/json", 0) != 0) {
-      return SendError(res, 415, "saves must be Content-Type application/json");
-    }
-    const Task& task = *it->second;
-    LabelMeExpectation expect;
-    expect.image_name = fs::path(task.image).filename().string();
-    expect.width = task.width;
-    expect.height = task.height;
-    StatusOr<LabelMeDocument> doc =
-        ParseLabelMe(req.body, task.annotation + " (upload)", expect);
-    if (!doc.ok()) return SendError(res, 400, doc.status().ToString());
-    const std::string path = bundle_.dir + "/" + task.annotation;
-    {
-      std::lock_guard<std::mutex> lock(*task_locks_.at(id));
-      const Status s = WriteFileAtomically(path, FormatLabelMe(*doc));
-      if (!s.ok()) return SendError(res, 500, s.ToString());
-    }
-    res.set_content(
-        json{{"saved", task.annotation}, {"shapes", doc->shapes.size()}}.dump(),
-        "application/json");
+  auto save = [this](const httplib::Request& req, httplib::Response& res,
+                     const httplib::ContentReader& reader) {
+    Save(req, res, reader);
   };
   svr.Put(R"(/api/annotation/(.*))", save);
   svr.Post(R"(/api/annotation/(.*))", save);
 
-  svr.Get(R"(/bundle/(.*))", [this](const httplib::Request& req,
-                                    httplib::Response& res) {
-    std::string file;
-    const int code = ResolveBundlePath(bundle_.dir, req.matches[1], &file);
-    if (code != 200) {
-      return SendError(res, code,
-                       code == 403   ? "path leads outside the bundle"
-                       : code == 400 ? "bad path"
-                                     : "not found");
+  svr.Get(R"(/bundle/(.*))",
+          [this](const httplib::Request& req, httplib::Response& res) {
+            const std::string rel = req.matches[1];
+            std::string file, data;
+            const int code = ResolveBundlePath(bundle_.dir, rel, &file);
+            if (code != 200)
+              return SendError(res, code, PathRefusal(code, rel));
+            if (!ReadFile(file, &data)) return SendError(res, 404, "not found");
+            res.set_content(data, MimeType(file));
+          });
+  return Status::Ok();
+}
+
+void AnnotateServer::GetTasks(httplib::Response& res) const {
+  json tasks = json::array();
+  int done = 0;
+  std::set<std::string> categories(bundle_.categories.begin(),
+                                   bundle_.categories.end());
+  json extra = json::array();  // labels typed by annotators, in use
+  for (const Task& t : bundle_.tasks) {
+    json task = {{"id", t.id},         {"camera", t.camera},
+                 {"tick", t.tick},     {"width", t.width},
+                 {"height", t.height}, {"image_url", "/bundle/" + t.image}};
+    std::string path;
+    const int code = ResolveBundlePath(bundle_.dir, t.annotation, &path);
+    // A missing file is a task not started; one that leads outside is
+    // reported, never read.
+    const int shapes = code == 200 ? CountShapes(path) : -1;
+    if (code != 200 && code != 404) {
+      task["error"] = PathRefusal(code, t.annotation);
     }
-    std::string data;
-    if (!ReadFile(file, &data)) return SendError(res, 404, "not found");
-    res.set_content(data, MimeType(file));
+    if (shapes > 0) {
+      ++done;
+      auto doc = ReadLabelMe(path);
+      if (doc.ok()) {
+        for (const LabelMeShape& s : doc->shapes) {
+          if (categories.insert(s.label).second) extra.push_back(s.label);
+        }
+      }
+    }
+    task["shapes"] = std::max(shapes, 0);
+    task["done"] = shapes > 0;
+    tasks.push_back(task);
+  }
+  json body = {{"tasks", tasks},
+               {"categories", bundle_.categories},
+               {"new_categories", extra},
+               {"done", done},
+               {"total", bundle_.tasks.size()}};
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(body.dump(), "application/json");
+}
+
+void AnnotateServer::GetAnnotation(const std::string& id,
+                                   httplib::Response& res) const {
+  if (!IsValidTaskId(id)) return SendError(res, 400, "bad task id");
+  auto it = tasks_by_id_.find(id);
+  if (it == tasks_by_id_.end()) {
+    return SendError(res, 404, "no task '" + id + "'");
+  }
+  const Task& task = *it->second;
+  std::string path, text;
+  const int code = ResolveBundlePath(bundle_.dir, task.annotation, &path);
+  if (code != 200 && code != 404) {
+    return SendError(res, code, PathRefusal(code, task.annotation));
+  }
+  if (code == 404 || !ReadFile(path, &text)) {
+    text = EmptyLabelMe(task);  // deleted by hand: start over
+  }
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(text, "application/json");
+}
+
+void AnnotateServer::Save(const httplib::Request& req, httplib::Response& res,
+                          const httplib::ContentReader& reader) {
+  // Refusals before the body is read close the connection (Refuse).
+  const std::string id = req.matches[1];
+  if (!IsValidTaskId(id)) return Refuse(res, 400, "bad task id");
+  auto it = tasks_by_id_.find(id);
+  if (it == tasks_by_id_.end()) {
+    return Refuse(res, 404, "no task '" + id + "'");
+  }
+  const std::string type = req.get_header_value("Content-Type");
+  if (type.rfind("application/json", 0) != 0) {
+    return Refuse(res, 415, "saves must be Content-Type application/json");
+  }
+  // The limit counts the bytes httplib hands over: after chunked transfer
+  // decoding and gzip / br decompression.
+  std::string body;
+  bool too_big = false;
+  const bool complete = reader([&](const char* data, size_t n) {
+    if (body.size() + n > options_.max_body_bytes) {
+      too_big = true;
+      return false;
+    }
+    body.append(data, n);
+    return true;
   });
+  if (too_big || res.status == 413) {
+    return Refuse(res, 413,
+                  "request body is above the limit of " +
+                      std::to_string(options_.max_body_bytes) +
+                      " bytes (--max-body-mb)");
+  }
+  if (!complete) return Refuse(res, 400, "incomplete or malformed body");
+  const Task& task = *it->second;
+  LabelMeExpectation expect;
+  expect.image_name = fs::path(task.image).filename().string();
+  expect.width = task.width;
+  expect.height = task.height;
+  StatusOr<LabelMeDocument> doc =
+      ParseLabelMe(body, task.annotation + " (upload)", expect);
+  if (!doc.ok()) return SendError(res, 400, doc.status().ToString());
+  std::string path;
+  const int code = ResolveBundleWritePath(bundle_.dir, task.annotation, &path);
+  if (code != 200) {
+    return SendError(res, code, PathRefusal(code, task.annotation, true));
+  }
+  {
+    std::lock_guard<std::mutex> lock(*task_locks_.at(id));
+    const Status s = WriteFileAtomically(path, FormatLabelMe(*doc));
+    if (!s.ok()) return SendError(res, 500, s.ToString());
+  }
+  res.set_content(
+      json{{"saved", task.annotation}, {"shapes", doc->shapes.size()}}.dump(),
+      "application/json");
 }
 
 Status AnnotateServer::Bind() {
@@ -231,6 +263,7 @@ Status AnnotateServer::Bind() {
         std::to_string(options_.port) +
         " (port in use or host not local; try --port 0 for a free port)");
   }
+  guard_.hosts = MakeHostPolicy(options_.host, port_, options_.allowed_hosts);
   return Status::Ok();
 }
 

@@ -17,12 +17,26 @@
 //    the reason and the file on disk stays as it was. Good documents are
 //    written atomically (temp file + rename) under a per-task mutex, so two
 //    browsers saving at once never tear a file: the last complete write wins;
-//  - paths are resolved inside the bundle only: "..", absolute paths,
-//    backslashes, NUL and symlinks that lead out are refused (400 / 403),
-//    after URL decoding (so %2e%2e is "..");
-//  - request bodies above `max_body_bytes` get 413;
-//  - saves must be application/json, which a cross-site page cannot send
-//    without a CORS preflight this server never grants;
+//  - every route that reads or writes a file resolves it inside the bundle
+//    (annotate_guard.h): "..", absolute paths, backslashes and NUL are 400,
+//    after URL decoding (so %2e%2e is ".."); a file or folder whose
+//    symlinks lead out is 403 (GET /bundle/, GET and PUT /api/annotation/,
+//    and /api/tasks reports it per task instead of reading it); a save
+//    never writes through a symlink nor replaces one (403);
+//  - request bodies above `max_body_bytes` get 413 however they come
+//    (Content-Length, chunked, until close, gzip or br content encoding:
+//    the limit is on the decoded bytes). The server stops reading at the
+//    limit and closes the connection, so memory stays bounded; only saves
+//    take a body (405 for any other request with one);
+//  - requests whose Host is not a name of this server get 403 (DNS
+//    rebinding): 127.0.0.1, localhost and [::1] when bound to loopback,
+//    the bound host otherwise, the address the connection came in on, and
+//    `allowed_hosts`; always with the server's port;
+//  - saves (PUT/POST) need an Origin, else a Referer, of this server when
+//    they carry one, the session token in header X-Rir-Token (random per
+//    server, embedded in the served page), and Content-Type
+//    application/json (415); else 403. A cross-site page can neither
+//    forge these nor read the page to learn the token;
 //  - the default host is 127.0.0.1: nothing is exposed to the network
 //    unless asked for.
 // "done" of a task: its annotation holds at least one shape.
@@ -32,13 +46,18 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "engine/runtime/status.h"
 #include "tools/annotate_bundle.h"
+#include "tools/annotate_guard.h"
 
 namespace httplib {
 class Server;
-}
+class ContentReader;
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace rir::annotate {
 
@@ -47,6 +66,9 @@ struct ServeOptions {
   int port = 8765;  // 0 = any free port (see port())
   size_t max_body_bytes = 4 << 20;
   int threads = 8;  // request worker threads
+  // More names the server answers to (--allow-host): a host name or IP
+  // address, without port.
+  std::vector<std::string> allowed_hosts;
 };
 
 class AnnotateServer {
@@ -64,13 +86,20 @@ class AnnotateServer {
   void Stop();
 
   const Bundle& bundle() const { return bundle_; }
+  // The session token saves must carry (embedded in the served page).
+  const std::string& token() const { return guard_.token; }
 
  private:
   AnnotateServer() = default;
-  void SetUpRoutes();
+  Status SetUpRoutes();
+  void GetTasks(httplib::Response& res) const;
+  void GetAnnotation(const std::string& id, httplib::Response& res) const;
+  void Save(const httplib::Request& req, httplib::Response& res,
+            const httplib::ContentReader& reader);
 
   Bundle bundle_;
   ServeOptions options_;
+  RequestGuard guard_;  // hosts filled in at Bind (the port is known then)
   int port_ = -1;
   std::unique_ptr<httplib::Server> server_;
   // One mutex per task id, made at Create: the map itself never changes
@@ -78,12 +107,5 @@ class AnnotateServer {
   std::map<std::string, std::unique_ptr<std::mutex>> task_locks_;
   std::map<std::string, const Task*> tasks_by_id_;
 };
-
-// Maps a URL path below the bundle ("tasks/a.png") to a file inside
-// `bundle_dir`. 400 for syntactically bad paths ("..", absolute, "\",
-// NUL), 403 when the resolved file lies outside the bundle (symlink), 404
-// when missing. Returns the HTTP status; on 200 sets *file.
-int ResolveBundlePath(const std::string& bundle_dir, const std::string& rel,
-                      std::string* file);
 
 }  // namespace rir::annotate

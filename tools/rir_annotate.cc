@@ -1,11 +1,13 @@
 // rir annotate export PLACE [--out DIR] [--frames cam:tick,...] [--stride K]
 //                          [--categories FILE|a,b,c] [--overwrite]
 // rir annotate serve BUNDLE_OR_PLACE [--port N] [--host H] [--max-body-mb M]
+//                                   [--allow-host NAME]...
 // The human annotation tool of issue 6 (docs/annotator.md).
 
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,7 +29,7 @@ constexpr const char* kUsage =
     "                           [--stride K] [--categories FILE|a,b,c] "
     "[--overwrite]\n"
     "       rir annotate serve BUNDLE_OR_PLACE [--port N] [--host H]\n"
-    "                           [--max-body-mb M]\n\n"
+    "                           [--max-body-mb M] [--allow-host NAME]...\n\n"
     "export writes a task bundle (images, tasks.json, empty LabelMe JSON,\n"
     "categories.txt); serve runs the browser annotator on it (a PLACE is\n"
     "exported to PLACE/annotation_bundle first). See docs/annotator.md.\n";
@@ -95,7 +97,19 @@ int Serve(int argc, char** argv) {
   p.Option("host", "H", &opt.host,
            "address to listen on (default 127.0.0.1: this machine only)");
   p.Option("max-body-mb", "M", &max_mb, "largest accepted save (default 4)");
+  p.Repeated("allow-host", "NAME", &opt.allowed_hosts,
+             "also answer to this host name or address (no port), e.g. the "
+             "machine's name with --host 0.0.0.0");
   if (auto code = p.Parse(argc, argv)) return *code;
+  for (const std::string& name : opt.allowed_hosts) {
+    // One colon is "name:port"; IPv6 addresses have more.
+    if (name.empty() || name.find_first_of("/@ \t") != std::string::npos ||
+        std::count(name.begin(), name.end(), ':') == 1) {
+      std::cerr << "rir annotate serve: --allow-host '" << name
+                << "' must be a host name or IP address without port\n";
+      return kExitUsage;
+    }
+  }
   long port_n = 0, mb = 0;
   if (!ParseLong(port, 0, 65535, &port_n) || !ParseLong(max_mb, 1, 1024, &mb)) {
     std::cerr << "rir annotate serve: --port must be 0..65535 and "

@@ -10,8 +10,11 @@ target_link_libraries(rir_annotator_test_data PUBLIC rir_vision)
 
 rir_test(annotate_bundle_test SOURCES annotate_bundle_test.cc
          DEPS rir_annotate rir_annotator_test_data)
-rir_test(annotate_server_test SOURCES annotate_server_test.cc
-         DEPS rir_annotate rir_annotator_test_data)
+foreach(t annotate_server_test annotate_server_paths_test
+          annotate_server_body_test annotate_server_origin_test)
+  rir_test(${t} SOURCES ${t}.cc annotate_server_fixture.cc
+           DEPS rir_annotate rir_annotator_test_data)
+endforeach()
 
 add_executable(annotator_make_sequence annotator_make_sequence.cc)
 target_link_libraries(annotator_make_sequence PRIVATE rir_annotator_test_data)

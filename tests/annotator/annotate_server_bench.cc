@@ -75,6 +75,7 @@ std::string Doc(int polygons, int vertices) {
 void BM_Save(benchmark::State& state) {
   Fixture f(1);
   httplib::Client c("127.0.0.1", f.server->port());
+  c.set_default_headers({{"X-Rir-Token", f.server->token()}});
   const std::string body = Doc(static_cast<int>(state.range(0)), 24);
   for (auto _ : state) {
     auto r = c.Put("/api/annotation/cam0_000000", body, "application/json");

@@ -128,7 +128,20 @@ try {
   assert.equal(await page.locator('#shape-list li').count(), 3);
   assert.equal(await page.textContent('#progress-text'), '1 / 4 done');
 
-  const doc = JSON.parse(fs.readFileSync(path.join(bundle, 'tasks', 'cam0_000000.json'), 'utf8'));
+  // A save without the session token the page carries is refused, and
+  // the file stays as the page saved it.
+  const annotationFile = path.join(bundle, 'tasks', 'cam0_000000.json');
+  const saved = fs.readFileSync(annotationFile, 'utf8');
+  const refused = await page.evaluate(async () => {
+    const r = await fetch('/api/annotation/cam0_000000', {
+      method: 'PUT', headers: { 'Content-Type': 'application/json' }, body: '{}' });
+    return [r.status, (await r.json()).error];
+  });
+  assert.equal(refused[0], 403, `save without token: ${refused}`);
+  assert.match(refused[1], /X-Rir-Token/);
+  assert.equal(fs.readFileSync(annotationFile, 'utf8'), saved);
+
+  const doc = JSON.parse(saved);
   assert.equal(doc.imagePath, 'cam0_000000.png');
   assert.equal(doc.imageWidth, 320);
   assert.deepEqual(doc.shapes.map((x) => x.label), ['box', 'disc', 'box']);

@@ -176,6 +176,9 @@ function renderHint() {
 RA.refresh = () => { renderCategories(); renderShapes(); renderBar(); renderHint(); RA.draw(); };
 
 // ---- server ----
+// Saves carry the token the server put in the page: a page of another site
+// can send requests here but cannot read this page to learn it.
+const token = document.querySelector('meta[name="rir-session-token"]').content;
 async function fetchJson(url, init) {
   const res = await fetch(url, init);
   const body = await res.json().catch(() => ({}));
@@ -226,7 +229,8 @@ async function save() {
                 imageHeight: task.height, imageWidth: task.width };
   try {
     const body = await fetchJson(`/api/annotation/${encodeURIComponent(task.id)}`, {
-      method: 'PUT', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(doc) });
+      method: 'PUT', headers: { 'Content-Type': 'application/json', 'X-Rir-Token': token },
+      body: JSON.stringify(doc) });
     s.dirty = false;
     task.done = body.shapes > 0;
     status(`Saved ${task.id}: ${body.shapes} polygon${body.shapes === 1 ? '' : 's'} · ${new Date().toLocaleTimeString()}`, 'ok');
