@@ -29,9 +29,9 @@
 //    limit and closes the connection, so memory stays bounded; only saves
 //    take a body (405 for any other request with one);
 //  - requests whose Host is not a name of this server get 403 (DNS
-//    rebinding): 127.0.0.1, localhost and [::1] when bound to loopback,
-//    the bound host otherwise, the address the connection came in on, and
-//    `allowed_hosts`; always with the server's port;
+//    rebinding): the bound host; 127.0.0.1, localhost and [::1] when that
+//    is loopback or all interfaces; the address the connection came in
+//    on; and `allowed_hosts`; always with the server's port;
 //  - saves (PUT/POST) need an Origin, else a Referer, of this server when
 //    they carry one, the session token in header X-Rir-Token (random per
 //    server, embedded in the served page), and Content-Type
