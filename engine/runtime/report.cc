@@ -144,7 +144,11 @@ Status WriteFileAtomically(const std::string& path,
   static std::atomic<uint64_t> counter{0};
   std::string temp = path + ".tmp." + std::to_string(::getpid()) + "." +
                      std::to_string(counter.fetch_add(1));
-  int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // Exclusive: a file or symlink already at the temp name (a folder from
+  // someone else can hold one) fails the write instead of being written
+  // through and renamed into place.
+  int fd = ::open(temp.c_str(),
+                  O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return ErrnoError("cannot create", temp);
   const char* data = contents.data();
   size_t left = contents.size();

@@ -60,7 +60,9 @@ void FillTimings(const DurationStats& durations, NodeStats* stats);
 int64_t PeakRssBytes();
 
 // Writes `contents` to `path` atomically: a temp file in the same folder,
-// flushed, then renamed over `path`. Creates missing parent folders.
+// flushed, then renamed over `path`. Creates missing parent folders. The
+// temp file is created exclusively: anything already at its name (a
+// symlink planted there) fails the write, and nothing is written through it.
 Status WriteFileAtomically(const std::string& path,
                            const std::string& contents);
 

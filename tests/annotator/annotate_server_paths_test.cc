@@ -4,6 +4,7 @@
 // PUT /api/annotation/<id> and the annotations /api/tasks reads.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -142,6 +143,25 @@ TEST_F(PathsTest, SaveNeverWritesIntoAFolderLinkedOutside) {
   EXPECT_EQ(ReadAll(outside_file.string()), before);
   EXPECT_EQ(client_->Get("/api/annotation/cam0_000000")->status, 403);
   EXPECT_EQ(RawStatus("/bundle/tasks/cam0_000000.png"), 403);
+}
+
+TEST_F(PathsTest, SaveNeverWritesThroughALinkAtItsTempName) {
+  // A bundle can hold links at the names the atomic write would use for
+  // its temp file (<file>.tmp.<pid>.<n>; this process serves, and it has
+  // made fewer than 1000 temp files so far: each test's bundle export
+  // makes about 30).
+  const fs::path outside = OutsideAnnotation();
+  const std::string before = ReadAll(outside.string());
+  for (int n = 0; n < 1000; ++n) {
+    fs::create_symlink(outside, annotation_ + ".tmp." +
+                                    std::to_string(::getpid()) + "." +
+                                    std::to_string(n));
+  }
+  auto res = Put(Doc(2));
+  ASSERT_TRUE(res);
+  EXPECT_NE(res->status, 200) << res->body;
+  EXPECT_EQ(ReadAll(outside.string()), before);
+  EXPECT_FALSE(fs::is_symlink(annotation_));
 }
 
 }  // namespace
