@@ -75,6 +75,14 @@ int Export(int argc, char** argv) {
     }
     opt.stride = k;
   }
+  if (!opt.frames.empty()) {
+    // Checked here so that a mistyped option is a usage error (exit 2).
+    const auto views = annotate::ParseFramesOption(opt.frames);
+    if (!views.ok()) {
+      std::cerr << "rir annotate export: " << views.status() << "\n";
+      return kExitUsage;
+    }
+  }
   StatusOr<annotate::Bundle> b = annotate::ExportBundle(opt);
   if (!b.ok()) {
     std::cerr << "rir annotate export: " << b.status() << "\n";

@@ -78,7 +78,11 @@ int CmdConvert(int argc, char** argv) {
                                     : std::nullopt,
                                 write_options);
   if (!writer.ok()) {
-    std::cerr << "rir convert: " << writer.status() << "\n";
+    std::cerr << "rir convert: " << writer.status()
+              << (writer.status().code() == StatusCode::kAlreadyExists
+                      ? " (--overwrite replaces it once the new one is whole)"
+                      : "")
+              << "\n";
     return kExitRunFailed;
   }
   if (r.instances()) {

@@ -57,3 +57,13 @@ add_dependencies(cli_convert_atomic_test rir)
 target_compile_definitions(cli_convert_atomic_test PRIVATE
   RIR_CLI_BINARY="$<TARGET_FILE:rir>"
   RIR_CLI_PLUGIN_DIR="${RIR_PLUGIN_OUTPUT_DIR}")
+
+# The bad-input table (cli_bad_inputs_test.cc): broken graphs, datasets, rigs,
+# places and bundles through the command line; writes a good sequence with
+# OpenCV to break it.
+rir_test(cli_bad_inputs_test SOURCES cli_bad_inputs_test.cc
+         bad_input_cases.cc cli_runner.cc DEPS rir_vision LABELS cli)
+add_dependencies(cli_bad_inputs_test rir ${cli_plugin_targets})
+target_compile_definitions(cli_bad_inputs_test PRIVATE
+  RIR_CLI_BINARY="$<TARGET_FILE:rir>"
+  RIR_CLI_PLUGIN_DIR="${RIR_PLUGIN_OUTPUT_DIR}")
