@@ -20,24 +20,10 @@ namespace rir::annotation {
 namespace {
 
 using testing::Box;
+using testing::BoxesTruth;
 using testing::LookAt;
 using testing::RenderFrame;
 using testing::TestRig;
-
-InstanceTable Truth() {
-  InstanceTable t;
-  auto add = [&t](int32_t id, const char* category) {
-    InstanceInfo info;
-    info.id = id;
-    info.category = category;
-    t.instances[id] = info;
-  };
-  add(1, "storage_box");
-  add(2, "storage_box");
-  add(3, "coffee_mug");
-  add(10, "wall");
-  return t;
-}
 
 class AssociationTest : public ::testing::Test {
  protected:
@@ -69,7 +55,7 @@ class AssociationTest : public ::testing::Test {
         "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 5]}");
     EXPECT_TRUE(runner.status().ok()) << runner.status();
     Feed(runner);
-    runner.SetSide("TRUTH", Packet::Make(Truth()));
+    runner.SetSide("TRUTH", Packet::Make(BoxesTruth()));
     Status run = runner.Run();
     EXPECT_TRUE(run.ok()) << run;
     return *runner.Outputs("ANNOTATIONS").at(0).Get<AnnotationSet>().value();
@@ -148,7 +134,8 @@ TEST_F(AssociationTest, AnnotatorDrawsLocalIdsAndLooseNamesCloseToTruth) {
         if (local == 0) continue;
         const std::string cat =
             CanonicalCategory(r->labels.at(local), set.categories);
-        agree += cat == Truth().instances.at(truth.at<int32_t>(v, u)).category;
+        agree +=
+            cat == BoxesTruth().instances.at(truth.at<int32_t>(v, u)).category;
       }
     }
     EXPECT_GT(agree, 0.95 * total);
@@ -213,7 +200,7 @@ TEST_F(AssociationTest, MinPixelsScalesWithTheImageArea) {
       "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 5], "
       "min_area_px: 10}");
   Feed(annotate);
-  annotate.SetSide("TRUTH", Packet::Make(Truth()));
+  annotate.SetSide("TRUTH", Packet::Make(BoxesTruth()));
   ASSERT_TRUE(annotate.Run().ok());
   const Packet set = annotate.Outputs("ANNOTATIONS").at(0);
   std::map<std::string, std::map<std::string, double>> counters;
@@ -265,7 +252,7 @@ TEST_F(AssociationTest, PropagationIsPreciseWithExactPoses) {
     const RigFrame& f = frames_[key.tick];
     ASSERT_TRUE(matcher.Add(f.labels[0]->ids, f.images[0].depth, ids).ok());
   }
-  LabelEvaluator eval(Truth(), out.instances, matcher.Match());
+  LabelEvaluator eval(BoxesTruth(), out.instances, matcher.Match());
   LabelScores place;
   for (const auto& [key, ids] : out.ids) {
     const RigFrame& f = frames_[key.tick];
@@ -287,7 +274,7 @@ TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
   {
     auto writer = RigSequenceWriter::Create((dir / "seq").string(), rig_);
     ASSERT_TRUE(writer.ok()) << writer.status();
-    ASSERT_TRUE((*writer)->WriteInstances(Truth()).ok());
+    ASSERT_TRUE((*writer)->WriteInstances(BoxesTruth()).ok());
     for (const RigFrame& f : frames_) ASSERT_TRUE((*writer)->Write(f).ok());
     ASSERT_TRUE((*writer)->Finish().ok());
   }

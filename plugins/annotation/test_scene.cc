@@ -89,4 +89,19 @@ RigFrame RenderFrame(const std::vector<Box>& boxes, const Rig& rig,
   return frame;
 }
 
+InstanceTable BoxesTruth() {
+  InstanceTable t;
+  auto add = [&t](int32_t id, const char* category) {
+    InstanceInfo info;
+    info.id = id;
+    info.category = category;
+    t.instances[id] = info;
+  };
+  add(1, "storage_box");
+  add(2, "storage_box");
+  add(3, "coffee_mug");
+  add(10, "wall");
+  return t;
+}
+
 }  // namespace rir::annotation::testing

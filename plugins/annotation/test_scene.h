@@ -27,4 +27,8 @@ Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 RigFrame RenderFrame(const std::vector<Box>& boxes, const Rig& rig,
                      const Rigid3d& world_from_camera, int64_t tick);
 
+// The instance table the annotation tests give their boxes: ids 1 and 2
+// "storage_box" (two of one category), 3 "coffee_mug", 10 "wall".
+InstanceTable BoxesTruth();
+
 }  // namespace rir::annotation::testing

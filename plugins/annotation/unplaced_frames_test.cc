@@ -22,26 +22,12 @@ namespace rir::annotation {
 namespace {
 
 using testing::Box;
+using testing::BoxesTruth;
 using testing::LookAt;
 using testing::RenderFrame;
 using testing::TestRig;
 
 namespace fs = std::filesystem;
-
-InstanceTable Truth() {
-  InstanceTable t;
-  auto add = [&t](int32_t id, const char* category) {
-    InstanceInfo info;
-    info.id = id;
-    info.category = category;
-    t.instances[id] = info;
-  };
-  add(1, "storage_box");
-  add(2, "storage_box");
-  add(3, "coffee_mug");
-  add(10, "wall");
-  return t;
-}
 
 bool Mentions(const std::vector<std::string>& statuses,
               const std::string& text) {
@@ -91,7 +77,7 @@ class UnplacedFramesTest : public ::testing::Test {
     NodeRunner runner(
         "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 2, 5]}");
     Feed(runner, /*trajectory=*/false);
-    runner.SetSide("TRUTH", Packet::Make(Truth()));
+    runner.SetSide("TRUTH", Packet::Make(BoxesTruth()));
     Status run = runner.Run();
     EXPECT_TRUE(run.ok()) << run;
     return *runner.Outputs("ANNOTATIONS").at(0).Get<AnnotationSet>().value();
@@ -122,7 +108,7 @@ TEST_F(UnplacedFramesTest, AnnotatorSkipsAnnotatedImageOfTheUnplacedFrame) {
   NodeRunner runner(
       "type: annotation/SimulatedAnnotator\nparams: {ticks: [0, 2, 5]}");
   Feed(runner);
-  runner.SetSide("TRUTH", Packet::Make(Truth()));
+  runner.SetSide("TRUTH", Packet::Make(BoxesTruth()));
   const Status run = runner.Run();
   ASSERT_TRUE(run.ok()) << run;
   EXPECT_EQ(runner.counters().at("skipped_unplaced_images"), 1);
@@ -169,7 +155,7 @@ TEST_F(UnplacedFramesTest, ChainRunsOnThePlacedFramesAndTheMetricSaysSo) {
     NodeRunner m("type: evaluation/LabelMetrics\nparams: {unplaced: " +
                  unplaced + ", report_path: \"" + report.string() + "\"}");
     Feed(m);
-    m.SetSide("TRUTH", Packet::Make(Truth()));
+    m.SetSide("TRUTH", Packet::Make(BoxesTruth()));
     m.SetSide("PREDICTED", prop.Outputs("PROPAGATED").at(0));
     const Status s = m.Run();
     EXPECT_TRUE(s.ok()) << s;
