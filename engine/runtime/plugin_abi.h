@@ -29,8 +29,8 @@
 
 // Bump when RirPluginHeader, Node, NodeContext, Packet, Params or the
 // registries change in a way that breaks binary compatibility.
-#define RIR_PLUGIN_ABI_VERSION 3u  // 3: NodeContext::run_failed,
-                                   // ParamDef::path_role
+// 3: NodeContext::run_failed, ParamDef::path_role.
+#define RIR_PLUGIN_ABI_VERSION 3u
 
 #ifndef RIR_ENGINE_VERSION
 #define RIR_ENGINE_VERSION "0.0.0"

@@ -126,11 +126,11 @@ class AssociateInstances : public Node {
              "min_pixels as is")
         .Range(0, 1000000000)
         .Units("px");
-    c.params.Path("path", "", "folder for local_to_global.yaml")
-        .OutputFolder();
-    c.params.Path("truth_report", "",
-                  "with ground truth: YAML of the polygons not associated "
-                  "and why (association_truth.h)")
+    c.params.Path("path", "", "folder for local_to_global.yaml").OutputFolder();
+    c.params
+        .Path("truth_report", "",
+              "with ground truth: YAML of the polygons not associated "
+              "and why (association_truth.h)")
         .OutputFile();
     return c;
   }

@@ -99,9 +99,10 @@ class PropagateLabels : public Node {
     c.params.Enum("transfer", "lookup", {"lookup", "splat"},
                   "lookup: target points looked up in the source; splat: "
                   "forward warp of the source (ablation)");
-    c.params.Path("output_dir", "",
-                  "write labels/<camera>/NNNNNN.png + instances.yaml here "
-                  "as the maps are made, instead of keeping them")
+    c.params
+        .Path("output_dir", "",
+              "write labels/<camera>/NNNNNN.png + instances.yaml here "
+              "as the maps are made, instead of keeping them")
         .OutputFolder();
     return c;
   }

@@ -150,8 +150,8 @@ TEST_F(SourcesTest, FailedWriteRigSequenceRunLeavesNoSequence) {
   RigFrame bad = *frames[3].Get<RigFrame>().value();
   bad.images[0].color = bad.images[0].color(cv::Rect(0, 0, 320, 240)).clone();
   bad.images[0].depth = bad.images[0].depth(cv::Rect(0, 0, 320, 240)).clone();
-  frames[3] = Packet::Make<RigFrame>(bad, frames[3].tick(),
-                                     frames[3].timestamp_s());
+  frames[3] =
+      Packet::Make<RigFrame>(bad, frames[3].tick(), frames[3].timestamp_s());
   TempDir dir;
   NodeRunner seq("type: sources/WriteRigSequence\nparams: {path: " +
                  (dir / "seq") + "}\n");

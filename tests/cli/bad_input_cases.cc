@@ -14,9 +14,7 @@ E Write(const std::string& path, const std::string& text) {
   return {E::kWrite, path, text};
 }
 E Remove(const std::string& path) { return {E::kRemove, path, ""}; }
-E TruncateHalf(const std::string& path) {
-  return {E::kTruncateHalf, path, ""};
-}
+E TruncateHalf(const std::string& path) { return {E::kTruncateHalf, path, ""}; }
 E Symlink(const std::string& path, const std::string& target) {
   return {E::kSymlink, path, target};
 }
@@ -53,14 +51,12 @@ void AddGraphCases(std::vector<BadInputCase>* out) {
     c.message = std::move(message);
     out->push_back(c);
   };
-  graph("YAML syntax error", "graph: g\nnodes: [\n  {name: a\n",
-        {"@/g.yaml:"});
+  graph("YAML syntax error", "graph: g\nnodes: [\n  {name: a\n", {"@/g.yaml:"});
   graph("empty file", "", {"@/g.yaml"});
   graph("top level is a list", "- a\n- b\n", {"@/g.yaml"});
-  graph("unknown top-level key",
-        CoreGraph(kTicks) + "colour: blue\n", {"@/g.yaml:", "colour"});
-  graph("unknown node type",
-        CoreGraph("  - name: t\n    type: core/Strid\n"),
+  graph("unknown top-level key", CoreGraph(kTicks) + "colour: blue\n",
+        {"@/g.yaml:", "colour"});
+  graph("unknown node type", CoreGraph("  - name: t\n    type: core/Strid\n"),
         {"@/g.yaml:5:", "core/Stride"});
   graph("unknown parameter",
         CoreGraph(kTicks + "  - name: s\n    type: core/Stride\n"
@@ -85,8 +81,8 @@ void AddGraphCases(std::vector<BadInputCase>* out) {
         CoreGraph("  - name: s\n    type: core/Stride\n"
                   "    inputs: {IN: nowhere}\n"),
         {"@/g.yaml:", "nowhere"});
-  graph("two nodes of the same name",
-        CoreGraph(kTicks + kTicks), {"@/g.yaml:", "clock"});
+  graph("two nodes of the same name", CoreGraph(kTicks + kTicks),
+        {"@/g.yaml:", "clock"});
   graph("a cycle",
         CoreGraph("  - name: a\n    type: core/Stride\n"
                   "    inputs: {IN: y}\n    outputs: {OUT: x}\n"
@@ -162,8 +158,8 @@ void AddDatasetCases(std::vector<BadInputCase>* out) {
   seq("frames.txt: time going back",
       {Write("seq/frames.txt", "0 0.2\n1 0.1\n2 0.3\n")},
       {"@/seq/frames.txt:2"});
-  seq("frames.txt: missing", {Remove("seq/frames.txt")},
-      {"@/seq/frames.txt"}, 2);
+  seq("frames.txt: missing", {Remove("seq/frames.txt")}, {"@/seq/frames.txt"},
+      2);
   seq("frames.txt: a frame without images",
       {Write("seq/frames.txt", "0 0.0\n1 0.1\n2 0.2\n3 0.3\n")},
       {"@/seq/cam0/color/000003.png"});
@@ -175,7 +171,8 @@ void AddDatasetCases(std::vector<BadInputCase>* out) {
       {"@/seq/groundtruth.txt:1"});
   seq("rig.yaml: YAML syntax error", {Write("seq/rig.yaml", "cameras: [\n")},
       {"@/seq/rig.yaml"});
-  seq("rig.yaml: no cameras", {Write("seq/rig.yaml", "depth_png_scale: 1000\n")},
+  seq("rig.yaml: no cameras",
+      {Write("seq/rig.yaml", "depth_png_scale: 1000\n")},
       {"@/seq/rig.yaml", "cameras"});
   seq("rig.yaml: negative focal length",
       {Write("seq/rig.yaml", RigWith("fx: 14", "fx: -14"))},
@@ -221,8 +218,8 @@ void AddDatasetCases(std::vector<BadInputCase>* out) {
        {Symlink("seq/cam0/color/000001.png", "@/seq/cam0/color/000001.png")},
        {"@/seq/cam0/color/000001.png"});
 
-  seq("a sequence whose writer never finished",
-      {Write("seq/.unfinished", "")}, {"@/seq: an unfinished rig sequence"});
+  seq("a sequence whose writer never finished", {Write("seq/.unfinished", "")},
+      {"@/seq: an unfinished rig sequence"});
 
   BadInputCase missing;
   missing.area = "dataset";
@@ -270,8 +267,8 @@ void AddPlaceCases(std::vector<BadInputCase>* out) {
     c.area = "place";
     c.name = name;
     c.edits = {Write("p.yaml", text)};
-    c.args = {"sim", "@/p.yaml", "--phase", "train", "--resolution", "32x24",
-              "--out", "@/out"};
+    c.args = {"sim",          "@/p.yaml", "--phase", "train",
+              "--resolution", "32x24",    "--out",   "@/out"};
     c.exit_code = 2;
     c.message = std::move(message);
     c.must_not_exist = {"@/out/frames.txt"};
@@ -285,16 +282,18 @@ void AddPlaceCases(std::vector<BadInputCase>* out) {
         room + "objects:\n  - {id: a, model: box, pose: {xy_m: [9, 9]}}\n",
         {"@/p.yaml:", "a"});
   place("two objects in one spot",
-        room + "objects:\n  - {id: a, model: box, pose: {xy_m: [1, 1]}}\n"
-               "  - {id: b, model: box, pose: {xy_m: [1, 1]}}\n",
+        room +
+            "objects:\n  - {id: a, model: box, pose: {xy_m: [1, 1]}}\n"
+            "  - {id: b, model: box, pose: {xy_m: [1, 1]}}\n",
         {"@/p.yaml:"});
   place("self-intersecting room",
         "place: p\nrooms:\n  - name: r\n"
         "    polygon_m: [[0, 0], [3, 3], [3, 0], [0, 3]]\n",
         {"@/p.yaml:", "polygon"});
   place("a test change of an unknown id",
-        room + "objects:\n  - {id: a, model: box, pose: {xy_m: [1, 1]}}\n"
-               "test_changes:\n  removed: [zebra]\n",
+        room +
+            "objects:\n  - {id: a, model: box, pose: {xy_m: [1, 1]}}\n"
+            "test_changes:\n  removed: [zebra]\n",
         {"@/p.yaml:", "zebra"});
   place("YAML syntax error", "place: p\nrooms: [\n", {"@/p.yaml"});
 
@@ -340,14 +339,16 @@ void AddAnnotateCases(std::vector<BadInputCase>* out) {
         "\"tasks\": []}",
         {"@/b/tasks.json", "version"});
   serve("a task id with '..'",
-        head + "{\"id\": \"../x\", \"camera\": \"cam0\", \"tick\": 0, "
-               "\"width\": 4, \"height\": 3, \"image\": \"tasks/x.png\", "
-               "\"annotation\": \"tasks/x.json\"}]}",
+        head +
+            "{\"id\": \"../x\", \"camera\": \"cam0\", \"tick\": 0, "
+            "\"width\": 4, \"height\": 3, \"image\": \"tasks/x.png\", "
+            "\"annotation\": \"tasks/x.json\"}]}",
         {"@/b/tasks.json", "id"});
   serve("an image path leading out",
-        head + "{\"id\": \"cam0_000000\", \"camera\": \"cam0\", \"tick\": 0, "
-               "\"width\": 4, \"height\": 3, \"image\": \"../../etc/passwd\", "
-               "\"annotation\": \"tasks/x.json\"}]}",
+        head +
+            "{\"id\": \"cam0_000000\", \"camera\": \"cam0\", \"tick\": 0, "
+            "\"width\": 4, \"height\": 3, \"image\": \"../../etc/passwd\", "
+            "\"annotation\": \"tasks/x.json\"}]}",
         {"@/b/tasks.json", "image"});
 
   BadInputCase none;
@@ -373,8 +374,8 @@ void AddAnnotateCases(std::vector<BadInputCase>* out) {
   frames.area = "annotate";
   frames.name = "export --frames of a bad view";
   frames.needs_sequence = true;
-  frames.args = {"annotate", "export", "@/seq", "--frames", "cam0:x",
-                 "--out", "@/bundle"};
+  frames.args = {"annotate", "export", "@/seq",   "--frames",
+                 "cam0:x",   "--out",  "@/bundle"};
   frames.message = {"cam0:x"};
   frames.must_not_exist = {"@/bundle"};
   out->push_back(frames);

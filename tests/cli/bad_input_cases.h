@@ -21,9 +21,9 @@ struct BadInputCase {
   std::string name;
   bool needs_sequence = false;
   std::vector<FileEdit> edits;
-  std::vector<std::string> args;     // the rir command line
-  int exit_code = 2;                 // 1 run failed, 2 usage/validation
-  std::vector<std::string> message;  // each must appear in stderr+stdout
+  std::vector<std::string> args;            // the rir command line
+  int exit_code = 2;                        // 1 run failed, 2 usage/validation
+  std::vector<std::string> message;         // each must appear in stderr+stdout
   std::vector<std::string> must_not_exist;  // paths the command must not leave
 };
 

@@ -129,8 +129,7 @@ TEST_F(BadInputs, EveryCaseFailsCleanlyNamingTheFileAndLosesNothing) {
         << ")\n"
         << err;
     EXPECT_FALSE(Contains(err, "internal error")) << r.command << "\n" << err;
-    EXPECT_FALSE(Contains(err, "terminate called")) << r.command << "\n"
-                                                    << err;
+    EXPECT_FALSE(Contains(err, "terminate called")) << r.command << "\n" << err;
     for (const std::string& want : c.message) {
       EXPECT_TRUE(Contains(err, Substitute(want, dir)))
           << r.command << "\nmissing: " << Substitute(want, dir) << "\n"

@@ -111,9 +111,9 @@ TEST_F(CliTest, RunRefusesAnUnwritableOutputBeforeComputing) {
   const auto start = std::chrono::steady_clock::now();
   const RunResult r = RunRir({"run", kDemo, "--set", "output=" + out, "--set",
                               "ticks=3000000", "--threads", "1"});
-  const double elapsed_s = std::chrono::duration<double>(
-                               std::chrono::steady_clock::now() - start)
-                               .count();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_LT(elapsed_s, 1.0);
   EXPECT_TRUE(Contains(r.err, "an output cannot be written; nothing was run"))
@@ -122,16 +122,16 @@ TEST_F(CliTest, RunRefusesAnUnwritableOutputBeforeComputing) {
                                   "/kept_ticks.txt: cannot write this file: " +
                                   dir_ + "/file is a file, not a folder"))
       << r.err;
-  EXPECT_TRUE(Contains(r.err, "node 'write_count' param path: " + out +
-                                  "/kept_count.txt"))
+  EXPECT_TRUE(Contains(
+      r.err, "node 'write_count' param path: " + out + "/kept_count.txt"))
       << r.err;
   EXPECT_TRUE(Contains(r.err, "graph arg output: " + out)) << r.err;
   // No timing table, no report: nothing ran.
   EXPECT_EQ(r.out, "");
 
-  const RunResult proc = RunRir({"run", kDemo, "--set",
-                                 "output=/proc/rir_forbidden", "--set",
-                                 "ticks=3000000", "--threads", "1"});
+  const RunResult proc =
+      RunRir({"run", kDemo, "--set", "output=/proc/rir_forbidden", "--set",
+              "ticks=3000000", "--threads", "1"});
   EXPECT_EQ(proc.exit_code, 2) << proc.out;
   EXPECT_TRUE(Contains(proc.err,
                        "node 'write_kept' param path: "
