@@ -1,5 +1,6 @@
 #include "engine/vision/image_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -100,19 +101,26 @@ StatusOr<std::string> ReadImageBytes(const std::string& path) {
   std::string bytes((std::istreambuf_iterator<char>(in)),
                     std::istreambuf_iterator<char>());
   if (bytes.empty()) return DataLossError(path + ": image file is empty");
-  // libpng decodes a truncated file into a partly grey image with only a
-  // warning; the end chunk is the reliable sign of a complete PNG.
   static const char kPngMagic[] = "\x89PNG\r\n\x1a\n";
-  static const char kIend[] = "IEND\xae\x42\x60\x82";
   if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngMagic, 8) == 0) {
-    if (bytes.size() < 8 + 12 ||
-        std::memcmp(bytes.data() + bytes.size() - 8, kIend, 8) != 0) {
-      return DataLossError(path + ": truncated PNG (" +
-                           std::to_string(bytes.size()) +
-                           " bytes, no IEND end chunk)");
-    }
+    const size_t tail = std::min<size_t>(bytes.size(), 8);
+    const std::string problem =
+        PngEndProblem(bytes.data() + bytes.size() - tail, tail, bytes.size());
+    if (!problem.empty()) return DataLossError(path + ": " + problem);
   }
   return bytes;
+}
+
+std::string PngEndProblem(const char* tail, size_t tail_size,
+                          uint64_t file_size) {
+  static const char kIend[] = "IEND\xae\x42\x60\x82";
+  // The smallest complete PNG: signature (8) + IEND chunk (12).
+  if (file_size >= 8 + 12 && tail_size >= 8 &&
+      std::memcmp(tail + tail_size - 8, kIend, 8) == 0) {
+    return "";
+  }
+  return "truncated PNG (" + std::to_string(file_size) +
+         " bytes, no IEND end chunk)";
 }
 
 StatusOr<cv::Mat> ReadColorImage(const std::string& path, ImageSize expected) {

@@ -9,6 +9,8 @@
 // image with an OK status. Every writer writes atomically (encode in memory,
 // write a temp file, rename), so an interrupted run leaves no half image.
 
+#include <cstddef>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -25,6 +27,13 @@ struct ImageSize {
 // Reads the raw bytes of `path`: kNotFound if it does not exist, kDataLoss
 // if a PNG lacks its end chunk (truncated download or interrupted write).
 StatusOr<std::string> ReadImageBytes(const std::string& path);
+
+// "" when the last bytes `tail` (8 or more, fewer only for a shorter file)
+// of a PNG file of `file_size` bytes are its IEND end chunk, else
+// "truncated PNG (N bytes, no IEND end chunk)". libpng decodes a cut file
+// into a partly grey image with only a warning, so this is the check.
+std::string PngEndProblem(const char* tail, size_t tail_size,
+                          uint64_t file_size);
 
 // Colour PNG/JPG/PPM -> CV_8UC3 BGR. Grey images are expanded to three
 // channels, alpha is dropped; 16-bit colour is refused (kInvalidArgument).

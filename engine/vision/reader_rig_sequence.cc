@@ -21,10 +21,10 @@ namespace rir {
 namespace {
 namespace fs = std::filesystem;
 
-// "" when `file` ends with PNG's end chunk, else what is wrong. Reads 8
-// bytes: a file cut short (a writer that died, a partial copy) loses it.
-std::string PngEndProblem(const std::string& file) {
-  static const char kIend[] = "IEND\xae\x42\x60\x82";
+// "" when `file` is a complete PNG (PngEndProblem), else what is wrong.
+// Reads 8 bytes: a file cut short (a writer that died, a partial copy)
+// loses its end chunk.
+std::string FileEndProblem(const std::string& file) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return std::error_code(errno, std::generic_category()).message();
   struct stat st {};
@@ -32,10 +32,11 @@ std::string PngEndProblem(const std::string& file) {
   std::string problem;
   if (::fstat(fd, &st) != 0 || st.st_size == 0) {
     problem = "empty file";
-  } else if (st.st_size < 8 + 12 || ::pread(fd, tail, 8, st.st_size - 8) != 8 ||
-             std::memcmp(tail, kIend, 8) != 0) {
-    problem = "truncated PNG (" + std::to_string(st.st_size) +
-              " bytes, no IEND end chunk)";
+  } else {
+    const ssize_t got =
+        st.st_size < 8 ? 0 : ::pread(fd, tail, 8, st.st_size - 8);
+    problem = PngEndProblem(tail, got == 8 ? 8 : 0,
+                            static_cast<uint64_t>(st.st_size));
   }
   ::close(fd);
   return problem;
@@ -162,7 +163,7 @@ class RigSequenceReader : public DatasetReader {
           } else if (!fs::is_regular_file(st)) {
             problem = "not a regular file";
           } else {
-            problem = PngEndProblem(file);
+            problem = FileEndProblem(file);
           }
           if (!problem.empty()) {
             return DataLossError(file + ": " + problem + " (frames.txt line " +
