@@ -1,5 +1,5 @@
 #pragma once
-// Annotation task bundles (issue 6, item 2): the self-contained folder that
+// Annotation task bundles: the self-contained folder that
 // `rir annotate export` writes and `rir annotate serve` serves. It can be
 // zipped and uploaded to a crowd-sourcing platform as is, and LabelMe
 // (the desktop tool) opens its tasks/ folder directly.

@@ -2,7 +2,7 @@
 //                          [--categories FILE|a,b,c] [--overwrite]
 // rir annotate serve BUNDLE_OR_PLACE [--port N] [--host H] [--max-body-mb M]
 //                                   [--allow-host NAME]...
-// The human annotation tool of issue 6 (docs/annotator.md).
+// The human annotation tool (docs/annotator.md).
 
 #include <pthread.h>
 #include <signal.h>

@@ -19,8 +19,8 @@ struct ApcObject {
 // and each object's network mask (masks/) overlaps its decoded region most
 // (apc_labels_test checks both).
 //
-// The full 39-object list is NOT verified. Session 1 wrote one from memory;
-// a nearly alphabetical list in andyzeng/apc-vision-toolbox
+// The full 39-object list is NOT verified. The list here is written from
+// memory; a nearly alphabetical list in andyzeng/apc-vision-toolbox
 // (ros-packages/catkin_ws/src/marvin_convnet/src/detect.cu, the FCN's class
 // order) agrees with it on these four indices but orders command_hooks and
 // cool_shot_glue_sticks the other way round, and nothing here says the segm

@@ -1,4 +1,4 @@
-// Benchmarks of the shared geometry, per 640x480 image (issue 3 goals:
+// Benchmarks of the shared geometry, per 640x480 image (goals:
 // warp <= 3 ms, RANSAC on 1000 matches with 50 % outliers <= 2 ms).
 // Real 7-Scenes frames are read from $RIR_DATA_DIR (default: the shared
 // data folder beside the source tree); benchmarks that need them report an
@@ -87,7 +87,7 @@ const Frame& CachedFrame(int index) {
 
 // Frame 8 -> 20 of 7-Scenes with ground-truth poses: a real warp, timed
 // for the current WarpView (with a caller-held workspace, as the nodes use
-// it, and with the thread_local one) and for the session-2 implementation
+// it, and with the thread_local one) and for the baseline implementation
 // (WarpReference, warp_baseline_bench.h) in the same run. Before timing,
 // the current output is compared bit for bit with the baseline's, and the
 // benchmark fails if they differ.
@@ -185,8 +185,8 @@ BENCHMARK(BM_WarpDepthOnly)
 
 // Reading one 7-Scenes frame through the dataset reader (colour PNG +
 // 16-bit depth PNG -> BGR8 + float metres, pose), cycling over the clip, so
-// that all five figures of issue 3 come from one binary (io_bench has the
-// other formats).
+// that all five figures of engine/vision/README.md come from one binary
+// (io_bench has the other formats).
 void BM_ReadColorDepth(benchmark::State& state) {
   auto reader = OpenDataset(DataDir() + "/7scenes-redkitchen-a", {});
   if (!reader.ok()) {

@@ -116,8 +116,8 @@ TEST(PlumbLine, BadInputIsAnErrorNamingIt) {
 }
 
 // The raw colour images of the two Kinect-class samples: straight edges are
-// straightest with little or no radial correction; k1 = -0.2 (the colour
-// model of session 4) bends them.
+// straightest with little or no radial correction; k1 = -0.2 (a colour-only
+// lens model) bends them.
 TEST(PlumbLine, RealKinectColourLensesAreNearlyPinhole) {
   const std::string data = testing::DataDir();
   struct Sample {

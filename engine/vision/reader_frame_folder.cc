@@ -25,7 +25,7 @@
 // both lenses. Why those (plugins/sfm/MEASUREMENTS.md, `rir_sfm_sweep --lens`):
 // the edge chamfer (edge_registration.h) sees only the difference of the two
 // lenses and is smallest with equal k1 (periphery 1.63 px at -0.1 / -0.1,
-// 4.03 px with the colour lens alone at -0.2, session 4's default); the
+// 4.03 px with the colour lens alone at -0.2); the
 // plumb line of straight edges (plumb_line.h) sees the colour lens alone
 // and wants k1 of -0.05 to +0.1 on both Kinect-class samples (-0.2 bends
 // them clearly, -0.1 slightly); the 7-Scenes ATE goal (0.4 cm) needs

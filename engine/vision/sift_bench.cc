@@ -1,6 +1,6 @@
 // Benchmarks of lifted SIFT and descriptor matching per 640x480 image
-// (issue 5 speed goal), each against a baseline measured in the same run:
-// the session-3 code (CV_32F descriptors; matching by two
+// (the SfM's speed goal), each against a baseline measured in the same run:
+// the simpler code (CV_32F descriptors; matching by two
 // cv::BFMatcher::knnMatch passes, forward k = 2 and reverse k = 1), kept
 // below verbatim in behaviour. The matching benchmarks first check that the
 // new code gives exactly the baseline's matches and skip with an error when
@@ -64,7 +64,7 @@ const Frame& CachedFrame(int index) {
   return f;
 }
 
-// Baseline: the session-3 SIFT call (float descriptors), without the
+// Baseline: the plain SIFT call (float descriptors), without the
 // lifting that both variants share.
 void BaselineSift(const cv::Mat& color, const cv::Mat& depth_m) {
   cv::Mat gray;
@@ -129,7 +129,7 @@ BENCHMARK(BM_SiftTwoWorkers)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
-// Baseline matching (session 3): two BFMatcher passes.
+// Baseline matching: two BFMatcher passes.
 std::vector<cv::DMatch> BaselineMatch(const cv::Mat& query,
                                       const cv::Mat& train) {
   cv::BFMatcher matcher(cv::NORM_L2, false);

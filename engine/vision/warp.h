@@ -45,7 +45,7 @@
 // workspace per calling thread, so WarpView is safe to call from several
 // threads at once. Output is bitwise identical to a plain scalar
 // implementation (warp_equivalence_test.cc, 300 real-frame warps) and to
-// the session-2 warp (checked before timing in geometry_bench); CPU time
+// the baseline warp (checked before timing in geometry_bench); CPU time
 // about 0.75x of that warp with colour and labels, 0.65x depth only
 // (engine/vision/README.md).
 

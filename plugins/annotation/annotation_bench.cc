@@ -3,7 +3,7 @@
 //    one target image, the step propagation repeats per target and per
 //    annotated view and association per pair of annotated views:
 //    `lookup` (LookUpLabels, the default) against `splat` (SplatLabels,
-//    session 3's forward warp: the baseline, run in the same process on the
+//    the forward warp: the baseline, run in the same process on the
 //    same pair). Scenes (label_transfer_scenes.h): a ray-cast room at
 //    320x240 and 640x480 (always), the real APC views 0 -> 1 (640x480,
 //    RIR_DATA_DIR), and simulator renders named by RIR_ANNOT_BENCH_SEQS

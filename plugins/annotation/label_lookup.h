@@ -69,7 +69,7 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupView& target,
                                const LookupOptions& options, cv::Mat* out);
 
-// Session 3's transfer, kept for the ablation (`transfer: splat`) and as the
+// The forward splat, kept for the ablation (`transfer: splat`) and as the
 // benchmark's baseline: the source's depth, colour and labels forward-warped
 // into the target (WarpView, default WarpOptions), then, per target pixel
 // with valid depth d, the warped label where the warped depth dw is valid

@@ -105,7 +105,7 @@ struct RigCheckOptions {
   // (with fewer, nothing contradicts the pair). The free-space bound is
   // looser than the two-image check's: the other cameras are placed with
   // the nominal rig, whose 1-4 deg mounting errors put up to 19 % of a true
-  // pair's cells in front of the observed surface (demo with 97b0486; its
+  // pair's cells in front of the observed surface (on the demo; its
   // one-period slides: 33-41 %, agreement 19-34 % against >= 62 % true).
   double min_agree_fraction = 0.5;
   double max_violation_fraction = 0.25;

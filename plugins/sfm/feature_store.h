@@ -1,6 +1,6 @@
 #pragma once
 // Lifted keypoints of many images spilled to one temporary file, with a
-// bounded in-memory cache (issue 5 memory goal: the tea area's 85,628
+// bounded in-memory cache (the memory goal: the tea area's 85,628
 // images, each with hundreds of lifted keypoints at 183 bytes apiece, within
 // an 8 GB budget that bundle adjustment also needs). Writers append an image's
 // LiftedFeatures and get an id back; readers ask for an id and get a shared,

@@ -1,7 +1,7 @@
-// Loop candidate scoring at tea-area scale (issue 5): the blocked dense
+// Loop candidate scoring at tea-area scale: the blocked dense
 // products (FindLoopCandidates) against the scorer they replaced, sparse
-// std::map tf-idf vectors walked pair by pair (the session-4 LoopPairs
-// loop, reproduced here as the baseline), on the same synthetic vectors:
+// std::map tf-idf vectors walked pair by pair (a LoopPairs loop,
+// reproduced here as the baseline), on the same synthetic vectors:
 // 500 words, ~60 % of them present per image as in the kitchen's real
 // vectors. Arg: number of images (4 cameras per frame).
 //
@@ -60,7 +60,7 @@ void BM_LoopSearchBlocked(benchmark::State& state) {
   state.counters["pairs"] = 0.5 * bow.images * (bow.images - 1.0);
 }
 
-// The session-4 scorer: sparse maps, every pair by BowScore.
+// The baseline scorer: sparse maps, every pair by BowScore.
 void BM_LoopSearchSparseMaps(benchmark::State& state) {
   const BowMatrix bow = SyntheticVectors(static_cast<int>(state.range(0)));
   const LoopSearchOptions o = Options();

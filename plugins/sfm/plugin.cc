@@ -1,4 +1,4 @@
-// librir_sfm.so: panoramic RGB-D structure from motion (issue 5).
+// librir_sfm.so: panoramic RGB-D structure from motion (paper §4.3).
 #include "engine/runtime/plugin_abi.h"
 #include "engine/vision/vision_types_io.h"
 #include "plugins/sfm/keypoints.h"

@@ -1,4 +1,4 @@
-// The planar pose graph (OptimizePoseGraph) at tea-area scale (issue 5): a
+// The planar pose graph (OptimizePoseGraph) at tea-area scale: a
 // synthetic robot tour with known truth, so the figure a run reports is the
 // solver's own cost, not a replay that needs a 2-hour run first. The tour
 // sweeps a 24 x 16 m floor in lanes 1 m apart, twice (the second sweep

@@ -238,7 +238,7 @@ void DescribePart(Components* c, int root,
 // it to within tolerance_m / tolerance_deg (every loop counts, whatever its
 // gap; no allowance for drift, which would let a 1.6 m shift agree).
 // Inliers, not loops: a twin gives many weak loops per wrong shift, true
-// revisits fewer, stronger ones (session 9, MEASUREMENTS.md). X is decided
+// revisits fewer, stronger ones (README.md, "Components"). X is decided
 // when its best move has bridge_margin times the support of the best move
 // that disagrees with it; of the decided parts the best supported is moved
 // first, its agreeing loops admitted, and the rest grouped again (A grew).

@@ -6,9 +6,9 @@
 // from a report.json.
 //
 // The loop gate. A robust loss alone does not reject a coherent twin: on
-// the 5,000-frame tea slice (session 6) repeated furniture gave hundreds
-// of loops that all put frames 3.2 m off in the same way, and as a group
-// they outvoted the true loops. What the twin cannot fake is the odometry
+// the 5,000-frame tea slice repeated furniture gives hundreds of loops
+// that all put frames 3.2 m off in the same way, and as a group they
+// outvote the true loops. What the twin cannot fake is the odometry
 // between its frames: the chain drifts slowly, so a loop between frames a
 // few hundred frames apart must agree with it to a few tens of
 // centimetres. The gate therefore admits loops in order of frame gap:

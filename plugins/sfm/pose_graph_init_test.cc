@@ -4,7 +4,7 @@
 // sees its first-lap twin (true loops), and on the first lap a stretch of
 // repeated furniture gives a coherent false twin: many loops that all
 // claim the frames 40 steps on stand beside the ones they see, in the same
-// way — what sank the 5,000-frame tea slice in session 6.
+// way, as on the 5,000-frame tea slice without the gate.
 #include "plugins/sfm/pose_graph_init.h"
 
 #include <gtest/gtest.h>

@@ -157,8 +157,8 @@ int main(int argc, char** argv) {
       r.loop = p.at("loop");
       r.inliers = p.at("inliers");
       // Accepted when the stage started: kept, or dropped by the stage or
-      // by a later rejection round. Reports before `rejected_by` existed
-      // (session 8) are read by the failure messages of those stages.
+      // by a later rejection round. Reports without `rejected_by` are read
+      // by the failure messages of those stages.
       bool dropped_later = false;
       if (p.contains("rejected_by")) {
         const std::string by = p.at("rejected_by");

@@ -91,7 +91,7 @@ TEST_F(SfmSimGraphTest, EvalFromTheTruthFolderGivesAnAccurateTrajectory) {
   const auto j = nlohmann::json::parse(eval.out, nullptr, false);
   ASSERT_TRUE(j.is_object()) << eval.out;
   EXPECT_EQ(j.value("frames", -1), kFrames);
-  // Measured with the SfM of 0dd67c8 (deterministic): 43 of 48 frames
+  // Measured (deterministic): 43 of 48 frames
   // placed, base ATE 0.37 cm, camera-0 ATE 0.35 cm, 0 false pairs kept of
   // 139 aligned, mean rotation error of cam1..3 relative to cam0 1.04 deg
   // calibrated against 2.98 deg nominal.

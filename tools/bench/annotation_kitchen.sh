@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmark of the annotation stage (issue 6): a simulated place's training
+# Benchmark of the annotation stage: a simulated place's training
 # sequence through graphs/train_gt_poses.yaml (ground-truth poses) or
 # graphs/train.yaml (SfM poses). Prints the number of selected views and
 # their coverage, association merges and fragmentation, propagation recall

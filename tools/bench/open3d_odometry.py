@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Open3D baselines for the hand-held SfM comparison (issue 5, speed goals).
+"""Open3D baselines for the hand-held SfM comparison.
 
 Runs two Open3D 0.16 pipelines on a 7-Scenes / 3DMatch / SUN3D frame folder
 (frame-NNNNNN.color.png, .depth.png in mm, camera-intrinsics.txt) and writes

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Side-by-side benchmark (issue 5, "Speed goals"): Open3D's frame-to-frame
+# Side-by-side benchmark: Open3D's frame-to-frame
 # RGB-D odometry and its pose-graph pipeline against our hand-held SfM graph
 # (graphs/sfm_handheld.yaml) on the same 7-Scenes frames, in one run, plus
 # our graph on the SUN3D fragment. Every trajectory is scored by

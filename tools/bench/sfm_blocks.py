@@ -19,9 +19,8 @@ against the truth (through the nominal rig.yaml; shifts rounded to 0.8 m)
 and by the other end's frame range, with their inliers: a twin shows as many
 weak loops with one shift, true revisits as loops with error ~0.
 
-Plain Python 3 and PyYAML (Debian python3-yaml). Used in session 9 to
-diagnose the misplaced block of the whole tea area (plugins/sfm/
-MEASUREMENTS.md, Memory).
+Plain Python 3 and PyYAML (Debian python3-yaml). plugins/sfm/README.md
+("Replay tool") says where it fits.
 """
 import json
 import math

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed benchmark of the panoramic SfM (issue 5): the simulated kitchen's
+# Speed benchmark of the panoramic SfM: the simulated kitchen's
 # training sequence (432 rig frames x 4 cameras at 640x480, noise on)
 # through graphs/train_sfm.yaml, end to end (read, SIFT, pairs, loops, BA,
 # write). Prints wall time, images/s, peak RSS (GNU time -v) and the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end speed of the panoramic SfM (issue 5 goal: the kitchen's 1,680
+# End-to-end speed of the panoramic SfM (goal: the kitchen's 1,680
 # images at 640x480 in <= 180 s, >= 10 images/s) with a baseline measured in
 # the same run: each repetition runs tools/bench/sfm_kitchen.sh once with the
 # baseline build and once with the build under test, alternating, and

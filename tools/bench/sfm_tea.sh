@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Panoramic SfM on the tea area rendered on the fly (issue 5 goal: the whole
+# Panoramic SfM on the tea area rendered on the fly (goal: the whole
 # tea area, 21,407 rig frames = 85,628 images at 640x480, must complete with
 # peak RSS <= 8 GB; the time is reported). Runs graphs/train_sfm_sim.yaml
 # (sim/RenderPlace -> sfm/Keypoints -> sfm/PanoramicSfm; no images on disk:
