@@ -121,6 +121,8 @@ if(NOT RIR_ENGINE_ONLY)
       add_subdirectory(${dir})
     endif()
   endforeach()
+  # Research executables that link a plugin's algorithms (after the plugins).
+  add_subdirectory(tools/sfm)
 endif()
 
 # Integration tests last, so they can refer to every target above.

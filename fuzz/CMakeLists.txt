@@ -5,10 +5,10 @@
 # The parsers, compiled from their sources: only what the harnesses reach,
 # so that the instrumented build stays small.
 add_library(rir_fuzz_parsers STATIC
-  ${CMAKE_SOURCE_DIR}/engine/vision/instance_io.cc
-  ${CMAKE_SOURCE_DIR}/engine/vision/labelme.cc
-  ${CMAKE_SOURCE_DIR}/engine/vision/rig_io.cc
-  ${CMAKE_SOURCE_DIR}/engine/vision/trajectory_io.cc
+  ${CMAKE_SOURCE_DIR}/engine/vision/io/instance_io.cc
+  ${CMAKE_SOURCE_DIR}/engine/vision/io/labelme.cc
+  ${CMAKE_SOURCE_DIR}/engine/vision/io/rig_io.cc
+  ${CMAKE_SOURCE_DIR}/engine/vision/io/trajectory_io.cc
   ${CMAKE_SOURCE_DIR}/engine/vision/types.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/catalogue.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place.cc

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

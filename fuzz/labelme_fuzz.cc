@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/vision/labelme.h"
+#include "engine/vision/io/labelme.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

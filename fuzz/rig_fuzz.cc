@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/vision/instance_io.h"
-#include "engine/vision/rig_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/rig_io.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -14,9 +14,9 @@
 #include <sstream>
 
 #include "engine/runtime/report.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/image_io.h"
-#include "engine/vision/instance_io.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
 
 namespace rir::annotate {
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "engine/runtime/report.h"
-#include "engine/vision/labelme.h"
+#include "engine/vision/io/labelme.h"
 #include "tools/annotator_assets.h"
 
 // Last: <httplib.h> brings in <resolv.h>, whose `_res` macro breaks Eigen

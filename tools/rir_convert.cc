@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <iostream>
 
-#include "engine/vision/dataset.h"
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 #include "tools/cli_util.h"
 #include "tools/commands.h"
 

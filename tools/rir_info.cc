@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 #include "tools/cli_util.h"
 #include "tools/commands.h"
 

@@ -15,7 +15,7 @@ PACKAGES=(
   # The BLAS under CHOLMOD (Ceres' sparse Cholesky: pose graph, bundle
   # adjustment). Without it apt resolves libblas.so.3 to ATLAS' generic
   # build; Debian's alternatives prefer OpenBLAS once it is installed
-  # (plugins/sfm/pose_graph_bench.cc measures the difference).
+  # (plugins/sfm/pose_graph/pose_graph_bench.cc measures the difference).
   libopenblas0-pthread
   chromium nodejs  # annotator browser test (tests/annotator); npm comes with nodejs or Debian's npm
 )

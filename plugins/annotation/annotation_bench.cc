@@ -29,10 +29,10 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/annotation_types.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/labelme.h"
-#include "plugins/annotation/label_lookup.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/labelme.h"
+#include "engine/vision/labels/label_lookup.h"
 #include "plugins/annotation/label_transfer_scenes.h"
 
 namespace rir {

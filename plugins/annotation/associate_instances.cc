@@ -53,13 +53,13 @@
 #include <set>
 
 #include "engine/runtime/report.h"
-#include "engine/vision/instance_io.h"
-#include "engine/vision/labelme.h"
-#include "engine/vision/warp.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/labelme.h"
+#include "engine/vision/geometry/warp.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/association_truth.h"
 #include "plugins/annotation/frame_views.h"
-#include "plugins/annotation/label_lookup.h"
+#include "engine/vision/labels/label_lookup.h"
 
 namespace rir::annotation {
 namespace {

@@ -9,11 +9,11 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/image_io.h"
-#include "engine/vision/label_metrics.h"
-#include "engine/vision/labelme.h"
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/metrics/label_metrics.h"
+#include "engine/vision/io/labelme.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

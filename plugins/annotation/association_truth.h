@@ -25,7 +25,7 @@
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/status.h"
-#include "engine/vision/annotation_types.h"
+#include "engine/vision/labels/annotation_types.h"
 
 namespace rir::annotation {
 

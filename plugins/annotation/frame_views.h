@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "engine/runtime/node.h"
-#include "engine/vision/annotation_types.h"
-#include "engine/vision/dataset.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/dataset.h"
 #include "engine/vision/types.h"
 
 namespace rir::annotation {

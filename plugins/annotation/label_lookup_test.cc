@@ -2,7 +2,7 @@
 // at a grazing angle (where the forward warp lost votes), occlusion, colour
 // disagreement and bad inputs.
 
-#include "plugins/annotation/label_lookup.h"
+#include "engine/vision/labels/label_lookup.h"
 
 #include <gtest/gtest.h>
 

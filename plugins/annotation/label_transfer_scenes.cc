@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

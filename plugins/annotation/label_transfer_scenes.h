@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "engine/vision/types.h"
-#include "plugins/annotation/label_lookup.h"
+#include "engine/vision/labels/label_lookup.h"
 
 namespace rir::annotation {
 

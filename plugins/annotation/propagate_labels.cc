@@ -60,12 +60,12 @@
 #include <filesystem>
 #include <set>
 
-#include "engine/vision/image_io.h"
-#include "engine/vision/instance_io.h"
-#include "engine/vision/warp.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/geometry/warp.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
-#include "plugins/annotation/label_lookup.h"
+#include "engine/vision/labels/label_lookup.h"
 #include "plugins/annotation/place_manifest.h"
 
 namespace rir::annotation {

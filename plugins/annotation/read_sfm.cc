@@ -36,9 +36,9 @@
 #include <cmath>
 #include <iostream>
 
-#include "engine/vision/dataset.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 

@@ -11,10 +11,10 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/rig_sequence_writer.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/rig_sequence_writer.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

@@ -56,7 +56,7 @@
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 #include "plugins/annotation/top_view.h"
-#include "plugins/annotation/visibility.h"
+#include "engine/vision/labels/visibility.h"
 
 namespace rir::annotation {
 namespace {

@@ -11,9 +11,9 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/annotation_types.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/camera_model.h"
-#include "engine/vision/image_io.h"
+#include "engine/vision/io/image_io.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

@@ -34,7 +34,7 @@
 #include <random>
 #include <set>
 
-#include "engine/vision/labelme.h"
+#include "engine/vision/io/labelme.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "engine/vision/image_io.h"
+#include "engine/vision/io/image_io.h"
 
 namespace rir::annotation {
 

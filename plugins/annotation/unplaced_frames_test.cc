@@ -14,8 +14,8 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/annotation_types.h"
-#include "engine/vision/labelme.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/labelme.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

@@ -54,9 +54,9 @@
 #include <set>
 
 #include "engine/runtime/report.h"
-#include "engine/vision/labelme.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/labelme.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/place_manifest.h"
 

@@ -70,11 +70,11 @@
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/report.h"
-#include "engine/vision/annotation_types.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/image_io.h"
-#include "engine/vision/instance_io.h"
-#include "engine/vision/label_metrics.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/metrics/label_metrics.h"
 
 namespace rir::evaluation {
 namespace {

@@ -12,8 +12,8 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/annotation_types.h"
-#include "engine/vision/dataset.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/dataset.h"
 
 namespace rir {
 namespace {

@@ -23,8 +23,8 @@
 #include <memory>
 
 #include "engine/runtime/node.h"
-#include "plugins/sfm/feature_store.h"
-#include "plugins/sfm/keypoints.h"
+#include "engine/vision/features/feature_store.h"
+#include "plugins/sfm/pipeline/keypoints.h"
 #include "plugins/sfm/nodes.h"
 
 namespace rir::sfm {

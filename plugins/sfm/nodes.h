@@ -2,7 +2,7 @@
 // Node registration of plugins/sfm (see README.md for the nodes' contracts).
 
 #include "engine/runtime/node_registry.h"
-#include "engine/vision/voxel_grid.h"
+#include "engine/vision/geometry/voxel_grid.h"
 
 RIR_DECLARE_TYPE_KEY(rir::ColoredCloud, "rir.ColoredCloud");
 

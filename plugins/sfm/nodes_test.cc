@@ -10,10 +10,10 @@
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/runtime/scheduler.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/trajectory_io.h"
-#include "engine/vision/trajectory_metrics.h"
-#include "plugins/sfm/keypoints.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/trajectory_io.h"
+#include "engine/vision/metrics/trajectory_metrics.h"
+#include "plugins/sfm/pipeline/keypoints.h"
 
 namespace rir::sfm {
 namespace {

@@ -17,9 +17,9 @@
 //     params: {planar: true, segment_frames: 1000}
 
 #include "engine/runtime/node.h"
-#include "plugins/sfm/keypoints.h"
+#include "plugins/sfm/pipeline/keypoints.h"
 #include "plugins/sfm/nodes.h"
-#include "plugins/sfm/panoramic_sfm.h"
+#include "plugins/sfm/pipeline/panoramic_sfm.h"
 
 namespace rir::sfm {
 namespace {

@@ -1,7 +1,7 @@
 // librir_sfm.so: panoramic RGB-D structure from motion (issue 5).
 #include "engine/runtime/plugin_abi.h"
-#include "engine/vision/vision_types_io.h"
-#include "plugins/sfm/keypoints.h"
+#include "engine/vision/io/vision_types_io.h"
+#include "plugins/sfm/pipeline/keypoints.h"
 #include "plugins/sfm/nodes.h"
 
 RIR_PLUGIN("sfm: panoramic RGB-D structure from motion") {

@@ -16,9 +16,9 @@
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/report.h"
-#include "engine/vision/ply_writer.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/ply_writer.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "plugins/sfm/nodes.h"
 
 namespace rir::sfm {

@@ -1,7 +1,7 @@
 // Entry points of librir_sim.so (see engine/runtime/plugin_abi.h).
 
 #include "engine/runtime/plugin_abi.h"
-#include "engine/vision/vision_types_io.h"
+#include "engine/vision/io/vision_types_io.h"
 #include "plugins/sim/render_place.h"
 
 RIR_PLUGIN("sim: place simulator (rendered RGB-D rig frames with ground truth)") {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "engine/vision/sift.h"
+#include "engine/vision/features/sift.h"
 
 namespace rir::sim {
 namespace {

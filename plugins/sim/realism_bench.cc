@@ -24,7 +24,7 @@
 #include <string>
 #include <thread>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 #include "plugins/sim/realism.h"
 #include "plugins/sim/simulator.h"
 

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <random>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 
 namespace rir::sim {
 namespace {

@@ -10,9 +10,9 @@
 #include <filesystem>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
-#include "engine/vision/vision_types_io.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
+#include "engine/vision/io/vision_types_io.h"
 #include "plugins/sim/sim_output.h"
 #include "plugins/sim/simulator.h"
 

@@ -10,8 +10,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/runtime/report.h"
-#include "engine/vision/image_io.h"
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 
 namespace rir::sim {
 

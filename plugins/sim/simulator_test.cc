@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/vision/warp.h"
+#include "engine/vision/geometry/warp.h"
 #include "plugins/sim/sim_output.h"
 
 namespace rir::sim {

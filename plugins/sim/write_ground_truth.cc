@@ -27,8 +27,8 @@
 #include <filesystem>
 
 #include "engine/runtime/node.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 #include "plugins/sim/render_place.h"
 
 namespace rir::sim {

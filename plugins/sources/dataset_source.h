@@ -18,7 +18,7 @@
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 
 namespace rir::sources {
 

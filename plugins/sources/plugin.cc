@@ -1,7 +1,7 @@
 // Entry points of librir_sources.so (see engine/runtime/plugin_abi.h).
 
 #include "engine/runtime/plugin_abi.h"
-#include "engine/vision/vision_types_io.h"
+#include "engine/vision/io/vision_types_io.h"
 #include "plugins/sources/dataset_source.h"
 
 RIR_PLUGIN(

@@ -5,9 +5,9 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/dataset.h"
-#include "engine/vision/io_test_util.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/io_test_util.h"
+#include "engine/vision/io/trajectory_io.h"
 
 namespace rir {
 namespace {

@@ -20,8 +20,8 @@
 //     inputs: {FRAMES: rig_frames, RIG: rig}
 //     params: {path: out/cloud.ply, voxel_m: 0.02}
 
-#include "engine/vision/dataset.h"
-#include "engine/vision/ply_writer.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/ply_writer.h"
 #include "plugins/sources/dataset_source.h"
 
 namespace rir::sources {

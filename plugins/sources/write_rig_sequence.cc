@@ -16,7 +16,7 @@
 //     inputs: {FRAMES: rig_frames, RIG: rig}
 //     params: {path: out/kitchen}
 
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 #include "plugins/sources/dataset_source.h"
 
 namespace rir::sources {

@@ -12,7 +12,7 @@
 //     inputs: {TRAJECTORY: world_from_base}
 //     params: {path: out/trajectory.txt}
 
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "plugins/sources/dataset_source.h"
 
 namespace rir::sources {

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "engine/vision/image_io.h"
-#include "engine/vision/instance_io.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
 
 namespace rir {
 namespace {

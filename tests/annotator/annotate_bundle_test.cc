@@ -11,8 +11,8 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 
-#include "engine/vision/image_io.h"
-#include "engine/vision/labelme.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/labelme.h"
 #include "tests/annotator/annotator_test_data.h"
 
 namespace rir::annotate {

@@ -12,7 +12,7 @@
 #include <set>
 #include <thread>
 
-#include "engine/vision/labelme.h"
+#include "engine/vision/io/labelme.h"
 #include "tests/annotator/annotate_server_fixture.h"
 
 namespace rir::annotate {

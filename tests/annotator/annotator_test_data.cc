@@ -2,7 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "engine/vision/rig_sequence_writer.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 
 namespace rir::annotate::testing {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/dataset.h"
 #include "tests/cli/cli_runner.h"
 
 namespace rir::cli_test {

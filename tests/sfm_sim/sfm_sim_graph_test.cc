@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/vision/dataset.h"
-#include "engine/vision/rig_io.h"
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "tests/cli/cli_runner.h"
 
 namespace rir {

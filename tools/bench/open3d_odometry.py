@@ -38,7 +38,7 @@ import numpy as np
 import open3d as o3d
 
 # Timestamps must match the ground truth that rir's FrameFolder reader
-# attaches: frame number / 30 s (engine/vision/reader_frame_folder.cc).
+# attaches: frame number / 30 s (engine/vision/io/reader_frame_folder.cc).
 FRAME_RATE_HZ = 30.0
 
 

@@ -69,7 +69,7 @@ print("\t".join([j["method"], sys.argv[1], sys.argv[2] + "/" + j["method"],
 # Open3D works in the depth camera's frame (it reads the folder's 585 px
 # depth intrinsics), while our reader serves raw Kinect v1 folders as the
 # colour camera, depth registered to it, and moves the ground truth there
-# (engine/vision/reader_frame_folder.cc: 2.5 cm along the depth camera's x).
+# (engine/vision/io/reader_frame_folder.cc: 2.5 cm along the depth camera's x).
 # Move Open3D's poses the same way, so all rows are scored against the same
 # ground truth: world_from_color = world_from_depth * depth_from_color.
 to_color_camera() {  # trajectory.txt (TUM), rewritten in place

@@ -21,7 +21,9 @@ SEQ="${1:-$ROOT/out/bench/${PLACE}_${RES}}"
 OUT="${2:-$ROOT/out/bench/${PLACE}_${RES}_sfm}"
 THREADS="${RIR_SFM_THREADS:-2}"
 RIR="$BUILD/bin/rir"
-EVAL="$BUILD/plugins/sfm/rir_eval_sfm"
+# Found by name: a baseline build of another commit may place it elsewhere.
+EVAL="$(find "$BUILD" -name rir_eval_sfm -type f -perm -u+x | head -n 1)"
+EVAL="${EVAL:-$BUILD/tools/sfm/rir_eval_sfm}"
 export RIR_PLUGIN_PATH="${RIR_PLUGIN_PATH:-$BUILD/plugins}"
 for f in "$RIR" "$EVAL" /usr/bin/time; do
   [ -x "$f" ] || { echo "sfm_kitchen.sh: $f not found (build first)" >&2; exit 1; }

@@ -14,7 +14,7 @@
 # default 1), RIR_SPEED_NEW_SET (extra "--set k=v" words for the build under
 # test only, e.g. a param the baseline does not have), and sfm_kitchen.sh's
 # RIR_SFM_* variables. A build dir needs
-# bin/rir, plugins/ and plugins/sfm/rir_eval_sfm; a lib/ folder in it is put
+# bin/rir, plugins/ and tools/sfm/rir_eval_sfm; a lib/ folder in it is put
 # on LD_LIBRARY_PATH (for a copied build).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"

@@ -23,7 +23,7 @@
 #
 # Env: RIR_BUILD_DIR (default ./build), RIR_BIN (rir binary, default
 # $RIR_BUILD_DIR/bin/rir), RIR_EVAL_SFM (default
-# $RIR_BUILD_DIR/plugins/sfm/rir_eval_sfm), RIR_PLUGIN_PATH (default
+# $RIR_BUILD_DIR/tools/sfm/rir_eval_sfm), RIR_PLUGIN_PATH (default
 # $RIR_BUILD_DIR/plugins), RIR_SFM_SET (extra --set words, e.g.
 # "threads=2 sfm.rig_check=false"), RIR_RUN_THREADS (engine threads, 2).
 set -euo pipefail
@@ -38,7 +38,7 @@ esac
 NAME=$([ "$FRAMES" = 0 ] && echo all || echo "$FRAMES")
 OUT="${2:-$ROOT/out/bench/tea_area_${NAME}_sim}"
 RIR="${RIR_BIN:-$BUILD/bin/rir}"
-EVAL="${RIR_EVAL_SFM:-$BUILD/plugins/sfm/rir_eval_sfm}"
+EVAL="${RIR_EVAL_SFM:-$BUILD/tools/sfm/rir_eval_sfm}"
 export RIR_PLUGIN_PATH="${RIR_PLUGIN_PATH:-$BUILD/plugins}"
 for exe in "$RIR" "$EVAL"; do
   [ -x "$exe" ] || { echo "sfm_tea.sh: $exe not found (build first)" >&2; exit 1; }

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "engine/vision/types.h"
-#include "plugins/sfm/bundle_adjustment.h"
+#include "plugins/sfm/pipeline/bundle_adjustment.h"
 
 namespace rir::sfm::testing {
 

@@ -1,0 +1,202 @@
+#include "engine/vision/labels/label_lookup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+
+#include "engine/vision/camera_model.h"
+
+namespace rir::annotation {
+namespace {
+
+Status CheckView(const LookupView& view, const char* role, bool labels) {
+  if (view.camera == nullptr) {
+    return InvalidArgumentError(std::string(role) + " view has no camera");
+  }
+  RIR_RETURN_IF_ERROR(CheckDepthImage(*view.camera, view.depth_m, role));
+  const cv::Size size = view.depth_m.size();
+  if (!view.color.empty() &&
+      (view.color.size() != size || view.color.type() != CV_8UC3)) {
+    return InvalidArgumentError(std::string(role) + " colour of camera " +
+                                view.camera->name +
+                                " is not CV_8UC3 of the depth's size");
+  }
+  if (labels &&
+      (view.labels.size() != size || view.labels.type() != CV_32SC1)) {
+    return InvalidArgumentError(std::string(role) + " labels of camera " +
+                                view.camera->name +
+                                " are not CV_32SC1 of the depth's size");
+  }
+  return Status::Ok();
+}
+
+// The source depth at (us, vs): bilinear between the four pixels around it
+// when they hold depths within kSmoothJump of each other (one surface), else
+// the nearest pixel's (row, col). On a floor seen at a grazing angle the
+// depth changes by several percent from one pixel to the next (6.7 % at
+// 4 m from a camera 0.5 m high, f = 120 px), so the nearest pixel's depth
+// alone misses the point's by more than the tolerance (label_lookup_test:
+// 95.6 % of a grazing floor up to 8 m transferred, 99.8 % interpolated). Across
+// a larger jump (an occluding edge) interpolating would invent a surface.
+constexpr double kSmoothJump = 0.15;
+
+double SourceDepth(const cv::Mat& depth, double us, double vs, int row,
+                   int col) {
+  const int x0 = static_cast<int>(std::floor(us));
+  const int y0 = static_cast<int>(std::floor(vs));
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < depth.cols && y0 + 1 < depth.rows) {
+    const float* r0 = depth.ptr<float>(y0);
+    const float* r1 = depth.ptr<float>(y0 + 1);
+    const double d00 = r0[x0], d01 = r0[x0 + 1], d10 = r1[x0], d11 = r1[x0 + 1];
+    const double lo = std::min(std::min(d00, d01), std::min(d10, d11));
+    const double hi = std::max(std::max(d00, d01), std::max(d10, d11));
+    if (lo > 0.0 && std::isfinite(hi) && hi - lo <= kSmoothJump * lo) {
+      const double a = us - x0, b = vs - y0;
+      return (1 - b) * ((1 - a) * d00 + a * d01) +
+             b * ((1 - a) * d10 + a * d11);
+    }
+  }
+  return depth.ptr<float>(row)[col];
+}
+
+// The source pixel standing for a point at depth z projecting to (us, vs),
+// nearest pixel (row, col): that pixel when the source depth there
+// (SourceDepth) agrees with z within tol; false when it is valid but
+// disagrees (the source sees another surface there); when it has no depth,
+// the closest of its eight neighbours whose own depth agrees, if any.
+// Looking at neighbours also past a disagreeing depth would guess across
+// occluding edges (office: same recall, more bleed).
+bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
+                double tol, int* row, int* col) {
+  const double ds = SourceDepth(depth, us, vs, *row, *col);
+  if (ds > 0.0 && std::abs(ds - z) <= tol) return true;
+  if (ds > 0.0) return false;
+  double best = std::numeric_limits<double>::infinity();
+  int best_r = -1, best_c = -1;
+  for (int dr = -1; dr <= 1; ++dr) {
+    const int r = *row + dr;
+    if (r < 0 || r >= depth.rows) continue;
+    const float* d_row = depth.ptr<float>(r);
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int c = *col + dc;
+      if ((dr == 0 && dc == 0) || c < 0 || c >= depth.cols) continue;
+      const double dn = d_row[c];
+      if (!(dn > 0.0) || !(std::abs(dn - z) <= tol)) continue;
+      const double dist = (c - us) * (c - us) + (r - vs) * (r - vs);
+      if (dist < best) best = dist, best_r = r, best_c = c;
+    }
+  }
+  if (best_r < 0) return false;
+  *row = best_r, *col = best_c;
+  return true;
+}
+
+}  // namespace
+
+StatusOr<int64_t> LookUpLabels(const LookupView& source,
+                               const LookupView& target,
+                               const LookupOptions& options, cv::Mat* out) {
+  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
+  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
+  if (!(options.max_relative_depth_diff > 0.0)) {
+    return InvalidArgumentError("max_relative_depth_diff must be > 0");
+  }
+  const Camera& s = *source.camera;
+  const Camera& t = *target.camera;
+  out->create(target.depth_m.size(), CV_32SC1);
+  out->setTo(0);
+  // source_from_target, applied to X_t = d * ray(u, v): d * (R ray) + tr,
+  // with R ray = R.col(0) x(u) + R.col(1) y(v) + R.col(2).
+  const Rigid3d source_from_target =
+      source.world_from_camera.Inverse() * target.world_from_camera;
+  const Eigen::Matrix3d r = source_from_target.rotation.toRotationMatrix();
+  const Eigen::Vector3d tr = source_from_target.translation;
+  const bool colors = !source.color.empty() && !target.color.empty();
+  const int max_color_sum =
+      static_cast<int>(std::floor(3.0 * options.max_color_diff));
+  const double rel = options.max_relative_depth_diff;
+  // Projections outside [-0.5, size - 0.5) have no nearest pixel.
+  const double u_max = s.width - 0.5, v_max = s.height - 0.5;
+  int64_t labelled = 0;
+  for (int v = 0; v < target.depth_m.rows; ++v) {
+    const float* d_row = target.depth_m.ptr<float>(v);
+    const cv::Vec3b* c_row = colors ? target.color.ptr<cv::Vec3b>(v) : nullptr;
+    int32_t* o_row = out->ptr<int32_t>(v);
+    const Eigen::Vector3d row_ray = r.col(1) * ((v - t.cy) / t.fy) + r.col(2);
+    for (int u = 0; u < target.depth_m.cols; ++u) {
+      const double d = d_row[u];
+      if (!(d > 0.0) || !std::isfinite(d)) continue;
+      const Eigen::Vector3d p =
+          d * (row_ray + r.col(0) * ((u - t.cx) / t.fx)) + tr;
+      const double z = p.z();
+      if (!(z >= s.depth_min_m) || !(z <= s.depth_max_m)) continue;
+      const double us = s.fx * p.x() / z + s.cx;
+      const double vs = s.fy * p.y() / z + s.cy;
+      if (!(us >= -0.5 && vs >= -0.5 && us < u_max && vs < v_max)) continue;
+      int col = static_cast<int>(std::floor(us + 0.5));
+      int row = static_cast<int>(std::floor(vs + 0.5));
+      // Relative to the nearer of the two depths: a far source (3 % of 4 m
+      // is 12 cm) would otherwise let a book standing 10 cm in front of a
+      // shelf's side, which a near target sees at 0.6 m, vote "book" on it
+      // (office, GT poses: up to 14 % of a book's id on the shelf).
+      const double tol = rel * std::min(z, d);
+      if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) continue;
+      const int32_t label = source.labels.ptr<int32_t>(row)[col];
+      if (label == 0) continue;
+      if (colors) {
+        const cv::Vec3b& a = c_row[u];
+        const cv::Vec3b& b = source.color.ptr<cv::Vec3b>(row)[col];
+        const int diff = std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) +
+                         std::abs(a[2] - b[2]);
+        if (diff > max_color_sum) continue;
+      }
+      o_row[u] = label;
+      ++labelled;
+    }
+  }
+  return labelled;
+}
+
+StatusOr<int64_t> SplatLabels(const LookupView& source,
+                              const LookupView& target,
+                              const LookupOptions& options, WarpResult* warped,
+                              cv::Mat* out) {
+  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
+  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
+  const bool colors = !source.color.empty() && !target.color.empty();
+  RIR_RETURN_IF_ERROR(
+      WarpView(*source.camera, source.world_from_camera, source.depth_m,
+               colors ? source.color : cv::Mat(), source.labels, *target.camera,
+               target.world_from_camera, WarpOptions(), warped));
+  out->create(target.depth_m.size(), CV_32SC1);
+  out->setTo(0);
+  const double rel = options.max_relative_depth_diff;
+  const int max_color_sum =
+      static_cast<int>(std::floor(3.0 * options.max_color_diff));
+  int64_t labelled = 0;
+  for (int r = 0; r < target.depth_m.rows; ++r) {
+    const float* d = target.depth_m.ptr<float>(r);
+    const float* dw = warped->depth_m.ptr<float>(r);
+    const int32_t* lw = warped->labels.ptr<int32_t>(r);
+    const cv::Vec3b* col = colors ? target.color.ptr<cv::Vec3b>(r) : nullptr;
+    const cv::Vec3b* cw = colors ? warped->color.ptr<cv::Vec3b>(r) : nullptr;
+    int32_t* o = out->ptr<int32_t>(r);
+    for (int c = 0; c < target.depth_m.cols; ++c) {
+      if (lw[c] == 0 || !(d[c] > 0.0f) || !(dw[c] > 0.0f)) continue;
+      if (std::abs(dw[c] - d[c]) > rel * d[c]) continue;
+      if (colors) {
+        const int diff = std::abs(col[c][0] - cw[c][0]) +
+                         std::abs(col[c][1] - cw[c][1]) +
+                         std::abs(col[c][2] - cw[c][2]);
+        if (diff > max_color_sum) continue;
+      }
+      o[c] = lw[c];
+      ++labelled;
+    }
+  }
+  return labelled;
+}
+
+}  // namespace rir::annotation

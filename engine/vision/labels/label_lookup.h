@@ -1,0 +1,85 @@
+#pragma once
+// Backward label transfer between two RGB-D views ("inverse warp"): the
+// annotated image's label at the place where each target pixel's own 3D
+// point lands in it. Label propagation and instance association use it.
+//
+// Why not the forward warp (engine/vision/warp.h): both images of a pair
+// have depth, so the target pixel's surface point is known exactly and only
+// has to be looked up in the source. Splatting the source instead lets the
+// nearest of several overlapping square footprints win a target pixel, so
+// on slanted surfaces (walls and floors seen obliquely) the winner is a
+// source point up to a footprint away: its depth misses the target's by
+// more than 3 % and its colour is that of another texel, and footprints
+// capped at 4 px leave holes where the target is much nearer. On the office
+// (GT poses, every 3rd frame, 33 views) that lost 74 % of the pixels the
+// propagation left unlabelled although an annotated view saw them with
+// agreeing depth and colour (plugins/annotation/README.md, "Propagation").
+//
+// Contract, per target pixel (v, u) with valid depth d (> 0, finite):
+//  - X = world_from_target * BackProject(target, u, v, d), in the source
+//    frame p = source_from_world * X, z = p.z;
+//  - z in [source.depth_min_m, source.depth_max_m] and the nearest source
+//    pixel n of the projection inside the image;
+//  - the source sees the point: the source depth ds at n is valid and
+//    |ds - z| <= max_relative_depth_diff * min(z, d) (same surface: not
+//    occluded in the source, not a moved object; relative to the nearer
+//    view, so a far source cannot pass off a surface 10 cm in front of the
+//    point as the point); ds is interpolated bilinearly when
+//    the four source pixels around the projection lie within 15 % of each
+//    other (one surface: a floor seen at a grazing angle changes depth by
+//    several percent a pixel), else it is n's own. When n has no depth,
+//    the closest of n's eight neighbours whose own depth agrees stands for
+//    n (sparse depth: the APC's registered depth has one valid pixel in
+//    every 2x2). Call the chosen pixel m;
+//  - with both colours given: mean absolute BGR difference between the
+//    target pixel and m <= max_color_diff.
+// Where all hold, out(v, u) = source label at m (possibly 0); every other
+// pixel is 0. Geometry agrees exactly with "the source sees this
+// point", so the result depends neither on the source's sampling density
+// nor on the viewing angle.
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+
+#include "engine/runtime/status.h"
+#include "engine/vision/types.h"
+#include "engine/vision/geometry/warp.h"
+
+namespace rir::annotation {
+
+struct LookupOptions {
+  double max_relative_depth_diff = 0.03;  // |ds - z| / z, > 0
+  double max_color_diff = 40.0;           // mean abs BGR, 0..255
+};
+
+// One view: camera, pose, depth (CV_32FC1 metres, camera size), colour
+// (CV_8UC3 of the same size, or empty: no colour test) and, for sources,
+// labels (CV_32SC1 of the same size).
+struct LookupView {
+  const Camera* camera = nullptr;
+  Rigid3d world_from_camera;
+  cv::Mat depth_m, color, labels;
+};
+
+// Fills `out` (CV_32SC1, target size; reallocated when needed) with the
+// source labels transferred to the target as above and returns how many
+// target pixels got a non-zero label. Fails naming the image when a size or
+// type does not match its camera.
+StatusOr<int64_t> LookUpLabels(const LookupView& source,
+                               const LookupView& target,
+                               const LookupOptions& options, cv::Mat* out);
+
+// Session 3's transfer, kept for the ablation (`transfer: splat`) and as the
+// benchmark's baseline: the source's depth, colour and labels forward-warped
+// into the target (WarpView, default WarpOptions), then, per target pixel
+// with valid depth d, the warped label where the warped depth dw is valid
+// and |dw - d| <= max_relative_depth_diff * d and, with both colours given,
+// the mean absolute BGR difference of target and warped colour <=
+// max_color_diff; else 0. `warped` is the warp's scratch (reused between
+// calls). Same out and return value as LookUpLabels.
+StatusOr<int64_t> SplatLabels(const LookupView& source,
+                              const LookupView& target,
+                              const LookupOptions& options, WarpResult* warped,
+                              cv::Mat* out);
+
+}  // namespace rir::annotation
