@@ -66,7 +66,7 @@ elseif(NOT RIR_ENGINE_ONLY)
   # lookup and its dgemm_ serves CHOLMOD whatever BLAS Debian's alternatives
   # select. Generic libblas/liblapack only, so that the BLAS is the
   # alternatives' choice (OpenBLAS, tools/setup.sh; the difference is
-  # measured by plugins/sfm/pose_graph_bench.cc).
+  # measured by plugins/sfm/pose_graph/pose_graph_bench.cc).
   set(BLA_VENDOR Generic)
   find_package(Ceres REQUIRED)
   get_target_property(_rir_ceres_libs Ceres::ceres INTERFACE_LINK_LIBRARIES)

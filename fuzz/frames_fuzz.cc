@@ -1,4 +1,4 @@
-// frames.txt of a rig sequence (ParseFramesTxt, engine/vision/
+// frames.txt of a rig sequence (ParseFramesTxt, engine/vision/io/
 // trajectory_io.h): accepted ticks and timestamps increase strictly.
 
 #include <cmath>

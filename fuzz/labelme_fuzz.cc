@@ -1,4 +1,4 @@
-// LabelMe JSON (engine/vision/labelme.h): ParseLabelMe as the annotator
+// LabelMe JSON (engine/vision/io/labelme.h): ParseLabelMe as the annotator
 // server's upload and the place readers call it, then what is done with an
 // accepted document: rasterising it (label maps of at most 4 MP, the size of
 // a camera image) and writing it back, which must read back the same.

@@ -1,5 +1,5 @@
-// rig.yaml (engine/vision/rig_io.h) and its sibling instances.yaml
-// (engine/vision/instance_io.h): an accepted rig passes CheckRig and reads
+// rig.yaml (engine/vision/io/rig_io.h) and its sibling instances.yaml
+// (engine/vision/io/instance_io.h): an accepted rig passes CheckRig and reads
 // back the same after FormatRigYaml.
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Trajectory and pose text (engine/vision/trajectory_io.h): TUM
+// Trajectory and pose text (engine/vision/io/trajectory_io.h): TUM
 // trajectories (groundtruth.txt, SfM's trajectory.txt), Open3D .log
 // trajectories and 4x4 pose matrices (7-Scenes pose.txt). An accepted TUM
 // trajectory has strictly increasing stamps and reads back after

@@ -12,7 +12,7 @@
 //   GET  /bundle/<path>          a file of the bundle (the images)
 //
 // Safety rules (docs/annotator.md):
-//  - a save is parsed and checked as LabelMe (engine/vision/labelme.h)
+//  - a save is parsed and checked as LabelMe (engine/vision/io/labelme.h)
 //    against the task's image name and size; a bad document gets 400 with
 //    the reason and the file on disk stays as it was. Good documents are
 //    written atomically (temp file + rename) under a per-task mutex, so two

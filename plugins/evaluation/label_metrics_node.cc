@@ -1,5 +1,5 @@
 // evaluation/LabelMetrics — the paper's per-pixel recall and precision (§7)
-// of predicted label maps against ground truth (engine/vision/
+// of predicted label maps against ground truth (engine/vision/metrics/
 // label_metrics.h has the exact definitions).
 //
 // Inputs:  FRAMES (stream, collected, optional) rir.RigFrame with

@@ -1,5 +1,5 @@
 // sources/Auto — Reads any supported dataset folder, its format detected by
-// its marker files (DetectDatasetFormat in engine/vision/dataset.h).
+// its marker files (DetectDatasetFormat in engine/vision/io/dataset.h).
 //
 // Inputs:  none.
 // Outputs: FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig),

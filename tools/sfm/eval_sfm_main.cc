@@ -1,7 +1,7 @@
 // rir_eval_sfm [--pairs] DATASET RESULT_DIR — evaluates an SfM result against
 // the dataset's ground truth (DATASET: any dataset the vision layer reads,
 // or the image-less truth folder sim/WriteGroundTruth writes): ATE RMSE and
-// RPE (TUM definitions, engine/vision/trajectory_metrics.h) of
+// RPE (TUM definitions, engine/vision/metrics/trajectory_metrics.h) of
 // RESULT_DIR/trajectory.txt and, when the dataset has a true rig
 // (simulator), the error of RESULT_DIR/rig.yaml per camera (rotation in
 // degrees, translation in millimetres), next to the error of the nominal rig

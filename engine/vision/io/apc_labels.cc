@@ -64,7 +64,7 @@ StatusOr<ApcLabelDecoder> ApcLabelDecoder::Create(
       return InvalidArgumentError(
           scene_file + ": object '" + name +
           "' has no verified APC 2016 label index (verified: " +
-          VerifiedApcObjectList() + "; see engine/vision/apc_labels.cc)");
+          VerifiedApcObjectList() + "; see engine/vision/io/apc_labels.cc)");
     }
     if (std::find(indices.begin(), indices.end(), *index) != indices.end()) {
       return InvalidArgumentError(scene_file + ": object '" + name +

@@ -173,7 +173,7 @@ TEST(RigSequence, SevenScenesClipConvertsAndReadsBackIdentically) {
     const RigFrame b = (*copy)->ReadFrame(i).value();
     EXPECT_NEAR(a.timestamp_s, b.timestamp_s, 1e-6);
     // The files hold whole millimetres, but the reader registers the depth
-    // to the colour camera (engine/vision/depth_registration.h), which puts
+    // to the colour camera (engine/vision/geometry/depth_registration.h), which puts
     // it off the 1 mm grid; the rig sequence stores 1 mm, so the round trip
     // is exact up to half a millimetre.
     ExpectSameImages(a, b, 0.0005);

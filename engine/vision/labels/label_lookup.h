@@ -3,7 +3,7 @@
 // annotated image's label at the place where each target pixel's own 3D
 // point lands in it. Label propagation and instance association use it.
 //
-// Why not the forward warp (engine/vision/warp.h): both images of a pair
+// Why not the forward warp (engine/vision/geometry/warp.h): both images of a pair
 // have depth, so the target pixel's surface point is known exactly and only
 // has to be looked up in the source. Splatting the source instead lets the
 // nearest of several overlapping square footprints win a target pixel, so
