@@ -18,6 +18,7 @@
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/reader_base.h"
 #include "engine/vision/io/trajectory_io.h"
 
 namespace rir {
@@ -96,17 +97,13 @@ StatusOr<CamInfo> ParseCamInfo(const std::string& path) {
   return info;
 }
 
-class ApcReader : public DatasetReader {
+class ApcReader : public OneCameraReader {
  public:
   std::string format() const override { return "apc"; }
 
   Status Open(const std::string& path, const DatasetOptions& options) {
-    path_ = path;
-    read_labels_ = options.labels;
+    RIR_RETURN_IF_ERROR(OpenFolder(path, options, "APC scene folder"));
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      return NotFoundError(path + ": no such APC scene folder");
-    }
     RIR_ASSIGN_OR_RETURN(info_, ParseCamInfo(path + "/cam.info.txt"));
     RIR_ASSIGN_OR_RETURN(decoder_, ApcLabelDecoder::Create(
                                        info_.objects, path + "/cam.info.txt"));
@@ -121,18 +118,19 @@ class ApcReader : public DatasetReader {
     }
     instances_ = table;
     ground_truth_.instances = true;
-    color_ = ListNumberedFiles(path, "frame-", ".color.png");
-    if (color_.empty()) {
-      return InvalidArgumentError(path +
-                                  ": the sequence is empty (no "
-                                  "frame-NNNNNN.color.png files)");
-    }
+    RIR_ASSIGN_OR_RETURN(color_,
+                         ListFrameFiles(path, "frame-", {".color.png"},
+                                        "frame-NNNNNN.color.png files"));
     ground_truth_.labels = fs::is_directory(path + "/segm", ec);
     ground_truth_.poses = !info_.world_from_camera.empty();
     RIR_ASSIGN_OR_RETURN(cv::Mat first, ReadColorImage(color_[0].path));
     std::vector<double> stamps;
     for (const NumberedFile& f : color_) {
       stamps.push_back(static_cast<double>(f.number) / 30.0);
+      auto pose = info_.world_from_camera.find(f.number);
+      poses_.push_back(pose == info_.world_from_camera.end()
+                           ? std::nullopt
+                           : std::optional<Rigid3d>(pose->second));
     }
     // Depth is registered to the colour camera: colour intrinsics apply.
     return Finish(OneCameraRig(info_.color_k, first.cols, first.rows, 10000.0),
@@ -140,18 +138,10 @@ class ApcReader : public DatasetReader {
   }
 
  protected:
-  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
-    auto pose = info_.world_from_camera.find(color_[index].number);
-    if (pose == info_.world_from_camera.end()) return std::nullopt;
-    return pose->second;
-  }
-
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const NumberedFile& f = color_[index];
     const std::string stem = f.path.substr(0, f.path.rfind(".color."));
-    const Camera& cam = rig().cameras[0];
-    const ImageSize size{cam.width, cam.height};
-    RigFrame frame;
+    const ImageSize size = CameraSize();
     RgbdImage image;
     RIR_ASSIGN_OR_RETURN(image.color, ReadColorImage(f.path, size));
     RIR_ASSIGN_OR_RETURN(cv::Mat stored,
@@ -166,25 +156,19 @@ class ApcReader : public DatasetReader {
       }
     }
     image.depth = DepthToMetres(decoded, 10000.0);
-    frame.images.push_back(std::move(image));
-    frame.world_from_base = DatasetWorldFromBase(index);
-    frame.world_from_camera.push_back(frame.world_from_base);
     std::optional<LabelMap> labels;
     const std::string segm =
         path_ + "/segm/" + fs::path(stem).filename().string() + ".segm.png";
-    std::error_code ec;
-    if (read_labels_ && ground_truth_.labels && fs::exists(segm, ec)) {
+    if (ReadsLabels(segm)) {
       RIR_ASSIGN_OR_RETURN(cv::Mat values, ReadLabelImage(segm, size));
       RIR_ASSIGN_OR_RETURN(cv::Mat ids, decoder_->Decode(values, segm));
       labels = LabelMap{ids};
     }
-    frame.labels.push_back(std::move(labels));
-    return frame;
+    return OneCameraFrame(index, std::move(image), std::move(labels));
   }
 
  private:
   CamInfo info_;
-  bool read_labels_ = true;  // DatasetOptions::labels
   std::vector<NumberedFile> color_;
   std::optional<ApcLabelDecoder> decoder_;  // set by Open
 };

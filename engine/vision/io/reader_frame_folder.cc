@@ -36,10 +36,11 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
-#include "engine/vision/io/dataset.h"
-#include "engine/vision/geometry/depth_registration.h"
 #include "engine/vision/calibration/frame_folder_calibration.h"
+#include "engine/vision/geometry/depth_registration.h"
+#include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
+#include "engine/vision/io/reader_base.h"
 #include "engine/vision/io/trajectory_io.h"
 
 namespace rir {
@@ -55,24 +56,16 @@ bool IsRawKinectV1(const Eigen::MatrixXd& k, int width, int height) {
          k(0, 1) == 0.0;
 }
 
-class FrameFolderReader : public DatasetReader {
+class FrameFolderReader : public OneCameraReader {
  public:
   std::string format() const override { return "frame_folder"; }
 
   Status Open(const std::string& path, const DatasetOptions& options) {
-    path_ = path;
+    RIR_RETURN_IF_ERROR(OpenFolder(path, options, "frame folder"));
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      return NotFoundError(path + ": no such frame folder");
-    }
-    color_ = ListNumberedFiles(path, "frame-", ".color.png");
-    if (color_.empty())
-      color_ = ListNumberedFiles(path, "frame-", ".color.jpg");
-    if (color_.empty()) {
-      return InvalidArgumentError(path +
-                                  ": the sequence is empty (no "
-                                  "frame-NNNNNN.color.png files)");
-    }
+    RIR_ASSIGN_OR_RETURN(
+        color_, ListFrameFiles(path, "frame-", {".color.png", ".color.jpg"},
+                               "frame-NNNNNN.color.png files"));
     std::string intrinsics = path + "/camera-intrinsics.txt";
     if (!fs::exists(intrinsics, ec)) {
       fs::path folder = fs::absolute(path, ec).lexically_normal();
@@ -152,15 +145,10 @@ class FrameFolderReader : public DatasetReader {
   }
 
  protected:
-  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
-    return poses_[index];
-  }
-
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
     const NumberedFile& f = color_[index];
     const Camera& cam = rig().cameras[0];
-    const ImageSize size{cam.width, cam.height};
-    RigFrame frame;
+    const ImageSize size = CameraSize();
     RgbdImage image;
     RIR_ASSIGN_OR_RETURN(image.color, ReadColorImage(f.path, size));
     RIR_ASSIGN_OR_RETURN(
@@ -192,11 +180,7 @@ class FrameFolderReader : public DatasetReader {
                 cv::INTER_NEAREST, cv::BORDER_CONSTANT);
       image.depth = depth;
     }
-    frame.images.push_back(std::move(image));
-    frame.world_from_base = poses_[index];
-    frame.world_from_camera.push_back(poses_[index]);
-    frame.labels.push_back(std::nullopt);
-    return frame;
+    return OneCameraFrame(index, std::move(image));
   }
 
  private:
@@ -205,7 +189,6 @@ class FrameFolderReader : public DatasetReader {
   }
 
   std::vector<NumberedFile> color_;
-  std::vector<std::optional<Rigid3d>> poses_;
   // Set when depth comes from its own camera (raw Kinect v1 folders): it is
   // registered to the colour camera.
   std::optional<Camera> depth_camera_;

@@ -10,33 +10,27 @@
 
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
+#include "engine/vision/io/reader_base.h"
 #include "engine/vision/io/trajectory_io.h"
 
 namespace rir {
 namespace {
 namespace fs = std::filesystem;
 
-class IclReader : public DatasetReader {
+class IclReader : public OneCameraReader {
  public:
   std::string format() const override { return "icl"; }
 
   Status Open(const std::string& path, const DatasetOptions& options) {
-    path_ = path;
+    RIR_RETURN_IF_ERROR(OpenFolder(path, options, "ICL / Open3D folder"));
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      return NotFoundError(path + ": no such ICL / Open3D folder");
-    }
     if (!fs::is_directory(path + "/image", ec) ||
         !fs::is_directory(path + "/depth", ec)) {
       return NotFoundError(path + ": missing image/ or depth/ folder");
     }
-    color_ = ListNumberedFiles(path + "/image", "", ".jpg");
-    if (color_.empty()) color_ = ListNumberedFiles(path + "/image", "", ".png");
-    if (color_.empty()) {
-      return InvalidArgumentError(path +
-                                  "/image: the sequence is empty (no "
-                                  "NNNNN.jpg or .png files)");
-    }
+    RIR_ASSIGN_OR_RETURN(color_,
+                         ListFrameFiles(path + "/image", "", {".jpg", ".png"},
+                                        "NNNNN.jpg or .png files"));
     std::map<int64_t, Rigid3d> log_poses;
     for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
       if (e.path().extension() != ".log") continue;
@@ -59,44 +53,27 @@ class IclReader : public DatasetReader {
                            ? std::nullopt
                            : std::optional<Rigid3d>(it->second));
     }
-    Eigen::Matrix3d k;
-    k << 525.0, 0, 319.5, 0, 525.0, 239.5, 0, 0, 1;
-    if (fs::exists(path + "/camera-intrinsics.txt", ec)) {
-      RIR_ASSIGN_OR_RETURN(
-          Eigen::MatrixXd m,
-          ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
-      k = m;
-    }
+    RIR_ASSIGN_OR_RETURN(Eigen::Matrix3d k,
+                         ReadOptionalIntrinsics(DefaultKinectIntrinsics()));
     RIR_ASSIGN_OR_RETURN(cv::Mat first, ReadColorImage(color_[0].path));
     return Finish(OneCameraRig(k, first.cols, first.rows, 1000.0), stamps,
                   options);
   }
 
  protected:
-  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
-    return poses_[index];
-  }
-
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
-    const Camera& cam = rig().cameras[0];
-    const ImageSize size{cam.width, cam.height};
+    const ImageSize size = CameraSize();
     const std::string name = fs::path(color_[index].path).stem().string();
-    RigFrame frame;
     RgbdImage image;
     RIR_ASSIGN_OR_RETURN(image.color, ReadColorImage(color_[index].path, size));
     RIR_ASSIGN_OR_RETURN(
         image.depth,
         ReadDepthImage(path_ + "/depth/" + name + ".png", 1000.0, size));
-    frame.images.push_back(std::move(image));
-    frame.world_from_base = poses_[index];
-    frame.world_from_camera.push_back(poses_[index]);
-    frame.labels.push_back(std::nullopt);
-    return frame;
+    return OneCameraFrame(index, std::move(image));
   }
 
  private:
   std::vector<NumberedFile> color_;
-  std::vector<std::optional<Rigid3d>> poses_;
 };
 
 }  // namespace

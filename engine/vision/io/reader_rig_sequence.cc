@@ -13,6 +13,7 @@
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/reader_base.h"
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/rig_sequence_writer.h"
 #include "engine/vision/io/trajectory_io.h"
@@ -42,17 +43,13 @@ std::string FileEndProblem(const std::string& file) {
   return problem;
 }
 
-class RigSequenceReader : public DatasetReader {
+class RigSequenceReader : public FolderReader {
  public:
   std::string format() const override { return "rig_sequence"; }
 
   Status Open(const std::string& path, const DatasetOptions& options) {
-    path_ = path;
-    read_labels_ = options.labels;
+    RIR_RETURN_IF_ERROR(OpenFolder(path, options, "rig sequence folder"));
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      return NotFoundError(path + ": no such rig sequence folder");
-    }
     if (fs::exists(fs::path(path) / kUnfinishedMarker, ec)) {
       return FailedPreconditionError(
           path + ": an unfinished rig sequence (it holds " + kUnfinishedMarker +
@@ -123,8 +120,7 @@ class RigSequenceReader : public DatasetReader {
               : std::nullopt);
       std::optional<LabelMap> labels;
       const std::string label_path = path_ + "/labels/" + cam.name + "/" + stem;
-      std::error_code ec;
-      if (read_labels_ && ground_truth_.labels && fs::exists(label_path, ec)) {
+      if (ReadsLabels(label_path)) {
         RIR_ASSIGN_OR_RETURN(cv::Mat ids, ReadLabelImage(label_path, size));
         labels = LabelMap{ids};
       }
@@ -192,7 +188,6 @@ class RigSequenceReader : public DatasetReader {
   }
 
   Rig full_rig_;
-  bool read_labels_ = true;  // DatasetOptions::labels
   std::optional<Rig> full_true_rig_;
   std::vector<int64_t> ticks_;
   std::vector<int> lines_;  // frames.txt line of each tick

@@ -14,6 +14,7 @@
 
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
+#include "engine/vision/io/reader_base.h"
 #include "engine/vision/io/trajectory_io.h"
 
 namespace rir {
@@ -61,16 +62,13 @@ StatusOr<std::vector<StampedFile>> ReadFileList(const std::string& dir,
   return list;
 }
 
-class TumReader : public DatasetReader {
+class TumReader : public OneCameraReader {
  public:
   std::string format() const override { return "tum"; }
 
   Status Open(const std::string& path, const DatasetOptions& options) {
-    path_ = path;
+    RIR_RETURN_IF_ERROR(OpenFolder(path, options, "TUM sequence folder"));
     std::error_code ec;
-    if (!fs::is_directory(path, ec)) {
-      return NotFoundError(path + ": no such TUM sequence folder");
-    }
     RIR_ASSIGN_OR_RETURN(std::vector<StampedFile> rgb,
                          ReadFileList(path, "rgb.txt"));
     RIR_ASSIGN_OR_RETURN(std::vector<StampedFile> depth,
@@ -109,14 +107,8 @@ class TumReader : public DatasetReader {
     } else {
       poses_.assign(stamps.size(), std::nullopt);
     }
-    Eigen::Matrix3d k;
-    k << 525.0, 0, 319.5, 0, 525.0, 239.5, 0, 0, 1;
-    if (fs::exists(path + "/camera-intrinsics.txt", ec)) {
-      RIR_ASSIGN_OR_RETURN(
-          Eigen::MatrixXd m,
-          ReadMatrixFile(path + "/camera-intrinsics.txt", 3, 3));
-      k = m;
-    }
+    RIR_ASSIGN_OR_RETURN(Eigen::Matrix3d k,
+                         ReadOptionalIntrinsics(DefaultKinectIntrinsics()));
     int width = 640, height = 480;
     if (!pairs_.empty()) {
       RIR_ASSIGN_OR_RETURN(cv::Mat first, ReadColorImage(pairs_[0].color));
@@ -127,24 +119,14 @@ class TumReader : public DatasetReader {
   }
 
  protected:
-  std::optional<Rigid3d> DatasetWorldFromBase(int64_t index) const override {
-    return poses_[index];
-  }
-
   StatusOr<RigFrame> ReadDatasetFrame(int64_t index) const override {
-    const Camera& cam = rig().cameras[0];
-    const ImageSize size{cam.width, cam.height};
-    RigFrame frame;
+    const ImageSize size = CameraSize();
     RgbdImage image;
     RIR_ASSIGN_OR_RETURN(image.color,
                          ReadColorImage(pairs_[index].color, size));
     RIR_ASSIGN_OR_RETURN(image.depth,
                          ReadDepthImage(pairs_[index].depth, 5000.0, size));
-    frame.images.push_back(std::move(image));
-    frame.world_from_base = poses_[index];
-    frame.world_from_camera.push_back(poses_[index]);
-    frame.labels.push_back(std::nullopt);
-    return frame;
+    return OneCameraFrame(index, std::move(image));
   }
 
  private:
@@ -152,7 +134,6 @@ class TumReader : public DatasetReader {
     std::string color, depth;
   };
   std::vector<Pair> pairs_;
-  std::vector<std::optional<Rigid3d>> poses_;
 };
 
 }  // namespace
