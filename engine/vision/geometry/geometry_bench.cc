@@ -6,6 +6,10 @@
 //
 //   geometry_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 //
+// Against an earlier commit's build of this benchmark (medians and ratios):
+//
+//   tools/bench_baseline.sh REV geometry_bench --benchmark_filter=Warp
+//
 // CPU time is the whole process's (MeasureProcessCPUTime), so that OpenCV's
 // worker threads in SIFT and matching are counted; on a shared machine it is
 // the better figure, wall time includes waiting for a core.
@@ -14,18 +18,16 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 
-#include "engine/vision/io/dataset.h"
-#include "engine/vision/geometry/rigid3_estimator.h"
 #include "engine/vision/features/sift.h"
+#include "engine/vision/geometry/rigid3_estimator.h"
 #include "engine/vision/geometry/warp.h"
-#include "engine/vision/geometry/warp_baseline_bench.h"
+#include "engine/vision/io/dataset.h"
 
 namespace rir {
 namespace {
@@ -86,18 +88,10 @@ const Frame& CachedFrame(int index) {
 }
 
 // Frame 8 -> 20 of 7-Scenes with ground-truth poses: a real warp, timed
-// for the current WarpView (with a caller-held workspace, as the nodes use
-// it, and with the thread_local one) and for the session-2 implementation
-// (WarpReference, warp_baseline_bench.h) in the same run. Before timing,
-// the current output is compared bit for bit with the baseline's, and the
-// benchmark fails if they differ.
-enum class WarpImpl { kWorkspace, kThreadLocal, kReference };
-
-bool SameBits(const cv::Mat& a, const cv::Mat& b) {
-  if (a.empty() || b.empty()) return a.empty() && b.empty();
-  return a.size() == b.size() && a.type() == b.type() &&
-         std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
-}
+// with a caller-held workspace (as the nodes use it) and with the
+// thread_local one. Its output is checked against a scalar implementation
+// of warp.h's contract by vision_warp_equivalence_test.
+enum class WarpImpl { kWorkspace, kThreadLocal };
 
 void RunWarp(benchmark::State& state, WarpImpl impl, bool color_labels) {
   const Frame& src = CachedFrame(8);
@@ -111,37 +105,15 @@ void RunWarp(benchmark::State& state, WarpImpl impl, bool color_labels) {
   const cv::Mat labels = color_labels ? src.labels : cv::Mat();
   WarpWorkspace workspace;
   auto warp = [&](WarpImpl which, WarpResult* result) {
-    switch (which) {
-      case WarpImpl::kWorkspace:
-        return WarpView(camera, src.world_from_camera, src.depth_m, color,
-                        labels, camera, dst.world_from_camera, WarpOptions(),
-                        &workspace, result);
-      case WarpImpl::kThreadLocal:
-        return WarpView(camera, src.world_from_camera, src.depth_m, color,
-                        labels, camera, dst.world_from_camera, WarpOptions(),
-                        result);
-      case WarpImpl::kReference:
-        break;
+    if (which == WarpImpl::kWorkspace) {
+      return WarpView(camera, src.world_from_camera, src.depth_m, color, labels,
+                      camera, dst.world_from_camera, WarpOptions(), &workspace,
+                      result);
     }
-    return warp_baseline::WarpViewBaseline(
-        camera, src.world_from_camera, src.depth_m, color, labels, camera,
-        dst.world_from_camera, WarpOptions(), result);
+    return WarpView(camera, src.world_from_camera, src.depth_m, color, labels,
+                    camera, dst.world_from_camera, WarpOptions(), result);
   };
-  WarpResult result, baseline;
-  if (!warp(impl, &result).ok() ||
-      !warp(WarpImpl::kReference, &baseline).ok()) {
-    state.SkipWithError("warp failed");
-    return;
-  }
-  if (!SameBits(result.depth_m, baseline.depth_m) ||
-      !SameBits(result.valid, baseline.valid) ||
-      !SameBits(result.source_index, baseline.source_index) ||
-      !SameBits(result.color, baseline.color) ||
-      !SameBits(result.labels, baseline.labels) ||
-      result.num_valid != baseline.num_valid) {
-    state.SkipWithError("output differs from the baseline warp");
-    return;
-  }
+  WarpResult result;
   for (auto _ : state) {
     const Status s = warp(impl, &result);
     benchmark::DoNotOptimize(result.num_valid);
@@ -156,27 +128,13 @@ void BM_WarpDepthColorLabels(benchmark::State& state) {
 void BM_WarpDepthColorLabelsThreadLocal(benchmark::State& state) {
   RunWarp(state, WarpImpl::kThreadLocal, true);
 }
-void BM_WarpReferenceDepthColorLabels(benchmark::State& state) {
-  RunWarp(state, WarpImpl::kReference, true);
-}
 void BM_WarpDepthOnly(benchmark::State& state) {
   RunWarp(state, WarpImpl::kWorkspace, false);
 }
-void BM_WarpReferenceDepthOnly(benchmark::State& state) {
-  RunWarp(state, WarpImpl::kReference, false);
-}
-// Interleaved so that, on a shared machine, each figure and its baseline
-// are measured close together in time.
-BENCHMARK(BM_WarpReferenceDepthColorLabels)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime();
 BENCHMARK(BM_WarpDepthColorLabels)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 BENCHMARK(BM_WarpDepthColorLabelsThreadLocal)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime();
-BENCHMARK(BM_WarpReferenceDepthOnly)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 BENCHMARK(BM_WarpDepthOnly)
