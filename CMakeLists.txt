@@ -66,7 +66,7 @@ elseif(NOT RIR_ENGINE_ONLY)
   # lookup and its dgemm_ serves CHOLMOD whatever BLAS Debian's alternatives
   # select. Generic libblas/liblapack only, so that the BLAS is the
   # alternatives' choice (OpenBLAS, tools/setup.sh; the difference is
-  # measured by plugins/sfm/pose_graph_bench.cc).
+  # measured by plugins/sfm/pose_graph/pose_graph_bench.cc).
   set(BLA_VENDOR Generic)
   find_package(Ceres REQUIRED)
   get_target_property(_rir_ceres_libs Ceres::ceres INTERFACE_LINK_LIBRARIES)
@@ -121,6 +121,8 @@ if(NOT RIR_ENGINE_ONLY)
       add_subdirectory(${dir})
     endif()
   endforeach()
+  # Research executables that link a plugin's algorithms (after the plugins).
+  add_subdirectory(tools/sfm)
 endif()
 
 # Integration tests last, so they can refer to every target above.

@@ -1,11 +1,11 @@
-// frames.txt of a rig sequence (ParseFramesTxt, engine/vision/
+// frames.txt of a rig sequence (ParseFramesTxt, engine/vision/io/
 // trajectory_io.h): accepted ticks and timestamps increase strictly.
 
 #include <cmath>
 #include <cstdint>
 #include <string>
 
-#include "engine/vision/trajectory_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

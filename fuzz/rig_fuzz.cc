@@ -1,12 +1,12 @@
-// rig.yaml (engine/vision/rig_io.h) and its sibling instances.yaml
-// (engine/vision/instance_io.h): an accepted rig passes CheckRig and reads
+// rig.yaml (engine/vision/io/rig_io.h) and its sibling instances.yaml
+// (engine/vision/io/instance_io.h): an accepted rig passes CheckRig and reads
 // back the same after FormatRigYaml.
 
 #include <cstdint>
 #include <string>
 
-#include "engine/vision/instance_io.h"
-#include "engine/vision/rig_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/rig_io.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
