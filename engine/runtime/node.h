@@ -1,23 +1,45 @@
 #pragma once
 // Node: the unit of work of a graph.
 //
-// A node type is a class deriving from Node with a static contract:
+// A node type is a class deriving from Node with a static contract. Ports
+// are typed constants (ports.h) used in Contract() and in Process(); params
+// are either bound to the fields of an options struct (param_binding.h) or
+// declared with ParamSpec (params.h):
+//
+//   struct ScaleOptions {
+//     double factor = 2.0;
+//   };
+//   const rir::ParamBinding<ScaleOptions>& ScaleParams() {
+//     static const rir::ParamBinding<ScaleOptions> b = [] {
+//       rir::ParamBinding<ScaleOptions> b;
+//       b.Bind("factor", &ScaleOptions::factor, "multiplier").Min(0);
+//       return b;
+//     }();
+//     return b;
+//   }
 //
 //   class Scale : public rir::Node {
 //    public:
+//     static constexpr rir::StreamIn<double> kIn{"IN", "numbers"};
+//     static constexpr rir::StreamOut<double> kOut{"OUT", "scaled numbers"};
 //     static rir::NodeContract Contract() {
 //       rir::NodeContract c("demo/Scale", "Multiplies a number.");
-//       c.Input(rir::StreamPort<double>("IN", "numbers"));
-//       c.Output(rir::StreamPort<double>("OUT", "scaled numbers"));
-//       c.params.Double("factor", 2.0, "multiplier");
+//       c.Input(kIn).Output(kOut);
+//       ScaleParams().AddTo(&c.params);  // factor: double = 2, >= 0
 //       c.concurrency = rir::Concurrency::kParallel;
 //       return c;
 //     }
 //     rir::Status Process(rir::NodeContext& ctx) override {
-//       RIR_ASSIGN_OR_RETURN(const double* x, ctx.Input<double>("IN"));
-//       return ctx.Emit("OUT", *x * ctx.params().GetDouble("factor"));
+//       const ScaleOptions o = ScaleParams().Apply(ctx.params());
+//       RIR_ASSIGN_OR_RETURN(const double* x, ctx.Input(kIn));
+//       return ctx.Emit(kOut, *x * o.factor);
 //     }
 //   };
+//
+// (A node that reads its options in Open keeps them in a member; Apply per
+// tick is cheap for a few fields.) The string API (c.Input(StreamPort<T>(
+// "IN", ...)), ctx.Input<T>("IN"), c.params.Double(...), params.GetDouble)
+// keeps working for nodes not yet declared this way.
 //
 // What the contract's ports decide (the node's "role"):
 //  - source:    no stream inputs, at least one stream output. Process is
@@ -48,48 +70,18 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "engine/runtime/packet.h"
+#include "engine/runtime/param_binding.h"
 #include "engine/runtime/params.h"
+#include "engine/runtime/ports.h"
 #include "engine/runtime/status.h"
 
 namespace rir {
 
-enum class PortKind { kStream, kSide };
 enum class Concurrency { kSerial, kParallel };
-
-struct PortSpec {
-  std::string name;      // UPPER_CASE by convention: "FRAMES", "RIG"
-  PortKind kind = PortKind::kStream;
-  std::string type_key;  // registered payload key; "*" accepts any type
-  std::string doc;
-  bool optional = false;
-  bool collect = false;  // stream inputs only: deliver the whole stream once
-
-  PortSpec& Optional() {
-    optional = true;
-    return *this;
-  }
-  PortSpec& Collect() {
-    collect = true;
-    return *this;
-  }
-};
-
-template <typename T>
-PortSpec StreamPort(std::string name, std::string doc) {
-  return PortSpec{std::move(name), PortKind::kStream, TypeKey<T>(),
-                  std::move(doc)};
-}
-template <typename T>
-PortSpec SidePort(std::string name, std::string doc) {
-  return PortSpec{std::move(name), PortKind::kSide, TypeKey<T>(),
-                  std::move(doc)};
-}
-// A port of any payload type (e.g. a generic writer).
-PortSpec AnyStreamPort(std::string name, std::string doc);
-PortSpec AnySidePort(std::string name, std::string doc);
 
 enum class NodeRole { kSource, kStream, kCollector, kSide };
 const char* NodeRoleName(NodeRole role);
@@ -113,6 +105,16 @@ struct NodeContract {
   NodeContract& Output(PortSpec port) {
     outputs.push_back(std::move(port));
     return *this;
+  }
+  // Typed port constants (ports.h); an output passed to Input (or the
+  // reverse) does not compile.
+  template <typename T, PortKind K, bool C>
+  NodeContract& Input(const Port<T, K, PortDir::kIn, C>& port) {
+    return Input(port.Spec());
+  }
+  template <typename T, PortKind K>
+  NodeContract& Output(const Port<T, K, PortDir::kOut, false>& port) {
+    return Output(port.Spec());
   }
   const PortSpec* FindInput(const std::string& name) const;
   const PortSpec* FindOutput(const std::string& name) const;
@@ -190,6 +192,68 @@ class NodeContext {
                 double stamp_s) {
     return EmitPacket(port,
                       Packet::Make<T>(std::move(value), tick_index, stamp_s));
+  }
+
+  // Typed port constants (ports.h).
+  //
+  // This tick's value of a stream input, or a side input's value. An
+  // optional port gives nullptr when unconnected or without a packet; a
+  // required one an error naming the port.
+  template <typename T, PortKind K>
+  StatusOr<const T*> Input(const Port<T, K, PortDir::kIn, false>& port) const {
+    static_assert(!std::is_same_v<T, AnyPayload>,
+                  "a port of any type is read with InputPacket");
+    if (port.optional() && InputPacket(port).IsEmpty()) {
+      return static_cast<const T*>(nullptr);
+    }
+    return Input<T>(std::string(port.name()));
+  }
+  // All values of a collect input, in tick order. They live as long as the
+  // collected packets, i.e. until the node's Process call returns.
+  template <typename T>
+  StatusOr<std::vector<const T*>> Input(const CollectIn<T>& port) const {
+    static_assert(!std::is_same_v<T, AnyPayload>,
+                  "a port of any type is read with Collected");
+    std::vector<const T*> values;
+    for (const Packet& p : Collected(port)) {
+      StatusOr<const T*> v = p.Get<T>();
+      if (!v.ok()) {
+        return v.status().WithContext(std::string("input port ") +
+                                      port.name());
+      }
+      values.push_back(*v);
+    }
+    return values;
+  }
+  template <typename T, PortKind K, bool C>
+  Packet InputPacket(const Port<T, K, PortDir::kIn, C>& port) const {
+    return InputPacket(std::string(port.name()));
+  }
+  template <typename T>
+  const std::vector<Packet>& Collected(const CollectIn<T>& port) const {
+    return Collected(std::string(port.name()));
+  }
+  template <typename T, PortKind K, bool C>
+  bool IsConnected(const Port<T, K, PortDir::kIn, C>& port) const {
+    return IsConnected(std::string(port.name()));
+  }
+  template <typename T, PortKind K>
+  Status Emit(const Port<T, K, PortDir::kOut, false>& port,
+              port_internal::NonDeduced<T> value) {
+    static_assert(!std::is_same_v<T, AnyPayload>,
+                  "a port of any type is written with EmitPacket");
+    return Emit<T>(std::string(port.name()), std::move(value));
+  }
+  template <typename T>
+  Status EmitAt(const StreamOut<T>& port, port_internal::NonDeduced<T> value,
+                int64_t tick_index, double stamp_s) {
+    return EmitAt<T>(std::string(port.name()), std::move(value), tick_index,
+                     stamp_s);
+  }
+  template <typename T, PortKind K>
+  Status EmitPacket(const Port<T, K, PortDir::kOut, false>& port,
+                    Packet packet) {
+    return EmitPacket(std::string(port.name()), std::move(packet));
   }
 };
 

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <utility>
 
+#include "engine/runtime/param_binding.h"
 #include "engine/runtime/param_text.h"
 
 namespace rir {
@@ -190,6 +191,11 @@ ParamSpec::Builder& ParamSpec::Builder::OutputFolder() {
   return *this;
 }
 
+ParamDef& ParamSpec::AddDef(ParamDef def) {
+  defs_.push_back(std::move(def));
+  return defs_.back();
+}
+
 ParamSpec::Builder ParamSpec::Add(ParamDef def) {
   defs_.push_back(std::move(def));
   // A Builder is used right away in the chained declaration, before the next
@@ -297,6 +303,14 @@ const T& GetAs(const std::map<std::string, ParamValue>& values,
   return *v;
 }
 }  // namespace
+
+namespace param_binding_internal {
+void AbortBindingBug(const std::string& name, const std::string& why) {
+  std::fprintf(stderr, "rir: bug in a node: the binding of param %s: %s\n",
+               name.c_str(), why.c_str());
+  std::abort();
+}
+}  // namespace param_binding_internal
 
 const ParamValue& Params::GetValue(const std::string& name) const {
   auto it = values_.find(name);

@@ -3,7 +3,17 @@
 //
 // A node declares each parameter once (name, type, default, range or
 // choices, units, one line of doc). That declaration drives YAML validation,
-// the generated JSON Schema, `rir describe`, and the defaults-are-valid test.
+// the generated JSON Schema, `rir describe` (and the README tables made from
+// it), and the defaults-are-valid check of NodeContract::Check.
+//
+// Two ways to declare:
+//  - a node whose algorithm takes an options struct binds each parameter to
+//    a field of it (param_binding.h): the default is the field's initial
+//    value and the node gets the filled struct back,
+//      SfmOptions o = SfmParams().Apply(ctx.params());
+//  - a node without such a struct (a writer's output path, a core node's
+//    two numbers) declares with ParamSpec's builders and reads with the
+//    getters of Params:
 //
 //   ParamSpec spec;
 //   spec.Int("segment_frames", 1000, "frames per SfM segment")
@@ -95,6 +105,10 @@ class ParamSpec {
                      std::string doc);
   Builder StringList(std::string name, std::vector<std::string> def,
                      std::string doc);
+
+  // Appends a whole definition (ParamBinding's way in); the reference is
+  // valid until the next addition.
+  ParamDef& AddDef(ParamDef def);
 
   const std::vector<ParamDef>& defs() const { return defs_; }
   const ParamDef* Find(const std::string& name) const;
