@@ -46,8 +46,9 @@
 // std::vector<std::string> (lists); a C++ enum with BindEnum and a name per
 // value. Any other field type does not compile.
 //
-// A node can mix bound params with plain ParamSpec ones (a writer's output
-// path): ParamSpec stays the declaration of params without a struct.
+// A string field can also be a path (Path, OutputFile, OutputFolder) and
+// any field Required. A node without an options struct (a writer whose one
+// param is its output folder) declares with ParamSpec (params.h) instead.
 
 #include <cstdint>
 #include <functional>
@@ -236,6 +237,32 @@ class ParamBinding {
       return *this;
     }
 
+    // A std::string field naming a file or folder (a kPath parameter, see
+    // ParamType), optionally one the node writes.
+    Builder& Path() {
+      if (def_->type != ParamType::kString) {
+        param_binding_internal::AbortBindingBug(
+            def_->name, "Path on a field that is not a std::string");
+      }
+      def_->type = ParamType::kPath;
+      return *this;
+    }
+    Builder& OutputFile() {
+      Path();
+      def_->path_role = PathRole::kOutputFile;
+      return *this;
+    }
+    Builder& OutputFolder() {
+      Path();
+      def_->path_role = PathRole::kOutputFolder;
+      return *this;
+    }
+    // No usable default: the graph must set it.
+    Builder& Required() {
+      def_->required = true;
+      return *this;
+    }
+
    private:
     void Fits(double bound) const {
       if (bound < field_min_ || bound > field_max_) {
@@ -262,13 +289,7 @@ class ParamBinding {
                std::string doc) {
     using F = typename param_binding_internal::ChainType<Options,
                                                          Members...>::type;
-    auto access = [path](Options& o) -> F& {
-      return std::apply(
-          [&o](auto... m) -> F& {
-            return param_binding_internal::Deref(o, m...);
-          },
-          path.members);
-    };
+    auto access = Accessor(path);
     Options defaults{};
     ParamDef def;
     def.name = std::move(name);
@@ -298,14 +319,29 @@ class ParamBinding {
     return Builder(&spec_.AddDef(std::move(def)), lo, hi);
   }
 
-  // Binds `name` to a C++ enum field; `names` gives every value its
-  // parameter text (the enum parameter's choices, in this order).
+  // Binds `name` to a C++ enum field (a member pointer or a Field(...));
+  // `names` gives every value its parameter text (the enum parameter's
+  // choices, in this order).
   template <typename E>
   Builder BindEnum(std::string name, E Options::*member,
                    std::vector<std::pair<std::string, E>> names,
                    std::string doc) {
+    return BindEnum(std::move(name), Field(member), std::move(names),
+                    std::move(doc));
+  }
+  template <typename... Members>
+  Builder BindEnum(
+      std::string name, FieldPath<Options, Members...> path,
+      std::vector<std::pair<
+          std::string,
+          typename param_binding_internal::ChainType<Options, Members...>::type>>
+          names,
+      std::string doc) {
+    using E =
+        typename param_binding_internal::ChainType<Options, Members...>::type;
     static_assert(std::is_enum_v<E>, "BindEnum takes an enum field");
-    const Options defaults{};
+    auto access = Accessor(path);
+    Options defaults{};
     ParamDef def;
     def.name = std::move(name);
     def.type = ParamType::kEnum;
@@ -313,7 +349,7 @@ class ParamBinding {
     bool named = false;
     for (const auto& [text, value] : names) {
       def.choices.push_back(text);
-      if (value == defaults.*member && !named) {
+      if (value == access(defaults) && !named) {
         def.default_value = text;
         named = true;
       }
@@ -324,11 +360,11 @@ class ParamBinding {
     }
     const std::string bound = def.name;
     setters_.push_back(
-        {bound, [member, names, bound](const ParamValue& v, Options* o) {
+        {bound, [access, names, bound](const ParamValue& v, Options* o) {
            const std::string* text = std::get_if<std::string>(&v);
            for (const auto& [n, value] : names) {
              if (text != nullptr && n == *text) {
-               o->*member = value;
+               access(*o) = value;
                return;
              }
            }
@@ -368,6 +404,20 @@ class ParamBinding {
   }
 
  private:
+  // A function from an Options to the field at the end of `path`.
+  template <typename... Members>
+  static auto Accessor(FieldPath<Options, Members...> path) {
+    using F = typename param_binding_internal::ChainType<Options,
+                                                         Members...>::type;
+    return [path](Options& o) -> F& {
+      return std::apply(
+          [&o](auto... m) -> F& {
+            return param_binding_internal::Deref(o, m...);
+          },
+          path.members);
+    };
+  }
+
   struct Setter {
     std::string name;
     std::function<void(const ParamValue&, Options*)> set;

@@ -23,18 +23,20 @@ namespace {
 
 class CountPackets : public Node {
  public:
+  static constexpr CollectIn<AnyPayload> kIn{"IN", "packets of any type"};
+  static constexpr SideOut<int64_t> kCount{"COUNT", "number of packets on IN"};
+
   static NodeContract Contract() {
     NodeContract c("core/CountPackets",
                    "Counts the packets of a stream (side int64 + counter).");
-    c.Input(AnyStreamPort("IN", "packets of any type").Collect());
-    c.Output(SidePort<int64_t>("COUNT", "number of packets on IN"));
+    c.Input(kIn).Output(kCount);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const int64_t count = static_cast<int64_t>(ctx.Collected("IN").size());
+    const int64_t count = static_cast<int64_t>(ctx.Collected(kIn).size());
     ctx.AddCounter("packets", static_cast<double>(count));
-    return ctx.Emit<int64_t>("COUNT", count);
+    return ctx.Emit(kCount, count);
   }
 };
 

@@ -25,28 +25,50 @@
 namespace rir::core {
 namespace {
 
+struct StrideOptions {
+  int64_t every = 1;
+  int64_t first = 0;
+  int64_t last = -1;  // -1: no upper bound
+};
+
+const ParamBinding<StrideOptions>& StrideParams() {
+  static const ParamBinding<StrideOptions> b = [] {
+    ParamBinding<StrideOptions> p;
+    p.Bind("every", &StrideOptions::every, "keep one tick in every `every`")
+        .Min(1)
+        .Units("ticks");
+    p.Bind("first", &StrideOptions::first, "first tick kept")
+        .Min(0)
+        .Units("tick");
+    p.Bind("last", &StrideOptions::last,
+           "last tick kept (inclusive, >= first); -1 = to the end")
+        .Min(-1)
+        .Units("tick");
+    return p;
+  }();
+  return b;
+}
+
 class Stride : public Node {
  public:
+  static constexpr StreamIn<AnyPayload> kIn{"IN", "packets of any type"};
+  static constexpr StreamOut<AnyPayload> kOut{"OUT",
+                                              "the kept packets, unchanged"};
+
   static NodeContract Contract() {
     NodeContract c("core/Stride",
                    "Keeps every k-th tick of a stream within first..last.");
-    c.Input(AnyStreamPort("IN", "packets of any type"));
-    c.Output(AnyStreamPort("OUT", "the kept packets, unchanged"));
-    c.params.Int("every", 1, "keep one tick in every `every`")
-        .Min(1)
-        .Units("ticks");
-    c.params.Int("first", 0, "first tick kept").Min(0).Units("tick");
-    c.params.Int("last", -1, "last tick kept (inclusive); -1 = to the end")
-        .Min(-1)
-        .Units("tick");
+    c.Input(kIn).Output(kOut);
+    StrideParams().AddTo(&c.params);
     // No state between ticks: the decision depends on the tick alone.
     c.concurrency = Concurrency::kParallel;
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
-    const int64_t first = ctx.params().GetInt("first");
-    const int64_t last = ctx.params().GetInt("last");
+    o_ = StrideParams().Apply(ctx.params());
+    const int64_t first = o_.first;
+    const int64_t last = o_.last;
     if (last >= 0 && last < first) {
       return InvalidArgumentError("last = " + std::to_string(last) +
                                   " violates last >= first (" +
@@ -56,16 +78,18 @@ class Stride : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    Packet packet = ctx.InputPacket("IN");
+    Packet packet = ctx.InputPacket(kIn);
     if (packet.IsEmpty()) return Status::Ok();
-    const Params& p = ctx.params();
     const int64_t tick = packet.tick();
-    const int64_t first = p.GetInt("first");
-    const int64_t last = p.GetInt("last");
-    if (tick < first || (last >= 0 && tick > last)) return Status::Ok();
-    if ((tick - first) % p.GetInt("every") != 0) return Status::Ok();
-    return ctx.EmitPacket("OUT", std::move(packet));
+    if (tick < o_.first || (o_.last >= 0 && tick > o_.last)) {
+      return Status::Ok();
+    }
+    if ((tick - o_.first) % o_.every != 0) return Status::Ok();
+    return ctx.EmitPacket(kOut, std::move(packet));
   }
+
+ private:
+  StrideOptions o_;  // set in Open, only read by the parallel Process calls
 };
 
 }  // namespace

@@ -23,23 +23,45 @@
 namespace rir::core {
 namespace {
 
-class Ticks : public Node {
- public:
-  static NodeContract Contract() {
-    NodeContract c("core/Ticks", "Emits count ticks (the tick index, int64).");
-    c.Output(StreamPort<int64_t>("TICKS", "tick index, from 0"));
-    c.params.Int("count", 10, "number of ticks to emit").Min(0).Units("ticks");
-    c.params.Double("rate_hz", 30.0, "tick rate used for the timestamps")
+struct TicksOptions {
+  int64_t count = 10;
+  double rate_hz = 30.0;
+  double start_s = 0.0;
+};
+
+const ParamBinding<TicksOptions>& TicksParams() {
+  static const ParamBinding<TicksOptions> b = [] {
+    ParamBinding<TicksOptions> p;
+    p.Bind("count", &TicksOptions::count, "number of ticks to emit")
+        .Min(0)
+        .Units("ticks");
+    p.Bind("rate_hz", &TicksOptions::rate_hz,
+           "tick rate used for the timestamps")
         .Range(1e-6, 1e9)
         .Units("Hz");
-    c.params.Double("start_s", 0.0, "timestamp of tick 0").Units("s");
+    p.Bind("start_s", &TicksOptions::start_s, "timestamp of tick 0")
+        .Units("s");
+    return p;
+  }();
+  return b;
+}
+
+class Ticks : public Node {
+ public:
+  static constexpr StreamOut<int64_t> kTicks{"TICKS", "tick index, from 0"};
+
+  static NodeContract Contract() {
+    NodeContract c("core/Ticks", "Emits count ticks (the tick index, int64).");
+    c.Output(kTicks);
+    TicksParams().AddTo(&c.params);
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
-    count_ = ctx.params().GetInt("count");
-    period_s_ = 1.0 / ctx.params().GetDouble("rate_hz");
-    start_s_ = ctx.params().GetDouble("start_s");
+    const TicksOptions o = TicksParams().Apply(ctx.params());
+    count_ = o.count;
+    period_s_ = 1.0 / o.rate_hz;
+    start_s_ = o.start_s;
     ctx.SetExpectedTicks(count_);
     return Status::Ok();
   }
@@ -49,7 +71,7 @@ class Ticks : public Node {
     if (tick >= count_) return Status::Stop();
     // Multiplying (not accumulating) keeps late stamps free of drift.
     const double stamp_s = start_s_ + static_cast<double>(tick) * period_s_;
-    return ctx.EmitAt<int64_t>("TICKS", tick, tick, stamp_s);
+    return ctx.EmitAt(kTicks, tick, tick, stamp_s);
   }
 
  private:

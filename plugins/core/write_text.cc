@@ -77,38 +77,58 @@ StatusOr<std::string> FormatValue(const Packet& packet, int precision) {
       key);
 }
 
+struct WriteTextOptions {
+  std::string path;
+  bool append = false;
+  bool with_tick = false;
+  int precision = 10;
+};
+
+const ParamBinding<WriteTextOptions>& WriteTextParams() {
+  static const ParamBinding<WriteTextOptions> b = [] {
+    using O = WriteTextOptions;
+    ParamBinding<O> p;
+    p.Bind("path", &O::path, "text file to write").Required().OutputFile();
+    p.Bind("append", &O::append,
+           "keep the file's current content and add the lines");
+    p.Bind("with_tick", &O::with_tick, "prefix stream lines with the tick");
+    p.Bind("precision", &O::precision, "significant digits of doubles")
+        .Range(1, 17)
+        .Units("digits");
+    return p;
+  }();
+  return b;
+}
+
 class WriteText : public Node {
  public:
+  static constexpr CollectIn<AnyPayload> kValues{
+      "VALUES", "one line per packet", kOptionalPort};
+  static constexpr SideIn<AnyPayload> kValue{
+      "VALUE", "one value, the first line", kOptionalPort};
+
   static NodeContract Contract() {
     NodeContract c("core/WriteText",
                    "Writes string/int64/double/bool values as text lines.");
-    c.Input(
-        AnyStreamPort("VALUES", "one line per packet").Collect().Optional());
-    c.Input(AnySidePort("VALUE", "one value, the first line").Optional());
-    c.params.Path("path", "", "text file to write").Required().OutputFile();
-    c.params.Bool("append", false,
-                  "keep the file's current content and add the lines");
-    c.params.Bool("with_tick", false, "prefix stream lines with the tick");
-    c.params.Int("precision", 10, "significant digits of doubles")
-        .Range(1, 17)
-        .Units("digits");
+    c.Input(kValues).Input(kValue);
+    WriteTextParams().AddTo(&c.params);
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
-    const Params& p = ctx.params();
-    path_ = p.GetString("path");
-    precision_ = static_cast<int>(p.GetInt("precision"));
-    with_tick_ = p.GetBool("with_tick");
+    const WriteTextOptions o = WriteTextParams().Apply(ctx.params());
+    path_ = o.path;
+    precision_ = o.precision;
+    with_tick_ = o.with_tick;
     text_.clear();
     lines_ = 0;
     complete_ = false;
     if (path_.empty()) return InvalidArgumentError("path must not be empty");
-    if (!ctx.IsConnected("VALUES") && !ctx.IsConnected("VALUE")) {
+    if (!ctx.IsConnected(kValues) && !ctx.IsConnected(kValue)) {
       return FailedPreconditionError(
           "nothing to write: connect VALUES (stream) or VALUE (side)");
     }
-    if (p.GetBool("append")) {
+    if (o.append) {
       // Read at Open so an unreadable file fails before the run, instead
       // of being silently replaced at Close.
       std::error_code ec;
@@ -128,8 +148,8 @@ class WriteText : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    if (ctx.IsConnected("VALUE")) {
-      Packet side = ctx.InputPacket("VALUE");
+    if (ctx.IsConnected(kValue)) {
+      Packet side = ctx.InputPacket(kValue);
       if (side.IsEmpty()) {
         return FailedPreconditionError("side input VALUE has no value");
       }
@@ -137,8 +157,8 @@ class WriteText : public Node {
       if (!line.ok()) return line.status().WithContext("side input VALUE");
       AddLine(*line);
     }
-    if (ctx.IsConnected("VALUES")) {
-      for (const Packet& packet : ctx.Collected("VALUES")) {
+    if (ctx.IsConnected(kValues)) {
+      for (const Packet& packet : ctx.Collected(kValues)) {
         StatusOr<std::string> line = FormatValue(packet, precision_);
         if (!line.ok()) {
           return line.status().WithContext("input VALUES: tick " +

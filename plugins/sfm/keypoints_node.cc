@@ -30,28 +30,50 @@
 namespace rir::sfm {
 namespace {
 
+struct KeypointsNodeOptions {
+  SiftOptions sift;
+  // Folder of the descriptor scratch file; empty: $TMPDIR, else /tmp.
+  std::string scratch_dir;
+  // Descriptors kept in memory besides the file.
+  size_t feature_cache_mb = 1024;
+};
+
+const ParamBinding<KeypointsNodeOptions>& KeypointsParams() {
+  static const ParamBinding<KeypointsNodeOptions> b = [] {
+    using O = KeypointsNodeOptions;
+    ParamBinding<O> p;
+    p.Bind("max_features", Field(&O::sift, &SiftOptions::max_features),
+           "strongest keypoints kept per image")
+        .Range(0, 100000);
+    p.Bind("contrast_threshold",
+           Field(&O::sift, &SiftOptions::contrast_threshold),
+           "SIFT DoG contrast threshold")
+        .Range(1e-4, 1.0);
+    p.Bind("scratch_dir", &O::scratch_dir,
+           "directory of the descriptor scratch file (empty: $TMPDIR, else "
+           "/tmp)");
+    p.Bind("feature_cache_mb", &O::feature_cache_mb,
+           "descriptors kept in memory besides the file (1 GB: every image "
+           "of a ~10,000-image place)")
+        .Range(0, 1 << 20)
+        .Units("MiB");
+    return p;
+  }();
+  return b;
+}
+
 class KeypointsNode : public Node {
  public:
+  static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "rig frames"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig of the frames"};
+  static constexpr StreamOut<FrameKeypoints> kKeypoints{
+      "KEYPOINTS", "lifted keypoints per camera"};
+
   static NodeContract Contract() {
     NodeContract c("sfm/Keypoints",
                    "SIFT keypoints lifted to 3D by depth, per camera image.");
-    c.Input(StreamPort<RigFrame>("FRAMES", "rig frames"));
-    c.Input(SidePort<Rig>("RIG", "the rig of the frames"));
-    c.Output(
-        StreamPort<FrameKeypoints>("KEYPOINTS", "lifted keypoints per camera"));
-    c.params.Int("max_features", 1000, "strongest keypoints kept per image")
-        .Range(0, 100000);
-    c.params.Double("contrast_threshold", 0.04, "SIFT DoG contrast threshold")
-        .Range(1e-4, 1.0);
-    c.params.String("scratch_dir", "",
-                    "directory of the descriptor scratch file (empty: "
-                    "$TMPDIR, else /tmp)");
-    c.params
-        .Int("feature_cache_mb", 1024,
-             "descriptors kept in memory besides the file (1 GB: every "
-             "image of a ~10,000-image place)")
-        .Range(0, 1 << 20)
-        .Units("MiB");
+    c.Input(kFrames).Input(kRig).Output(kKeypoints);
+    KeypointsParams().AddTo(&c.params);
     c.concurrency = Concurrency::kParallel;
     return c;
   }
@@ -61,13 +83,13 @@ class KeypointsNode : public Node {
   KeypointsNode() { KeepImageBuffersInHeap(); }
 
   Status Open(NodeContext& ctx) override {
-    std::string dir = ctx.params().GetString("scratch_dir");
+    options_ = KeypointsParams().Apply(ctx.params());
+    std::string dir = options_.scratch_dir;
     if (dir.empty()) {
       const char* tmp = std::getenv("TMPDIR");
       dir = tmp != nullptr && *tmp != '\0' ? tmp : "/tmp";
     }
-    const size_t cache_bytes =
-        static_cast<size_t>(ctx.params().GetInt("feature_cache_mb")) << 20;
+    const size_t cache_bytes = options_.feature_cache_mb << 20;
     StatusOr<std::unique_ptr<FeatureStore>> store =
         FeatureStore::Create(dir, cache_bytes);
     if (!store.ok()) {
@@ -79,13 +101,10 @@ class KeypointsNode : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input<RigFrame>("FRAMES"));
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
-    SiftOptions sift;
-    sift.max_features = static_cast<int>(ctx.params().GetInt("max_features"));
-    sift.contrast_threshold = ctx.params().GetDouble("contrast_threshold");
+    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     RIR_ASSIGN_OR_RETURN(FrameKeypoints k,
-                         ExtractFrameKeypoints(*rig, *frame, sift));
+                         ExtractFrameKeypoints(*rig, *frame, options_.sift));
     if (store_ == nullptr) {
       return FailedPreconditionError("sfm/Keypoints: Process before Open");
     }
@@ -93,10 +112,12 @@ class KeypointsNode : public Node {
     double n = 0;
     for (const LiftedFeatures& f : k.images) n += f.points_camera.size();
     ctx.AddCounter("keypoints", n);
-    return ctx.Emit("KEYPOINTS", std::move(k));
+    return ctx.Emit(kKeypoints, std::move(k));
   }
 
  private:
+  // Set in Open, read only by the parallel Process calls.
+  KeypointsNodeOptions options_;
   std::shared_ptr<FeatureStore> store_;  // shared with the emitted packets
 };
 

@@ -26,33 +26,35 @@ namespace {
 
 class WriteSfmNode : public Node {
  public:
+  static constexpr SideIn<Trajectory> kTrajectory{"TRAJECTORY",
+                                                  "world_from_base"};
+  static constexpr SideIn<Rig> kRig{"RIG", "calibrated rig"};
+  static constexpr SideIn<std::string> kReport{"REPORT", "diagnostics JSON",
+                                               kOptionalPort};
+  static constexpr SideIn<ColoredCloud> kCloud{"CLOUD", "sparse map",
+                                               kOptionalPort};
+
   static NodeContract Contract() {
     NodeContract c("sfm/WriteSfm",
                    "Writes trajectory.txt, rig.yaml, cloud.ply, report.json.");
-    c.Input(SidePort<Trajectory>("TRAJECTORY", "world_from_base"));
-    c.Input(SidePort<Rig>("RIG", "calibrated rig"));
-    c.Input(SidePort<std::string>("REPORT", "diagnostics JSON").Optional());
-    c.Input(SidePort<ColoredCloud>("CLOUD", "sparse map").Optional());
+    c.Input(kTrajectory).Input(kRig).Input(kReport).Input(kCloud);
     c.params.Path("dir", "", "output folder").Required().OutputFolder();
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
     const std::string dir = ctx.params().GetString("dir");
-    RIR_ASSIGN_OR_RETURN(const Trajectory* t,
-                         ctx.Input<Trajectory>("TRAJECTORY"));
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    RIR_ASSIGN_OR_RETURN(const Trajectory* t, ctx.Input(kTrajectory));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    RIR_ASSIGN_OR_RETURN(const ColoredCloud* cloud, ctx.Input(kCloud));
+    RIR_ASSIGN_OR_RETURN(const std::string* report, ctx.Input(kReport));
     RIR_RETURN_IF_ERROR(WriteTumTrajectory(*t, dir + "/trajectory.txt",
                                            "world_from_base (rir sfm)"));
     RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/rig.yaml"));
-    if (!ctx.InputPacket("CLOUD").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const ColoredCloud* cloud,
-                           ctx.Input<ColoredCloud>("CLOUD"));
+    if (cloud != nullptr) {
       RIR_RETURN_IF_ERROR(WritePly(dir + "/cloud.ply", *cloud));
     }
-    if (!ctx.InputPacket("REPORT").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const std::string* report,
-                           ctx.Input<std::string>("REPORT"));
+    if (report != nullptr) {
       RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/report.json", *report));
     }
     return Status::Ok();

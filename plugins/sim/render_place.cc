@@ -37,69 +37,87 @@
 namespace rir::sim {
 namespace {
 
+struct RenderPlaceOptions {
+  // Built-in place name or place file (ResolvePlacePath).
+  std::string place = "demo";
+  SimOptions sim;
+  std::string resolution = "640x480";  // WIDTHxHEIGHT, into sim.rig
+  bool noise = true;                   // false: SensorOptions::Ideal()
+  int64_t max_frames = 0;              // 0: all
+};
+
+const ParamBinding<RenderPlaceOptions>& RenderPlaceParams() {
+  static const ParamBinding<RenderPlaceOptions> b = [] {
+    using O = RenderPlaceOptions;
+    ParamBinding<O> p;
+    p.Bind("place", &O::place,
+           "built-in place (demo, kitchen, office, tea_area, meeting_place) "
+           "or a place file");
+    p.BindEnum("phase", Field(&O::sim, &SimOptions::phase),
+               {{"train", Phase::kTrain}, {"test", Phase::kTest}},
+               "scan to render");
+    p.Bind("seed", Field(&O::sim, &SimOptions::seed),
+           "seed of the rig perturbation and sensor noise");
+    p.Bind("stride", Field(&O::sim, &SimOptions::stride),
+           "keep every stride-th frame of the path")
+        .Min(1)
+        .Units("frames");
+    p.Bind("resolution", &O::resolution, "image size WIDTHxHEIGHT");
+    p.Bind("noise", &O::noise, "apply the Kinect/Xtion sensor model");
+    p.Bind("threads", Field(&O::sim, &SimOptions::threads),
+           "cameras of one frame rendered in parallel")
+        .Range(1, 64);
+    p.Bind("max_frames", &O::max_frames,
+           "stop after this many frames (0 = all)")
+        .Min(0);
+    return p;
+  }();
+  return b;
+}
+
 class RenderPlace : public Node {
  public:
+  static constexpr StreamOut<RigFrame> kFrames{
+      "FRAMES", "rig frames with GT poses and labels"};
+  static constexpr SideOut<Rig> kRig{
+      "RIG", "nominal rig (rig.yaml of rir sim), what SfM starts from"};
+  static constexpr SideOut<Rig> kTrueRig{
+      "TRUE_RIG",
+      "perturbed rig that rendered the images (rig_groundtruth.yaml)"};
+  static constexpr SideOut<Trajectory> kTruth{
+      "TRUTH",
+      "ground-truth world_from_base of every emitted frame (groundtruth.txt)"};
+
   static NodeContract Contract() {
     NodeContract c("sim/RenderPlace",
                    "Renders a simulated place's rig frames with ground truth.");
-    c.Output(
-        StreamPort<RigFrame>("FRAMES", "rig frames with GT poses and labels"));
-    c.Output(SidePort<Rig>(
-        "RIG", "nominal rig (rig.yaml of rir sim), what SfM starts from"));
-    c.Output(SidePort<Rig>(
-        "TRUE_RIG",
-        "perturbed rig that rendered the images (rig_groundtruth.yaml)"));
-    c.Output(SidePort<Trajectory>("TRUTH",
-                                  "ground-truth world_from_base of every "
-                                  "emitted frame (groundtruth.txt)"));
-    c.params.String("place", "demo",
-                    "built-in place (demo, kitchen, office, "
-                    "tea_area, meeting_place) or a place file");
-    c.params.Enum("phase", "train", {"train", "test"}, "scan to render");
-    c.params.Int("seed", 1, "seed of the rig perturbation and sensor noise")
-        .Min(0);
-    c.params.Int("stride", 1, "keep every stride-th frame of the path")
-        .Min(1)
-        .Units("frames");
-    c.params.String("resolution", "640x480", "image size WIDTHxHEIGHT");
-    c.params.Bool("noise", true, "apply the Kinect/Xtion sensor model");
-    c.params.Int("threads", 1, "cameras of one frame rendered in parallel")
-        .Range(1, 64);
-    c.params.Int("max_frames", 0, "stop after this many frames (0 = all)")
-        .Min(0);
+    c.Output(kFrames).Output(kRig).Output(kTrueRig).Output(kTruth);
+    RenderPlaceParams().AddTo(&c.params);
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
-    const Params& p = ctx.params();
-    RIR_ASSIGN_OR_RETURN(const std::string path,
-                         ResolvePlacePath(p.GetString("place")));
+    RenderPlaceOptions o = RenderPlaceParams().Apply(ctx.params());
+    RIR_ASSIGN_OR_RETURN(const std::string path, ResolvePlacePath(o.place));
     RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path));
-    SimOptions opt;
-    opt.phase = p.GetString("phase") == "test" ? Phase::kTest : Phase::kTrain;
-    opt.seed = static_cast<uint32_t>(p.GetInt("seed"));
-    opt.stride = static_cast<int>(p.GetInt("stride"));
-    opt.threads = static_cast<int>(p.GetInt("threads"));
-    RIR_RETURN_IF_ERROR(ParseResolution(p.GetString("resolution"),
-                                        &opt.rig.width, &opt.rig.height)
-                            .WithContext("param resolution"));
-    if (!p.GetBool("noise")) opt.sensor = SensorOptions::Ideal();
+    SimOptions& opt = o.sim;
+    RIR_RETURN_IF_ERROR(
+        ParseResolution(o.resolution, &opt.rig.width, &opt.rig.height)
+            .WithContext("param resolution"));
+    if (!o.noise) opt.sensor = SensorOptions::Ideal();
     RIR_ASSIGN_OR_RETURN(sim_, Simulator::Create(place, opt));
     frames_ = sim_->NumFrames();
-    if (p.GetInt("max_frames") > 0)
-      frames_ = std::min<int64_t>(frames_, p.GetInt("max_frames"));
+    if (o.max_frames > 0) frames_ = std::min<int64_t>(frames_, o.max_frames);
     ctx.SetExpectedTicks(frames_);
     // Side values must be set in Open to reach stream nodes (scheduler.h).
-    RIR_RETURN_IF_ERROR(
-        ctx.EmitPacket("RIG", Packet::Make<Rig>(sim_->nominal_rig())));
-    RIR_RETURN_IF_ERROR(
-        ctx.EmitPacket("TRUE_RIG", Packet::Make<Rig>(sim_->true_rig())));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kRig, sim_->nominal_rig()));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kTrueRig, sim_->true_rig()));
     Trajectory truth;
     truth.entries.reserve(static_cast<size_t>(frames_));
     for (int64_t t = 0; t < frames_; ++t) {
       truth.entries.push_back({sim_->Timestamp(t), sim_->WorldFromBase(t)});
     }
-    return ctx.EmitPacket("TRUTH", Packet::Make<Trajectory>(std::move(truth)));
+    return ctx.Emit(kTruth, std::move(truth));
   }
 
   Status Process(NodeContext& ctx) override {
@@ -107,7 +125,7 @@ class RenderPlace : public Node {
     if (tick >= frames_) return Status::Stop();
     RIR_ASSIGN_OR_RETURN(RigFrame frame, sim_->RenderFrame(tick));
     const double stamp = frame.timestamp_s;
-    return ctx.EmitAt<RigFrame>("FRAMES", std::move(frame), tick, stamp);
+    return ctx.EmitAt(kFrames, std::move(frame), tick, stamp);
   }
 
  private:

@@ -38,29 +38,30 @@ namespace fs = std::filesystem;
 
 class WriteGroundTruth : public Node {
  public:
+  static constexpr SideIn<Rig> kRig{"RIG", "nominal rig"};
+  static constexpr SideIn<Rig> kTrueRig{"TRUE_RIG", "true rig", kOptionalPort};
+  static constexpr SideIn<Trajectory> kTruth{"TRUTH",
+                                             "ground-truth world_from_base"};
+
   static NodeContract Contract() {
     NodeContract c("sim/WriteGroundTruth",
                    "Writes rig.yaml, rig_groundtruth.yaml, groundtruth.txt and "
                    "frames.txt (a rig sequence without images).");
-    c.Input(SidePort<Rig>("RIG", "nominal rig"));
-    c.Input(SidePort<Rig>("TRUE_RIG", "true rig").Optional());
-    c.Input(SidePort<Trajectory>("TRUTH", "ground-truth world_from_base"));
+    c.Input(kRig).Input(kTrueRig).Input(kTruth);
     c.params.Path("dir", "", "truth folder").Required().OutputFolder();
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
     const std::string dir = ctx.params().GetString("dir");
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
-    RIR_ASSIGN_OR_RETURN(const Trajectory* truth,
-                         ctx.Input<Trajectory>("TRUTH"));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    RIR_ASSIGN_OR_RETURN(const Trajectory* truth, ctx.Input(kTruth));
     if (truth->entries.empty()) {
       return InvalidArgumentError(
           "input TRUTH is empty: no frame to write for " + dir);
     }
-    const Rig* true_rig = nullptr;
-    if (!ctx.InputPacket("TRUE_RIG").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(true_rig, ctx.Input<Rig>("TRUE_RIG"));
+    RIR_ASSIGN_OR_RETURN(const Rig* true_rig, ctx.Input(kTrueRig));
+    if (true_rig != nullptr) {
       if (true_rig->cameras.size() != rig->cameras.size()) {
         return InvalidArgumentError(
             "TRUE_RIG has " + std::to_string(true_rig->cameras.size()) +
