@@ -243,6 +243,48 @@ TEST_F(CliTest, DescribeAndPlugins) {
       << p.out;
 }
 
+TEST_F(CliTest, ReadmeNodeTablesAreCurrent) {
+  // The node tables of the plugin READMEs are `rir describe` output; when a
+  // contract changes this fails and prints the command that regenerates
+  // them.
+  const std::string src = RIR_SOURCE_DIR;
+  RunResult r = RunRir({"describe", "--check-readme",
+                        src + "/plugins/core/README.md",
+                        src + "/plugins/sfm/README.md",
+                        src + "/plugins/sim/README.md"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST_F(CliTest, DescribeUpdateReadmeRewritesOnlyStaleTables) {
+  const std::string readme = dir_ + "/README.md";
+  const std::string head = "# x\n\nprose stays\n<!-- rir describe core/Ticks -->\n";
+  WriteFileOrDie(readme, head + "| old | table |\n<!-- end rir describe -->\ntail\n");
+  RunResult stale = RunRir({"describe", "--check-readme", readme});
+  EXPECT_EQ(stale.exit_code, 1);
+  EXPECT_TRUE(Contains(stale.err, readme + ": core/Ticks")) << stale.err;
+  EXPECT_TRUE(Contains(stale.err, "rir describe --update-readme " + readme))
+      << stale.err;
+  ASSERT_EQ(RunRir({"describe", "--update-readme", readme}).exit_code, 0);
+  const std::string text = ReadFileOrEmpty(readme);
+  EXPECT_EQ(text.rfind(head, 0), 0u) << text;
+  EXPECT_TRUE(Contains(text, "| `count` | int | `10` | value >= 0 | ticks |"))
+      << text;
+  EXPECT_FALSE(Contains(text, "| old | table |")) << text;
+  EXPECT_TRUE(Contains(text, "<!-- end rir describe -->\ntail\n")) << text;
+  EXPECT_EQ(RunRir({"describe", "--check-readme", readme}).exit_code, 0);
+
+  WriteFileOrDie(readme, "a\n<!-- rir describe core/Ticks -->\nno end\n");
+  RunResult open = RunRir({"describe", "--check-readme", readme});
+  EXPECT_EQ(open.exit_code, 2);
+  EXPECT_TRUE(Contains(open.err, readme + ":2: the block of core/Ticks has no"))
+      << open.err;
+  WriteFileOrDie(readme, "<!-- rir describe core/Tiks -->\n");
+  RunResult typo = RunRir({"describe", "--check-readme", readme});
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_TRUE(Contains(typo.err, readme + ":1: unknown node type 'core/Tiks'"))
+      << typo.err;
+}
+
 TEST_F(CliTest, SchemaCheckPassesOnCommittedSchemas) {
   RunResult r = RunRir({"schema", "--check"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
