@@ -4,9 +4,7 @@
 // Outputs: OUT (stream, same packets as IN): the packets whose tick t has
 //          first <= t <= last (last = -1: no upper bound) and
 //          (t - first) % every == 0. Other ticks are absent downstream.
-// Params:  every (int, ticks, >= 1, default 1)   keep one tick in `every`
-//          first (int, tick, >= 0, default 0)    first tick kept
-//          last  (int, tick, >= -1, default -1)  last tick kept; -1 = end
+// Params: the binding below (`rir describe core/Stride` prints them).
 // Packets are passed on unchanged (no copy of the payload).
 //
 // Example (every 10th frame of the first 1000):

@@ -3,9 +3,7 @@
 // Inputs:  none.
 // Outputs: TICKS (stream, std.int64): the tick index 0..count-1; packet
 //          timestamps are start_s + tick / rate_hz.
-// Params:  count   (int, ticks, >= 0, default 10)  number of ticks
-//          rate_hz (double, Hz, > 0, default 30)    tick rate of the stamps
-//          start_s (double, s, default 0)           timestamp of tick 0
+// Params: the binding below (`rir describe core/Ticks` prints them).
 // The source does not sleep: the rate only sets timestamps, so graphs run as
 // fast as their nodes allow (what benchmarks want).
 //

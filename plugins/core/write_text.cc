@@ -10,13 +10,7 @@
 //          file is written once, atomically, at Close, and only when every
 //          value was formatted: a reader never sees half a file, and a
 //          failed run leaves an existing file untouched.
-// Params:  path      (path, required)            file to write
-//          append    (bool, default false)       keep the file's current
-//                                                content and add the lines
-//          with_tick (bool, default false)       prefix stream lines with
-//                                                "<tick> "
-//          precision (int, digits, 1..17, default 10) significant digits
-//                                                of doubles
+// Params: the binding below (`rir describe core/WriteText` prints them).
 // Counters: "lines" written.
 // Newlines inside strings are written as "\n" so one value stays one line.
 //

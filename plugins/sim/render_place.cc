@@ -14,14 +14,7 @@
 //          the path before anything is rendered, so all three side outputs
 //          are set in Open and a graph can write the truth next to an SfM
 //          run without keeping images (graphs/train_sfm_sim.yaml).
-// Params:  place      (string)  built-in place name or place file
-//          phase      (enum train|test, default train)
-//          seed       (int, default 1) rig perturbation and sensor noise
-//          stride     (int, frames, >= 1, default 1) keep every k-th frame
-//          resolution (string WxH, default 640x480)
-//          noise      (bool, default true) sensor model on/off
-//          threads    (int, >= 1, default 1) cameras rendered in parallel
-//          max_frames (int, default 0 = all) stop after this many frames
+// Params: the binding below (`rir describe sim/RenderPlace` prints them).
 //
 // Example:
 //   - name: frames
