@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/runtime/node_registry.h"
+#include "engine/runtime/param_text.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/runtime/report.h"
 #include "tools/cli_util.h"
@@ -16,12 +17,6 @@
 
 namespace rir::cli {
 namespace {
-
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
 
 std::string PortFlags(const PortSpec& port) {
   std::string flags = port.kind == PortKind::kStream ? "stream" : "side";
