@@ -209,8 +209,7 @@ int UpdateReadmes(const std::vector<std::string>& paths, bool check) {
     for (const std::string& path : paths) command += " " + path;
     std::cerr << "rir describe --check-readme: stale node tables (the node "
                  "contracts changed):\n"
-              << stale_list << "regenerate them with:\n  " << command
-              << "\n";
+              << stale_list << "regenerate them with:\n  " << command << "\n";
     return 1;
   }
   return kExitOk;

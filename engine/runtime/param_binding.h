@@ -287,8 +287,8 @@ class ParamBinding {
   template <typename... Members>
   Builder Bind(std::string name, FieldPath<Options, Members...> path,
                std::string doc) {
-    using F = typename param_binding_internal::ChainType<Options,
-                                                         Members...>::type;
+    using F =
+        typename param_binding_internal::ChainType<Options, Members...>::type;
     auto access = Accessor(path);
     Options defaults{};
     ParamDef def;
@@ -332,9 +332,9 @@ class ParamBinding {
   template <typename... Members>
   Builder BindEnum(
       std::string name, FieldPath<Options, Members...> path,
-      std::vector<std::pair<
-          std::string,
-          typename param_binding_internal::ChainType<Options, Members...>::type>>
+      std::vector<
+          std::pair<std::string, typename param_binding_internal::ChainType<
+                                     Options, Members...>::type>>
           names,
       std::string doc) {
     using E =
@@ -407,8 +407,8 @@ class ParamBinding {
   // A function from an Options to the field at the end of `path`.
   template <typename... Members>
   static auto Accessor(FieldPath<Options, Members...> path) {
-    using F = typename param_binding_internal::ChainType<Options,
-                                                         Members...>::type;
+    using F =
+        typename param_binding_internal::ChainType<Options, Members...>::type;
     return [path](Options& o) -> F& {
       return std::apply(
           [&o](auto... m) -> F& {

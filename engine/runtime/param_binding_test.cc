@@ -95,8 +95,7 @@ TEST(ParamBindingTest, DefaultsAreTheFieldsInitialValues) {
             ParamValue(std::vector<double>{0.1, 0.2}));
   EXPECT_EQ(Def("cameras").type, ParamType::kStringList);
   EXPECT_EQ(Def("model").type, ParamType::kEnum);
-  EXPECT_EQ(Def("model").choices,
-            (std::vector<std::string>{"planar", "free"}));
+  EXPECT_EQ(Def("model").choices, (std::vector<std::string>{"planar", "free"}));
   EXPECT_EQ(Def("model").default_value, ParamValue(std::string("free")));
   // Nested fields, two and three levels deep.
   EXPECT_EQ(Def("depth_check").default_value, ParamValue(true));
@@ -163,11 +162,10 @@ TEST(ParamBindingTest, ApplyFillsTheStructFromResolvedParams) {
 TEST(ParamBindingTest, RangeAndChoicesCheckValues) {
   EXPECT_EQ(Def("segment_frames").Check(ParamValue(int64_t{1})).message(),
             "segment_frames = 1 violates segment_frames >= 2");
-  EXPECT_EQ(Def("depth_check_min_agree_fraction")
-                .Check(ParamValue(1.5))
-                .message(),
-            "depth_check_min_agree_fraction = 1.5 violates "
-            "depth_check_min_agree_fraction <= 1");
+  EXPECT_EQ(
+      Def("depth_check_min_agree_fraction").Check(ParamValue(1.5)).message(),
+      "depth_check_min_agree_fraction = 1.5 violates "
+      "depth_check_min_agree_fraction <= 1");
   EXPECT_EQ(Def("cache_mb").Check(ParamValue(int64_t{-1})).message(),
             "cache_mb = -1 violates cache_mb >= 0");
   EXPECT_EQ(Def("loss").Check(ParamValue(std::string("l2"))).message(),

@@ -37,8 +37,7 @@ const ParamBinding<TicksOptions>& TicksParams() {
            "tick rate used for the timestamps")
         .Range(1e-6, 1e9)
         .Units("Hz");
-    p.Bind("start_s", &TicksOptions::start_s, "timestamp of tick 0")
-        .Units("s");
+    p.Bind("start_s", &TicksOptions::start_s, "timestamp of tick 0").Units("s");
     return p;
   }();
   return b;

@@ -186,15 +186,14 @@ const ParamBinding<SfmOptions>& SfmParams() {
 
 class PanoramicSfmNode : public Node {
  public:
-  static constexpr CollectIn<FrameKeypoints> kKeypoints{
-      "KEYPOINTS", "keypoints per frame"};
+  static constexpr CollectIn<FrameKeypoints> kKeypoints{"KEYPOINTS",
+                                                        "keypoints per frame"};
   static constexpr SideIn<Rig> kRig{"RIG", "nominal rig"};
   static constexpr SideOut<Trajectory> kTrajectory{"TRAJECTORY",
                                                    "world_from_base per tick"};
   static constexpr SideOut<Rig> kCalibratedRig{"CALIBRATED_RIG",
                                                "rig with adjusted extrinsics"};
-  static constexpr SideOut<std::string> kReport{"REPORT",
-                                                "diagnostics (JSON)"};
+  static constexpr SideOut<std::string> kReport{"REPORT", "diagnostics (JSON)"};
   static constexpr SideOut<ColoredCloud> kCloud{"CLOUD", "sparse map points"};
 
   static NodeContract Contract() {

@@ -248,17 +248,18 @@ TEST_F(CliTest, ReadmeNodeTablesAreCurrent) {
   // contract changes this fails and prints the command that regenerates
   // them.
   const std::string src = RIR_SOURCE_DIR;
-  RunResult r = RunRir({"describe", "--check-readme",
-                        src + "/plugins/core/README.md",
-                        src + "/plugins/sfm/README.md",
-                        src + "/plugins/sim/README.md"});
+  RunResult r =
+      RunRir({"describe", "--check-readme", src + "/plugins/core/README.md",
+              src + "/plugins/sfm/README.md", src + "/plugins/sim/README.md"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 TEST_F(CliTest, DescribeUpdateReadmeRewritesOnlyStaleTables) {
   const std::string readme = dir_ + "/README.md";
-  const std::string head = "# x\n\nprose stays\n<!-- rir describe core/Ticks -->\n";
-  WriteFileOrDie(readme, head + "| old | table |\n<!-- end rir describe -->\ntail\n");
+  const std::string head =
+      "# x\n\nprose stays\n<!-- rir describe core/Ticks -->\n";
+  WriteFileOrDie(readme,
+                 head + "| old | table |\n<!-- end rir describe -->\ntail\n");
   RunResult stale = RunRir({"describe", "--check-readme", readme});
   EXPECT_EQ(stale.exit_code, 1);
   EXPECT_TRUE(Contains(stale.err, readme + ": core/Ticks")) << stale.err;
