@@ -132,8 +132,8 @@ void RunState::RecordCall(int node, int64_t tick, const char* call,
                           std::chrono::steady_clock::time_point begin,
                           std::chrono::steady_clock::time_point end,
                           CallContext* ctx, int64_t packets_in) {
-  std::lock_guard<std::mutex> lock(mu);
   NodeAccum& a = accum[node];
+  std::lock_guard<std::mutex> lock(a.lock.mu);
   if (std::string_view(call) == "Process") {
     ++a.calls;
     a.durations.Add(std::chrono::duration<double>(end - begin).count());
@@ -173,8 +173,8 @@ void RunState::SetStatus(int node, const std::string& text) {
   std::string line = text.substr(0, text.find_first_of("\r\n"));
   const double at_s = SinceStartUs(std::chrono::steady_clock::now()) * 1e-6;
   {
-    std::lock_guard<std::mutex> lock(mu);
     NodeAccum& a = accum[node];
+    std::lock_guard<std::mutex> lock(a.lock.mu);
     if (static_cast<int>(a.status.size()) < kMaxStatusEntries) {
       a.status.push_back({at_s, line});
     } else {

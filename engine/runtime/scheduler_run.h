@@ -52,8 +52,18 @@ struct Plan {
 // (unknown stream, a stream node fed by a collector's side output).
 Status BuildPlan(const ValidatedGraph& graph, Plan* plan);
 
-// Per-node measurements, merged under RunState::mu.
+// A mutex that can sit in a vector: a copy is a new, unlocked mutex.
+struct AccumMutex {
+  AccumMutex() = default;
+  AccumMutex(const AccumMutex&) {}
+  AccumMutex& operator=(const AccumMutex&) { return *this; }
+  std::mutex mu;
+};
+
+// Per-node measurements, merged under their own `lock.mu` (nodes on
+// different threads do not wait for each other).
 struct NodeAccum {
+  AccumMutex lock;
   int64_t calls = 0;
   DurationStats durations;  // of the Process calls
   int64_t packets_in = 0, packets_out = 0, dropped_ticks = 0;
@@ -78,12 +88,13 @@ struct RunState {
   std::unique_ptr<TraceRecorder> trace;  // null without trace_path
   std::unique_ptr<ProgressLine> progress;
   std::atomic<int64_t> expected_ticks{0};
-  std::mutex mu;  // guards side_values, accum, opened
+  std::mutex mu;  // guards side_values, opened
 
   double SinceStartUs(std::chrono::steady_clock::time_point t) const {
     return std::chrono::duration<double, std::micro>(t - start).count();
   }
-  // Records one call's measurements and trace event (locks mu).
+  // Records one call's measurements and trace event (locks the node's
+  // accum lock).
   void RecordCall(int node, int64_t tick, const char* call,
                   std::chrono::steady_clock::time_point begin,
                   std::chrono::steady_clock::time_point end, CallContext* ctx,
@@ -95,7 +106,8 @@ struct RunState {
   // Sets the side value of output `out` of `node` (once). Thread-safe.
   Status SetSide(int node, int out, Packet packet);
   void RaiseExpectedTicks(int64_t total);
-  // Records a status of `node` (locks mu) and shows it on the progress line.
+  // Records a status of `node` (locks its accum lock) and shows it on the
+  // progress line.
   void SetStatus(int node, const std::string& text);
   // Pointers to the captured side inputs of `node` (nullptr = none).
   std::vector<const Packet*> SideInputPointers(int node) const;

@@ -197,6 +197,50 @@ TEST(SchedulerTest, OptionalPortsAndEmptyTicks) {
   EXPECT_EQ(h.Stats("all")->packets_in, 15);
 }
 
+// Trivial nodes (which run where they are made ready) and a parallel node
+// over many ticks: order, empty ticks and the two sources' ends hold at any
+// thread count and window, including a bound wider than the slots kept.
+TEST(SchedulerTest, QuickNodesKeepOrderAtAnyThreadCountAndWindow) {
+  std::string yaml = R"(nodes:
+  - {name: a, type: test/Count, outputs: {OUT: ra}, params: {count: 2000}}
+  - {name: b, type: test/Count, outputs: {OUT: rb}, params: {count: 1500}}
+  - {name: s1, type: test/Serial, inputs: {IN: ra, AUX: rb}, outputs: {OUT: x1}}
+  - {name: w, type: test/Work, inputs: {IN: x1}, outputs: {OUT: x2},
+     params: {factor: 3, skip_odd: 1}}
+  - {name: s2, type: test/Serial, inputs: {IN: x2}, outputs: {OUT: x3}}
+  - {name: s3, type: test/Serial, inputs: {IN: x1, AUX: x3}, outputs: {OUT: x4}}
+  - {name: sum, type: test/Sum, inputs: {IN: x4}}
+)";
+  int64_t expected_sum = 0;
+  std::vector<int64_t> evens;
+  for (int64_t t = 0; t < 2000; ++t) {
+    const int64_t x1 = t + (t < 1500 ? t : 0);
+    expected_sum += x1 + (t % 2 == 0 ? 3 * x1 : 0);
+    if (t % 2 == 0) evens.push_back(t);
+  }
+  for (int threads : {1, 2, 4}) {
+    for (int bound : {1, 2, 100000}) {
+      SCOPED_TRACE("threads " + std::to_string(threads) + ", bound " +
+                   std::to_string(bound));
+      Harness h;
+      RunOptions options;
+      options.threads = threads;
+      options.max_ticks_in_flight = bound;
+      ASSERT_TRUE(h.Run(yaml, options).ok()) << h.report.status;
+      Probe& p = GetProbe();
+      EXPECT_EQ(p.serial_violations.load(), 0);
+      EXPECT_EQ(p.ticks["s1"], Range(2000));
+      EXPECT_EQ(p.ticks["s2"], evens);
+      EXPECT_EQ(p.ticks["s3"], Range(2000));
+      EXPECT_EQ(p.ticks["sum"], Range(2000));
+      EXPECT_NE(IndexOf("sum:" + std::to_string(expected_sum)), -1);
+      EXPECT_EQ(h.report.ticks, 2000);
+      EXPECT_EQ(h.Stats("w")->calls, 2000);
+      EXPECT_EQ(h.Stats("b")->calls, 1501);  // the last call says Stop
+    }
+  }
+}
+
 TEST(SchedulerTest, SideNodesRunFirstInDependencyOrder) {
   Harness h;
   RunOptions options;
