@@ -1,10 +1,14 @@
 // Engine overhead and scaling.
 //
-//   BM_Chain/threads:T      a source and 10 trivial serial nodes over 100k
-//                           ticks; `per_node_tick` is wall time per node per
-//                           tick (goal < 5 us).
+//   BM_Chain/threads:T       a source and 10 trivial serial nodes over 100k
+//                            ticks; `per_node_tick` is wall time per node per
+//                            tick (goals: < 5 us, and T=2 no slower than
+//                            T=1).
 //   BM_CpuParallel/threads:T a CPU-bound parallel node over 64 ticks; compare
-//                           the real times of T=1 and T=2 (goal >= 1.8x).
+//                            the real times of T=1 and T=2 (goal >= 1.8x).
+//   BM_SerialStages/threads:T a source and 4 CPU-bound serial nodes (about
+//                            50 us a call) over 2000 ticks: ticks pipeline
+//                            through the stages, so T=2 is faster than T=1.
 //
 //   engine_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 
@@ -69,11 +73,30 @@ class Spin : public Node {
   }
 };
 
+// The same work as Spin, but serial: one call at a time.
+class SerialSpin : public Node {
+ public:
+  static NodeContract Contract() {
+    NodeContract c("bench/SerialSpin", "Burns CPU, one call at a time.");
+    c.Input(StreamPort<int64_t>("IN", "numbers"));
+    c.Output(StreamPort<int64_t>("OUT", "a hash of the work"));
+    c.params.Int("iterations", 20000, "loop iterations per tick").Min(1);
+    return c;
+  }
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const int64_t* x, ctx.Input<int64_t>("IN"));
+    uint64_t h = static_cast<uint64_t>(*x) + 1469598103934665603ull;
+    const int64_t n = ctx.params().GetInt("iterations");
+    for (int64_t i = 0; i < n; ++i) h = (h ^ (h >> 7)) * 1099511628211ull;
+    return ctx.Emit<int64_t>("OUT", static_cast<int64_t>(h));
+  }
+};
+
 NodeRegistry& BenchRegistry() {
   static NodeRegistry* registry = [] {
     auto* r = new NodeRegistry();
-    for (Status s :
-         {r->Register<Ticks>(), r->Register<Pass>(), r->Register<Spin>()}) {
+    for (Status s : {r->Register<Ticks>(), r->Register<Pass>(),
+                     r->Register<Spin>(), r->Register<SerialSpin>()}) {
       if (!s.ok()) {
         std::fprintf(stderr, "engine_bench: %s\n", s.ToString().c_str());
         std::exit(1);
@@ -152,6 +175,32 @@ void BM_CpuParallel(benchmark::State& state) {
       benchmark::Counter(64, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_CpuParallel)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+constexpr int kStages = 4;
+constexpr int64_t kStageTicks = 2000;
+
+void BM_SerialStages(benchmark::State& state) {
+  std::string yaml =
+      "nodes:\n  - {name: src, type: bench/Ticks, outputs: "
+      "{OUT: s0}, params: {count: " +
+      std::to_string(kStageTicks) + "}}\n";
+  for (int i = 1; i <= kStages; ++i) {
+    yaml += "  - {name: n" + std::to_string(i) +
+            ", type: bench/SerialSpin, inputs: {IN: s" + std::to_string(i - 1) +
+            "}, outputs: {OUT: s" + std::to_string(i) + "}}\n";
+  }
+  auto g = Build(yaml);
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) Run(state, *g, threads);
+  state.counters["ticks_per_s"] = benchmark::Counter(
+      kStageTicks, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SerialStages)
     ->ArgName("threads")
     ->Arg(1)
     ->Arg(2)

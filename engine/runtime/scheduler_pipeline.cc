@@ -178,10 +178,13 @@ class Pipeline {
     Task task;
     bool have = false;
     for (;;) {
-      if (!have) have = pool_.PopOwn(w, &task);
+      if (!have) {
+        have =
+            pool_.PopOwn(w, &task) || pool_.Steal(w, &task, /*slow_only=*/true);
+      }
       if (!have) {
         if (!pool_.Sleep(w)) break;
-        have = pool_.Steal(w, &task);
+        have = pool_.Steal(w, &task, /*slow_only=*/false);
         continue;
       }
       // Work waiting behind a slow call goes to another worker.
@@ -196,23 +199,20 @@ class Pipeline {
       ready.clear();
       Complete(task, &outcome, &ready);
       have = false;
-      if (ready.empty()) continue;
-      // Keep one task to run next (a quick one if any), queue the rest;
-      // only slow ones are worth waking another worker for.
-      size_t keep = 0;
-      for (size_t k = 0; k < ready.size(); ++k) {
-        if (Quick(ready[k].node)) {
-          keep = k;
-          break;
+      // Run a quick task next, here; queue the rest. Slow tasks are queued
+      // even when this worker takes them next: the deque gives them out
+      // oldest first, which lets the oldest tick finish and free its slot.
+      // Only slow tasks are worth waking another worker for.
+      for (Task& t : ready) {
+        if (!have && Quick(t.node)) {
+          task = t;
+          have = true;
+          continue;
         }
+        t.slow = !Quick(t.node);
+        pool_.Push(w, t);
+        if (t.slow) pool_.Wake();
       }
-      for (size_t k = 0; k < ready.size(); ++k) {
-        if (k == keep) continue;
-        pool_.Push(w, ready[k]);
-        if (!Quick(ready[k].node)) pool_.Wake();
-      }
-      task = ready[keep];
-      have = true;
     }
   }
 

@@ -35,6 +35,7 @@ void WorkerPool::Push(int w, Task task) {
   std::lock_guard<std::mutex> lock(q.mu);
   q.tasks.push_back(task);
   q.size.store(static_cast<int>(q.tasks.size()), std::memory_order_relaxed);
+  if (task.slow) q.slow.fetch_add(1, std::memory_order_relaxed);
 }
 
 bool WorkerPool::PopOwn(int w, Task* task) {
@@ -42,9 +43,10 @@ bool WorkerPool::PopOwn(int w, Task* task) {
   if (q.size.load(std::memory_order_relaxed) == 0) return false;
   std::lock_guard<std::mutex> lock(q.mu);
   if (q.tasks.empty()) return false;
-  *task = q.tasks.back();
-  q.tasks.pop_back();
+  *task = q.tasks.front();
+  q.tasks.pop_front();
   q.size.store(static_cast<int>(q.tasks.size()), std::memory_order_relaxed);
+  if (task->slow) q.slow.fetch_sub(1, std::memory_order_relaxed);
   return true;
 }
 
@@ -52,16 +54,26 @@ bool WorkerPool::HasQueued(int w) const {
   return queues_[w]->size.load(std::memory_order_relaxed) > 0;
 }
 
-bool WorkerPool::Steal(int w, Task* task) {
+bool WorkerPool::Steal(int w, Task* task, bool slow_only) {
   const int n = workers();
-  for (int k = 1; k <= n; ++k) {
+  for (int k = 1; k < n; ++k) {
     Queue& q = *queues_[(w + k) % n];
-    if (q.size.load(std::memory_order_relaxed) == 0) continue;
+    if (q.size.load(std::memory_order_relaxed) == 0 ||
+        (slow_only && q.slow.load(std::memory_order_relaxed) == 0)) {
+      continue;
+    }
     std::lock_guard<std::mutex> lock(q.mu);
     if (q.tasks.empty()) continue;
-    *task = q.tasks.front();
-    q.tasks.pop_front();
+    auto it = std::find_if(q.tasks.begin(), q.tasks.end(),
+                           [](const Task& t) { return t.slow; });
+    if (it == q.tasks.end()) {
+      if (slow_only) continue;
+      it = q.tasks.begin();
+    }
+    *task = *it;
+    q.tasks.erase(it);
     q.size.store(static_cast<int>(q.tasks.size()), std::memory_order_relaxed);
+    if (task->slow) q.slow.fetch_sub(1, std::memory_order_relaxed);
     return true;
   }
   return false;

@@ -3,11 +3,13 @@
 // pipeline and how they share ready tasks.
 //
 // Every worker owns a deque of ready tasks. The tasks a worker's completion
-// makes ready go onto its own deque; it pops them newest first. A worker
-// whose deque is empty sleeps; it is woken (and then steals, oldest first)
-// only when another thread is worth it: when a task of a slow node (or of a
-// node whose cost is not known yet) is pushed, or when a worker starts a
-// slow call while tasks wait in its deque. A wake-up and the cache traffic
+// makes ready go onto its own deque (oldest first out, so that old ticks
+// finish and free their slots). A worker whose deque is empty takes a slow
+// task (of a node whose calls are slow, or not measured yet) from another
+// worker's deque; if there is none it sleeps. It is woken (and then steals
+// any task, slow ones first) only when another thread is worth it: when a
+// slow task is pushed, or when a worker starts a slow call while tasks wait
+// in its deque. A wake-up and the cache traffic
 // of handing a task to another core cost more than a call of a trivial
 // node, so trivial nodes run on the thread that made them ready, and a
 // second thread does not slow the pipeline down; slow calls (parallel
@@ -32,6 +34,7 @@ struct TickSlot;
 struct Task {
   TickSlot* slot = nullptr;
   int node = -1;
+  bool slow = false;  // of a node whose calls are slow (or not measured yet)
 };
 
 class WorkerPool {
@@ -49,8 +52,9 @@ class WorkerPool {
   void Push(int w, Task task);
   bool PopOwn(int w, Task* task);
   bool HasQueued(int w) const;
-  // Takes the oldest task of another worker's deque.
-  bool Steal(int w, Task* task);
+  // Takes the oldest slow task of another worker's deque, else (unless
+  // `slow_only`) its oldest task.
+  bool Steal(int w, Task* task, bool slow_only);
 
   // Lets one sleeping worker (or the next one to sleep) go stealing.
   void Wake();
@@ -69,6 +73,7 @@ class WorkerPool {
     std::mutex mu;
     std::deque<Task> tasks;
     std::atomic<int> size{0};
+    std::atomic<int> slow{0};               // tasks with Task::slow
     std::atomic<int64_t> busy_since_ns{0};  // 0 = between calls
   };
 
