@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev liboctomap-dev
   nlohmann-json3-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libssl-dev  # SHA-256 of the run cache (engine/runtime/run_cache.h)
   # The parsers' libFuzzer harnesses (fuzz/): clang and its runtimes
   # (libFuzzer, ASan, UBSan), which clang only recommends.
   clang libclang-rt-14-dev

@@ -115,6 +115,16 @@ Status NodeContract::Check() const {
       return InvalidArgumentError(
           "a source must be serial (it produces ticks in order)");
     }
+    if (version < 1) {
+      return InvalidArgumentError("version " + std::to_string(version) +
+                                  " is not >= 1");
+    }
+    if (cacheable &&
+        (Role() != NodeRole::kSide && Role() != NodeRole::kCollector)) {
+      return InvalidArgumentError(
+          std::string("is cacheable but is a ") + NodeRoleName(Role()) +
+          " node; only side nodes and collectors can be cached");
+    }
     std::set<std::string> names;
     for (const ParamDef& d : params.defs()) {
       if (d.name.empty()) return InvalidArgumentError("parameter with no name");

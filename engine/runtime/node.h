@@ -105,6 +105,15 @@ struct NodeContract {
   std::vector<PortSpec> outputs;
   ParamSpec params;
   Concurrency concurrency = Concurrency::kSerial;
+  // Run cache (run_cache.h). `version` is part of every cache key of the
+  // type: raise it when a change alters what the node computes. `cacheable`
+  // (side nodes and collectors only) says that the side outputs are a
+  // function of the params, the inputs and the files of the input-path
+  // params alone, and that the node writes nothing but its OutputFile
+  // params: then `rir run --resume` may reuse stored side values (and
+  // restore those files) instead of running the node.
+  int version = 1;
+  bool cacheable = false;
 
   NodeContract& Input(PortSpec port) {
     inputs.push_back(std::move(port));

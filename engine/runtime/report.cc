@@ -39,6 +39,11 @@ std::string RunReport::ToJson() const {
         nodes_json.back()["status_dropped"] = n.status_dropped;
       }
     }
+    if (!n.cache.empty()) {
+      nodes_json.back()["cache"] = n.cache;
+      nodes_json.back()["cache_key"] = n.cache_key;
+      if (!n.cache_note.empty()) nodes_json.back()["cache_note"] = n.cache_note;
+    }
   }
   nlohmann::json doc = {{"graph", graph_name},
                         {"graph_file", graph_file},

@@ -31,6 +31,9 @@ struct NodeStats {
   std::map<std::string, double> counters;  // NodeContext::AddCounter
   std::vector<NodeStatusEntry> status;     // NodeContext::SetStatus
   int64_t status_dropped = 0;              // calls past kMaxStatusEntries
+  // With a run cache (run_cache.h): "computed", "reused" or "skipped", the
+  // node's cache key, and why (e.g. "no entry"); all empty without one.
+  std::string cache, cache_key, cache_note;
 };
 
 struct RunReport {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <thread>
 
+#include "engine/runtime/run_cache_plan.h"
 #include "engine/runtime/scheduler_run.h"
 
 namespace rir {
@@ -28,6 +29,12 @@ void FillNodeStats(const RunState& rs, RunReport* report) {
     stats.status = a.status;
     stats.status_dropped = a.status_dropped;
     FillTimings(a.durations, &stats);
+    if (rs.cache) {
+      const internal::CacheNode& cn = rs.cache->nodes[i];
+      stats.cache = internal::CacheDecisionName(cn.decision);
+      stats.cache_key = cn.key;
+      stats.cache_note = cn.note;
+    }
     report->nodes.push_back(std::move(stats));
   }
 }
@@ -73,10 +80,15 @@ Status RunGraph(const ValidatedGraph& graph, const RunOptions& options,
   }
   if (options.progress) rs.progress = std::make_unique<ProgressLine>(stderr);
 
+  if (status.ok() && !options.cache.dir.empty()) {
+    status = internal::PlanRunCache(graph, options.cache, &rs);
+  }
+
   int64_t ticks = 0;
   if (status.ok()) status = internal::RunOnceNodes(&rs, Phase::kBefore);
   for (size_t i = 0; status.ok() && i < n; ++i) {
-    if (rs.plan.nodes[i].phase == Phase::kStream) {
+    if (rs.plan.nodes[i].phase == Phase::kStream ||
+        rs.plan.nodes[i].phase == Phase::kOpenOnly) {
       status = rs.Open(static_cast<int>(i));
     }
   }

@@ -41,6 +41,7 @@
 
 #include "engine/runtime/graph.h"
 #include "engine/runtime/report.h"
+#include "engine/runtime/run_cache.h"
 #include "engine/runtime/status.h"
 
 namespace rir {
@@ -52,6 +53,10 @@ struct RunOptions {
   bool progress = false;          // live progress line on stderr
   // Called (from any thread, serialised) after every completed tick.
   std::function<void(int64_t ticks_done, int64_t expected_ticks)> on_tick;
+  // Side values stored and reused across runs (run_cache.h); with an empty
+  // dir every node runs, as without a cache. With a cache, a node may be
+  // reused or skipped: see run_cache_plan.h for which nodes run.
+  RunCacheOptions cache;
 };
 
 // Runs `graph`. Fills `report` (never null) whether or not the run succeeds.

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <thread>
 
+#include "engine/runtime/run_cache_plan.h"
 #include "engine/runtime/scheduler_run.h"
 
 namespace rir::internal {
@@ -45,6 +46,7 @@ Status RunOnce(RunState* state, int i) {
         FailedPreconditionError("returned Stop, but only sources may"),
         pn.label, kSideTick, "Process");
   }
+  if (status.ok() && state->cache) StoreRunCache(state, i);
   return status;
 }
 

@@ -24,8 +24,12 @@ namespace rir::internal {
 
 // When a node runs: side nodes whose side inputs all come from phase-1
 // nodes run first; sources and stream nodes form the pipeline; collectors
-// and the side nodes that depend on them run after the streams ended.
-enum class Phase { kBefore = 1, kStream = 2, kAfter = 3 };
+// and the side nodes that depend on them run after the streams ended. With
+// a run cache (run_cache_plan.h) a node may not run at all (its side values
+// are reused, or nothing that runs needs it), and a source whose stream
+// nothing needs is only opened, for its side values.
+enum class Phase { kNotRun = 0, kBefore = 1, kStream = 2, kAfter = 3,
+                   kOpenOnly = 4 };
 
 struct PlanNode {
   const ValidatedNode* vn = nullptr;
@@ -62,8 +66,11 @@ struct NodeAccum {
   int64_t status_dropped = 0;           // statuses past the cap
 };
 
+struct RunCacheState;  // run_cache_plan.h
+
 struct RunState {
   Plan plan;
+  std::shared_ptr<RunCacheState> cache;  // null without a run cache
   RunOptions options;
   int threads = 1;
   std::chrono::steady_clock::time_point start;

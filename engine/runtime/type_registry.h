@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/runtime/packet.h"
@@ -22,6 +23,11 @@ struct TypeInfo {
   std::function<Status(const Packet& packet, const std::string& path)> save;
   // Optional: reads a payload back; the packet's tick is kSideTick.
   std::function<StatusOr<Packet>(const std::string& path)> load;
+  // Optional: the payload as bytes and back, for the run cache
+  // (run_cache.h). decode(encode(p)) must be bit-identical to p's payload:
+  // a reused value stands for a computed one. See type_codec.h.
+  std::function<StatusOr<std::string>(const Packet& packet)> encode;
+  std::function<StatusOr<Packet>(std::string_view bytes)> decode;
 };
 
 class TypeRegistry {
@@ -45,6 +51,10 @@ class TypeRegistry {
   // Save/load through the registered functions; kUnimplemented if absent.
   Status Save(const Packet& packet, const std::string& path) const;
   StatusOr<Packet> Load(const std::string& key, const std::string& path) const;
+  // Encode/decode through the registered codec; kUnimplemented if absent.
+  bool HasCodec(const std::string& key) const;
+  StatusOr<std::string> Encode(const Packet& packet) const;
+  StatusOr<Packet> Decode(const std::string& key, std::string_view bytes) const;
 
  private:
   mutable std::mutex mu_;

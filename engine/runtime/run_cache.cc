@@ -1,0 +1,184 @@
+#include "engine/runtime/run_cache.h"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include "engine/runtime/byte_codec.h"
+#include "engine/runtime/report.h"
+
+namespace rir {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kMagic[] = "RIRCACHE";  // 8 bytes
+constexpr uint32_t kFormatVersion = 1;
+constexpr size_t kDigestBytes = 32;
+
+std::string Sha256(std::string_view bytes) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  if (EVP_Digest(bytes.data(), bytes.size(), md, &size, EVP_sha256(),
+                 nullptr) != 1) {
+    return std::string();
+  }
+  return std::string(reinterpret_cast<const char*>(md), size);
+}
+
+int64_t MtimeNs(const fs::file_time_type& t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             t.time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+std::string Sha256Hex(std::string_view bytes) {
+  const std::string md = Sha256(bytes);
+  static const char kHex[] = "0123456789abcdef";
+  std::string hex;
+  hex.reserve(md.size() * 2);
+  for (unsigned char c : md) {
+    hex.push_back(kHex[c >> 4]);
+    hex.push_back(kHex[c & 15]);
+  }
+  return hex;
+}
+
+std::string PathFingerprint(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) return "missing\n";
+  if (!fs::is_directory(status)) {
+    const uintmax_t size = fs::file_size(path, ec);
+    const auto mtime = fs::last_write_time(path, ec);
+    std::ostringstream out;
+    out << "file " << size << " " << (ec ? 0 : MtimeNs(mtime)) << "\n";
+    return out.str();
+  }
+  std::vector<std::string> lines;
+  fs::recursive_directory_iterator it(
+      path, fs::directory_options::follow_directory_symlink, ec);
+  for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    std::error_code fec;
+    if (!it->is_regular_file(fec)) continue;
+    const uintmax_t size = it->file_size(fec);
+    const auto mtime = it->last_write_time(fec);
+    std::ostringstream line;
+    line << fs::relative(it->path(), path, fec).generic_string() << " " << size
+         << " " << (fec ? 0 : MtimeNs(mtime)) << "\n";
+    lines.push_back(line.str());
+  }
+  if (ec) lines.push_back("error " + ec.message() + "\n");
+  std::sort(lines.begin(), lines.end());
+  std::string text = "folder\n";
+  for (const std::string& l : lines) text += l;
+  return text;
+}
+
+std::string EncodeCacheEntry(const CacheEntry& entry) {
+  ByteWriter body;
+  body.Str(entry.key);
+  body.Str(entry.node_type);
+  body.Str(entry.node_name);
+  body.U64(entry.values.size());
+  for (const CacheEntry::Value& v : entry.values) {
+    body.Str(v.port);
+    body.Str(v.type_key);
+    body.F64(v.timestamp_s);
+    body.Str(v.bytes);
+  }
+  body.U64(entry.files.size());
+  for (const CacheEntry::File& f : entry.files) {
+    body.Str(f.param);
+    body.Bool(f.present);
+    body.Str(f.bytes);
+  }
+  ByteWriter out;
+  out.Raw(kMagic, 8);
+  out.U32(kFormatVersion);
+  out.U64(body.bytes().size());
+  const std::string digest = Sha256(body.bytes());
+  out.Raw(digest.data(), digest.size());
+  out.Raw(body.bytes().data(), body.bytes().size());
+  return out.Take();
+}
+
+StatusOr<CacheEntry> DecodeCacheEntry(std::string_view bytes,
+                                      const std::string& source) {
+  auto bad = [&source](const std::string& what) {
+    return InvalidArgumentError(source + ": not a valid run-cache entry: " +
+                                what);
+  };
+  ByteReader r(bytes);
+  char magic[8];
+  if (!r.Raw(magic, 8) || std::string_view(magic, 8) != kMagic) {
+    return bad("wrong magic");
+  }
+  const uint32_t version = r.U32();
+  if (!r.ok() || version != kFormatVersion) {
+    return bad("format version " + std::to_string(version) + ", expected " +
+               std::to_string(kFormatVersion));
+  }
+  const uint64_t size = r.U64();
+  char digest[kDigestBytes];
+  if (!r.Raw(digest, kDigestBytes) || size != r.Remaining()) {
+    return bad("truncated or trailing bytes");
+  }
+  const std::string_view body = bytes.substr(bytes.size() - size);
+  if (Sha256(body) != std::string_view(digest, kDigestBytes)) {
+    return bad("checksum mismatch");
+  }
+  ByteReader b(body);
+  CacheEntry entry;
+  entry.key = b.Str();
+  entry.node_type = b.Str();
+  entry.node_name = b.Str();
+  entry.values.resize(b.Count(8 * 4));
+  for (CacheEntry::Value& v : entry.values) {
+    v.port = b.Str();
+    v.type_key = b.Str();
+    v.timestamp_s = b.F64();
+    v.bytes = b.Str();
+  }
+  entry.files.resize(b.Count(8 * 2 + 1));
+  for (CacheEntry::File& f : entry.files) {
+    f.param = b.Str();
+    f.present = b.Bool();
+    f.bytes = b.Str();
+  }
+  if (!b.AtEnd()) return bad("garbled body");
+  return entry;
+}
+
+std::string RunCacheStore::EntryPath(const std::string& key) const {
+  return (fs::path(dir_) / (key + ".rirc")).string();
+}
+
+StatusOr<CacheEntry> RunCacheStore::Read(const std::string& key) const {
+  const std::string path = EntryPath(key);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError("no run-cache entry " + path);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return InvalidArgumentError(path + ": read error");
+  RIR_ASSIGN_OR_RETURN(CacheEntry entry, DecodeCacheEntry(buffer.str(), path));
+  if (entry.key != key) {
+    return InvalidArgumentError(path + ": holds the entry of key " +
+                                entry.key);
+  }
+  return entry;
+}
+
+Status RunCacheStore::Write(const CacheEntry& entry) const {
+  return WriteFileAtomically(EntryPath(entry.key), EncodeCacheEntry(entry));
+}
+
+}  // namespace rir
