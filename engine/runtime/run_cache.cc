@@ -1,8 +1,10 @@
 #include "engine/runtime/run_cache.h"
 
 #include <openssl/evp.h>
+#include <signal.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -83,6 +85,59 @@ std::string PathFingerprint(const std::string& path) {
   return text;
 }
 
+namespace {
+
+// "<name>.tmp.<pid>.<n>" with a pid that no longer runs.
+bool IsDeadTempFile(const std::string& name) {
+  const size_t dot = name.rfind('.');
+  if (dot == std::string::npos || dot + 1 == name.size()) return false;
+  const size_t pid_dot = name.rfind('.', dot - 1);
+  if (pid_dot == std::string::npos || pid_dot < 4 ||
+      name.compare(pid_dot - 4, 4, ".tmp") != 0) {
+    return false;
+  }
+  const std::string pid = name.substr(pid_dot + 1, dot - pid_dot - 1);
+  const std::string n = name.substr(dot + 1);
+  auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() < 12 &&
+           std::all_of(t.begin(), t.end(),
+                       [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(pid) || !digits(n)) return false;
+  return ::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH;
+}
+
+}  // namespace
+
+int64_t RemoveDeadTempFiles(const std::string& path, bool folder) {
+  if (path.empty()) return 0;
+  std::error_code ec;
+  const fs::path dir = folder ? fs::path(path) : fs::path(path).parent_path();
+  if (!fs::is_directory(dir.empty() ? fs::path(".") : dir, ec)) return 0;
+  std::vector<fs::path> dead;
+  auto consider = [&dead](const fs::directory_entry& e) {
+    std::error_code fec;
+    if (e.is_regular_file(fec) &&
+        IsDeadTempFile(e.path().filename().string())) {
+      dead.push_back(e.path());
+    }
+  };
+  if (folder) {
+    fs::recursive_directory_iterator it(dir, ec);
+    for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      consider(*it);
+    }
+  } else {
+    fs::directory_iterator it(dir.empty() ? fs::path(".") : dir, ec);
+    for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+      consider(*it);
+    }
+  }
+  int64_t removed = 0;
+  for (const fs::path& p : dead) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
+}
+
 std::string EncodeCacheEntry(const CacheEntry& entry) {
   ByteWriter body;
   body.Str(entry.key);
@@ -114,8 +169,8 @@ std::string EncodeCacheEntry(const CacheEntry& entry) {
 StatusOr<CacheEntry> DecodeCacheEntry(std::string_view bytes,
                                       const std::string& source) {
   auto bad = [&source](const std::string& what) {
-    return InvalidArgumentError(source + ": not a valid run-cache entry: " +
-                                what);
+    return InvalidArgumentError(source +
+                                ": not a valid run-cache entry: " + what);
   };
   ByteReader r(bytes);
   char magic[8];
@@ -171,8 +226,7 @@ StatusOr<CacheEntry> RunCacheStore::Read(const std::string& key) const {
   if (in.bad()) return InvalidArgumentError(path + ": read error");
   RIR_ASSIGN_OR_RETURN(CacheEntry entry, DecodeCacheEntry(buffer.str(), path));
   if (entry.key != key) {
-    return InvalidArgumentError(path + ": holds the entry of key " +
-                                entry.key);
+    return InvalidArgumentError(path + ": holds the entry of key " + entry.key);
   }
   return entry;
 }

@@ -48,7 +48,7 @@ struct CacheEntry {
     std::string bytes;  // TypeInfo::encode
   };
   struct File {
-    std::string param;  // an OutputFile param of the node
+    std::string param;     // an OutputFile param of the node
     bool present = false;  // the node wrote the file
     std::string bytes;
   };
@@ -87,5 +87,12 @@ std::string Sha256Hex(std::string_view bytes);
 // run, while every tool that rewrites a file changes its mtime (a copy that
 // keeps mtimes and sizes, such as `cp -a` or rsync, is the same data).
 std::string PathFingerprint(const std::string& path);
+
+// Removes the temp files WriteFileAtomically leaves when its process is
+// killed mid-write ("<name>.tmp.<pid>.<n>" of a pid that is not running)
+// in `path` (a folder: recursively; a file: its folder, not recursively).
+// Returns how many went. A resumed run calls it on its outputs and cache, so
+// a kill leaves nothing half-written behind once the run is resumed.
+int64_t RemoveDeadTempFiles(const std::string& path, bool folder);
 
 }  // namespace rir

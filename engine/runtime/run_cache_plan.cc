@@ -121,7 +121,8 @@ class KeyMaker {
 std::string WhyNotStored(const PlanNode& pn) {
   const NodeContract& contract = pn.vn->entry->contract;
   for (const ParamDef& def : contract.params.defs()) {
-    if (def.type == ParamType::kPath && def.path_role == PathRole::kOutputFolder &&
+    if (def.type == ParamType::kPath &&
+        def.path_role == PathRole::kOutputFolder &&
         !pn.vn->params.GetString(def.name).empty()) {
       return "not cached: it writes the folder of param " + def.name;
     }
@@ -161,14 +162,12 @@ std::string TryReuse(RunState* rs, int i, const std::string& key) {
     StatusOr<Packet> packet =
         TypeRegistry::Global().Decode(found->type_key, found->bytes);
     if (!packet.ok()) {
-      rs->cache->Log("cache: warning: " +
-                     rs->cache->store.EntryPath(key) + ": output " + out.name +
-                     ": " + packet.status().message() + "; computing " +
-                     pn.name + " again");
+      rs->cache->Log("cache: warning: " + rs->cache->store.EntryPath(key) +
+                     ": output " + out.name + ": " + packet.status().message() +
+                     "; computing " + pn.name + " again");
       return "entry unreadable: " + packet.status().message();
     }
-    values.emplace_back(out.stream,
-                        packet->At(kSideTick, found->timestamp_s));
+    values.emplace_back(out.stream, packet->At(kSideTick, found->timestamp_s));
   }
   std::vector<std::pair<std::string, const CacheEntry::File*>> files;
   for (const ParamDef& def : pn.vn->entry->contract.params.defs()) {
@@ -187,7 +186,8 @@ std::string TryReuse(RunState* rs, int i, const std::string& key) {
   }
   for (const auto& [path, file] : files) {
     Status written = WriteFileAtomically(path, file->bytes);
-    if (!written.ok()) return "cannot restore " + path + ": " + written.message();
+    if (!written.ok())
+      return "cannot restore " + path + ": " + written.message();
   }
   for (auto& [stream, packet] : values) {
     rs->side_values[stream] = std::move(packet);
@@ -257,8 +257,8 @@ Status PlanRunCache(const ValidatedGraph& graph, const RunCacheOptions& options,
       pn.phase = Phase::kOpenOnly;
     } else if (cacheable && options.reuse) {
       const std::string why = TryReuse(rs, i, cn.key);
-      cn.decision = why.empty() ? CacheDecision::kReused
-                                : CacheDecision::kComputed;
+      cn.decision =
+          why.empty() ? CacheDecision::kReused : CacheDecision::kComputed;
       cn.note = why;
     } else {
       cn.decision = CacheDecision::kComputed;
@@ -292,9 +292,10 @@ Status PlanRunCache(const ValidatedGraph& graph, const RunCacheOptions& options,
   }
   for (int i = 0; i < n; ++i) {
     const CacheNode& cn = nodes[i];
-    std::string line = "cache: " + plan.nodes[i].name + " " +
-                       CacheDecisionName(cn.decision);
-    if (cn.decision == CacheDecision::kReused) line += " " + cn.key.substr(0, 16);
+    std::string line =
+        "cache: " + plan.nodes[i].name + " " + CacheDecisionName(cn.decision);
+    if (cn.decision == CacheDecision::kReused)
+      line += " " + cn.key.substr(0, 16);
     if (cn.store) line += ", to be stored";
     if (!cn.note.empty()) line += " (" + cn.note + ")";
     rs->cache->Log(line);
@@ -348,6 +349,8 @@ void StoreRunCache(RunState* rs, int i) {
   }
   Status written = rs->cache->store.Write(entry);
   if (!written.ok()) return warn(written.message());
+  // On a terminal the progress line is redrawn below the message.
+  if (rs->progress) rs->progress->Finish();
   rs->cache->Log("cache: " + pn.name + " stored " + cn.key.substr(0, 16));
 }
 

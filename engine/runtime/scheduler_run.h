@@ -28,8 +28,13 @@ namespace rir::internal {
 // a run cache (run_cache_plan.h) a node may not run at all (its side values
 // are reused, or nothing that runs needs it), and a source whose stream
 // nothing needs is only opened, for its side values.
-enum class Phase { kNotRun = 0, kBefore = 1, kStream = 2, kAfter = 3,
-                   kOpenOnly = 4 };
+enum class Phase {
+  kNotRun = 0,
+  kBefore = 1,
+  kStream = 2,
+  kAfter = 3,
+  kOpenOnly = 4
+};
 
 struct PlanNode {
   const ValidatedNode* vn = nullptr;

@@ -8,6 +8,7 @@
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
 #include "engine/vision/labelme.h"
+#include "engine/vision/vision_types_codec.h"
 
 namespace rir {
 
@@ -60,11 +61,13 @@ Status RegisterAnnotationTypes(TypeRegistry& registry) {
     if (!a.ok()) return a.status();
     return WriteLocalToGlobal(**a, path);
   };
+  SetVisionTypeCodec(&association);
   RIR_RETURN_IF_ERROR(registry.Register(association));
 
   TypeInfo selection;
   selection.key = TypeKey<ImageSelection>();
   selection.human_name = "images selected for annotation, with coverage";
+  SetVisionTypeCodec(&selection);
   RIR_RETURN_IF_ERROR(registry.Register(selection));
 
   TypeInfo labels;
@@ -75,11 +78,13 @@ Status RegisterAnnotationTypes(TypeRegistry& registry) {
     if (!set.ok()) return set.status();
     return WriteLabelMapSet(**set, path);
   };
+  SetVisionTypeCodec(&labels);
   RIR_RETURN_IF_ERROR(registry.Register(labels));
 
   TypeInfo annotations;
   annotations.key = TypeKey<AnnotationSet>();
   annotations.human_name = "LabelMe annotations of images, with categories";
+  SetVisionTypeCodec(&annotations);
   return registry.Register(annotations);
 }
 

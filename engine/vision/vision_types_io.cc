@@ -11,6 +11,7 @@
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
 #include "engine/vision/types.h"
+#include "engine/vision/vision_types_codec.h"
 
 namespace rir {
 namespace {
@@ -234,6 +235,7 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
       "instance table (id -> category, movable, colour)", WriteInstanceTable,
       ReadInstanceTable));
   for (TypeInfo& info : infos) {
+    SetVisionTypeCodec(&info);
     RIR_RETURN_IF_ERROR(registry.Register(std::move(info)));
   }
   return Status::Ok();

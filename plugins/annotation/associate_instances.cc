@@ -132,6 +132,7 @@ class AssociateInstances : public Node {
               "with ground truth: YAML of the polygons not associated "
               "and why (association_truth.h)")
         .OutputFile();
+    c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 

@@ -108,6 +108,7 @@ class SelectViews : public Node {
         .Units("px");
     c.params.Path("top_view_path", "", "PNG of trajectory, picks, coverage")
         .OutputFile();
+    c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 

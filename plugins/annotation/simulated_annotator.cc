@@ -98,6 +98,7 @@ class SimulatedAnnotator : public Node {
     c.params.StringList("categories", {},
                         "the place's category list; empty: TRUTH's");
     c.params.Int("seed", 1, "random seed").Range(0, 1 << 30);
+    c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 

@@ -154,6 +154,7 @@ class PanoramicSfmNode : public Node {
         .Range(0, 1);
     p.Int("threads", 2, "worker threads of pairwise alignment and BA")
         .Range(1, 256);
+    c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 
