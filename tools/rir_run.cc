@@ -18,6 +18,7 @@ namespace rir::cli {
 namespace {
 
 constexpr char kReportFileName[] = "run_report.json";
+constexpr char kCacheSuffix[] = ".rir-cache";
 
 // --threads must be a whole number >= 1; 0 and garbage are usage errors so
 // that a typo never silently means "all cores".
@@ -57,15 +58,30 @@ std::string ReportPath(const GraphConfig& config, const std::string& flag,
   return (std::filesystem::path(output) / kReportFileName).string();
 }
 
+// The run cache (engine/runtime/run_cache.h): --cache DIR, else OUTPUT +
+// ".rir-cache" beside the graph's `output` folder, else none. Beside, not
+// inside: the output folder holds exactly what the writers make (a place
+// directory lists its files), and deleting OUTPUT and OUTPUT.rir-cache
+// together is plain. A run records its cacheable nodes' side values there;
+// --resume and --cache also reuse them.
+std::string CacheFolder(const GraphConfig& config, const std::string& flag) {
+  if (!flag.empty()) return flag;
+  std::string output = OutputFolder(config);
+  while (output.size() > 1 && output.back() == '/') output.pop_back();
+  return output.empty() ? "" : output + kCacheSuffix;
+}
+
 // Every output the run will write, checked before any node runs
 // (output_check.h): the writer nodes' output params, the graph's `output`
-// folder, the report and the trace.
+// folder, the report, the trace and the run cache.
 Status CheckOutputs(const LoadedGraph& loaded, const std::string& report_path,
-                    const std::string& trace_path) {
+                    const std::string& trace_path,
+                    const std::string& cache_dir) {
   std::vector<OutputPath> outputs = GraphOutputPaths(loaded.graph);
   outputs.push_back({"graph arg output", OutputFolder(loaded.config), true});
   outputs.push_back({"the run report", report_path, false});
   outputs.push_back({"--trace", trace_path, false});
+  outputs.push_back({"the run cache", cache_dir, true});
   return CheckOutputPaths(outputs);
 }
 
@@ -73,18 +89,29 @@ Status CheckOutputs(const LoadedGraph& loaded, const std::string& report_path,
 
 int CmdRun(int argc, char** argv) {
   std::vector<std::string> graph_files, sets;
-  std::string threads_text, report_flag, trace_path;
-  bool no_report = false;
+  std::string threads_text, report_flag, trace_path, cache_flag;
+  bool no_report = false, resume = false, no_cache = false;
   ArgParser parser(
       "run",
       "run GRAPH [--set k=v]... [--threads N] [--report FILE] "
-      "[--trace FILE]",
+      "[--trace FILE] [--resume | --cache DIR | --no-cache]",
       "Parses GRAPH, applies the --set overrides, loads the plugins it lists,\n"
       "validates it (every error is printed; exit 2), checks that every\n"
       "output it names can be written (exit 2 otherwise) and runs it. At the "
       "end\n"
       "it prints a per-node timing table and writes the run report (JSON).\n"
-      "A failed run prints its status, still writes the report, and exits 1.");
+      "A failed run prints its status, still writes the report, and exits 1.\n"
+      "\n"
+      "Run cache: the side values of cacheable nodes (SfM, view selection,\n"
+      "annotation, association) are stored in OUTPUT.rir-cache beside the\n"
+      "graph's `output` folder, keyed by a hash of the node's type, version,\n"
+      "params, input files and everything upstream. With --resume (or\n"
+      "--cache DIR) a rerun reuses them: a node whose values are stored and\n"
+      "whose streams nothing needs does not run, nor does what only it\n"
+      "needed; writers always run. Each node's decision (computed, reused,\n"
+      "skipped) is printed once and kept in the run report. A killed run\n"
+      "leaves only whole entries, so --resume continues it to the same\n"
+      "bytes.");
   parser.Positionals("GRAPH", 1, 1, &graph_files, "the graph file (YAML)");
   parser.Repeated("set", "k=v", &sets,
                   "set graph arg k (no dot) or node parameter node.param");
@@ -97,6 +124,13 @@ int CmdRun(int argc, char** argv) {
   parser.Flag("no-report", &no_report, "write no run report");
   parser.Option("trace", "FILE", &trace_path,
                 "write a Chrome trace (open in chrome://tracing or Perfetto)");
+  parser.Flag("resume", &resume,
+              "reuse the side values stored in OUTPUT" +
+                  std::string(kCacheSuffix) + " by an earlier run");
+  parser.Option("cache", "DIR", &cache_flag,
+                "store and reuse side values in DIR (implies --resume)");
+  parser.Flag("no-cache", &no_cache,
+              "store nothing and reuse nothing (every node runs)");
   parser.Epilog(
       "example:\n  rir run graphs/engine_demo.yaml --set output=/tmp/demo "
       "--set ticks=100\n\nA progress line is shown when stdout is a "
@@ -116,14 +150,47 @@ int CmdRun(int argc, char** argv) {
       LoadGraph(graph_files[0], sets, /*validate=*/true, std::cerr);
   if (!loaded) return kExitUsage;
 
+  if (no_cache && (resume || !cache_flag.empty())) {
+    std::cerr << "rir run: --no-cache cannot go with --resume or --cache\n";
+    return kExitUsage;
+  }
+  if (!no_cache) {
+    options.cache.dir = CacheFolder(loaded->config, cache_flag);
+    options.cache.reuse = resume || !cache_flag.empty();
+    options.cache.log = stderr;
+  }
+  if (resume && options.cache.dir.empty()) {
+    std::cerr << "rir run: --resume: " << graph_files[0]
+              << " has no `output` arg to put the cache beside; give "
+                 "--cache DIR\n";
+    return kExitUsage;
+  }
+
   const std::string report_path =
       ReportPath(loaded->config, report_flag, no_report);
-  const Status writable = CheckOutputs(*loaded, report_path, trace_path);
+  const Status writable =
+      CheckOutputs(*loaded, report_path, trace_path, options.cache.dir);
   if (!writable.ok()) {
     std::cerr << "rir run: " << graph_files[0]
               << ": an output cannot be written; nothing was run:\n"
               << writable.message() << "\n";
     return kExitUsage;
+  }
+
+  if (options.cache.reuse) {
+    // What a killed run was writing when it died: never renamed into
+    // place, so no reader trusts it, but it must not stay either.
+    std::vector<OutputPath> outputs = GraphOutputPaths(loaded->graph);
+    outputs.push_back({"", OutputFolder(loaded->config), true});
+    outputs.push_back({"", options.cache.dir, true});
+    int64_t removed = 0;
+    for (const OutputPath& out : outputs) {
+      removed += RemoveDeadTempFiles(out.path, out.folder);
+    }
+    if (removed > 0) {
+      std::cerr << "rir run: removed " << removed
+                << " temp file(s) of a killed run\n";
+    }
   }
 
   RunReport report;
