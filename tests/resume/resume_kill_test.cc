@@ -93,10 +93,10 @@ bool AnyLabelMap(const fs::path& place) {
   return false;
 }
 
-class Run {
+class Child {
  public:
   // Starts `rir ARGS`, stdout and stderr to `log`.
-  Run(const std::vector<std::string>& args, const fs::path& log) {
+  Child(const std::vector<std::string>& args, const fs::path& log) {
     std::vector<std::string> argv = {RIR_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
     std::vector<char*> raw;
@@ -147,7 +147,7 @@ class Run {
     }
     return exit_;
   }
-  ~Run() { Kill(); }
+  ~Child() { Kill(); }
 
  private:
   pid_t pid_ = -1;
@@ -162,9 +162,9 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   fs::create_directories(root);
   const fs::path seq = root / "seq";
   {
-    Run sim({"sim", "demo", "--phase", "train", "--resolution", "320x240",
-             "--out", seq.string()},
-            root / "sim.log");
+    Child sim({"sim", "demo", "--phase", "train", "--resolution", "320x240",
+               "--out", seq.string()},
+              root / "sim.log");
     ASSERT_EQ(sim.Wait(), 0) << FileText(root / "sim.log");
   }
   const std::string graph = std::string(RIR_GRAPHS) + "/train.yaml";
@@ -183,7 +183,7 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   const fs::path ref_cache = root / "ref.rir-cache";
   double sfm_done_s = 0, full_s = 0;
   {
-    Run run(args(ref, false), root / "ref.log");
+    Child run(args(ref, false), root / "ref.log");
     ASSERT_TRUE(run.started());
     ASSERT_TRUE(run.WaitFor([&] { return CountEntries(ref_cache) > 0; }))
         << FileText(root / "ref.log");
@@ -196,7 +196,7 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
 
   // 1. During SfM.
   {
-    Run run(args(out, true), root / "kill1.log");
+    Child run(args(out, true), root / "kill1.log");
     ASSERT_TRUE(run.WaitFor([&] { return run.Elapsed() > 0.6 * sfm_done_s; }))
         << FileText(root / "kill1.log");
     ASSERT_EQ(CountEntries(cache), 0) << "killed too late: SfM had finished";
@@ -204,7 +204,7 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   }
   // 2. Right after SfM.
   {
-    Run run(args(out, true), root / "kill2.log");
+    Child run(args(out, true), root / "kill2.log");
     ASSERT_TRUE(run.WaitFor([&] { return CountEntries(cache) > 0; }))
         << FileText(root / "kill2.log");
     run.Kill();
@@ -212,7 +212,7 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   }
   // 3. During propagation.
   {
-    Run run(args(out, true), root / "kill3.log");
+    Child run(args(out, true), root / "kill3.log");
     ASSERT_TRUE(run.WaitFor([&] { return AnyLabelMap(out); }))
         << FileText(root / "kill3.log");
     run.Kill();
@@ -225,7 +225,7 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   // The resume that completes.
   double resume_s = 0;
   {
-    Run run(args(out, true), root / "resume.log");
+    Child run(args(out, true), root / "resume.log");
     ASSERT_EQ(run.Wait(), 0) << FileText(root / "resume.log");
     resume_s = run.Elapsed();
   }
