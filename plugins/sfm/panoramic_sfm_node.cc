@@ -202,6 +202,7 @@ class PanoramicSfmNode : public Node {
     c.Input(kKeypoints).Input(kRig);
     c.Output(kTrajectory).Output(kCalibratedRig).Output(kReport).Output(kCloud);
     SfmParams().AddTo(&c.params);
+    c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 
