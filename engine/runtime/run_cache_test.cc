@@ -6,6 +6,7 @@
 #include "engine/runtime/run_cache.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -315,6 +316,34 @@ TEST(PathFingerprintTest, ChangesWhenAFileChanges) {
   { std::ofstream(dir / "sub" / "a.txt") << "three"; }
   EXPECT_NE(before, PathFingerprint(dir.string()));
   EXPECT_EQ(PathFingerprint((dir / "none").string()), "missing\n");
+  fs::remove_all(dir);
+}
+
+TEST(RemoveDeadTempFilesTest, RemovesOnlyTempFilesOfDeadProcesses) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("rir_dead_temp_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "labels" / "cam0");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ::waitpid(child, nullptr, 0);  // `child` is now a pid that does not run
+  const std::string dead = ".tmp." + std::to_string(child) + ".3";
+  const std::string alive = ".tmp." + std::to_string(::getpid()) + ".0";
+  for (const fs::path& f :
+       {dir / "labels" / "cam0" / ("000003.png" + dead),
+        dir / "labels" / "cam0" / ("000004.png" + alive),
+        dir / "labels" / "cam0" / "000005.png", dir / ("place.yaml" + dead),
+        dir / "notes.tmp.txt"}) {
+    std::ofstream(f) << "x";
+  }
+  EXPECT_EQ(RemoveDeadTempFiles((dir / "place.yaml").string(), false), 1);
+  EXPECT_EQ(RemoveDeadTempFiles(dir.string(), true), 1);
+  EXPECT_FALSE(fs::exists(dir / "labels" / "cam0" / ("000003.png" + dead)));
+  EXPECT_TRUE(fs::exists(dir / "labels" / "cam0" / ("000004.png" + alive)));
+  EXPECT_TRUE(fs::exists(dir / "labels" / "cam0" / "000005.png"));
+  EXPECT_TRUE(fs::exists(dir / "notes.tmp.txt"));
+  EXPECT_EQ(RemoveDeadTempFiles((dir / "none").string(), true), 0);
   fs::remove_all(dir);
 }
 
