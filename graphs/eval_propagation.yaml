@@ -11,17 +11,17 @@
 #     --set input=../shared/data/real/apc2016-shelf-scene0000/scene-0000 \
 #     --set annotated=0,5 --set output=/tmp/eval_apc
 #
-# Any dataset with ground-truth labels and poses works: sources/Auto and the
-# nodes' `dataset` param detect the format (APC scene, a simulator rig
+# Any dataset with ground-truth labels and poses works: sources/Auto detects
+# the format (APC scene, a simulator rig
 # sequence, ...). Leaves OUTPUT/labels/<camera>/NNNNNN.png (propagated,
 # 16-bit global ids), OUTPUT/instances.yaml (global instance table),
 # OUTPUT/local_to_global.yaml, OUTPUT/annotations/ (the simulated LabelMe
 # files and coco.json), OUTPUT/place.yaml, OUTPUT/label_metrics.json (per
 # image and place), OUTPUT/summary.txt and OUTPUT/run_report.json.
 #
-# The source reads one frame (`last: 0`) for the rig and the instance table;
-# the other nodes read INPUT frame by frame, so memory does not grow with the
-# number of frames.
+# The source has no FRAMES stream here: it offers SEQUENCE, the rig and the
+# instance table, and the other nodes read SEQUENCE frame by frame, so memory
+# does not grow with the number of frames.
 graph: eval_propagation
 description: Simulated annotation of chosen frames, association, propagation, metric.
 plugins: [sources, annotation, evaluation, core]
@@ -32,32 +32,36 @@ args:
 nodes:
   - name: dataset
     type: sources/Auto
-    outputs: {FRAMES: unused_frames, RIG: rig, INSTANCES: gt_instances}
-    params: {path: "${input}", last: 0}
+    outputs: {SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances}
+    params: {path: "${input}"}
   - name: annotate
     type: annotation/SimulatedAnnotator
-    inputs: {RIG: rig, TRUTH: gt_instances}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances}
     outputs: {ANNOTATIONS: annotations}
-    params: {dataset: "${input}", ticks: "[${annotated}]"}
+    params: {ticks: "[${annotated}]"}
   - name: associate
     type: annotation/AssociateInstances
-    inputs: {RIG: rig, ANNOTATIONS: annotations}
+    inputs: {SEQUENCE: sequence, RIG: rig, ANNOTATIONS: annotations}
     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
-    params: {dataset: "${input}"}
   - name: propagate
     type: annotation/PropagateLabels
-    inputs: {RIG: rig, LABELS: annotated_labels}
-    outputs: {PROPAGATED_DIR: labels_dir}
-    params: {dataset: "${input}", include_annotated: false, output_dir: "${output}"}
+    inputs: {SEQUENCE: sequence, RIG: rig, LABELS: annotated_labels}
+    outputs: {ARTIFACTS: label_files}
+    params: {include_annotated: false, output_dir: "${output}"}
   - name: write
     type: annotation/WriteResults
-    inputs: {PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations}
-    params: {path: "${output}", place_manifest: true, made_by: "graphs/eval_propagation.yaml: dataset poses, ground truth of the annotated ticks"}
+    inputs: {ASSOCIATION: association, ANNOTATIONS: annotations}
+    outputs: {ARTIFACTS: place_files}
+    params: {path: "${output}"}
+  - name: manifest
+    type: annotation/PlaceManifest
+    inputs: {FILES: place_files, LABELS: label_files}
+    params: {path: "${output}", made_by: "graphs/eval_propagation.yaml: dataset poses, ground truth of the annotated ticks"}
   - name: metrics
     type: evaluation/LabelMetrics
-    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, PREDICTED_FILES: label_files}
     outputs: {SUMMARY: metrics_summary}
-    params: {dataset: "${input}", report_path: "${output}/label_metrics.json"}
+    params: {report_path: "${output}/label_metrics.json"}
   - name: write_summary
     type: core/WriteText
     inputs: {VALUE: metrics_summary}

@@ -19,10 +19,12 @@
 # labels/<camera>/NNNNNN.png, sfm/{trajectory.txt,rig.yaml,cloud.ply,
 # report.json}, top_view.png; besides, label_metrics.json and summary.txt.
 #
-# Memory: only the SfM keypoints see the frame stream. The annotation nodes
-# read SEQ again frame by frame (param `dataset`, see plugins/annotation/
-# README.md), so they hold the annotated views and one more frame, not the
-# sequence. `stride` must be the same for the source and those nodes.
+# Data flow: the source's FRAMES stream feeds SfM; its SEQUENCE (the same
+# frames, re-readable, selected once at `stride`) is the second pass of the
+# annotation nodes and the metric, which read it one frame at a time: they
+# hold the annotated views and one more frame, not the sequence. The
+# writers emit records of their files (ARTIFACTS); annotation/PlaceManifest
+# takes them and writes place.yaml last.
 graph: train
 description: SfM, view selection, simulated annotation, association, propagation, place directory, metric.
 plugins: [sources, sfm, annotation, evaluation, core]
@@ -33,7 +35,7 @@ args:
 nodes:
   - name: frames
     type: sources/RigSequence
-    outputs: {FRAMES: frames, RIG: nominal_rig, INSTANCES: gt_instances}
+    outputs: {FRAMES: frames, SEQUENCE: sequence, RIG: nominal_rig, INSTANCES: gt_instances}
     params: {path: "${input}", stride: "${stride}", labels: false}
   - name: keypoints
     type: sfm/Keypoints
@@ -47,36 +49,40 @@ nodes:
   - name: write_sfm
     type: sfm/WriteSfm
     inputs: {TRAJECTORY: world_from_base, RIG: rig, REPORT: sfm_report, CLOUD: sparse_map}
+    outputs: {ARTIFACTS: sfm_files}
     params: {dir: "${output}/sfm"}
   - name: select
     type: annotation/SelectViews
-    inputs: {RIG: rig, TRAJECTORY: world_from_base}
-    outputs: {SELECTION: selection}
-    params: {dataset: "${input}", dataset_stride: "${stride}", pixel_stride: 1, stop_at_coverage: 0.99, top_view_path: "${output}/top_view.png"}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base}
+    outputs: {SELECTION: selection, ARTIFACTS: top_view_file}
+    params: {pixel_stride: 1, stop_at_coverage: 0.99, top_view_path: "${output}/top_view.png"}
   - name: annotate
     type: annotation/SimulatedAnnotator
-    inputs: {RIG: rig, TRUTH: gt_instances, SELECTION: selection}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, SELECTION: selection}
     outputs: {ANNOTATIONS: annotations}
-    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: associate
     type: annotation/AssociateInstances
-    inputs: {RIG: rig, TRAJECTORY: world_from_base, ANNOTATIONS: annotations}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, ANNOTATIONS: annotations}
     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
-    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: propagate
     type: annotation/PropagateLabels
-    inputs: {RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated_labels}
-    outputs: {PROPAGATED_DIR: labels_dir}
-    params: {dataset: "${input}", dataset_stride: "${stride}", output_dir: "${output}"}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated_labels}
+    outputs: {ARTIFACTS: label_files}
+    params: {output_dir: "${output}"}
   - name: place
     type: annotation/WriteResults
-    inputs: {RIG: rig, TRAJECTORY: world_from_base, PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
-    params: {path: "${output}", place_manifest: true, sequence: "${input}", sfm_dir: sfm, top_view: top_view.png, made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
+    inputs: {RIG: rig, TRAJECTORY: world_from_base, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
+    outputs: {ARTIFACTS: place_files}
+    params: {path: "${output}"}
+  - name: manifest
+    type: annotation/PlaceManifest
+    inputs: {FILES: place_files, LABELS: label_files, SFM: sfm_files, TOP_VIEW: top_view_file, SEQUENCE: sequence}
+    params: {path: "${output}", made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
-    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir, TRAJECTORY: world_from_base}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, PREDICTED_FILES: label_files, TRAJECTORY: world_from_base}
     outputs: {SUMMARY: metrics_summary}
-    params: {dataset: "${input}", dataset_stride: "${stride}", report_path: "${output}/label_metrics.json"}
+    params: {report_path: "${output}/label_metrics.json"}
   - name: write_summary
     type: core/WriteText
     inputs: {VALUE: metrics_summary}

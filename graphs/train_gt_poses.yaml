@@ -6,9 +6,9 @@
 #   rir run graphs/train_gt_poses.yaml --set input=SEQ --set output=PLACE
 #
 # Leaves the same place directory as train.yaml, without sfm/ and without
-# trajectory.txt (the poses are SEQ's groundtruth.txt). The source reads one
-# frame (`last: 0`): it is there for the rig and the instance table; the
-# annotation nodes read SEQ themselves, frame by frame.
+# trajectory.txt (the poses are SEQ's groundtruth.txt). The source has no
+# FRAMES stream here: it offers SEQUENCE (the frames at `stride`, read one
+# at a time by the nodes that need them), the rig and the instance table.
 graph: train_gt_poses
 description: View selection, simulated annotation, association, propagation on ground-truth poses.
 plugins: [sources, annotation, evaluation, core]
@@ -19,37 +19,40 @@ args:
 nodes:
   - name: dataset
     type: sources/Auto
-    outputs: {FRAMES: unused_frames, RIG: rig, INSTANCES: gt_instances}
-    params: {path: "${input}", last: 0}
+    outputs: {SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances}
+    params: {path: "${input}", stride: "${stride}"}
   - name: select
     type: annotation/SelectViews
-    inputs: {RIG: rig}
-    outputs: {SELECTION: selection}
-    params: {dataset: "${input}", dataset_stride: "${stride}", pixel_stride: 1, stop_at_coverage: 0.99, top_view_path: "${output}/top_view.png"}
+    inputs: {SEQUENCE: sequence, RIG: rig}
+    outputs: {SELECTION: selection, ARTIFACTS: top_view_file}
+    params: {pixel_stride: 1, stop_at_coverage: 0.99, top_view_path: "${output}/top_view.png"}
   - name: annotate
     type: annotation/SimulatedAnnotator
-    inputs: {RIG: rig, TRUTH: gt_instances, SELECTION: selection}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, SELECTION: selection}
     outputs: {ANNOTATIONS: annotations}
-    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: associate
     type: annotation/AssociateInstances
-    inputs: {RIG: rig, ANNOTATIONS: annotations}
+    inputs: {SEQUENCE: sequence, RIG: rig, ANNOTATIONS: annotations}
     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
-    params: {dataset: "${input}", dataset_stride: "${stride}"}
   - name: propagate
     type: annotation/PropagateLabels
-    inputs: {RIG: rig, LABELS: annotated_labels}
-    outputs: {PROPAGATED_DIR: labels_dir}
-    params: {dataset: "${input}", dataset_stride: "${stride}", output_dir: "${output}"}
+    inputs: {SEQUENCE: sequence, RIG: rig, LABELS: annotated_labels}
+    outputs: {ARTIFACTS: label_files}
+    params: {output_dir: "${output}"}
   - name: place
     type: annotation/WriteResults
-    inputs: {RIG: rig, PROPAGATED_DIR: labels_dir, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
-    params: {path: "${output}", place_manifest: true, sequence: "${input}", top_view: top_view.png, made_by: "graphs/train_gt_poses.yaml: ground-truth poses, simulated annotator"}
+    inputs: {RIG: rig, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
+    outputs: {ARTIFACTS: place_files}
+    params: {path: "${output}"}
+  - name: manifest
+    type: annotation/PlaceManifest
+    inputs: {FILES: place_files, LABELS: label_files, TOP_VIEW: top_view_file, SEQUENCE: sequence}
+    params: {path: "${output}", made_by: "graphs/train_gt_poses.yaml: ground-truth poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics
-    inputs: {RIG: rig, TRUTH: gt_instances, PREDICTED_DIR: labels_dir}
+    inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, PREDICTED_FILES: label_files}
     outputs: {SUMMARY: metrics_summary}
-    params: {dataset: "${input}", dataset_stride: "${stride}", report_path: "${output}/label_metrics.json"}
+    params: {report_path: "${output}/label_metrics.json"}
   - name: write_summary
     type: core/WriteText
     inputs: {VALUE: metrics_summary}

@@ -8,6 +8,7 @@
 #include "engine/runtime/closest_name.h"
 #include "engine/runtime/graph.h"
 #include "engine/runtime/graph_cycles.h"
+#include "engine/runtime/graph_dataflow.h"
 
 namespace rir {
 
@@ -50,6 +51,7 @@ class Validator {
       ReportCycles();
     } else {
       CheckLateSideInputs(order);
+      CheckDataflow(config_, entries_, diags_);
     }
     return Build(order);
   }

@@ -66,6 +66,15 @@ struct PortSpec {
   std::string doc;
   bool optional = false;
   bool collect = false;  // stream inputs only: deliver the whole stream once
+  // Inputs: the value must descend from the same source nodes as input
+  // `same_source_as` (e.g. a TRAJECTORY combined with a SEQUENCE); `rir
+  // validate` checks it on the graph's edges. Empty: no rule.
+  std::string same_source_as;
+  // Ports of artifact records (rir.Artifacts): on an output, the kinds of
+  // file it may list; on an input, the kinds its producer must list. `rir
+  // validate` checks that every kind an input needs is one its producer
+  // declares.
+  std::vector<std::string> artifacts;
 
   PortSpec& Optional() {
     optional = true;
@@ -73,6 +82,14 @@ struct PortSpec {
   }
   PortSpec& Collect() {
     collect = true;
+    return *this;
+  }
+  PortSpec& SameSourceAs(std::string port) {
+    same_source_as = std::move(port);
+    return *this;
+  }
+  PortSpec& Artifacts(std::vector<std::string> kinds) {
+    artifacts = std::move(kinds);
     return *this;
   }
 };
@@ -144,6 +161,11 @@ class NodeContext {
       const std::string& port) const = 0;
   // True when the input port is connected in the graph.
   virtual bool IsConnected(const std::string& port) const = 0;
+  // True when the graph names a stream for output `port` (a source may skip
+  // the work of a stream nobody asked for).
+  virtual bool IsOutputConnected(const std::string& port) const {
+    return true;
+  }
 
   // Emits on an output port. Stream outputs take the packet's tick as given
   // (sources and stream nodes must emit at the current tick); side outputs

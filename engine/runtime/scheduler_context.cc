@@ -42,6 +42,11 @@ bool CallContext::IsConnected(const std::string& port) const {
   return i >= 0 && ports_.inputs[i].stream >= 0;
 }
 
+bool CallContext::IsOutputConnected(const std::string& port) const {
+  int i = ports_.FindOutput(port);
+  return i >= 0 && ports_.outputs[i].stream >= 0;
+}
+
 Status CallContext::EmitPacket(const std::string& port, Packet packet) {
   int i = ports_.FindOutput(port);
   if (i < 0) {

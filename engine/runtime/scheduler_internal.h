@@ -101,6 +101,7 @@ class CallContext : public NodeContext {
   Packet InputPacket(const std::string& port) const override;
   const std::vector<Packet>& Collected(const std::string& port) const override;
   bool IsConnected(const std::string& port) const override;
+  bool IsOutputConnected(const std::string& port) const override;
   Status EmitPacket(const std::string& port, Packet packet) override;
   void SetExpectedTicks(int64_t total) override;
   void AddCounter(const std::string& name, double delta) override;

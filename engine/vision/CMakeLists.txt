@@ -1,5 +1,6 @@
 # The shared vision library: payload types, geometry, dataset I/O.
-file(GLOB vision_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB vision_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)
 list(FILTER vision_sources EXCLUDE REGEX "_(test|bench)\\.cc$")
 rir_library(rir_vision SOURCES ${vision_sources}
   DEPS rir_runtime Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp)

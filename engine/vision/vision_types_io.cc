@@ -8,6 +8,7 @@
 #include "engine/runtime/yaml_error.h"
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
 #include "engine/vision/types.h"
@@ -236,7 +237,7 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
   for (TypeInfo& info : infos) {
     RIR_RETURN_IF_ERROR(registry.Register(std::move(info)));
   }
-  return Status::Ok();
+  return RegisterSequenceTypes(registry);
 }
 
 }  // namespace rir

@@ -12,6 +12,7 @@ rir_plugin(annotation SOURCES
   label_lookup.cc
   write_results.cc
   place_manifest.cc
+  place_manifest_node.cc
   read_sfm.cc
   DEPS rir_vision)
 

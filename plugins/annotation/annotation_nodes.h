@@ -15,5 +15,6 @@ Status RegisterAssociateInstances(
 Status RegisterPropagateLabels(NodeRegistry& registry);  // PropagateLabels
 Status RegisterWriteResults(NodeRegistry& registry);     // WriteResults
 Status RegisterReadSfm(NodeRegistry& registry);          // ReadSfm
+Status RegisterPlaceManifest(NodeRegistry& registry);    // PlaceManifest
 
 }  // namespace rir::annotation

@@ -1,7 +1,8 @@
 // annotation/AssociateInstances — links the polygons of one object across
 // annotated images (paper §4.4, "Instance association").
 //
-// Inputs:  FRAMES (stream, collected) rir.RigFrame;  RIG (side) rir.Rig
+// Inputs:  SEQUENCE (side) rir.FrameSequence, a source's frames
+//          (frame_views.h);  RIG (side) rir.Rig
 //          TRAJECTORY (side, optional) world_from_base; unconnected: the
 //          frames' ground-truth poses
 //          ANNOTATIONS (side) rir.AnnotationSet (LabelMe, local ids)
@@ -45,7 +46,7 @@
 // Example:
 //   - name: associate
 //     type: annotation/AssociateInstances
-//     inputs: {FRAMES: frames, RIG: rig, ANNOTATIONS: annotations}
+//     inputs: {SEQUENCE: sequence, RIG: rig, ANNOTATIONS: annotations}
 //     outputs: {ASSOCIATION: association, LABELS: annotated_labels}
 
 #include <algorithm>

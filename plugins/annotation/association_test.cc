@@ -11,6 +11,8 @@
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/dataset.h"
 #include "engine/vision/image_io.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/label_metrics.h"
 #include "engine/vision/labelme.h"
 #include "engine/vision/rig_sequence_writer.h"
@@ -45,9 +47,7 @@ class AssociationTest : public ::testing::Test {
     }
   }
   void Feed(NodeRunner& runner) const {
-    for (const RigFrame& f : frames_) {
-      runner.AddInput("FRAMES", Packet::Make(f, f.tick, f.timestamp_s));
-    }
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
     runner.SetSide("RIG", Packet::Make(rig_));
   }
   AnnotationSet Annotate() const {
@@ -262,11 +262,11 @@ TEST_F(AssociationTest, PropagationIsPreciseWithExactPoses) {
   EXPECT_GE(place.instance.recall(), 0.85);
 }
 
-// Reading the frames from the sequence folder (param dataset, FRAMES
-// unconnected) and writing the maps as they are made (output_dir) gives
-// exactly the maps of the collected stream, and the graph errors name the
-// misuse.
-TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
+// A sequence read from disk one frame at a time (a source's SEQUENCE)
+// and writing the maps as they are made (output_dir) give exactly the maps
+// of the same frames held in memory; the records name what was written,
+// and the errors name the misuse.
+TEST_F(AssociationTest, DiskSequenceMatchesFramesInMemory) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() /
                        ("rir_annot_dataset_" + std::to_string(::getpid()));
@@ -278,39 +278,54 @@ TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
     for (const RigFrame& f : frames_) ASSERT_TRUE((*writer)->Write(f).ok());
     ASSERT_TRUE((*writer)->Finish().ok());
   }
-  // The frames as the disk holds them (depth in mm), for the collected run.
-  auto reader = OpenDataset((dir / "seq").string(), {});
+  // The frames as the disk holds them (depth in mm), for the in-memory run.
+  StatusOr<std::unique_ptr<DatasetReader>> reader =
+      OpenDataset((dir / "seq").string(), {});
   ASSERT_TRUE(reader.ok()) << reader.status();
   frames_.clear();
   for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
     frames_.push_back((*reader)->ReadFrame(i).value());
   }
+  const Packet disk_sequence = Packet::FromShared<FrameSequence>(
+      MakeDatasetSequence(std::move(reader).value(), {}));
   const AnnotationSet set = Annotate();
-  NodeRunner assoc("type: annotation/AssociateInstances\nparams: {dataset: " +
-                   (dir / "seq").string() + "}");
+  NodeRunner assoc("type: annotation/AssociateInstances");
+  assoc.SetSide("SEQUENCE", disk_sequence);
   assoc.SetSide("RIG", Packet::Make(rig_));
   assoc.SetSide("ANNOTATIONS", Packet::Make(set));
   Status run = assoc.Run();
   ASSERT_TRUE(run.ok()) << run;
   const Packet labels = assoc.Outputs("LABELS").at(0);
 
-  NodeRunner collected("type: annotation/PropagateLabels");
-  Feed(collected);
-  collected.SetSide("LABELS", labels);
-  ASSERT_TRUE(collected.Run().ok());
+  NodeRunner in_memory("type: annotation/PropagateLabels");
+  Feed(in_memory);
+  in_memory.SetSide("LABELS", labels);
+  ASSERT_TRUE(in_memory.Run().ok());
   const LabelMapSet& expected =
-      *collected.Outputs("PROPAGATED").at(0).Get<LabelMapSet>().value();
+      *in_memory.Outputs("PROPAGATED").at(0).Get<LabelMapSet>().value();
+  EXPECT_TRUE(in_memory.Outputs("ARTIFACTS")
+                  .at(0)
+                  .Get<ArtifactList>()
+                  .value()
+                  ->items.empty());
 
-  NodeRunner streamed("type: annotation/PropagateLabels\nparams: {dataset: " +
-                      (dir / "seq").string() +
-                      ", output_dir: " + (dir / "out").string() + "}");
+  NodeRunner streamed(
+      "type: annotation/PropagateLabels\nparams: {"
+      "output_dir: " +
+      (dir / "out").string() + "}");
+  streamed.SetSide("SEQUENCE", disk_sequence);
   streamed.SetSide("RIG", Packet::Make(rig_));
   streamed.SetSide("LABELS", labels);
   run = streamed.Run();
   ASSERT_TRUE(run.ok()) << run;
-  EXPECT_EQ(
-      *streamed.Outputs("PROPAGATED_DIR").at(0).Get<std::string>().value(),
-      (dir / "out").string());
+  const ArtifactList& files =
+      *streamed.Outputs("ARTIFACTS").at(0).Get<ArtifactList>().value();
+  ASSERT_EQ(files.items.size(), 2u);
+  EXPECT_EQ(files.items[0].kind, "labels");
+  EXPECT_EQ(files.items[0].path, (dir / "out" / "labels").string());
+  EXPECT_EQ(files.items[0].count, static_cast<int64_t>(frames_.size()));
+  EXPECT_EQ(files.items[1].kind, "instances");
+  EXPECT_EQ(files.items[1].path, (dir / "out" / "instances.yaml").string());
   ASSERT_EQ(expected.ids.size(), frames_.size());
   for (const auto& [key, ids] : expected.ids) {
     const std::string name = ImageKeyName(key, expected.camera_names);
@@ -326,9 +341,11 @@ TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
   // labels: refused, and the labels on disk are untouched.
   const fs::path gt_label = dir / "seq" / "labels" / "cam0" / "000000.png";
   const auto gt_before = fs::last_write_time(gt_label);
-  NodeRunner into_seq("type: annotation/PropagateLabels\nparams: {dataset: " +
-                      (dir / "seq").string() +
-                      ", output_dir: " + (dir / "seq").string() + "}");
+  NodeRunner into_seq(
+      "type: annotation/PropagateLabels\nparams: {"
+      "output_dir: " +
+      (dir / "seq").string() + "}");
+  into_seq.SetSide("SEQUENCE", disk_sequence);
   into_seq.SetSide("RIG", Packet::Make(rig_));
   into_seq.SetSide("LABELS", labels);
   run = into_seq.Run();
@@ -337,21 +354,18 @@ TEST_F(AssociationTest, DatasetModeMatchesCollectedFrames) {
   EXPECT_NE(run.ToString().find("rig sequence"), std::string::npos) << run;
   EXPECT_EQ(fs::last_write_time(gt_label), gt_before);
 
-  NodeRunner both("type: annotation/PropagateLabels\nparams: {dataset: " +
-                  (dir / "seq").string() + "}");
-  Feed(both);
-  both.SetSide("LABELS", labels);
-  run = both.Run();
+  // A RIG of other cameras than the sequence's is refused, naming both.
+  Rig renamed = rig_;
+  renamed.cameras[0].name = "front";
+  NodeRunner other_rig("type: annotation/PropagateLabels");
+  other_rig.SetSide("SEQUENCE", disk_sequence);
+  other_rig.SetSide("RIG", Packet::Make(renamed));
+  other_rig.SetSide("LABELS", labels);
+  run = other_rig.Run();
   EXPECT_FALSE(run.ok());
-  EXPECT_NE(run.ToString().find("param dataset: set while FRAMES is connected"),
-            std::string::npos)
+  EXPECT_NE(run.ToString().find("RIG has cameras [front]"), std::string::npos)
       << run;
-  NodeRunner neither("type: annotation/PropagateLabels");
-  neither.SetSide("RIG", Packet::Make(rig_));
-  neither.SetSide("LABELS", labels);
-  run = neither.Run();
-  EXPECT_NE(run.ToString().find("FRAMES is not connected"), std::string::npos)
-      << run;
+  EXPECT_NE(run.ToString().find("have [cam0]"), std::string::npos) << run;
   fs::remove_all(dir);
 }
 

@@ -10,7 +10,7 @@ namespace {
 Status CheckFrame(const RigFrame& frame, const Rig& rig) {
   if (frame.images.size() != rig.cameras.size()) {
     return InvalidArgumentError(
-        "FRAMES tick " + std::to_string(frame.tick) + ": " +
+        "SEQUENCE tick " + std::to_string(frame.tick) + ": " +
         std::to_string(frame.images.size()) + " images for a rig of " +
         std::to_string(rig.cameras.size()) + " cameras");
   }
@@ -19,7 +19,7 @@ Status CheckFrame(const RigFrame& frame, const Rig& rig) {
 
 Status NoPose(int64_t tick, const Camera& camera) {
   return FailedPreconditionError(
-      "FRAMES tick " + std::to_string(tick) + ", camera " + camera.name +
+      "SEQUENCE tick " + std::to_string(tick) + ", camera " + camera.name +
       ": no pose (connect TRAJECTORY or use a dataset with ground-truth "
       "poses)");
 }
@@ -84,22 +84,38 @@ const View* FrameViews::Find(const ImageKey& key) const {
   return it != views.end() && it->key == key ? &*it : nullptr;
 }
 
-StatusOr<ViewImages> FrameViews::Load(const View& view) const {
-  ViewImages out;
-  if (dataset == nullptr) {
-    const RigFrame* frame = frames.at(view.index).Get<RigFrame>().value();
-    // The packet in `frames` owns the payload: a non-owning pointer.
-    out.frame = std::shared_ptr<const RigFrame>(std::shared_ptr<void>(), frame);
-  } else {
-    if (view.index != last_index_) {
-      StatusOr<RigFrame> frame = dataset->ReadFrame(view.index);
-      if (!frame.ok()) return frame.status().WithContext("param dataset");
-      RIR_RETURN_IF_ERROR(CheckFrame(*frame, rig));
-      last_frame_ = std::make_shared<const RigFrame>(std::move(frame).value());
-      last_index_ = view.index;
-    }
-    out.frame = last_frame_;
+namespace {
+
+// RIG (the cameras the views use) must be the sequence's rig, calibrated
+// or not: the same cameras in the same order.
+Status CheckRig(const Rig& rig, const FrameSequence& sequence) {
+  std::string ours, theirs;
+  for (const Camera& c : rig.cameras)
+    ours += (ours.empty() ? "" : ", ") + c.name;
+  for (const Camera& c : sequence.rig().cameras) {
+    theirs += (theirs.empty() ? "" : ", ") + c.name;
   }
+  if (ours != theirs) {
+    return InvalidArgumentError(
+        "RIG has cameras [" + ours + "], but the frames of SEQUENCE (" +
+        sequence.Describe() + ") have [" + theirs + "]");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<ViewImages> FrameViews::Load(const View& view) const {
+  if (view.index != last_index_) {
+    StatusOr<std::shared_ptr<const RigFrame>> frame =
+        sequence->Read(view.index);
+    if (!frame.ok()) return frame.status().WithContext("SEQUENCE");
+    RIR_RETURN_IF_ERROR(CheckFrame(**frame, rig));
+    last_frame_ = std::move(frame).value();
+    last_index_ = view.index;
+  }
+  ViewImages out;
+  out.frame = last_frame_;
   const int c = view.key.camera;
   out.image = &out.frame->images[c];
   if (c < static_cast<int>(out.frame->labels.size()) && out.frame->labels[c]) {
@@ -109,22 +125,18 @@ StatusOr<ViewImages> FrameViews::Load(const View& view) const {
 }
 
 void AddViewPorts(NodeContract& c) {
-  c.Input(StreamPort<RigFrame>("FRAMES",
-                               "RGB-D frames of the place; unconnected: "
-                               "read `dataset` frame by frame")
-              .Collect()
-              .Optional());
-  c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with"));
+  c.Input(SidePort<FrameSequence>(
+      "SEQUENCE",
+      "the frames of the place (a source's SEQUENCE), read one "
+      "at a time"));
+  c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with")
+              .SameSourceAs("SEQUENCE"));
   c.Input(SidePort<Trajectory>(
               "TRAJECTORY",
               "world_from_base per frame (e.g. SfM); unconnected: the "
               "frames' ground-truth poses")
-              .Optional());
-  c.params.Path("dataset", "",
-                "dataset folder read frame by frame instead of FRAMES");
-  c.params.Int("dataset_stride", 1, "the source's stride over `dataset`")
-      .Range(1, 1000000)
-      .Units("frames");
+              .Optional()
+              .SameSourceAs("SEQUENCE"));
 }
 
 StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
@@ -133,77 +145,43 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   out.rig = *rig;
   for (const Camera& cam : out.rig.cameras)
     out.camera_names.push_back(cam.name);
+  StatusOr<std::shared_ptr<const FrameSequence>> sequence =
+      ctx.InputPacket("SEQUENCE").Share<FrameSequence>();
+  if (!sequence.ok()) return sequence.status().WithContext("input SEQUENCE");
+  out.sequence = std::move(sequence).value();
+  const FrameSequence& seq = *out.sequence;
+  RIR_RETURN_IF_ERROR(CheckRig(out.rig, seq));
   const Trajectory* trajectory = nullptr;
   if (ctx.IsConnected("TRAJECTORY")) {
     RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>("TRAJECTORY"));
   }
-  const std::string& path = ctx.params().GetString("dataset");
-  const bool connected = ctx.IsConnected("FRAMES");
-  if (connected == !path.empty()) {
-    return InvalidArgumentError(
-        connected ? "param dataset: set while FRAMES is connected; use one"
-                  : "FRAMES is not connected and param dataset is empty: "
-                    "give the node its frames one way");
-  }
-  auto add_views = [&](int64_t index, int64_t tick, double stamp_s,
-                       const RigFrame* frame) -> Status {
+  for (int64_t i = 0; i < seq.size(); ++i) {
+    const int64_t tick = seq.tick(i);
     ++out.num_frames;
     std::optional<Rigid3d> world_from_base;
     if (trajectory != nullptr) {
-      world_from_base = trajectory->Interpolate(stamp_s, kMaxTrajectoryGapS);
+      world_from_base =
+          trajectory->Interpolate(seq.timestamp_s(i), kMaxTrajectoryGapS);
       if (!world_from_base) {
         // Not reconstructed: the trajectory's pose, not the ground truth,
         // is what the run uses, so the frame has none.
         out.unplaced_ticks.push_back(tick);
-        return Status::Ok();
+        continue;
       }
-    }
-    // Ground truth without images: the dataset's base pose and its true
-    // rig (the simulator's perturbed rig), as the frames' per-camera poses.
-    std::optional<Rigid3d> gt_world_from_base;
-    if (!world_from_base && frame == nullptr) {
-      gt_world_from_base = out.dataset->world_from_base(index);
     }
     for (size_t c = 0; c < out.rig.cameras.size(); ++c) {
       View view;
       view.key = ImageKey{tick, static_cast<int>(c)};
       view.camera = &out.rig.cameras[c];
-      view.index = index;
-      std::optional<Rigid3d> pose;
-      if (world_from_base) {
-        pose = *world_from_base * view.camera->base_from_camera;
-      } else if (frame != nullptr) {
-        pose = WorldFromCamera(*frame, out.rig, static_cast<int>(c));
-      } else if (gt_world_from_base) {
-        pose = *gt_world_from_base *
-               out.dataset->true_rig().cameras[c].base_from_camera;
-      }
+      view.index = i;
+      // Ground truth without images: the sequence's pose of the camera
+      // (the true rig's, e.g. the simulator's perturbed rig).
+      std::optional<Rigid3d> pose =
+          world_from_base ? *world_from_base * view.camera->base_from_camera
+                          : seq.world_from_camera(i, static_cast<int>(c));
       if (!pose) return NoPose(tick, *view.camera);
       view.world_from_camera = *pose;
       out.views.push_back(view);
-    }
-    return Status::Ok();
-  };
-  if (connected) {
-    out.frames = ctx.Collected("FRAMES");
-    for (size_t i = 0; i < out.frames.size(); ++i) {
-      RIR_ASSIGN_OR_RETURN(const RigFrame* frame,
-                           out.frames[i].Get<RigFrame>());
-      RIR_RETURN_IF_ERROR(CheckFrame(*frame, out.rig));
-      RIR_RETURN_IF_ERROR(add_views(static_cast<int64_t>(i), frame->tick,
-                                    frame->timestamp_s, frame));
-    }
-  } else {
-    DatasetOptions options;
-    options.stride = ctx.params().GetInt("dataset_stride");
-    options.cameras = out.camera_names;
-    StatusOr<std::unique_ptr<DatasetReader>> reader =
-        OpenDataset(path, options);
-    if (!reader.ok()) return reader.status().WithContext("param dataset");
-    out.dataset = std::move(reader).value();
-    for (int64_t i = 0; i < out.dataset->num_frames(); ++i) {
-      RIR_RETURN_IF_ERROR(
-          add_views(i, i, out.dataset->timestamp_s(i), nullptr));
     }
   }
   std::sort(out.views.begin(), out.views.end(),

@@ -1,19 +1,15 @@
 #pragma once
 // The images of a rig-frame sequence with their camera poses, as the
-// annotation nodes see them. Poses come from a trajectory side input
-// (world_from_base, e.g. SfM's, interpolated at the frame timestamp) when one
-// is connected, else from the frames' ground truth (datasets, simulator).
-//
-// Two ways to get the frames (the node's choice in the graph):
-//  - the collected FRAMES stream: every frame is in memory for the whole
-//    run, simple for small scenes and tests;
-//  - param `dataset` (with FRAMES unconnected): the node reads the dataset
-//    folder itself, one frame at a time, when it needs the images. Only the
-//    poses of all images are kept, so memory does not grow with the number of
-//    frames (the tea area has 21,407 rig frames). The engine has no second
-//    pass over a stream, and these nodes need SfM's trajectory, which exists
-//    only after the stream ended: re-reading the folder is that second pass.
-//    `dataset_stride` must equal the source's stride so that ticks agree.
+// annotation nodes see them. The frames come from the SEQUENCE side input
+// (rir.FrameSequence, engine/vision/io/frame_sequence.h: a source's
+// re-readable handle, one frame read at a time when a node needs its
+// images); only the poses of all images are kept, so memory does not grow
+// with the number of frames (the tea area has 21,175 rig frames). These
+// nodes need SfM's trajectory, which exists only after the stream ended:
+// the sequence is their second pass over the frames. Poses come from a
+// trajectory side input (world_from_base, e.g. SfM's, interpolated at the
+// frame timestamp) when one is connected, else from the sequence's ground
+// truth (datasets, simulator).
 
 #include <cstdint>
 #include <memory>
@@ -22,7 +18,7 @@
 
 #include "engine/runtime/node.h"
 #include "engine/vision/annotation_types.h"
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/types.h"
 
 namespace rir::annotation {
@@ -38,7 +34,7 @@ struct View {
   ImageKey key;
   const Camera* camera = nullptr;  // owned by FrameViews::rig
   Rigid3d world_from_camera;
-  int64_t index = 0;  // frame index: into FrameViews::frames or the dataset
+  int64_t index = 0;  // frame index into FrameViews::sequence
 };
 
 // The images of one view, kept alive by `frame`.
@@ -56,10 +52,9 @@ struct FrameViews {
   FrameViews(FrameViews&&) = default;
   FrameViews& operator=(FrameViews&&) = default;
 
-  Rig rig;
-  std::vector<Packet> frames;              // collected mode: the payloads
-  std::shared_ptr<DatasetReader> dataset;  // dataset mode: the reader
-  std::vector<View> views;                 // by (tick, camera), placed only
+  Rig rig;                                        // the RIG input
+  std::shared_ptr<const FrameSequence> sequence;  // the SEQUENCE input
+  std::vector<View> views;  // by (tick, camera), placed only
   std::vector<std::string> camera_names;
   int64_t num_frames = 0;               // frames read, placed or not
   std::vector<int64_t> unplaced_ticks;  // frames without a pose, ascending
@@ -67,10 +62,10 @@ struct FrameViews {
   bool IsUnplaced(int64_t tick) const;
   // The view of `key`, or nullptr.
   const View* Find(const ImageKey& key) const;
-  // The images of `view`. In dataset mode this reads the frame from disk
-  // unless it is the frame of the previous call (iterate views in order to
-  // read every frame once); fails naming the frame when its images do not
-  // match the rig. Not thread-safe (the nodes using it are serial).
+  // The images of `view`. Reads the frame from the sequence unless it is
+  // the frame of the previous call (iterate views in order to read every
+  // frame once); fails naming the frame when its images do not match the
+  // rig. Not thread-safe (the nodes using it are serial).
   StatusOr<ViewImages> Load(const View& view) const;
 
  private:
@@ -78,15 +73,15 @@ struct FrameViews {
   mutable int64_t last_index_ = -1;
 };
 
-// Reads ports FRAMES (collected rir.RigFrame, optional), RIG (side rir.Rig),
-// TRAJECTORY (optional side rir.Trajectory) and params `dataset`,
-// `dataset_stride`. With TRAJECTORY, frames without a pose there are
-// unplaced: left out of `views`, listed in `unplaced_ticks`, and reported on
-// `ctx` (counter `unplaced_frames`, a node status and a line on stderr
-// naming the first ticks). Fails when no frame is placed, when a frame has no
-// pose at all (no TRAJECTORY and no ground truth), when a frame's images do
-// not match the rig, and when FRAMES is connected and `dataset` set, or
-// neither.
+// Reads ports SEQUENCE (side rir.FrameSequence), RIG (side rir.Rig, the
+// cameras the views use: SfM's calibrated rig or the sequence's) and
+// TRAJECTORY (optional side rir.Trajectory). With TRAJECTORY, frames
+// without a pose there are unplaced: left out of `views`, listed in
+// `unplaced_ticks`, and reported on `ctx` (counter `unplaced_frames`, a
+// node status and a line on stderr naming the first ticks). Fails when no
+// frame is placed, when a frame has no pose at all (no TRAJECTORY and no
+// ground truth), and when RIG's cameras are not the sequence's (names, in
+// order).
 StatusOr<FrameViews> CollectViews(NodeContext& ctx);
 
 // Reports the images of input `what` (e.g. "ANNOTATIONS") that a node
@@ -98,7 +93,8 @@ void ReportSkippedImages(NodeContext& ctx, const std::string& what,
                          const std::vector<ImageKey>& keys,
                          const FrameViews& views);
 
-// Ports and params CollectViews reads, for node contracts.
+// Ports CollectViews reads, for node contracts: RIG and TRAJECTORY must
+// descend from the source of SEQUENCE (`rir validate` checks the lineage).
 void AddViewPorts(NodeContract& c);
 
 }  // namespace rir::annotation

@@ -9,6 +9,12 @@
 
 namespace rir::annotation {
 
+const char* const kLabelsWhat =
+    "propagated label maps: labels/<camera>/NNNNNN.png, 16-bit global "
+    "instance ids of instances.yaml, 0 = no label, NNNNNN = tick";
+const char* const kInstancesWhat =
+    "instance table (design §5): global id, category, movable, colour";
+
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
                           const std::string& sequence,
                           const std::vector<PlaceEntry>& entries) {

@@ -15,10 +15,12 @@
 //       made_by: annotation/PropagateLabels
 //       count: 576                   # optional: images, instances, ...
 //
-// The writer writes place.yaml last, after every file it lists, so a place
-// directory with a place.yaml is complete: the first writer of a run that
-// changes listed files (annotation/PropagateLabels, annotation/WriteResults)
-// removes the old place.yaml first, so an interrupted rerun leaves none.
+// annotation/PlaceManifest writes place.yaml from the artifact records of
+// the writers (engine/vision/io/artifacts.h); its inputs are edges from
+// them, so it runs last, after every file it lists, and a place directory
+// with a place.yaml is complete: the writers that change listed files
+// (annotation/PropagateLabels, annotation/WriteResults) remove the old
+// place.yaml first, so an interrupted rerun leaves none.
 //
 // Rerunning into the same folder: every writer owns the files of its own
 // kind and name in its sub-folders (labels/<camera>/NNNNNN.png,
@@ -44,6 +46,11 @@ struct PlaceEntry {
   std::string made_by;  // node type (and input) that produced it
   int64_t count = -1;   // images / instances / poses; -1 = not stated
 };
+
+// The `what` lines of the label maps and the instance table, shared by
+// their writers.
+extern const char* const kLabelsWhat;
+extern const char* const kInstancesWhat;
 
 // Writes DIR/place.yaml atomically. `made_by` says how the place was made
 // (graph, poses, annotator); `sequence` ("" = none) is the training

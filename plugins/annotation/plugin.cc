@@ -7,7 +7,8 @@
 
 RIR_PLUGIN(
     "annotation: view selection, simulated annotator, instance "
-    "association, label propagation, SfM results read back") {
+    "association, label propagation, place directory, SfM results read "
+    "back") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterSelectViews(registry));
@@ -16,5 +17,6 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterPropagateLabels(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterWriteResults(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterReadSfm(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterPlaceManifest(registry));
   return rir::Status::Ok();
 }

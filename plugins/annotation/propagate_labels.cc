@@ -1,8 +1,8 @@
 // annotation/PropagateLabels — warps the annotated labels into every
 // training image (paper §4.4, "Label propagation").
 //
-// Inputs:  FRAMES (stream, collected, optional) rir.RigFrame; unconnected:
-//          param `dataset` is read frame by frame (frame_views.h)
+// Inputs:  SEQUENCE (side) rir.FrameSequence, a source's frames, read one
+//          at a time (frame_views.h)
 //          RIG (side) rir.Rig
 //          TRAJECTORY (side, optional) world_from_base; unconnected: the
 //          frames' ground-truth poses
@@ -11,8 +11,10 @@
 // Outputs: PROPAGATED (side) rir.LabelMapSet: one label map per image and
 //          the instance table of LABELS; with `output_dir` set only the
 //          instance table (the maps are on disk)
-//          PROPAGATED_DIR (side, std.string) `output_dir`, once every map
-//          and instances.yaml are written there
+//          ARTIFACTS (side) rir.Artifacts: with `output_dir`, the records
+//          of DIR/labels (kind labels, count = maps written) and
+//          DIR/instances.yaml (kind instances), once every file is
+//          written; empty without `output_dir`
 // Params:  max_relative_depth_diff (default 0.03) |d_warped - d| / d
 //          max_color_diff (0..255, default 40) mean absolute BGR difference
 //          min_votes (default 1) agreeing votes a label needs
@@ -36,7 +38,6 @@
 //          Frames without a TRAJECTORY pose are skipped (frame_views.h):
 //          they get no map; LABELS of such frames are skipped and counted
 //          (skipped_unplaced_images).
-//          dataset, dataset_stride: see frame_views.h
 // Per target image and annotated source image, a target pixel gets a vote
 // for the source's label when the target has valid depth there, the
 // source's depth agrees with it (occlusion, moved objects) and so does the
@@ -46,15 +47,15 @@
 // votes wins; a tie between two labels, or fewer than
 // min_votes, leaves the pixel unlabelled (0): precision before recall.
 // Memory: the annotated images (depth, colour, labels) plus one target
-// image; with `dataset` and `output_dir` it does not grow with the number of
-// frames.
+// image; with `output_dir` it does not grow with the number of frames.
 //
 // Example:
 //   - name: propagate
 //     type: annotation/PropagateLabels
-//     inputs: {RIG: rig, TRAJECTORY: world_from_base, LABELS: annotated}
-//     outputs: {PROPAGATED_DIR: labels_dir}
-//     params: {dataset: "${input}", output_dir: "${output}"}
+//     inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base,
+//              LABELS: annotated}
+//     outputs: {ARTIFACTS: label_files}
+//     params: {output_dir: "${output}"}
 
 #include <cstdlib>
 #include <filesystem>
@@ -62,6 +63,7 @@
 
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/warp.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
@@ -79,8 +81,10 @@ class PropagateLabels : public Node {
     AddViewPorts(c);
     c.Input(SidePort<LabelMapSet>("LABELS", "annotated images, global ids"));
     c.Output(SidePort<LabelMapSet>("PROPAGATED", "a label map per image"));
-    c.Output(SidePort<std::string>("PROPAGATED_DIR",
-                                   "output_dir, once the maps are written"));
+    c.Output(SidePort<ArtifactList>("ARTIFACTS",
+                                    "with output_dir: labels/ and "
+                                    "instances.yaml, once written")
+                 .Artifacts({"labels", "instances"}));
     c.params
         .Double("max_relative_depth_diff", 0.03,
                 "warped vs target depth agreement")
@@ -211,12 +215,18 @@ class PropagateLabels : public Node {
     }
     ctx.AddCounter("images", static_cast<double>(kept_));
     ctx.AddCounter("labelled_pixels", static_cast<double>(labelled));
+    ArtifactList files;
     if (!dir.empty()) {
       RIR_RETURN_IF_ERROR(RemoveStale(dir, out.camera_names, ctx));
       RIR_RETURN_IF_ERROR(
           WriteInstanceTable(out.instances, dir + "/instances.yaml"));
-      RIR_RETURN_IF_ERROR(ctx.Emit("PROPAGATED_DIR", dir));
+      files.items.push_back({"labels", dir + "/labels", true, kLabelsWhat,
+                             "annotation/PropagateLabels",
+                             static_cast<int64_t>(written_.size())});
+      files.items.push_back({"instances", dir + "/instances.yaml", false,
+                             kInstancesWhat, "annotation/PropagateLabels", -1});
     }
+    RIR_RETURN_IF_ERROR(ctx.Emit("ARTIFACTS", std::move(files)));
     return ctx.Emit("PROPAGATED", std::move(out));
   }
 

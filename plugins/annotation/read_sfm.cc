@@ -1,42 +1,42 @@
 // annotation/ReadSfm — the result of a finished SfM run, read back from the
 // folder sfm/WriteSfm wrote, on the ports sfm/PanoramicSfm emits it: the
-// annotation chain then runs on those poses without running SfM again and
-// without touching the sequence (graphs/train_from_sfm.yaml).
+// annotation chain then runs on those poses without running SfM again
+// (graphs/train_from_sfm.yaml).
 //
-// Inputs:  none (a side node: runs once, before any stream).
+// Inputs:  SEQUENCE (side, rir.FrameSequence, optional) the frames the
+//          poses are for (a source's SEQUENCE); when connected, the folder
+//          is checked against them (see below), and the outputs descend
+//          from that source, as `rir validate` wants of a TRAJECTORY
+//          combined with that SEQUENCE downstream.
 // Outputs: TRAJECTORY (side, rir.Trajectory) world_from_base, DIR/
 //          trajectory.txt (TUM lines "t tx ty tz qx qy qz qw", design §5;
 //          the placed frames only, as SfM emits it)
 //          CALIBRATED_RIG (side, rir.Rig) DIR/rig.yaml (design §5)
 // Params:  dir (path, required) the SfM folder (sfm/WriteSfm's `dir`)
-//          dataset (path, default "") the sequence the poses are for; when
-//                 set, the folder is checked against it before anything
-//                 runs (see below)
-//          dataset_stride (frames, default 1) the stride the poses are used
-//                 at, as the annotation nodes' `dataset_stride`
 // Errors name the file and line (the TUM and rig readers do), and, with
-// `dataset`: the rig must have the sequence's cameras (names and image
+// SEQUENCE: the rig must have the sequence's cameras (names and image
 // sizes, in order), and at least one pose must be at a frame's timestamp,
-// else the folder belongs to another sequence. Frames at the stride that get
+// else the folder belongs to another sequence. Frames of SEQUENCE that get
 // no pose the way the annotation nodes look it up (interpolated, at most
 // kMaxTrajectoryGapS from a pose, annotation_types.h) are the frames SfM did
 // not place: the annotation nodes skip them; here they are counted and named
 // (node status and stderr: "trajectory.txt: no pose for 2 of 8 frames of
-// SEQ at stride 1 (unplaced, skipped downstream): ticks 6 (t = 0.2 s), 7
-// (...)").
-// Counters: poses, and with `dataset` frames_with_pose (a pose at the
+// SEQ (stride 1, 8 frames) (unplaced, skipped downstream): ticks 6 (t =
+// 0.2 s), 7 (...)").
+// Counters: poses, and with SEQUENCE frames_with_pose (a pose at the
 // frame's own timestamp), frames_interpolated and frames_unplaced.
 //
 // Example:
 //   - name: sfm
 //     type: annotation/ReadSfm
+//     inputs: {SEQUENCE: sequence}
 //     outputs: {TRAJECTORY: world_from_base, CALIBRATED_RIG: rig}
-//     params: {dir: "${sfm}", dataset: "${input}", dataset_stride: 3}
+//     params: {dir: "${sfm}"}
 
 #include <cmath>
 #include <iostream>
 
-#include "engine/vision/dataset.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
@@ -77,22 +77,22 @@ Status CheckRigAgainst(const Rig& rig, const Rig& sequence_rig,
   return Status::Ok();
 }
 
-// Which frames of `reader` get a pose as CollectViews looks it up.
+// Which frames of `frames` get a pose as CollectViews looks it up.
 Status CheckPosesAgainst(const Trajectory& trajectory,
-                         const DatasetReader& reader,
-                         const std::string& trajectory_path,
-                         const std::string& sequence, int64_t stride,
-                         NodeContext& ctx) {
+                         const FrameSequence& frames,
+                         const std::string& trajectory_path, NodeContext& ctx) {
+  const std::string sequence = frames.Describe();
   int64_t exact = 0, unplaced = 0;
   std::string named;  // the first unplaced ticks
   size_t next = 0;    // both sequences are in increasing time
-  for (int64_t i = 0; i < reader.num_frames(); ++i) {
-    const double t = reader.timestamp_s(i);
+  for (int64_t i = 0; i < frames.size(); ++i) {
+    const double t = frames.timestamp_s(i);
     if (!trajectory.Interpolate(t, kMaxTrajectoryGapS)) {
       if (++unplaced <= 5) {
-        named += std::string(unplaced > 1 ? ", " : "") + std::to_string(i) +
-                 " (t = " + std::to_string(t) + " s, dataset frame " +
-                 std::to_string(reader.dataset_index(i)) + ")";
+        named += std::string(unplaced > 1 ? ", " : "") +
+                 std::to_string(frames.tick(i)) + " (t = " + std::to_string(t) +
+                 " s, dataset frame " + std::to_string(frames.source_index(i)) +
+                 ")";
       }
       continue;
     }
@@ -111,13 +111,12 @@ Status CheckPosesAgainst(const Trajectory& trajectory,
   }
   ctx.AddCounter("frames_with_pose", static_cast<double>(exact));
   ctx.AddCounter("frames_interpolated",
-                 static_cast<double>(reader.num_frames() - exact - unplaced));
+                 static_cast<double>(frames.size() - exact - unplaced));
   ctx.AddCounter("frames_unplaced", static_cast<double>(unplaced));
   if (unplaced > 0) {
     const std::string text =
         trajectory_path + ": no pose for " + std::to_string(unplaced) + " of " +
-        std::to_string(reader.num_frames()) + " frames of " + sequence +
-        " at stride " + std::to_string(stride) +
+        std::to_string(frames.size()) + " frames of " + sequence +
         " (unplaced, skipped downstream): ticks " + named +
         (unplaced > 5 ? ", ..." : "");
     ctx.SetStatus(text);
@@ -132,14 +131,12 @@ class ReadSfm : public Node {
     NodeContract c("annotation/ReadSfm",
                    "Reads a finished SfM run (trajectory.txt, rig.yaml) as "
                    "sfm/PanoramicSfm's outputs.");
+    c.Input(SidePort<FrameSequence>("SEQUENCE",
+                                    "the frames the poses are for (checked)")
+                .Optional());
     c.Output(SidePort<Trajectory>("TRAJECTORY", "world_from_base per tick"));
     c.Output(SidePort<Rig>("CALIBRATED_RIG", "the SfM's calibrated rig"));
     c.params.Path("dir", "", "sfm/WriteSfm's folder").Required();
-    c.params.Path("dataset", "",
-                  "the sequence the poses are for (checked when set)");
-    c.params.Int("dataset_stride", 1, "the stride the poses are used at")
-        .Range(1, 1000000)
-        .Units("frames");
     return c;
   }
 
@@ -155,18 +152,13 @@ class ReadSfm : public Node {
     }
     StatusOr<Rig> rig = ReadRigYaml(rig_path);
     if (!rig.ok()) return rig.status().WithContext("param dir");
-    const std::string& sequence = p.GetString("dataset");
-    if (!sequence.empty()) {
-      DatasetOptions options;
-      options.stride = p.GetInt("dataset_stride");
-      StatusOr<std::unique_ptr<DatasetReader>> reader =
-          OpenDataset(sequence, options);
-      if (!reader.ok()) return reader.status().WithContext("param dataset");
+    if (ctx.IsConnected("SEQUENCE")) {
+      RIR_ASSIGN_OR_RETURN(const FrameSequence* frames,
+                           ctx.Input<FrameSequence>("SEQUENCE"));
       RIR_RETURN_IF_ERROR(
-          CheckRigAgainst(*rig, (*reader)->rig(), rig_path, sequence));
-      RIR_RETURN_IF_ERROR(CheckPosesAgainst(*trajectory, **reader,
-                                            trajectory_path, sequence,
-                                            options.stride, ctx));
+          CheckRigAgainst(*rig, frames->rig(), rig_path, frames->Describe()));
+      RIR_RETURN_IF_ERROR(
+          CheckPosesAgainst(*trajectory, *frames, trajectory_path, ctx));
     }
     ctx.AddCounter("poses", static_cast<double>(trajectory->entries.size()));
     RIR_RETURN_IF_ERROR(ctx.Emit("TRAJECTORY", std::move(trajectory).value()));

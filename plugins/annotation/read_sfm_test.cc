@@ -12,6 +12,7 @@
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/dataset.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/rig_sequence_writer.h"
 #include "engine/vision/trajectory_io.h"
@@ -82,15 +83,20 @@ class ReadSfmTest : public ::testing::Test {
   }
 
   // Runs the node on the folder, checked against the sequence at `stride`
-  // (stride 0: no sequence).
+  // (stride 0: SEQUENCE unconnected).
   Status Run(int stride, NodeRunner** out = nullptr) {
-    std::string yaml = "type: annotation/ReadSfm\nparams: {dir: " + Sfm();
-    if (stride > 0) {
-      yaml +=
-          ", dataset: " + Seq() + ", dataset_stride: " + std::to_string(stride);
-    }
-    runner_ = std::make_unique<NodeRunner>(yaml + "}");
+    runner_ = std::make_unique<NodeRunner>(
+        "type: annotation/ReadSfm\nparams: {dir: " + Sfm() + "}");
     if (!runner_->status().ok()) return runner_->status();
+    if (stride > 0) {  // the sequence as a source at `stride` offers it
+      DatasetOptions options;
+      options.stride = stride;
+      RIR_ASSIGN_OR_RETURN(std::unique_ptr<DatasetReader> reader,
+                           OpenDataset(Seq(), options));
+      runner_->SetSide("SEQUENCE",
+                       Packet::FromShared<FrameSequence>(
+                           MakeDatasetSequence(std::move(reader), options)));
+    }
     if (out != nullptr) *out = runner_.get();
     return runner_->Run();
   }
@@ -172,13 +178,6 @@ TEST_F(ReadSfmTest, MissingFilesAreNamed) {
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.ToString().find(Sfm() + "/trajectory.txt: no such file"),
             std::string::npos)
-      << status;
-  // A sequence that is not there is the dataset param's fault.
-  WriteFolder(trajectory_, rig_);
-  fs::remove_all(Seq());
-  status = Run(1);
-  EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.ToString().find("param dataset"), std::string::npos)
       << status;
 }
 

@@ -1,11 +1,14 @@
 // annotation/SelectViews — greedy choice of the images humans annotate
 // (paper §4.4, "View selection").
 //
-// Inputs:  FRAMES (stream, collected) rir.RigFrame;  RIG (side) rir.Rig
+// Inputs:  SEQUENCE (side) rir.FrameSequence, a source's frames
+//          (frame_views.h);  RIG (side) rir.Rig
 //          TRAJECTORY (side, optional) world_from_base; unconnected: the
 //          frames' ground-truth poses
 // Outputs: SELECTION (side) rir.ImageSelection: images in pick order, the
 //          surface voxels covered after each pick, the total coverable
+//          ARTIFACTS (side) rir.Artifacts: the record of the top view
+//          (kind top_view) once it is written; none without top_view_path
 // Params:  voxel_size_m (m, default 0.01) grid resolution
 //          min_points (1..255, default 6) a surface voxel holds at least
 //                     this many points of the fused depth ("more than five")
@@ -44,15 +47,16 @@
 // Example:
 //   - name: select
 //     type: annotation/SelectViews
-//     inputs: {FRAMES: frames, RIG: rig}
-//     outputs: {SELECTION: selected}
-//     params: {top_view_path: "${output}/selection.png"}
+//     inputs: {SEQUENCE: sequence, RIG: rig}
+//     outputs: {SELECTION: selected, ARTIFACTS: top_view_file}
+//     params: {top_view_path: "${output}/top_view.png"}
 
 #include <cmath>
 #include <queue>
 #include <string>
 #include <utility>
 
+#include "engine/vision/io/artifacts.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 #include "plugins/annotation/top_view.h"
@@ -73,6 +77,9 @@ class SelectViews : public Node {
                    "Greedy fewest images that see every surface voxel.");
     AddViewPorts(c);
     c.Output(SidePort<ImageSelection>("SELECTION", "images to annotate"));
+    c.Output(SidePort<ArtifactList>("ARTIFACTS",
+                                    "the top view's record, once written")
+                 .Artifacts({"top_view"}));
     c.params.Double("voxel_size_m", 0.01, "voxel grid resolution")
         .Range(1e-4, 10.0)
         .Units("m");
@@ -114,7 +121,7 @@ class SelectViews : public Node {
   Status Process(NodeContext& ctx) override {
     const Params& p = ctx.params();
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    if (views.views.empty()) return InvalidArgumentError("FRAMES is empty");
+    if (views.views.empty()) return InvalidArgumentError("SEQUENCE is empty");
     RIR_ASSIGN_OR_RETURN(SurfaceGrid grid,
                          SurfaceGrid::Create(p.GetDouble("voxel_size_m")));
     const int stride = static_cast<int>(p.GetInt("pixel_stride"));
@@ -209,6 +216,7 @@ class SelectViews : public Node {
     ctx.AddCounter("selected_images",
                    static_cast<double>(selection.images.size()));
     const std::string& png = p.GetString("top_view_path");
+    ArtifactList files;
     if (!png.empty()) {
       // The coverable surface: green where the picks see it, red where not.
       std::vector<Eigen::Vector3d> centres;
@@ -223,7 +231,11 @@ class SelectViews : public Node {
       });
       RIR_RETURN_IF_ERROR(
           WriteTopView(views, picked, centres, centre_seen, png));
+      files.items.push_back({"top_view", png, false,
+                             "top view of trajectory, selected views, coverage",
+                             "annotation/SelectViews", -1});
     }
+    RIR_RETURN_IF_ERROR(ctx.Emit("ARTIFACTS", std::move(files)));
     return ctx.Emit("SELECTION", std::move(selection));
   }
 };

@@ -14,6 +14,8 @@
 #include "engine/vision/annotation_types.h"
 #include "engine/vision/camera_model.h"
 #include "engine/vision/image_io.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {
@@ -39,15 +41,15 @@ std::vector<Box> TwoBoxes() {
           Box{{2.025, 2.6, 0.6}, {2.6, 3.4, 1.4}, 2, {200, 40, 40}}};
 }
 
-// Feeds one rendered frame per pose (tick i, timestamp i * period_s) and the
-// rig side input: the set-up every selection test shares.
+// Feeds one rendered frame per pose (tick i) as the sequence, and the rig
+// side input: the set-up every selection test shares.
 void FeedFrames(NodeRunner& runner, const std::vector<Box>& boxes,
-                const Rig& rig, const std::vector<Rigid3d>& poses,
-                double period_s = 1.0 / 30) {
+                const Rig& rig, const std::vector<Rigid3d>& poses) {
+  std::vector<RigFrame> frames;
   for (size_t i = 0; i < poses.size(); ++i) {
-    runner.AddInput("FRAMES", Packet::Make(RenderFrame(boxes, rig, poses[i], i),
-                                           i, i * period_s));
+    frames.push_back(RenderFrame(boxes, rig, poses[i], i));
   }
+  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig, frames).value());
   runner.SetSide("RIG", Packet::Make(rig));
 }
 
@@ -90,6 +92,13 @@ TEST_F(SelectViewsTest, PicksTheTwoFarViewsAndStops) {
   StatusOr<cv::Mat> image = ReadColorImage(png);
   ASSERT_TRUE(image.ok()) << image.status();
   EXPECT_GT(image->cols, 100);
+  // Its record names it, for a place manifest.
+  const ArtifactList& files =
+      *runner.Outputs("ARTIFACTS").at(0).Get<ArtifactList>().value();
+  ASSERT_EQ(files.items.size(), 1u);
+  EXPECT_EQ(files.items[0].kind, "top_view");
+  EXPECT_EQ(files.items[0].path, png);
+  EXPECT_EQ(files.items[0].made_by, "annotation/SelectViews");
   std::filesystem::remove(png);
 }
 
@@ -106,7 +115,7 @@ TEST_F(SelectViewsTest, MinGainAndMaxViewsStopEarlier) {
                                   "params: {voxel_size_m: 0.05, ") +
                       extra + "}");
     ASSERT_TRUE(runner.status().ok()) << runner.status();
-    FeedFrames(runner, boxes, rig, poses, /*period_s=*/0.0);
+    FeedFrames(runner, boxes, rig, poses);
     ASSERT_TRUE(runner.Run().ok());
     const ImageSelection& sel =
         *runner.Outputs("SELECTION").at(0).Get<ImageSelection>().value();
@@ -216,8 +225,9 @@ TEST_F(SelectViewsTest, ViewAngleTestDropsGrazingVoxels) {
                     "0.05, min_points: 1, max_view_angle_deg: ") +
         angle + "}");
     ASSERT_TRUE(runner.status().ok()) << runner.status();
-    runner.AddInput("FRAMES",
-                    Packet::Make(RenderFrame({wall}, rig, pose, 0), 0, 0.0));
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(
+                                   rig, {RenderFrame({wall}, rig, pose, 0)})
+                                   .value());
     runner.SetSide("RIG", Packet::Make(rig));
     Status run = runner.Run();
     ASSERT_TRUE(run.ok()) << run;
@@ -256,7 +266,7 @@ TEST_F(SelectViewsTest, FrameWithoutPoseIsAnErrorNamingTheTick) {
   frame.world_from_base.reset();
   frame.world_from_camera = {std::nullopt};
   NodeRunner runner("type: annotation/SelectViews");
-  runner.AddInput("FRAMES", Packet::Make(frame, 7, 0.0));
+  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig, {frame}).value());
   runner.SetSide("RIG", Packet::Make(rig));
   Status run = runner.Run();
   ASSERT_FALSE(run.ok());

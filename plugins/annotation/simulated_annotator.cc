@@ -1,7 +1,8 @@
 // annotation/SimulatedAnnotator — ground-truth masks of chosen images become
 // LabelMe polygons the way a careful human would draw them.
 //
-// Inputs:  FRAMES (stream, collected) rir.RigFrame with ground-truth labels
+// Inputs:  SEQUENCE (side) rir.FrameSequence with ground-truth labels, a
+//          source's frames (frame_views.h)
 //          RIG (side) rir.Rig;  TRAJECTORY (side, optional) unused for
 //          drawing, accepted so the node wires like the other stages
 //          TRUTH (side) rir.InstanceTable: categories of the ground-truth ids
@@ -25,7 +26,7 @@
 // Example:
 //   - name: annotate
 //     type: annotation/SimulatedAnnotator
-//     inputs: {FRAMES: frames, RIG: rig, TRUTH: gt_instances}
+//     inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances}
 //     outputs: {ANNOTATIONS: annotations}
 //     params: {ticks: [0, 5]}
 

@@ -15,6 +15,7 @@
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/annotation_types.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/labelme.h"
 #include "plugins/annotation/test_scene.h"
 
@@ -66,9 +67,7 @@ class UnplacedFramesTest : public ::testing::Test {
   }
   void Feed(NodeRunner& runner, bool trajectory = true) const {
     ASSERT_TRUE(runner.status().ok()) << runner.status();
-    for (const RigFrame& f : frames_) {
-      runner.AddInput("FRAMES", Packet::Make(f, f.tick, f.timestamp_s));
-    }
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
     runner.SetSide("RIG", Packet::Make(rig_));
     if (trajectory) runner.SetSide("TRAJECTORY", Packet::Make(without_first_));
   }

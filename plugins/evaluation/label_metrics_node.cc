@@ -2,19 +2,21 @@
 // of predicted label maps against ground truth (engine/vision/
 // label_metrics.h has the exact definitions).
 //
-// Inputs:  FRAMES (stream, collected, optional) rir.RigFrame with
-//                 ground-truth labels and depth; unconnected: param
-//                 `dataset` is read frame by frame (memory does not grow
-//                 with the number of frames)
-//          RIG (side) rir.Rig: camera names for the report
+// Inputs:  SEQUENCE (side) rir.FrameSequence: the frames with ground-truth
+//                 labels and depth, a source's SEQUENCE read one frame at a
+//                 time (memory does not grow with the number of frames)
+//          RIG (side) rir.Rig: camera names for the report (the
+//                 sequence's cameras)
 //          TRUTH (side) rir.InstanceTable: ground-truth categories and which
 //                 instances are new (status "new")
 //          PREDICTED (side, optional) rir.LabelMapSet: predictions and
 //                 their table, or
-//          PREDICTED_DIR (side, std.string, optional) a folder with
-//                 labels/<camera>/NNNNNN.png (NNNNNN = tick) and
-//                 instances.yaml: predictions read from disk one at a time;
-//                 exactly one of the two is connected
+//          PREDICTED_FILES (side, rir.Artifacts, optional) the records
+//                 of label maps labels/<camera>/NNNNNN.png (NNNNNN = tick,
+//                 kind labels) and their instances.yaml (kind instances),
+//                 e.g. annotation/PropagateLabels' ARTIFACTS: predictions
+//                 read from disk one at a time; exactly one of the two is
+//                 connected
 // Outputs: SUMMARY (side) std.string: one line, instance and category
 //          recall/precision of the place, in percent
 // Params:  match (enum overlap|identity, default overlap) how predicted ids
@@ -28,10 +30,9 @@
 //          same_category when both objects share a category, the only
 //          kind association can make) and fragmented objects (main object
 //          of several predicted ids)
-//          predicted_dir (path, default "") instead of PREDICTED(_DIR): a
-//          folder written earlier (rescoring a run)
-//          dataset (path), dataset_stride: the frames when FRAMES is not
-//          connected; the stride must be the one the predictions used
+//          predicted_dir (path, default "") instead of PREDICTED or
+//          PREDICTED_FILES: a place directory written earlier (rescoring a
+//          run; SEQUENCE must then select the frames it was made from)
 //          unplaced (enum unlabelled|excluded, default unlabelled) with
 //          TRAJECTORY: how the images of unplaced frames count (below)
 //          TRAJECTORY (side, optional) rir.Trajectory: the poses the
@@ -52,8 +53,8 @@
 // Example:
 //   - name: metrics
 //     type: evaluation/LabelMetrics
-//     inputs: {FRAMES: frames, RIG: rig, TRUTH: gt_instances,
-//              PREDICTED: propagated}
+//     inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances,
+//              PREDICTED_FILES: label_files}
 //     outputs: {SUMMARY: metrics_summary}
 //     params: {report_path: "${output}/label_metrics.json"}
 
@@ -74,6 +75,8 @@
 #include "engine/vision/dataset.h"
 #include "engine/vision/image_io.h"
 #include "engine/vision/instance_io.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/label_metrics.h"
 
 namespace rir::evaluation {
@@ -170,7 +173,7 @@ std::string Percent(double x) {
 // One evaluated image and where its maps come from.
 struct Item {
   ImageKey key;
-  std::string predicted_path;  // PREDICTED_DIR mode, else ""
+  std::string predicted_path;  // predictions on disk, else ""
   bool unplaced = false;       // no prediction: its frame has no pose
 };
 
@@ -181,75 +184,55 @@ struct ItemMaps {
   const cv::Mat* truth = nullptr;
   const cv::Mat* depth = nullptr;
   const cv::Mat* predicted_in_memory = nullptr;
-  cv::Mat predicted_store;  // read from PREDICTED_DIR
+  cv::Mat predicted_store;  // read from disk
   const cv::Mat& predicted() const {
     return predicted_in_memory ? *predicted_in_memory : predicted_store;
   }
 };
 
-// Ground truth from the collected FRAMES or from a dataset read frame by
-// frame (the previous frame is cached: items come in tick order).
+// Ground truth from SEQUENCE, read frame by frame (the previous frame is
+// cached: items come in tick order).
 class TruthSource {
  public:
   Status Init(NodeContext& ctx, const Rig& rig) {
-    const std::string& path = ctx.params().GetString("dataset");
-    const bool connected = ctx.IsConnected("FRAMES");
-    if (connected == !path.empty()) {
+    StatusOr<std::shared_ptr<const FrameSequence>> sequence =
+        ctx.InputPacket("SEQUENCE").Share<FrameSequence>();
+    if (!sequence.ok()) return sequence.status().WithContext("input SEQUENCE");
+    sequence_ = std::move(sequence).value();
+    const std::vector<Camera>& theirs = sequence_->rig().cameras;
+    bool same = theirs.size() == rig.cameras.size();
+    for (size_t c = 0; same && c < theirs.size(); ++c) {
+      same = theirs[c].name == rig.cameras[c].name;
+    }
+    if (!same) {
       return InvalidArgumentError(
-          connected ? "param dataset: set while FRAMES is connected; use one"
-                    : "FRAMES is not connected and param dataset is empty");
+          "RIG's cameras are not those of the frames of SEQUENCE (" +
+          sequence_->Describe() + "): the same names in the same order");
     }
-    if (connected) {
-      for (const Packet& packet : ctx.Collected("FRAMES")) {
-        RIR_ASSIGN_OR_RETURN(const RigFrame* frame, packet.Get<RigFrame>());
-        frames_[frame->tick] = frame;
-      }
-      return Status::Ok();
-    }
-    DatasetOptions options;
-    options.stride = ctx.params().GetInt("dataset_stride");
-    for (const Camera& cam : rig.cameras) options.cameras.push_back(cam.name);
-    StatusOr<std::unique_ptr<DatasetReader>> reader =
-        OpenDataset(path, options);
-    if (!reader.ok()) return reader.status().WithContext("param dataset");
-    dataset_ = std::move(reader).value();
     return Status::Ok();
   }
   // (tick, timestamp) of every frame, in tick order.
   std::vector<std::pair<int64_t, double>> Ticks() const {
     std::vector<std::pair<int64_t, double>> out;
-    if (dataset_) {
-      for (int64_t i = 0; i < dataset_->num_frames(); ++i) {
-        out.emplace_back(i, dataset_->timestamp_s(i));
-      }
-    } else {
-      for (const auto& [tick, frame] : frames_) {
-        out.emplace_back(tick, frame->timestamp_s);
-      }
+    for (int64_t i = 0; i < sequence_->size(); ++i) {
+      out.emplace_back(sequence_->tick(i), sequence_->timestamp_s(i));
     }
     return out;
   }
-  bool Has(int64_t tick) const {
-    return dataset_ ? tick >= 0 && tick < dataset_->num_frames()
-                    : frames_.count(tick) > 0;
-  }
+  bool Has(int64_t tick) const { return sequence_->IndexOfTick(tick) >= 0; }
   StatusOr<std::shared_ptr<const RigFrame>> Frame(int64_t tick) {
-    if (!dataset_) {
-      return std::shared_ptr<const RigFrame>(std::shared_ptr<void>(),
-                                             frames_.at(tick));
-    }
     if (tick != last_tick_) {
-      StatusOr<RigFrame> frame = dataset_->ReadFrame(tick);
-      if (!frame.ok()) return frame.status().WithContext("param dataset");
-      last_ = std::make_shared<const RigFrame>(std::move(frame).value());
+      StatusOr<std::shared_ptr<const RigFrame>> frame =
+          sequence_->Read(sequence_->IndexOfTick(tick));
+      if (!frame.ok()) return frame.status().WithContext("SEQUENCE");
+      last_ = std::move(frame).value();
       last_tick_ = tick;
     }
     return last_;
   }
 
  private:
-  std::map<int64_t, const RigFrame*> frames_;
-  std::unique_ptr<DatasetReader> dataset_;
+  std::shared_ptr<const FrameSequence> sequence_;
   std::shared_ptr<const RigFrame> last_;
   int64_t last_tick_ = -1;
 };
@@ -286,21 +269,23 @@ class LabelMetrics : public Node {
   static NodeContract Contract() {
     NodeContract c("evaluation/LabelMetrics",
                    "Per-pixel recall and precision of labels (paper §7).");
-    c.Input(StreamPort<RigFrame>("FRAMES", "frames with ground-truth labels")
-                .Collect()
-                .Optional());
-    c.Input(SidePort<Rig>("RIG", "the rig (camera names)"));
+    c.Input(
+        SidePort<FrameSequence>("SEQUENCE", "frames with ground-truth labels"));
+    c.Input(SidePort<Rig>("RIG", "the rig (camera names)")
+                .SameSourceAs("SEQUENCE"));
     c.Input(SidePort<InstanceTable>("TRUTH", "ground-truth instance table"));
     c.Input(
         SidePort<LabelMapSet>("PREDICTED", "predicted label maps").Optional());
-    c.Input(SidePort<std::string>("PREDICTED_DIR",
-                                  "folder of predicted labels/ and "
-                                  "instances.yaml, read one map at a time")
-                .Optional());
+    c.Input(SidePort<ArtifactList>("PREDICTED_FILES",
+                                   "records of predicted labels/ and "
+                                   "instances.yaml, read one map at a time")
+                .Optional()
+                .Artifacts({"labels", "instances"}));
     c.Input(SidePort<Trajectory>("TRAJECTORY",
                                  "the poses the predictions were made "
                                  "with: frames without one are unplaced")
-                .Optional());
+                .Optional()
+                .SameSourceAs("SEQUENCE"));
     c.Output(SidePort<std::string>("SUMMARY", "one-line summary, percent"));
     c.params.Enum("unplaced", "unlabelled", {"unlabelled", "excluded"},
                   "with TRAJECTORY: images of unplaced frames are scored "
@@ -308,13 +293,9 @@ class LabelMetrics : public Node {
     c.params.Enum("match", "overlap", {"overlap", "identity"},
                   "how predicted ids relate to ground-truth ids");
     c.params.Path("report_path", "", "JSON report file").OutputFile();
-    c.params.Path("dataset", "",
-                  "dataset folder read frame by frame instead of FRAMES");
     c.params.Path("predicted_dir", "",
-                  "like PREDICTED_DIR, for scoring a folder written earlier");
-    c.params.Int("dataset_stride", 1, "the stride the predictions used")
-        .Range(1, 1000000)
-        .Units("frames");
+                  "a place directory written earlier (labels/, "
+                  "instances.yaml), instead of PREDICTED(_FILES)");
     return c;
   }
 
@@ -323,12 +304,12 @@ class LabelMetrics : public Node {
     RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
                          ctx.Input<InstanceTable>("TRUTH"));
     const std::string& dir_param = ctx.params().GetString("predicted_dir");
-    const int sources = ctx.IsConnected("PREDICTED_DIR") +
+    const int sources = ctx.IsConnected("PREDICTED_FILES") +
                         ctx.IsConnected("PREDICTED") + !dir_param.empty();
     if (sources != 1) {
       return InvalidArgumentError(
-          "give the predictions one way: PREDICTED, PREDICTED_DIR or param "
-          "predicted_dir");
+          "give the predictions one way: PREDICTED, PREDICTED_FILES or "
+          "param predicted_dir");
     }
     const bool from_dir = !ctx.IsConnected("PREDICTED");
     const LabelMapSet empty;
@@ -343,15 +324,25 @@ class LabelMetrics : public Node {
     std::vector<Item> items;
     InstanceTable predicted_instances = predicted->instances;
     if (from_dir) {
-      const std::string* dir = &dir_param;
+      std::string labels_dir = dir_param + "/labels";
+      std::string instances_path = dir_param + "/instances.yaml";
       if (dir_param.empty()) {
-        RIR_ASSIGN_OR_RETURN(dir, ctx.Input<std::string>("PREDICTED_DIR"));
+        RIR_ASSIGN_OR_RETURN(const ArtifactList* files,
+                             ctx.Input<ArtifactList>("PREDICTED_FILES"));
+        RIR_ASSIGN_OR_RETURN(
+            const Artifact* labels,
+            RequireArtifact(*files, "labels", "PREDICTED_FILES"));
+        RIR_ASSIGN_OR_RETURN(
+            const Artifact* instances,
+            RequireArtifact(*files, "instances", "PREDICTED_FILES"));
+        labels_dir = labels->path;
+        instances_path = instances->path;
       }
       RIR_ASSIGN_OR_RETURN(predicted_instances,
-                           ReadInstanceTable(*dir + "/instances.yaml"));
+                           ReadInstanceTable(instances_path));
       for (size_t c = 0; c < cameras.size(); ++c) {
         for (const NumberedFile& f :
-             ListNumberedFiles(*dir + "/labels/" + cameras[c], "", ".png")) {
+             ListNumberedFiles(labels_dir + "/" + cameras[c], "", ".png")) {
           // Only the layout's NNNNNN.png: another numbered file ("12.png")
           // in the folder is not a prediction of this run.
           const std::string name =
@@ -373,8 +364,8 @@ class LabelMetrics : public Node {
     }
     if (items.empty()) {
       return FailedPreconditionError(
-          "no predicted label maps (PREDICTED holds none and PREDICTED_DIR "
-          "has no labels/<camera>/NNNNNN.png)");
+          "no predicted label maps (PREDICTED holds none, or the labels "
+          "folder has no <camera>/NNNNNN.png)");
     }
     auto load = [&](const Item& item) -> StatusOr<ItemMaps> {
       const std::string name = ImageKeyName(item.key, cameras);

@@ -14,6 +14,7 @@
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/annotation_types.h"
 #include "engine/vision/dataset.h"
+#include "engine/vision/io/frame_sequence.h"
 
 namespace rir {
 namespace {
@@ -72,9 +73,7 @@ class LabelMetricsNodeTest : public testing::Test {
     NodeRunner runner("type: evaluation/LabelMetrics\nparams: {match: " +
                       match + ", report_path: \"" + report.string() + "\"}");
     if (!runner.status().ok()) return runner.status();
-    for (const RigFrame& f : frames_) {
-      runner.AddInput("FRAMES", Packet::Make(f, f.tick, f.timestamp_s));
-    }
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
     runner.SetSide("RIG", Packet::Make(rig_));
     runner.SetSide("TRUTH", Packet::Make(truth_));
     runner.SetSide("PREDICTED", Packet::Make(predicted));

@@ -5,6 +5,8 @@
 // Inputs:  TRAJECTORY (side, rir.Trajectory), RIG (side, rir.Rig),
 //          REPORT (side, std.string, optional), CLOUD (side,
 //          rir.ColoredCloud, optional).
+// Outputs: ARTIFACTS (side, rir.Artifacts) the record of DIR (kind sfm),
+//          once every file is written, for a place manifest.
 // Params:  dir (path, required).
 //
 // Example:
@@ -12,10 +14,12 @@
 //     type: sfm/WriteSfm
 //     inputs: {TRAJECTORY: world_from_base, RIG: calibrated_rig,
 //              REPORT: sfm_report, CLOUD: sparse_map}
+//     outputs: {ARTIFACTS: sfm_files}
 //     params: {dir: "${output}"}
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/report.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/ply_writer.h"
 #include "engine/vision/rig_io.h"
 #include "engine/vision/trajectory_io.h"
@@ -33,6 +37,8 @@ class WriteSfmNode : public Node {
     c.Input(SidePort<Rig>("RIG", "calibrated rig"));
     c.Input(SidePort<std::string>("REPORT", "diagnostics JSON").Optional());
     c.Input(SidePort<ColoredCloud>("CLOUD", "sparse map").Optional());
+    c.Output(SidePort<ArtifactList>("ARTIFACTS", "the folder's record")
+                 .Artifacts({"sfm"}));
     c.params.Path("dir", "", "output folder").Required().OutputFolder();
     return c;
   }
@@ -55,7 +61,12 @@ class WriteSfmNode : public Node {
                            ctx.Input<std::string>("REPORT"));
       RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/report.json", *report));
     }
-    return Status::Ok();
+    ArtifactList files;
+    files.items.push_back({"sfm", dir, true,
+                           "SfM outputs: trajectory.txt, rig.yaml, cloud.ply "
+                           "(sparse map), report.json (diagnostics)",
+                           "sfm/WriteSfm", -1});
+    return ctx.Emit("ARTIFACTS", std::move(files));
   }
 };
 

@@ -8,6 +8,7 @@ rir_plugin(sources SOURCES
   apc.cc
   icl.cc
   auto.cc
+  collect_sequence.cc
   write_rig_sequence.cc
   write_trajectory.cc
   write_point_cloud.cc

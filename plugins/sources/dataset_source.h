@@ -6,12 +6,18 @@
 //
 // Outputs: FRAMES      (stream, rir.RigFrame) one per selected frame,
 //                      tick = index in the selection, dataset timestamps
+//          SEQUENCE    (side, rir.FrameSequence) the same selected frames,
+//                      re-readable by index, ground-truth labels always
+//                      decoded (engine/vision/io/frame_sequence.h): the
+//                      second pass of the annotation and evaluation nodes
 //          RIG         (side, rir.Rig) the rig after camera selection
 //          INSTANCES   (side, rir.InstanceTable) when the dataset has one
 //          GROUNDTRUTH (side, rir.Trajectory) world_from_base of the
 //                      selected frames that have a ground-truth pose
 // Params:  path (path, required), first, last, stride (frames), cameras,
-//          labels (false: skip decoding label maps).
+//          labels (false: skip decoding label maps on FRAMES).
+// A graph that names no stream for FRAMES gets only the side values: the
+// source then reads no frame itself (the sequence's consumers do).
 
 #include <memory>
 #include <string>
@@ -34,7 +40,8 @@ class DatasetSource : public Node {
 
  private:
   std::string format_;
-  std::unique_ptr<DatasetReader> reader_;
+  std::shared_ptr<const DatasetReader> reader_;
+  bool stream_ = true;  // FRAMES is connected
 };
 
 // Registration functions, one per node file.
@@ -44,6 +51,7 @@ Status RegisterFrameFolder(NodeRegistry& registry);
 Status RegisterApc(NodeRegistry& registry);
 Status RegisterIcl(NodeRegistry& registry);
 Status RegisterAuto(NodeRegistry& registry);
+Status RegisterCollectSequence(NodeRegistry& registry);
 Status RegisterWriteRigSequence(NodeRegistry& registry);
 Status RegisterWriteTrajectory(NodeRegistry& registry);
 Status RegisterWritePointCloud(NodeRegistry& registry);

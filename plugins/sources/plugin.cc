@@ -6,7 +6,8 @@
 
 RIR_PLUGIN(
     "sources: dataset readers (rig sequence, TUM, 7-Scenes/SUN3D, "
-    "APC, ICL) and writers (rig sequence, TUM trajectory, PLY)") {
+    "APC, ICL), in-memory sequences and writers (rig sequence, TUM "
+    "trajectory, PLY)") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterRigSequence(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterTumRgbd(registry));
@@ -14,6 +15,7 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::sources::RegisterApc(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterIcl(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterAuto(registry));
+  RIR_RETURN_IF_ERROR(rir::sources::RegisterCollectSequence(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWriteRigSequence(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWriteTrajectory(registry));
   RIR_RETURN_IF_ERROR(rir::sources::RegisterWritePointCloud(registry));

@@ -1,0 +1,130 @@
+// annotation/PlaceManifest — writes DIR/place.yaml (place_manifest.h) from
+// the artifact records of the writers of a place directory. Its inputs are
+// edges from those writers, so it runs after every file it lists: "place.yaml
+// is written last" is a graph edge, and `rir validate` checks that the
+// edges a place needs are there.
+//
+// Inputs:  FILES (side, rir.Artifacts) annotation/WriteResults' records
+//          LABELS (side, rir.Artifacts) the propagated label maps and
+//                 their instance table (kinds labels, instances), e.g.
+//                 annotation/PropagateLabels' ARTIFACTS
+//          SFM (side, rir.Artifacts, optional) the SfM folder (kind sfm,
+//                 sfm/WriteSfm's ARTIFACTS)
+//          TOP_VIEW (side, rir.Artifacts, optional) the top view (kind
+//                 top_view, annotation/SelectViews' ARTIFACTS)
+//          SEQUENCE (side, rir.FrameSequence, optional) the training
+//                 frames: place.yaml `sequence:` is their folder, what
+//                 `rir annotate export PLACE` makes tasks from
+// Params:  path (path, required) the place directory
+//          made_by (default "") how the place was made, for place.yaml
+// Entries are listed in input order (FILES, LABELS, SFM, TOP_VIEW), each
+// input's records in the order their writer emitted them, with paths
+// relative to DIR. Fails (writing nothing) when a record lies outside DIR
+// or two records share a kind.
+//
+// Example:
+//   - name: manifest
+//     type: annotation/PlaceManifest
+//     inputs: {FILES: place_files, LABELS: label_files, SFM: sfm_files,
+//              TOP_VIEW: top_view_file, SEQUENCE: sequence}
+//     params: {path: "${output}", made_by: "graphs/train.yaml: ..."}
+
+#include <filesystem>
+#include <map>
+
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_sequence.h"
+#include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/place_manifest.h"
+
+namespace rir::annotation {
+namespace {
+
+namespace fs = std::filesystem;
+
+// `path` relative to `dir` when it lies inside it (both made absolute and
+// free of symlinks and "..", as far as they exist).
+StatusOr<std::string> RelativeTo(const std::string& path,
+                                 const std::string& dir) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(path, ec);
+  if (ec) return InvalidArgumentError(path + ": " + ec.message());
+  const fs::path d = fs::weakly_canonical(dir, ec);
+  if (ec) return InvalidArgumentError(dir + ": " + ec.message());
+  const fs::path rel = p.lexically_relative(d);
+  if (rel.empty() || *rel.begin() == ".." || rel == ".") {
+    return InvalidArgumentError(path + " is not inside the place directory " +
+                                dir);
+  }
+  return rel.string();
+}
+
+class PlaceManifest : public Node {
+ public:
+  static constexpr const char* kPorts[] = {"FILES", "LABELS", "SFM",
+                                           "TOP_VIEW"};
+
+  static NodeContract Contract() {
+    NodeContract c("annotation/PlaceManifest",
+                   "Writes place.yaml last, from the writers' file records.");
+    c.Input(
+        SidePort<ArtifactList>("FILES", "annotation/WriteResults' records"));
+    c.Input(SidePort<ArtifactList>("LABELS",
+                                   "records of the label maps and instances")
+                .Artifacts({"labels", "instances"}));
+    c.Input(SidePort<ArtifactList>("SFM", "record of the SfM folder")
+                .Optional()
+                .Artifacts({"sfm"}));
+    c.Input(SidePort<ArtifactList>("TOP_VIEW", "record of the top view")
+                .Optional()
+                .Artifacts({"top_view"}));
+    c.Input(SidePort<FrameSequence>("SEQUENCE",
+                                    "the training frames, for place.yaml")
+                .Optional());
+    c.params.Path("path", "", "the place directory").Required().OutputFolder();
+    c.params.String("made_by", "", "how the place was made, for place.yaml");
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const Params& p = ctx.params();
+    const std::string& dir = p.GetString("path");
+    std::vector<PlaceEntry> entries;
+    std::map<std::string, std::string> seen;  // kind -> input port
+    for (const char* port : kPorts) {
+      if (!ctx.IsConnected(port)) continue;
+      RIR_ASSIGN_OR_RETURN(const ArtifactList* list,
+                           ctx.Input<ArtifactList>(port));
+      for (const Artifact& a : list->items) {
+        auto [it, fresh] = seen.emplace(a.kind, port);
+        if (!fresh) {
+          return InvalidArgumentError(
+              std::string(port) + ": a second record of kind '" + a.kind +
+              "' (the first came on " + it->second + ")");
+        }
+        StatusOr<std::string> rel = RelativeTo(a.path, dir);
+        if (!rel.ok()) {
+          return rel.status().WithContext(std::string(port) + ": record '" +
+                                          a.kind + "' of " + a.made_by);
+        }
+        entries.push_back({a.kind, *rel, a.is_dir, a.what, a.made_by, a.count});
+      }
+    }
+    std::string sequence;
+    if (ctx.IsConnected("SEQUENCE")) {
+      RIR_ASSIGN_OR_RETURN(const FrameSequence* seq,
+                           ctx.Input<FrameSequence>("SEQUENCE"));
+      sequence = seq->path();
+    }
+    ctx.AddCounter("entries", static_cast<double>(entries.size()));
+    return WritePlaceManifest(dir, p.GetString("made_by"), sequence, entries);
+  }
+};
+
+}  // namespace
+
+Status RegisterPlaceManifest(NodeRegistry& registry) {
+  return registry.Register<PlaceManifest>();
+}
+
+}  // namespace rir::annotation
