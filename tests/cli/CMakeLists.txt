@@ -24,7 +24,7 @@ string(APPEND cli_host_build ")\n")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/host_build.cmake
      CONTENT "${cli_host_build}")
 
-foreach(test_name cli_commands_test cli_scaffold_test)
+foreach(test_name cli_commands_test cli_scaffold_test cli_validate_dataflow_test)
   rir_test(${test_name} SOURCES ${test_name}.cc cli_runner.cc
            DEPS rir_runtime LABELS cli)
   add_dependencies(${test_name} rir ${cli_plugin_targets})
