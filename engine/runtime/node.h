@@ -155,6 +155,11 @@ class NodeContext {
       const std::string& port) const = 0;
   // True when the input port is connected in the graph.
   virtual bool IsConnected(const std::string& port) const = 0;
+  // True when the graph names a stream for output `port` (a source may skip
+  // the work of a stream nobody asked for).
+  virtual bool IsOutputConnected(const std::string& port) const {
+    return true;
+  }
 
   // Emits on an output port. Stream outputs take the packet's tick as given
   // (sources and stream nodes must emit at the current tick); side outputs

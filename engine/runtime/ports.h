@@ -38,6 +38,7 @@
 // keeps working for nodes that do not declare constants.
 
 #include <string>
+#include <vector>
 #include <type_traits>
 
 #include "engine/runtime/packet.h"
@@ -53,6 +54,15 @@ struct PortSpec {
   std::string doc;
   bool optional = false;
   bool collect = false;  // stream inputs only: deliver the whole stream once
+  // Inputs: the value must descend from the same source nodes as input
+  // `same_source_as` (e.g. a TRAJECTORY combined with a SEQUENCE); `rir
+  // validate` checks it on the graph's edges. Empty: no rule.
+  std::string same_source_as;
+  // Ports of artifact records (rir.Artifacts): on an output, the kinds of
+  // file it may list; on an input, the kinds its producer must list. `rir
+  // validate` checks that every kind an input needs is one its producer
+  // declares.
+  std::vector<std::string> artifacts;
 
   PortSpec& Optional() {
     optional = true;
@@ -60,6 +70,14 @@ struct PortSpec {
   }
   PortSpec& Collect() {
     collect = true;
+    return *this;
+  }
+  PortSpec& SameSourceAs(std::string port) {
+    same_source_as = std::move(port);
+    return *this;
+  }
+  PortSpec& Artifacts(std::vector<std::string> kinds) {
+    artifacts = std::move(kinds);
     return *this;
   }
 };

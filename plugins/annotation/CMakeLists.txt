@@ -10,6 +10,7 @@ rir_plugin(annotation SOURCES
   propagate_labels.cc
   write_results.cc
   place_manifest.cc
+  place_manifest_node.cc
   read_sfm.cc
   DEPS rir_vision)
 

@@ -14,8 +14,9 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/io/labelme.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {
@@ -66,9 +67,7 @@ class UnplacedFramesTest : public ::testing::Test {
   }
   void Feed(NodeRunner& runner, bool trajectory = true) const {
     ASSERT_TRUE(runner.status().ok()) << runner.status();
-    for (const RigFrame& f : frames_) {
-      runner.AddInput("FRAMES", Packet::Make(f, f.tick, f.timestamp_s));
-    }
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
     runner.SetSide("RIG", Packet::Make(rig_));
     if (trajectory) runner.SetSide("TRAJECTORY", Packet::Make(without_first_));
   }

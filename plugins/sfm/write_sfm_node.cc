@@ -5,6 +5,8 @@
 // Inputs:  TRAJECTORY (side, rir.Trajectory), RIG (side, rir.Rig),
 //          REPORT (side, std.string, optional), CLOUD (side,
 //          rir.ColoredCloud, optional).
+// Outputs: ARTIFACTS (side, rir.Artifacts) the record of DIR (kind sfm),
+//          once every file is written, for a place manifest.
 // Params:  dir (path, required).
 //
 // Example:
@@ -12,10 +14,12 @@
 //     type: sfm/WriteSfm
 //     inputs: {TRAJECTORY: world_from_base, RIG: calibrated_rig,
 //              REPORT: sfm_report, CLOUD: sparse_map}
+//     outputs: {ARTIFACTS: sfm_files}
 //     params: {dir: "${output}"}
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/report.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/ply_writer.h"
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
@@ -33,11 +37,14 @@ class WriteSfmNode : public Node {
                                                kOptionalPort};
   static constexpr SideIn<ColoredCloud> kCloud{"CLOUD", "sparse map",
                                                kOptionalPort};
+  static constexpr SideOut<ArtifactList> kArtifacts{"ARTIFACTS",
+                                                    "the folder's record"};
 
   static NodeContract Contract() {
     NodeContract c("sfm/WriteSfm",
                    "Writes trajectory.txt, rig.yaml, cloud.ply, report.json.");
     c.Input(kTrajectory).Input(kRig).Input(kReport).Input(kCloud);
+    c.Output(kArtifacts.Spec().Artifacts({"sfm"}));
     c.params.Path("dir", "", "output folder").Required().OutputFolder();
     return c;
   }
@@ -57,7 +64,12 @@ class WriteSfmNode : public Node {
     if (report != nullptr) {
       RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/report.json", *report));
     }
-    return Status::Ok();
+    ArtifactList files;
+    files.items.push_back({"sfm", dir, true,
+                           "SfM outputs: trajectory.txt, rig.yaml, cloud.ply "
+                           "(sparse map), report.json (diagnostics)",
+                           "sfm/WriteSfm", -1});
+    return ctx.Emit(kArtifacts, std::move(files));
   }
 };
 

@@ -6,6 +6,7 @@
 
 #include "engine/runtime/report.h"
 #include "engine/runtime/yaml_error.h"
+#include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/rig_io.h"
@@ -238,7 +239,7 @@ Status RegisterVisionTypes(TypeRegistry& registry) {
     SetVisionTypeCodec(&info);
     RIR_RETURN_IF_ERROR(registry.Register(std::move(info)));
   }
-  return Status::Ok();
+  return RegisterSequenceTypes(registry);
 }
 
 }  // namespace rir
