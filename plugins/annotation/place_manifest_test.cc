@@ -85,8 +85,8 @@ TEST_F(PlaceManifestTest, RecordOutsideThePlaceOrTwiceOneKindIsRefused) {
             std::string::npos)
       << run;
   EXPECT_FALSE(fs::exists(dir_ / "place.yaml"));
-  files.items = {{"labels", (dir_ / "labels").string(), true, "maps",
-                  "LABELS input", 1}};
+  files.items = {
+      {"labels", (dir_ / "labels").string(), true, "maps", "LABELS input", 1}};
   run = Run(files, labels);
   EXPECT_FALSE(run.ok());
   EXPECT_NE(run.ToString().find("LABELS: a second record of kind 'labels' "

@@ -91,25 +91,27 @@ TEST_F(ValidateDataflowTest, SequenceOfAnotherSourceIsRejected) {
   // RIG and TRAJECTORY both come from SfM on the other source's frames.
   EXPECT_TRUE(Contains(r.err, path + ":" + std::to_string(line) + ":"))
       << r.err;
-  EXPECT_TRUE(Contains(r.err, "input TRAJECTORY (from 'sfm') descends from "
-                              "'frames', but SEQUENCE comes from "
-                              "'other_frames'"))
+  EXPECT_TRUE(Contains(r.err,
+                       "input TRAJECTORY (from 'sfm') descends from "
+                       "'frames', but SEQUENCE comes from "
+                       "'other_frames'"))
       << r.err;
   EXPECT_TRUE(Contains(r.err, "input RIG")) << r.err;
 }
 
 TEST_F(ValidateDataflowTest, ManifestFedTheWrongRecordsIsRejected) {
   std::string text, path;
-  RunResult r = ValidateEdited("LABELS: label_files, SFM: sfm_files",
-                               "LABELS: top_view_file, SFM: sfm_files", &text,
-                               &path);
+  RunResult r =
+      ValidateEdited("LABELS: label_files, SFM: sfm_files",
+                     "LABELS: top_view_file, SFM: sfm_files", &text, &path);
   EXPECT_EQ(r.exit_code, 2) << r.out;
   const int line = LineOf(text, "LABELS: top_view_file");
   EXPECT_TRUE(Contains(r.err, path + ":" + std::to_string(line) + ":"))
       << r.err;
-  EXPECT_TRUE(Contains(r.err, "input LABELS needs artifact records of kind "
-                              "labels, instances, but 'select'.ARTIFACTS "
-                              "lists only top_view"))
+  EXPECT_TRUE(Contains(r.err,
+                       "input LABELS needs artifact records of kind "
+                       "labels, instances, but 'select'.ARTIFACTS "
+                       "lists only top_view"))
       << r.err;
 }
 
