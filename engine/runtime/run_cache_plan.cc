@@ -76,8 +76,15 @@ class KeyMaker {
     w.Bool(pn.drop_tick);
     for (const auto& [name, value] : pn.vn->params.values()) {
       const ParamDef* def = contract.params.Find(name);
-      if (def != nullptr && IsOutputPath(*def)) continue;
       w.Str(name);
+      // An output path is part of the key by name, not by content: values
+      // such as artifact records name the files they describe, so a value
+      // computed for one output folder is not reused for another.
+      if (def != nullptr && IsOutputPath(*def)) {
+        const std::string& out = std::get<std::string>(value);
+        w.Str(out.empty() ? out : CanonicalPath(out));
+        continue;
+      }
       if (def != nullptr && def->type == ParamType::kPath &&
           std::holds_alternative<std::string>(value) &&
           !std::get<std::string>(value).empty()) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/vision_types_codec.h"
 
 namespace rir {
 namespace {
@@ -135,6 +136,7 @@ Status RegisterSequenceTypes(TypeRegistry& registry) {
   TypeInfo artifacts;
   artifacts.key = TypeKey<ArtifactList>();
   artifacts.human_name = "records of files a writer wrote (path, kind, count)";
+  SetVisionTypeCodec(&artifacts);
   return registry.Register(artifacts);
 }
 

@@ -12,7 +12,7 @@
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
 #include "engine/vision/types.h"
-#include "engine/vision/vision_types_codec.h"
+#include "engine/vision/io/vision_types_codec.h"
 
 namespace rir {
 namespace {

@@ -8,7 +8,7 @@
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/labelme.h"
-#include "engine/vision/vision_types_codec.h"
+#include "engine/vision/io/vision_types_codec.h"
 
 namespace rir {
 

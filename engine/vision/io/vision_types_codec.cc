@@ -1,10 +1,11 @@
-#include "engine/vision/vision_types_codec.h"
+#include "engine/vision/io/vision_types_codec.h"
 
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "engine/runtime/type_codec.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/io/labelme.h"
 #include "engine/vision/types.h"
@@ -177,6 +178,30 @@ void GetSelection(ByteReader& r, ImageSelection* s) {
   s->total_surface_voxels = r.I64();
 }
 
+void PutArtifacts(ByteWriter& w, const ArtifactList& list) {
+  w.U64(list.items.size());
+  for (const Artifact& a : list.items) {
+    w.Str(a.kind);
+    w.Str(a.path);
+    w.Bool(a.is_dir);
+    w.Str(a.what);
+    w.Str(a.made_by);
+    w.I64(a.count);
+  }
+}
+void GetArtifacts(ByteReader& r, ArtifactList* list) {
+  // Each record holds at least five lengths, a flag and a count.
+  list->items.resize(r.Count(49));
+  for (Artifact& a : list->items) {
+    a.kind = r.Str();
+    a.path = r.Str();
+    a.is_dir = r.Bool();
+    a.what = r.Str();
+    a.made_by = r.Str();
+    a.count = r.I64();
+  }
+}
+
 void PutLabelMapSet(ByteWriter& w, const LabelMapSet& s) {
   Put(w, s.camera_names);
   w.U64(s.ids.size());
@@ -280,6 +305,8 @@ void SetVisionTypeCodec(TypeInfo* info) {
     Codec<InstanceAssociation>(info, PutAssociation, GetAssociation);
   } else if (key == TypeKey<AnnotationSet>()) {
     Codec<AnnotationSet>(info, PutAnnotations, GetAnnotations);
+  } else if (key == TypeKey<ArtifactList>()) {
+    Codec<ArtifactList>(info, PutArtifacts, GetArtifacts);
   }
 }
 

@@ -3,16 +3,17 @@
 // stay as they are, doubles with 17 digits survive), and damaged bytes are
 // refused.
 
-#include "engine/vision/vision_types_codec.h"
+#include "engine/vision/io/vision_types_codec.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/labelme.h"
-#include "engine/vision/types.h"
 #include "engine/vision/io/vision_types_io.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/types.h"
 
 namespace rir {
 namespace {
@@ -116,6 +117,23 @@ TEST(VisionTypesCodec, AnnotationTypesRoundTrip) {
   const ImageSelection sel_back = RoundTrip(sel);
   EXPECT_EQ(sel_back.images[1].camera, 1);
   EXPECT_EQ(sel_back.covered_after[1], 14);
+}
+
+// A reused writer's records (SelectViews' top view) name the same files.
+TEST(VisionTypesCodec, ArtifactRecordsRoundTrip) {
+  ArtifactList list;
+  list.items.push_back({"top_view", "/tmp/place/top_view.png", false,
+                        "the selected views from above", "annotation/SelectViews",
+                        12});
+  list.items.push_back({"labels", "labels", true, "", "", -1});
+  const ArtifactList back = RoundTrip(list);
+  ASSERT_EQ(back.items.size(), 2u);
+  EXPECT_EQ(back.items[0].path, "/tmp/place/top_view.png");
+  EXPECT_EQ(back.items[0].made_by, "annotation/SelectViews");
+  EXPECT_EQ(back.items[0].count, 12);
+  EXPECT_FALSE(back.items[0].is_dir);
+  EXPECT_TRUE(back.items[1].is_dir);
+  EXPECT_EQ(back.items[1].count, -1);
 }
 
 TEST(VisionTypesCodec, DamagedBytesAreRefused) {
