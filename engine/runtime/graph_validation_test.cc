@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "engine/runtime/graph.h"
+#include "engine/runtime/graph_test_diagnostics.h"
 #include "engine/runtime/graph_test_nodes.h"
 
 namespace rir {
@@ -30,23 +31,7 @@ class GraphValidationTest : public ::testing::Test {
   // Exactly one diagnostic, at `line`, containing every needle.
   ::testing::AssertionResult OneError(int line,
                                       const std::vector<std::string>& needles) {
-    if (diags_.items().size() != 1) {
-      return ::testing::AssertionFailure()
-             << "expected 1 diagnostic, got " << diags_.items().size() << ":\n"
-             << diags_.ToString();
-    }
-    const Diagnostic& d = diags_.items()[0];
-    if (d.where.line != line) {
-      return ::testing::AssertionFailure()
-             << "expected line " << line << ": " << d.ToString();
-    }
-    for (const std::string& needle : needles) {
-      if (d.message.find(needle) == std::string::npos) {
-        return ::testing::AssertionFailure()
-               << "expected '" << needle << "' in: " << d.ToString();
-      }
-    }
-    return ::testing::AssertionSuccess();
+    return testing::OneDiagnostic(diags_, line, needles);
   }
 
   NodeRegistry registry_;

@@ -6,8 +6,8 @@
 
 #include "engine/runtime/type_codec.h"
 #include "engine/vision/io/artifacts.h"
-#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/io/labelme.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/types.h"
 
 namespace rir {

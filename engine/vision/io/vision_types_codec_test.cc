@@ -123,8 +123,8 @@ TEST(VisionTypesCodec, AnnotationTypesRoundTrip) {
 TEST(VisionTypesCodec, ArtifactRecordsRoundTrip) {
   ArtifactList list;
   list.items.push_back({"top_view", "/tmp/place/top_view.png", false,
-                        "the selected views from above", "annotation/SelectViews",
-                        12});
+                        "the selected views from above",
+                        "annotation/SelectViews", 12});
   list.items.push_back({"labels", "labels", true, "", "", -1});
   const ArtifactList back = RoundTrip(list);
   ASSERT_EQ(back.items.size(), 2u);
