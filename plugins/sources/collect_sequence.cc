@@ -27,26 +27,28 @@ namespace {
 
 class CollectSequence : public Node {
  public:
+  static constexpr CollectIn<RigFrame> kFrames{"FRAMES", "the frames"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig of the frames"};
+  static constexpr SideIn<Rig> kTrueRig{"TRUE_RIG", "ground-truth rig",
+                                        kOptionalPort};
+  static constexpr SideOut<FrameSequence> kSequence{"SEQUENCE",
+                                                    "the frames, in memory"};
+
   static NodeContract Contract() {
     NodeContract c("sources/CollectSequence",
                    "Collects a frame stream into a re-readable sequence "
                    "held in memory.");
-    c.Input(StreamPort<RigFrame>("FRAMES", "the frames").Collect());
-    c.Input(SidePort<Rig>("RIG", "the rig of the frames"));
-    c.Input(SidePort<Rig>("TRUE_RIG", "ground-truth rig").Optional());
-    c.Output(SidePort<FrameSequence>("SEQUENCE", "the frames, in memory"));
+    c.Input(kFrames).Input(kRig).Input(kTrueRig).Output(kSequence);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     std::optional<Rig> true_rig;
-    if (ctx.IsConnected("TRUE_RIG")) {
-      RIR_ASSIGN_OR_RETURN(const Rig* truth, ctx.Input<Rig>("TRUE_RIG"));
-      true_rig = *truth;
-    }
+    RIR_ASSIGN_OR_RETURN(const Rig* truth, ctx.Input(kTrueRig));
+    if (truth != nullptr) true_rig = *truth;
     std::vector<std::shared_ptr<const RigFrame>> frames;
-    for (const Packet& packet : ctx.Collected("FRAMES")) {
+    for (const Packet& packet : ctx.Collected(kFrames)) {
       RIR_ASSIGN_OR_RETURN(std::shared_ptr<const RigFrame> frame,
                            packet.Share<RigFrame>());
       frames.push_back(std::move(frame));
@@ -55,8 +57,8 @@ class CollectSequence : public Node {
         InMemoryFrameSequence::Create(*rig, std::move(frames), true_rig);
     if (!sequence.ok()) return sequence.status().WithContext("FRAMES");
     ctx.AddCounter("frames", static_cast<double>((*sequence)->size()));
-    return ctx.EmitPacket("SEQUENCE", Packet::FromShared<FrameSequence>(
-                                          std::move(sequence).value()));
+    return ctx.EmitPacket(kSequence, Packet::FromShared<FrameSequence>(
+                                         std::move(sequence).value()));
   }
 };
 

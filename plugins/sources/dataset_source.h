@@ -24,12 +24,33 @@
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
+#include "engine/runtime/param_binding.h"
+#include "engine/runtime/ports.h"
 #include "engine/vision/io/dataset.h"
+#include "engine/vision/io/frame_sequence.h"
 
 namespace rir::sources {
 
+// The params first, last, stride, cameras and labels, bound to
+// DatasetOptions (its defaults are theirs).
+const ParamBinding<DatasetOptions>& DatasetParams();
+
 class DatasetSource : public Node {
  public:
+  static constexpr StreamOut<RigFrame> kFrames{
+      "FRAMES", "one rig frame per selected frame"};
+  static constexpr SideOut<FrameSequence> kSequence{
+      "SEQUENCE",
+      "the selected frames, re-readable by index (for nodes that need a "
+      "second pass), with ground-truth labels"};
+  static constexpr SideOut<Rig> kRig{"RIG",
+                                     "the rig (after camera selection)"};
+  static constexpr SideOut<InstanceTable> kInstances{
+      "INSTANCES", "instance table, when the dataset has one", kOptionalPort};
+  static constexpr SideOut<Trajectory> kGroundTruth{
+      "GROUNDTRUTH", "ground-truth world_from_base of the selected frames",
+      kOptionalPort};
+
   // The contract every dataset source shares; `type` and `doc` name it.
   static NodeContract MakeContract(const std::string& type,
                                    const std::string& doc);

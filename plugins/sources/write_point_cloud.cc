@@ -31,15 +31,17 @@ constexpr size_t kCompactAtPoints = 4'000'000;
 
 class WritePointCloud : public Node {
  public:
+  static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "frames to fuse"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig of the frames"};
+  static constexpr SideIn<InstanceTable> kInstances{
+      "INSTANCES", "display colours", kOptionalPort};
+  static constexpr SideIn<Trajectory> kTrajectory{
+      "TRAJECTORY", "world_from_base by timestamp (else GT)", kOptionalPort};
+
   static NodeContract Contract() {
     NodeContract c("sources/WritePointCloud",
                    "Writes a coloured, voxel-downsampled .ply of the frames.");
-    c.Input(StreamPort<RigFrame>("FRAMES", "frames to fuse"));
-    c.Input(SidePort<Rig>("RIG", "the rig of the frames"));
-    c.Input(SidePort<InstanceTable>("INSTANCES", "display colours").Optional());
-    c.Input(SidePort<Trajectory>("TRAJECTORY",
-                                 "world_from_base by timestamp (else GT)")
-                .Optional());
+    c.Input(kFrames).Input(kRig).Input(kInstances).Input(kTrajectory);
     c.params.Path("path", "", "output .ply file").Required().OutputFile();
     c.params.Enum("color_by", "rgb", {"rgb", "instance"},
                   "point colour: image colour or instance colour");
@@ -54,18 +56,13 @@ class WritePointCloud : public Node {
   }
 
   Status Open(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     rig_ = *rig;
-    if (!ctx.InputPacket("INSTANCES").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const InstanceTable* t,
-                           ctx.Input<InstanceTable>("INSTANCES"));
-      instances_ = *t;
-    }
-    if (!ctx.InputPacket("TRAJECTORY").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const Trajectory* t,
-                           ctx.Input<Trajectory>("TRAJECTORY"));
-      trajectory_ = *t;
-    }
+    RIR_ASSIGN_OR_RETURN(const InstanceTable* instances,
+                         ctx.Input(kInstances));
+    if (instances != nullptr) instances_ = *instances;
+    RIR_ASSIGN_OR_RETURN(const Trajectory* trajectory, ctx.Input(kTrajectory));
+    if (trajectory != nullptr) trajectory_ = *trajectory;
     by_instance_ = ctx.params().GetString("color_by") == "instance";
     voxel_m_ = ctx.params().GetDouble("voxel_m");
     stride_ = static_cast<int>(ctx.params().GetInt("pixel_stride"));
@@ -75,7 +72,7 @@ class WritePointCloud : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input<RigFrame>("FRAMES"));
+    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
     std::optional<Rigid3d> world_from_base = frame->world_from_base;
     if (trajectory_) {
       world_from_base = trajectory_->Interpolate(frame->timestamp_s, 0.05);

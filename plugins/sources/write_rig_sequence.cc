@@ -22,48 +22,59 @@
 namespace rir::sources {
 namespace {
 
+const ParamBinding<RigSequenceWriterOptions>& WriterParams() {
+  static const ParamBinding<RigSequenceWriterOptions> b = [] {
+    using O = RigSequenceWriterOptions;
+    ParamBinding<O> p;
+    p.Bind("overwrite", &O::overwrite,
+           "allow writing into a folder that holds a rig sequence");
+    p.Bind("write_labels", &O::write_labels,
+           "write ground-truth label maps when frames carry them");
+    return p;
+  }();
+  return b;
+}
+
 class WriteRigSequence : public Node {
  public:
+  static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "frames to write"};
+  static constexpr SideIn<Rig> kRig{"RIG",
+                                    "the rig the frames were taken with"};
+  static constexpr SideIn<Rig> kTrueRig{"TRUE_RIG", "ground-truth rig",
+                                        kOptionalPort};
+  static constexpr SideIn<InstanceTable> kInstances{
+      "INSTANCES", "instance table", kOptionalPort};
+
   static NodeContract Contract() {
     NodeContract c("sources/WriteRigSequence",
                    "Writes a stream of rig frames as a rig sequence folder.");
-    c.Input(StreamPort<RigFrame>("FRAMES", "frames to write"));
-    c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with"));
-    c.Input(SidePort<Rig>("TRUE_RIG", "ground-truth rig").Optional());
-    c.Input(SidePort<InstanceTable>("INSTANCES", "instance table").Optional());
+    c.Input(kFrames).Input(kRig).Input(kTrueRig).Input(kInstances);
     c.params.Path("path", "", "output folder").Required().OutputFolder();
-    c.params.Bool("overwrite", false,
-                  "allow writing into a folder that holds a rig sequence");
-    c.params.Bool("write_labels", true,
-                  "write ground-truth label maps when frames carry them");
+    WriterParams().AddTo(&c.params);
     return c;
   }
 
   Status Open(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     std::optional<Rig> true_rig;
-    if (!ctx.InputPacket("TRUE_RIG").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const Rig* t, ctx.Input<Rig>("TRUE_RIG"));
-      true_rig = *t;
-    }
-    RigSequenceWriterOptions options;
-    options.overwrite = ctx.params().GetBool("overwrite");
-    options.write_labels = ctx.params().GetBool("write_labels");
+    RIR_ASSIGN_OR_RETURN(const Rig* truth, ctx.Input(kTrueRig));
+    if (truth != nullptr) true_rig = *truth;
+    const RigSequenceWriterOptions options =
+        WriterParams().Apply(ctx.params());
     StatusOr<std::unique_ptr<RigSequenceWriter>> writer =
         RigSequenceWriter::Create(ctx.params().GetString("path"), *rig,
                                   true_rig, options);
     if (!writer.ok()) return writer.status().WithContext("param path");
     writer_ = std::move(writer).value();
-    if (!ctx.InputPacket("INSTANCES").IsEmpty()) {
-      RIR_ASSIGN_OR_RETURN(const InstanceTable* table,
-                           ctx.Input<InstanceTable>("INSTANCES"));
+    RIR_ASSIGN_OR_RETURN(const InstanceTable* table, ctx.Input(kInstances));
+    if (table != nullptr) {
       RIR_RETURN_IF_ERROR(writer_->WriteInstances(*table));
     }
     return Status::Ok();
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input<RigFrame>("FRAMES"));
+    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
     RIR_RETURN_IF_ERROR(writer_->Write(*frame));
     ctx.AddCounter("frames_written", 1);
     return Status::Ok();

@@ -20,10 +20,13 @@ namespace {
 
 class WriteTrajectory : public Node {
  public:
+  static constexpr SideIn<Trajectory> kTrajectory{"TRAJECTORY",
+                                                  "poses to write"};
+
   static NodeContract Contract() {
     NodeContract c("sources/WriteTrajectory",
                    "Writes a trajectory as a TUM text file.");
-    c.Input(SidePort<Trajectory>("TRAJECTORY", "poses to write"));
+    c.Input(kTrajectory);
     c.params.Path("path", "", "output file (TUM format)")
         .Required()
         .OutputFile();
@@ -32,8 +35,7 @@ class WriteTrajectory : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const Trajectory* t,
-                         ctx.Input<Trajectory>("TRAJECTORY"));
+    RIR_ASSIGN_OR_RETURN(const Trajectory* t, ctx.Input(kTrajectory));
     ctx.AddCounter("poses_written", static_cast<double>(t->entries.size()));
     return WriteTumTrajectory(*t, ctx.params().GetString("path"),
                               ctx.params().GetString("comment"));
