@@ -70,6 +70,8 @@
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
+#include "engine/runtime/param_binding.h"
+#include "engine/runtime/ports.h"
 #include "engine/runtime/report.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/dataset.h"
@@ -194,9 +196,10 @@ struct ItemMaps {
 // cached: items come in tick order).
 class TruthSource {
  public:
-  Status Init(NodeContext& ctx, const Rig& rig) {
+  // `packet`: the value of input SEQUENCE.
+  Status Init(const Packet& packet, const Rig& rig) {
     StatusOr<std::shared_ptr<const FrameSequence>> sequence =
-        ctx.InputPacket("SEQUENCE").Share<FrameSequence>();
+        packet.Share<FrameSequence>();
     if (!sequence.ok()) return sequence.status().WithContext("input SEQUENCE");
     sequence_ = std::move(sequence).value();
     const std::vector<Camera>& theirs = sequence_->rig().cameras;
@@ -264,63 +267,91 @@ void AddUnplaced(const Trajectory& trajectory, const TruthSource& source,
             [](const Item& a, const Item& b) { return a.key < b.key; });
 }
 
+// The node's params (the defaults are the fields' initial values).
+struct LabelMetricsOptions {
+  std::string unplaced = "unlabelled";
+  std::string match = "overlap";
+  std::string report_path;
+  std::string predicted_dir;
+};
+
+const ParamBinding<LabelMetricsOptions>& LabelMetricsParams() {
+  static const ParamBinding<LabelMetricsOptions> b = [] {
+    using O = LabelMetricsOptions;
+    ParamBinding<O> p;
+    p.Bind("unplaced", &O::unplaced,
+           "with TRAJECTORY: images of unplaced frames are scored as "
+           "unlabelled, or excluded (reported either way)")
+        .Choices({"unlabelled", "excluded"});
+    p.Bind("match", &O::match, "how predicted ids relate to ground-truth ids")
+        .Choices({"overlap", "identity"});
+    p.Bind("report_path", &O::report_path, "JSON report file").OutputFile();
+    p.Bind("predicted_dir", &O::predicted_dir,
+           "a place directory written earlier (labels/, instances.yaml), "
+           "instead of PREDICTED(_FILES)")
+        .Path();
+    return p;
+  }();
+  return b;
+}
+
 class LabelMetrics : public Node {
  public:
+  static constexpr SideIn<FrameSequence> kSequence{
+      "SEQUENCE", "frames with ground-truth labels"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig (camera names)"};
+  static constexpr SideIn<InstanceTable> kTruth{"TRUTH",
+                                                "ground-truth instance table"};
+  static constexpr SideIn<LabelMapSet> kPredicted{
+      "PREDICTED", "predicted label maps", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kPredictedFiles{
+      "PREDICTED_FILES",
+      "records of predicted labels/ and instances.yaml, read one map at a "
+      "time",
+      kOptionalPort};
+  static constexpr SideIn<Trajectory> kTrajectory{
+      "TRAJECTORY",
+      "the poses the predictions were made with: frames without one are "
+      "unplaced",
+      kOptionalPort};
+  static constexpr SideOut<std::string> kSummary{"SUMMARY",
+                                                 "one-line summary, percent"};
+
   static NodeContract Contract() {
     NodeContract c("evaluation/LabelMetrics",
                    "Per-pixel recall and precision of labels (paper §7).");
-    c.Input(
-        SidePort<FrameSequence>("SEQUENCE", "frames with ground-truth labels"));
-    c.Input(SidePort<Rig>("RIG", "the rig (camera names)")
-                .SameSourceAs("SEQUENCE"));
-    c.Input(SidePort<InstanceTable>("TRUTH", "ground-truth instance table"));
-    c.Input(
-        SidePort<LabelMapSet>("PREDICTED", "predicted label maps").Optional());
-    c.Input(SidePort<ArtifactList>("PREDICTED_FILES",
-                                   "records of predicted labels/ and "
-                                   "instances.yaml, read one map at a time")
-                .Optional()
-                .Artifacts({"labels", "instances"}));
-    c.Input(SidePort<Trajectory>("TRAJECTORY",
-                                 "the poses the predictions were made "
-                                 "with: frames without one are unplaced")
-                .Optional()
-                .SameSourceAs("SEQUENCE"));
-    c.Output(SidePort<std::string>("SUMMARY", "one-line summary, percent"));
-    c.params.Enum("unplaced", "unlabelled", {"unlabelled", "excluded"},
-                  "with TRAJECTORY: images of unplaced frames are scored "
-                  "as unlabelled, or excluded (reported either way)");
-    c.params.Enum("match", "overlap", {"overlap", "identity"},
-                  "how predicted ids relate to ground-truth ids");
-    c.params.Path("report_path", "", "JSON report file").OutputFile();
-    c.params.Path("predicted_dir", "",
-                  "a place directory written earlier (labels/, "
-                  "instances.yaml), instead of PREDICTED(_FILES)");
+    c.Input(kSequence);
+    c.Input(kRig.Spec().SameSourceAs(kSequence.name()));
+    c.Input(kTruth).Input(kPredicted);
+    c.Input(kPredictedFiles.Spec().Artifacts({"labels", "instances"}));
+    c.Input(kTrajectory.Spec().SameSourceAs(kSequence.name()));
+    c.Output(kSummary);
+    LabelMetricsParams().AddTo(&c.params);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
-    RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
-                         ctx.Input<InstanceTable>("TRUTH"));
-    const std::string& dir_param = ctx.params().GetString("predicted_dir");
-    const int sources = ctx.IsConnected("PREDICTED_FILES") +
-                        ctx.IsConnected("PREDICTED") + !dir_param.empty();
+    const LabelMetricsOptions options = LabelMetricsParams().Apply(ctx.params());
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    RIR_ASSIGN_OR_RETURN(const InstanceTable* truth, ctx.Input(kTruth));
+    const std::string& dir_param = options.predicted_dir;
+    const int sources = ctx.IsConnected(kPredictedFiles) +
+                        ctx.IsConnected(kPredicted) + !dir_param.empty();
     if (sources != 1) {
       return InvalidArgumentError(
           "give the predictions one way: PREDICTED, PREDICTED_FILES or "
           "param predicted_dir");
     }
-    const bool from_dir = !ctx.IsConnected("PREDICTED");
+    const bool from_dir = !ctx.IsConnected(kPredicted);
     const LabelMapSet empty;
     const LabelMapSet* predicted = &empty;
     if (!from_dir) {
-      RIR_ASSIGN_OR_RETURN(predicted, ctx.Input<LabelMapSet>("PREDICTED"));
+      RIR_ASSIGN_OR_RETURN(predicted, Required(ctx, kPredicted));
     }
     std::vector<std::string> cameras;
     for (const Camera& cam : rig->cameras) cameras.push_back(cam.name);
     TruthSource source;
-    RIR_RETURN_IF_ERROR(source.Init(ctx, *rig));
+    RIR_RETURN_IF_ERROR(source.Init(ctx.InputPacket(kSequence), *rig));
     std::vector<Item> items;
     InstanceTable predicted_instances = predicted->instances;
     if (from_dir) {
@@ -328,7 +359,7 @@ class LabelMetrics : public Node {
       std::string instances_path = dir_param + "/instances.yaml";
       if (dir_param.empty()) {
         RIR_ASSIGN_OR_RETURN(const ArtifactList* files,
-                             ctx.Input<ArtifactList>("PREDICTED_FILES"));
+                             Required(ctx, kPredictedFiles));
         RIR_ASSIGN_OR_RETURN(
             const Artifact* labels,
             RequireArtifact(*files, "labels", "PREDICTED_FILES"));
@@ -357,9 +388,9 @@ class LabelMetrics : public Node {
       for (const auto& [key, ids] : predicted->ids) items.push_back({key, ""});
     }
     Unplaced unplaced;
-    if (ctx.IsConnected("TRAJECTORY")) {
+    if (ctx.IsConnected(kTrajectory)) {
       RIR_ASSIGN_OR_RETURN(const Trajectory* trajectory,
-                           ctx.Input<Trajectory>("TRAJECTORY"));
+                           Required(ctx, kTrajectory));
       AddUnplaced(*trajectory, source, cameras.size(), &items, &unplaced);
     }
     if (items.empty()) {
@@ -397,7 +428,7 @@ class LabelMetrics : public Node {
       return m;
     };
     LabelMatch match;
-    if (ctx.params().GetString("match") == "overlap") {
+    if (options.match == "overlap") {
       OverlapMatcher matcher;
       for (const Item& item : items) {
         if (item.unplaced) continue;  // predicts nothing: no overlap
@@ -411,8 +442,7 @@ class LabelMetrics : public Node {
     LabelScores place;
     Overlaps overlaps;
     nlohmann::json per_image = nlohmann::json::array();
-    const bool score_unplaced =
-        ctx.params().GetString("unplaced") == "unlabelled";
+    const bool score_unplaced = options.unplaced == "unlabelled";
     int64_t scored = 0;
     for (const Item& item : items) {
       const std::string name = ImageKeyName(item.key, cameras);
@@ -463,15 +493,15 @@ class LabelMetrics : public Node {
     counter("instance_precision", place.instance.precision());
     counter("category_recall", place.category.recall());
     counter("category_precision", place.category.precision());
-    const std::string& path = ctx.params().GetString("report_path");
+    const std::string& path = options.report_path;
     if (!path.empty()) {
       nlohmann::json report = {{"metric", "paper section 7, per pixel"},
-                               {"match", ctx.params().GetString("match")},
+                               {"match", options.match},
                                {"summary", summary},
                                {"place", ScoresJson(place)},
                                {"identity", IdentityJson(overlaps, *truth)},
                                {"images", per_image}};
-      if (ctx.IsConnected("TRAJECTORY")) {
+      if (ctx.IsConnected(kTrajectory)) {
         report["unplaced"] = {
             {"frames", unplaced.ticks.size()},
             {"ticks", unplaced.ticks},
@@ -482,7 +512,15 @@ class LabelMetrics : public Node {
       }
       RIR_RETURN_IF_ERROR(WriteFileAtomically(path, report.dump(2) + "\n"));
     }
-    return ctx.Emit("SUMMARY", summary);
+    return ctx.Emit(kSummary, summary);
+  }
+
+ private:
+  // An optional input that is connected: its value, or the error of a
+  // required port when its producer gave none.
+  template <typename T>
+  static StatusOr<const T*> Required(NodeContext& ctx, const SideIn<T>& port) {
+    return ctx.Input<T>(port.name());
   }
 };
 
