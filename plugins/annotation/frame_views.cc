@@ -125,35 +125,29 @@ StatusOr<ViewImages> FrameViews::Load(const View& view) const {
 }
 
 void AddViewPorts(NodeContract& c) {
-  c.Input(SidePort<FrameSequence>(
-      "SEQUENCE",
-      "the frames of the place (a source's SEQUENCE), read one "
-      "at a time"));
-  c.Input(SidePort<Rig>("RIG", "the rig the frames were taken with")
-              .SameSourceAs("SEQUENCE"));
-  c.Input(SidePort<Trajectory>(
-              "TRAJECTORY",
-              "world_from_base per frame (e.g. SfM); unconnected: the "
-              "frames' ground-truth poses")
-              .Optional()
-              .SameSourceAs("SEQUENCE"));
+  c.Input(ViewPorts::kSequence);
+  c.Input(ViewPorts::kRig.Spec().SameSourceAs(ViewPorts::kSequence.name()));
+  c.Input(
+      ViewPorts::kTrajectory.Spec().SameSourceAs(ViewPorts::kSequence.name()));
 }
 
 StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   FrameViews out;
-  RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+  RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(ViewPorts::kRig));
   out.rig = *rig;
   for (const Camera& cam : out.rig.cameras)
     out.camera_names.push_back(cam.name);
   StatusOr<std::shared_ptr<const FrameSequence>> sequence =
-      ctx.InputPacket("SEQUENCE").Share<FrameSequence>();
+      ctx.InputPacket(ViewPorts::kSequence).Share<FrameSequence>();
   if (!sequence.ok()) return sequence.status().WithContext("input SEQUENCE");
   out.sequence = std::move(sequence).value();
   const FrameSequence& seq = *out.sequence;
   RIR_RETURN_IF_ERROR(CheckRig(out.rig, seq));
   const Trajectory* trajectory = nullptr;
-  if (ctx.IsConnected("TRAJECTORY")) {
-    RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>("TRAJECTORY"));
+  if (ctx.IsConnected(ViewPorts::kTrajectory)) {
+    // Connected: a value is required (the typed Input would give nullptr).
+    RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>(
+                                         ViewPorts::kTrajectory.name()));
   }
   for (int64_t i = 0; i < seq.size(); ++i) {
     const int64_t tick = seq.tick(i);

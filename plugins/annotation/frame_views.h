@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "engine/runtime/node.h"
+#include "engine/runtime/ports.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/labels/annotation_types.h"
@@ -94,8 +95,22 @@ void ReportSkippedImages(NodeContext& ctx, const std::string& what,
                          const std::vector<ImageKey>& keys,
                          const FrameViews& views);
 
-// Ports CollectViews reads, for node contracts: RIG and TRAJECTORY must
-// descend from the source of SEQUENCE (`rir validate` checks the lineage).
+// The ports CollectViews reads, declared once for every node that uses it.
+struct ViewPorts {
+  static constexpr SideIn<FrameSequence> kSequence{
+      "SEQUENCE",
+      "the frames of the place (a source's SEQUENCE), read one at a time"};
+  static constexpr SideIn<Rig> kRig{"RIG",
+                                    "the rig the frames were taken with"};
+  static constexpr SideIn<Trajectory> kTrajectory{
+      "TRAJECTORY",
+      "world_from_base per frame (e.g. SfM); unconnected: the frames' "
+      "ground-truth poses",
+      kOptionalPort};
+};
+
+// Adds the ViewPorts to a node contract: RIG and TRAJECTORY must descend
+// from the source of SEQUENCE (`rir validate` checks the lineage).
 void AddViewPorts(NodeContract& c);
 
 }  // namespace rir::annotation

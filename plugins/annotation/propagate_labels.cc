@@ -65,6 +65,7 @@
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
+#include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 #include "engine/vision/labels/label_lookup.h"
@@ -73,49 +74,75 @@
 namespace rir::annotation {
 namespace {
 
+// The node's params (the defaults are the fields' initial values).
+struct PropagateLabelsOptions {
+  LookupOptions lookup;
+  int min_votes = 1;
+  bool include_annotated = true;
+  double max_source_distance_m = 0.0;
+  std::string transfer = "lookup";
+  std::string output_dir;
+};
+
+const ParamBinding<PropagateLabelsOptions>& PropagateLabelsParams() {
+  static const ParamBinding<PropagateLabelsOptions> b = [] {
+    using O = PropagateLabelsOptions;
+    using L = LookupOptions;
+    ParamBinding<O> p;
+    p.Bind("max_relative_depth_diff",
+           Field(&O::lookup, &L::max_relative_depth_diff),
+           "warped vs target depth agreement")
+        .Range(1e-4, 1.0);
+    p.Bind("max_color_diff", Field(&O::lookup, &L::max_color_diff),
+           "mean absolute BGR difference")
+        .Range(0.0, 255.0);
+    p.Bind("min_votes", &O::min_votes, "agreeing votes a label needs")
+        .Range(1, 100000);
+    p.Bind("include_annotated", &O::include_annotated,
+           "also output the annotated images");
+    p.Bind("max_source_distance_m", &O::max_source_distance_m,
+           "only annotated cameras this close; 0: any")
+        .Range(0.0, 1e6)
+        .Units("m");
+    p.Bind("transfer", &O::transfer,
+           "lookup: target points looked up in the source; splat: forward "
+           "warp of the source (ablation)")
+        .Choices({"lookup", "splat"});
+    p.Bind("output_dir", &O::output_dir,
+           "write labels/<camera>/NNNNNN.png + instances.yaml here as the "
+           "maps are made, instead of keeping them")
+        .OutputFolder();
+    return p;
+  }();
+  return b;
+}
+
 class PropagateLabels : public Node {
  public:
+  static constexpr SideIn<LabelMapSet> kLabels{"LABELS",
+                                               "annotated images, global ids"};
+  static constexpr SideOut<LabelMapSet> kPropagated{"PROPAGATED",
+                                                    "a label map per image"};
+  static constexpr SideOut<ArtifactList> kArtifacts{
+      "ARTIFACTS",
+      "with output_dir: labels/ and instances.yaml, once written"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/PropagateLabels",
                    "Warps annotated labels into every image by voting.");
     AddViewPorts(c);
-    c.Input(SidePort<LabelMapSet>("LABELS", "annotated images, global ids"));
-    c.Output(SidePort<LabelMapSet>("PROPAGATED", "a label map per image"));
-    c.Output(SidePort<ArtifactList>("ARTIFACTS",
-                                    "with output_dir: labels/ and "
-                                    "instances.yaml, once written")
-                 .Artifacts({"labels", "instances"}));
-    c.params
-        .Double("max_relative_depth_diff", 0.03,
-                "warped vs target depth agreement")
-        .Range(1e-4, 1.0);
-    c.params.Double("max_color_diff", 40.0, "mean absolute BGR difference")
-        .Range(0.0, 255.0);
-    c.params.Int("min_votes", 1, "agreeing votes a label needs")
-        .Range(1, 100000);
-    c.params.Bool("include_annotated", true,
-                  "also output the annotated images");
-    c.params
-        .Double("max_source_distance_m", 0.0,
-                "only annotated cameras this close; 0: any")
-        .Range(0.0, 1e6)
-        .Units("m");
-    c.params.Enum("transfer", "lookup", {"lookup", "splat"},
-                  "lookup: target points looked up in the source; splat: "
-                  "forward warp of the source (ablation)");
-    c.params
-        .Path("output_dir", "",
-              "write labels/<camera>/NNNNNN.png + instances.yaml here "
-              "as the maps are made, instead of keeping them")
-        .OutputFolder();
+    c.Input(kLabels);
+    c.Output(kPropagated);
+    c.Output(kArtifacts.Spec().Artifacts({"labels", "instances"}));
+    PropagateLabelsParams().AddTo(&c.params);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const Params& p = ctx.params();
+    const PropagateLabelsOptions p =
+        PropagateLabelsParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(const LabelMapSet* annotated,
-                         ctx.Input<LabelMapSet>("LABELS"));
+    RIR_ASSIGN_OR_RETURN(const LabelMapSet* annotated, ctx.Input(kLabels));
     std::vector<const View*> sources;
     // Copies of the annotated images only: holding their whole rig frames
     // would keep the other cameras' images too.
@@ -142,29 +169,27 @@ class PropagateLabels : public Node {
       source_images.push_back(*images.image);
     }
     ReportSkippedImages(ctx, "LABELS", skipped, views);
-    const std::string& dir = p.GetString("output_dir");
+    const std::string& dir = p.output_dir;
     if (!dir.empty()) {
       RIR_RETURN_IF_ERROR(RefuseRigSequence(dir, "output_dir"));
       // The maps of a place are about to change: its old manifest no
       // longer describes it (place_manifest.h).
       RIR_RETURN_IF_ERROR(RemovePlaceManifest(dir));
     }
-    const double max_depth = p.GetDouble("max_relative_depth_diff");
-    const int min_votes = static_cast<int>(p.GetInt("min_votes"));
-    const double max_dist = p.GetDouble("max_source_distance_m");
+    const double max_depth = p.lookup.max_relative_depth_diff;
+    const int min_votes = p.min_votes;
+    const double max_dist = p.max_source_distance_m;
     LabelMapSet out;
     out.camera_names = views.camera_names;
     out.instances = annotated->instances;
-    const bool lookup = p.GetString("transfer") == "lookup";
-    LookupOptions lookup_options;
-    lookup_options.max_relative_depth_diff = max_depth;
-    lookup_options.max_color_diff = p.GetDouble("max_color_diff");
+    const bool lookup = p.transfer == "lookup";
+    const LookupOptions& lookup_options = p.lookup;
     WarpResult warped;  // splat's scratch
     int64_t labelled = 0;
     for (const View& target : views.views) {
       auto own = annotated->ids.find(target.key);
       if (own != annotated->ids.end()) {
-        if (p.GetBool("include_annotated")) {
+        if (p.include_annotated) {
           RIR_RETURN_IF_ERROR(Keep(target.key, own->second, dir, &out));
         }
         continue;
@@ -226,8 +251,8 @@ class PropagateLabels : public Node {
       files.items.push_back({"instances", dir + "/instances.yaml", false,
                              kInstancesWhat, "annotation/PropagateLabels", -1});
     }
-    RIR_RETURN_IF_ERROR(ctx.Emit("ARTIFACTS", std::move(files)));
-    return ctx.Emit("PROPAGATED", std::move(out));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kArtifacts, std::move(files)));
+    return ctx.Emit(kPropagated, std::move(out));
   }
 
  private:

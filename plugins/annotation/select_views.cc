@@ -57,6 +57,7 @@
 #include <utility>
 
 #include "engine/vision/io/artifacts.h"
+#include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 #include "plugins/annotation/top_view.h"
@@ -70,74 +71,101 @@ std::string Name(const FrameViews& views, const View& view) {
          views.camera_names[view.key.camera];
 }
 
+// The node's params (the defaults are the fields' initial values).
+struct SelectViewsOptions {
+  double voxel_size_m = 0.01;
+  int min_points = 6;
+  VisibilityOptions visibility;
+  bool drop_seen_through = true;
+  int64_t min_gain_voxels = 1;
+  int64_t max_views = 0;
+  double stop_at_coverage = 1.0;
+  int pixel_stride = 1;
+  std::string top_view_path;
+};
+
+const ParamBinding<SelectViewsOptions>& SelectViewsParams() {
+  static const ParamBinding<SelectViewsOptions> b = [] {
+    using O = SelectViewsOptions;
+    using V = VisibilityOptions;
+    ParamBinding<O> p;
+    p.Bind("voxel_size_m", &O::voxel_size_m, "voxel grid resolution")
+        .Range(1e-4, 10.0)
+        .Units("m");
+    p.Bind("min_points", &O::min_points,
+           "points a surface voxel holds at least")
+        .Range(1, 255);
+    p.Bind("max_depth_diff_m", Field(&O::visibility, &V::max_depth_diff_m),
+           "seen: image depth and voxel depth agree within this")
+        .Range(0.0, 10.0)
+        .Units("m");
+    p.Bind("max_relative_depth_diff",
+           Field(&O::visibility, &V::max_relative_depth_diff),
+           "seen: or within this fraction of the voxel's depth")
+        .Range(0.0, 1.0);
+    p.Bind("max_view_angle_deg",
+           Field(&O::visibility, &V::max_view_angle_deg),
+           "seen: surface normal within this angle of the ray; 90: off")
+        .Range(1.0, 90.0)
+        .Units("deg");
+    p.Bind("drop_seen_through", &O::drop_seen_through,
+           "drop voxels more images look through than see");
+    p.Bind("min_gain_voxels", &O::min_gain_voxels,
+           "stop when no image adds this many")
+        .Range(1, 1000000000)
+        .Units("voxels");
+    p.Bind("max_views", &O::max_views,
+           "stop after this many picks; 0: no limit")
+        .Range(0, 1000000);
+    p.Bind("stop_at_coverage", &O::stop_at_coverage,
+           "stop once this fraction of the coverable surface is seen")
+        .Range(1e-6, 1.0);
+    p.Bind("pixel_stride", &O::pixel_stride,
+           "back-project every n-th pixel per axis")
+        .Range(1, 64)
+        .Units("px");
+    p.Bind("top_view_path", &O::top_view_path,
+           "PNG of trajectory, picks, coverage")
+        .OutputFile();
+    return p;
+  }();
+  return b;
+}
+
 class SelectViews : public Node {
  public:
+  static constexpr SideOut<ImageSelection> kSelection{"SELECTION",
+                                                      "images to annotate"};
+  static constexpr SideOut<ArtifactList> kArtifacts{
+      "ARTIFACTS", "the top view's record, once written"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/SelectViews",
                    "Greedy fewest images that see every surface voxel.");
     AddViewPorts(c);
-    c.Output(SidePort<ImageSelection>("SELECTION", "images to annotate"));
-    c.Output(SidePort<ArtifactList>("ARTIFACTS",
-                                    "the top view's record, once written")
-                 .Artifacts({"top_view"}));
-    c.params.Double("voxel_size_m", 0.01, "voxel grid resolution")
-        .Range(1e-4, 10.0)
-        .Units("m");
-    c.params.Int("min_points", 6, "points a surface voxel holds at least")
-        .Range(1, 255);
-    c.params
-        .Double("max_depth_diff_m", 0.03,
-                "seen: image depth and voxel depth agree within this")
-        .Range(0.0, 10.0)
-        .Units("m");
-    c.params
-        .Double("max_relative_depth_diff", 0.03,
-                "seen: or within this fraction of the voxel's depth")
-        .Range(0.0, 1.0);
-    c.params
-        .Double("max_view_angle_deg", 90.0,
-                "seen: surface normal within this angle of the ray; 90: off")
-        .Range(1.0, 90.0)
-        .Units("deg");
-    c.params.Bool("drop_seen_through", true,
-                  "drop voxels more images look through than see");
-    c.params.Int("min_gain_voxels", 1, "stop when no image adds this many")
-        .Range(1, 1000000000)
-        .Units("voxels");
-    c.params.Int("max_views", 0, "stop after this many picks; 0: no limit")
-        .Range(0, 1000000);
-    c.params
-        .Double("stop_at_coverage", 1.0,
-                "stop once this fraction of the coverable surface is seen")
-        .Range(1e-6, 1.0);
-    c.params.Int("pixel_stride", 1, "back-project every n-th pixel per axis")
-        .Range(1, 64)
-        .Units("px");
-    c.params.Path("top_view_path", "", "PNG of trajectory, picks, coverage")
-        .OutputFile();
+    c.Output(kSelection);
+    c.Output(kArtifacts.Spec().Artifacts({"top_view"}));
+    SelectViewsParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const Params& p = ctx.params();
+    const SelectViewsOptions p = SelectViewsParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
     if (views.views.empty()) return InvalidArgumentError("SEQUENCE is empty");
     RIR_ASSIGN_OR_RETURN(SurfaceGrid grid,
-                         SurfaceGrid::Create(p.GetDouble("voxel_size_m")));
-    const int stride = static_cast<int>(p.GetInt("pixel_stride"));
+                         SurfaceGrid::Create(p.voxel_size_m));
+    const int stride = p.pixel_stride;
     for (const View& view : views.views) {  // pass 1: the surface
       RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
       Status added = grid.AddDepth(*view.camera, view.world_from_camera,
                                    images.image->depth, stride);
       if (!added.ok()) return added.WithContext(Name(views, view));
     }
-    grid.Finalize(static_cast<int>(p.GetInt("min_points")));
+    grid.Finalize(p.min_points);
 
-    VisibilityOptions options;
-    options.max_depth_diff_m = p.GetDouble("max_depth_diff_m");
-    options.max_relative_depth_diff = p.GetDouble("max_relative_depth_diff");
-    options.max_view_angle_deg = p.GetDouble("max_view_angle_deg");
+    const VisibilityOptions& options = p.visibility;
     const size_t num_bits = grid.num_words() * 64;
     Votes votes;
     votes.seen.assign(num_bits, 0);
@@ -155,7 +183,7 @@ class SelectViews : public Node {
     // Dropped voxels start out "seen": they never add to a gain.
     std::vector<uint64_t> seen(grid.num_words(), 0);
     int64_t dropped = 0;
-    if (p.GetBool("drop_seen_through")) {
+    if (p.drop_seen_through) {
       for (size_t b = 0; b < num_bits; ++b) {
         if (votes.through[b] > votes.seen[b]) {
           seen[b / 64] |= uint64_t{1} << (b % 64);
@@ -178,11 +206,11 @@ class SelectViews : public Node {
     for (size_t i = 0; i < sees.size(); ++i) {
       heap.emplace(grid.CountNew(sees[i], seen), -static_cast<int64_t>(i));
     }
-    const int64_t min_gain = p.GetInt("min_gain_voxels");
-    const int64_t max_views = p.GetInt("max_views");
+    const int64_t min_gain = p.min_gain_voxels;
+    const int64_t max_views = p.max_views;
     // Coverage counted in voxels, compared without rounding surprises.
     const int64_t enough = static_cast<int64_t>(
-        std::ceil(p.GetDouble("stop_at_coverage") *
+        std::ceil(p.stop_at_coverage *
                   static_cast<double>(selection.total_surface_voxels)));
     int64_t covered = 0, evaluations = 0;
     std::vector<size_t> picked;
@@ -216,7 +244,7 @@ class SelectViews : public Node {
     ctx.AddCounter("gain_evaluations", static_cast<double>(evaluations));
     ctx.AddCounter("selected_images",
                    static_cast<double>(selection.images.size()));
-    const std::string& png = p.GetString("top_view_path");
+    const std::string& png = p.top_view_path;
     ArtifactList files;
     if (!png.empty()) {
       // The coverable surface: green where the picks see it, red where not.
@@ -236,8 +264,8 @@ class SelectViews : public Node {
                              "top view of trajectory, selected views, coverage",
                              "annotation/SelectViews", -1});
     }
-    RIR_RETURN_IF_ERROR(ctx.Emit("ARTIFACTS", std::move(files)));
-    return ctx.Emit("SELECTION", std::move(selection));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kArtifacts, std::move(files)));
+    return ctx.Emit(kSelection, std::move(selection));
   }
 };
 
