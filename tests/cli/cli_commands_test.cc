@@ -250,7 +250,10 @@ TEST_F(CliTest, ReadmeNodeTablesAreCurrent) {
   const std::string src = RIR_SOURCE_DIR;
   RunResult r =
       RunRir({"describe", "--check-readme", src + "/plugins/core/README.md",
-              src + "/plugins/sfm/README.md", src + "/plugins/sim/README.md"});
+              src + "/plugins/sfm/README.md", src + "/plugins/sim/README.md",
+              src + "/plugins/sources/README.md",
+              src + "/plugins/evaluation/README.md",
+              src + "/plugins/annotation/README.md"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
