@@ -57,6 +57,7 @@
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/labelme.h"
 #include "engine/vision/geometry/warp.h"
+#include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/association_truth.h"
 #include "plugins/annotation/frame_views.h"
@@ -95,53 +96,77 @@ class UnionFind {
   std::vector<int> parent_;
 };
 
+// The node's params (the defaults are the fields' initial values).
+struct AssociateOptions {
+  int64_t min_pixels = 50;
+  double max_relative_depth_diff = 0.03;
+  std::vector<std::string> unmovable = {"floor", "wall", "ceiling"};
+  bool one_to_one = true;
+  std::string transfer = "lookup";
+  int64_t min_pixels_image_area_px = 640 * 480;
+  std::string path;
+  std::string truth_report;
+};
+
+const ParamBinding<AssociateOptions>& AssociateParams() {
+  static const ParamBinding<AssociateOptions> b = [] {
+    using O = AssociateOptions;
+    ParamBinding<O> p;
+    p.Bind("min_pixels", &O::min_pixels, "co-occurrences a pair must exceed")
+        .Range(0, 100000000)
+        .Units("px");
+    p.Bind("max_relative_depth_diff", &O::max_relative_depth_diff,
+           "warped vs target depth agreement")
+        .Range(1e-4, 1.0);
+    p.Bind("unmovable", &O::unmovable, "categories that are not movable");
+    p.Bind("one_to_one", &O::one_to_one,
+           "false: accept every pair over min_pixels (the naive baseline, "
+           "for ablations)");
+    p.Bind("transfer", &O::transfer,
+           "lookup: b's points looked up in a; splat: forward warp of a "
+           "into b (ablation)")
+        .Choices({"lookup", "splat"});
+    p.Bind("min_pixels_image_area_px", &O::min_pixels_image_area_px,
+           "image area min_pixels is stated for (the paper's 640x480: "
+           "307200); the threshold scales with the image's area; 0: "
+           "min_pixels as is")
+        .Range(0, 1000000000)
+        .Units("px");
+    p.Bind("path", &O::path, "folder for local_to_global.yaml")
+        .OutputFolder();
+    p.Bind("truth_report", &O::truth_report,
+           "with ground truth: YAML of the polygons not associated and why "
+           "(association_truth.h)")
+        .OutputFile();
+    return p;
+  }();
+  return b;
+}
+
 class AssociateInstances : public Node {
  public:
+  static constexpr SideIn<AnnotationSet> kAnnotations{"ANNOTATIONS",
+                                                      "LabelMe annotations"};
+  static constexpr SideOut<InstanceAssociation> kAssociation{
+      "ASSOCIATION", "local -> global ids per image"};
+  static constexpr SideOut<LabelMapSet> kLabels{
+      "LABELS", "annotated images in global ids"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/AssociateInstances",
                    "Links annotated polygons across images into instances.");
     AddViewPorts(c);
-    c.Input(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe annotations"));
-    c.Output(SidePort<InstanceAssociation>("ASSOCIATION",
-                                           "local -> global ids per image"));
-    c.Output(SidePort<LabelMapSet>("LABELS", "annotated images in global ids"));
-    c.params.Int("min_pixels", 50, "co-occurrences a pair must exceed")
-        .Range(0, 100000000)
-        .Units("px");
-    c.params
-        .Double("max_relative_depth_diff", 0.03,
-                "warped vs target depth agreement")
-        .Range(1e-4, 1.0);
-    c.params.StringList("unmovable", {"floor", "wall", "ceiling"},
-                        "categories that are not movable");
-    c.params.Bool("one_to_one", true,
-                  "false: accept every pair over min_pixels (the naive "
-                  "baseline, for ablations)");
-    c.params.Enum("transfer", "lookup", {"lookup", "splat"},
-                  "lookup: b's points looked up in a; splat: forward warp "
-                  "of a into b (ablation)");
-    c.params
-        .Int("min_pixels_image_area_px", 640 * 480,
-             "image area min_pixels is stated for (the paper's 640x480: "
-             "307200); the threshold scales with the image's area; 0: "
-             "min_pixels as is")
-        .Range(0, 1000000000)
-        .Units("px");
-    c.params.Path("path", "", "folder for local_to_global.yaml").OutputFolder();
-    c.params
-        .Path("truth_report", "",
-              "with ground truth: YAML of the polygons not associated "
-              "and why (association_truth.h)")
-        .OutputFile();
+    c.Input(kAnnotations);
+    c.Output(kAssociation).Output(kLabels);
+    AssociateParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const Params& p = ctx.params();
+    const AssociateOptions p = AssociateParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(const AnnotationSet* set,
-                         ctx.Input<AnnotationSet>("ANNOTATIONS"));
+    RIR_ASSIGN_OR_RETURN(const AnnotationSet* set, ctx.Input(kAnnotations));
     std::vector<Annotated> images;
     int num_nodes = 0;
     bool has_truth = true;
@@ -187,11 +212,11 @@ class AssociateInstances : public Node {
     ReportSkippedImages(ctx, "ANNOTATIONS", skipped, views);
     UnionFind components(num_nodes);
     WarpResult warped;  // splat's scratch
-    const double max_diff = p.GetDouble("max_relative_depth_diff");
-    const int64_t min_pixels = p.GetInt("min_pixels");
-    const int64_t reference_area = p.GetInt("min_pixels_image_area_px");
-    const bool one_to_one = p.GetBool("one_to_one");
-    const bool lookup = p.GetString("transfer") == "lookup";
+    const double max_diff = p.max_relative_depth_diff;
+    const int64_t min_pixels = p.min_pixels;
+    const int64_t reference_area = p.min_pixels_image_area_px;
+    const bool one_to_one = p.one_to_one;
+    const bool lookup = p.transfer == "lookup";
     LookupOptions lookup_options;
     lookup_options.max_relative_depth_diff = max_diff;
     cv::Mat looked_up;
@@ -256,7 +281,7 @@ class AssociateInstances : public Node {
       }
     }
     // Global ids in order of first (image, local id).
-    const std::vector<std::string>& unmovable = p.GetStrings("unmovable");
+    const std::vector<std::string>& unmovable = p.unmovable;
     std::map<int, int32_t> root_to_global;
     LabelMapSet labels;
     labels.camera_names = views.camera_names;
@@ -295,13 +320,13 @@ class AssociateInstances : public Node {
     ctx.AddCounter("global_instances",
                    static_cast<double>(out.instances.instances.size()));
     ctx.AddCounter("accepted_pairs", static_cast<double>(out.accepted_pairs));
-    const std::string& dir = p.GetString("path");
+    const std::string& dir = p.path;
     if (!dir.empty()) {
       RIR_RETURN_IF_ERROR(
           WriteLocalToGlobal(out, dir + "/local_to_global.yaml"));
     }
-    RIR_RETURN_IF_ERROR(ctx.Emit("LABELS", std::move(labels)));
-    return ctx.Emit("ASSOCIATION", std::move(out));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kLabels, std::move(labels)));
+    return ctx.Emit(kAssociation, std::move(out));
   }
 
  private:
@@ -337,7 +362,8 @@ class AssociateInstances : public Node {
     const TruthSummary summary =
         JudgeAssociation(polygons, global_of, counts, association.camera_names);
     AddTruthCounters(summary, ctx);
-    const std::string& path = ctx.params().GetString("truth_report");
+    const std::string path =
+        AssociateParams().Apply(ctx.params()).truth_report;
     if (path.empty()) return Status::Ok();
     return WriteFileAtomically(path, summary.report_yaml);
   }

@@ -61,26 +61,25 @@ StatusOr<std::string> RelativeTo(const std::string& path,
 
 class PlaceManifest : public Node {
  public:
-  static constexpr const char* kPorts[] = {"FILES", "LABELS", "SFM",
-                                           "TOP_VIEW"};
+  static constexpr SideIn<ArtifactList> kFiles{
+      "FILES", "annotation/WriteResults' records"};
+  static constexpr SideIn<ArtifactList> kLabels{
+      "LABELS", "records of the label maps and instances"};
+  static constexpr SideIn<ArtifactList> kSfm{
+      "SFM", "record of the SfM folder", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kTopView{
+      "TOP_VIEW", "record of the top view", kOptionalPort};
+  static constexpr SideIn<FrameSequence> kSequence{
+      "SEQUENCE", "the training frames, for place.yaml", kOptionalPort};
 
   static NodeContract Contract() {
     NodeContract c("annotation/PlaceManifest",
                    "Writes place.yaml last, from the writers' file records.");
-    c.Input(
-        SidePort<ArtifactList>("FILES", "annotation/WriteResults' records"));
-    c.Input(SidePort<ArtifactList>("LABELS",
-                                   "records of the label maps and instances")
-                .Artifacts({"labels", "instances"}));
-    c.Input(SidePort<ArtifactList>("SFM", "record of the SfM folder")
-                .Optional()
-                .Artifacts({"sfm"}));
-    c.Input(SidePort<ArtifactList>("TOP_VIEW", "record of the top view")
-                .Optional()
-                .Artifacts({"top_view"}));
-    c.Input(SidePort<FrameSequence>("SEQUENCE",
-                                    "the training frames, for place.yaml")
-                .Optional());
+    c.Input(kFiles);
+    c.Input(kLabels.Spec().Artifacts({"labels", "instances"}));
+    c.Input(kSfm.Spec().Artifacts({"sfm"}));
+    c.Input(kTopView.Spec().Artifacts({"top_view"}));
+    c.Input(kSequence);
     c.params.Path("path", "", "the place directory").Required().OutputFolder();
     c.params.String("made_by", "", "how the place was made, for place.yaml");
     return c;
@@ -91,8 +90,11 @@ class PlaceManifest : public Node {
     const std::string& dir = p.GetString("path");
     std::vector<PlaceEntry> entries;
     std::map<std::string, std::string> seen;  // kind -> input port
-    for (const char* port : kPorts) {
-      if (!ctx.IsConnected(port)) continue;
+    // The records, in this order in place.yaml.
+    for (const SideIn<ArtifactList>* record_port :
+         {&kFiles, &kLabels, &kSfm, &kTopView}) {
+      const char* port = record_port->name();
+      if (!ctx.IsConnected(*record_port)) continue;
       RIR_ASSIGN_OR_RETURN(const ArtifactList* list,
                            ctx.Input<ArtifactList>(port));
       for (const Artifact& a : list->items) {
@@ -111,9 +113,10 @@ class PlaceManifest : public Node {
       }
     }
     std::string sequence;
-    if (ctx.IsConnected("SEQUENCE")) {
+    if (ctx.IsConnected(kSequence)) {
+      // Connected: a value is required (the typed Input would give nullptr).
       RIR_ASSIGN_OR_RETURN(const FrameSequence* seq,
-                           ctx.Input<FrameSequence>("SEQUENCE"));
+                           ctx.Input<FrameSequence>(kSequence.name()));
       sequence = seq->path();
     }
     ctx.AddCounter("entries", static_cast<double>(entries.size()));

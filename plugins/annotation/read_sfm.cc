@@ -128,15 +128,18 @@ Status CheckPosesAgainst(const Trajectory& trajectory,
 
 class ReadSfm : public Node {
  public:
+  static constexpr SideIn<FrameSequence> kSequence{
+      "SEQUENCE", "the frames the poses are for (checked)", kOptionalPort};
+  static constexpr SideOut<Trajectory> kTrajectory{"TRAJECTORY",
+                                                   "world_from_base per tick"};
+  static constexpr SideOut<Rig> kCalibratedRig{"CALIBRATED_RIG",
+                                               "the SfM's calibrated rig"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/ReadSfm",
                    "Reads a finished SfM run (trajectory.txt, rig.yaml) as "
                    "sfm/PanoramicSfm's outputs.");
-    c.Input(SidePort<FrameSequence>("SEQUENCE",
-                                    "the frames the poses are for (checked)")
-                .Optional());
-    c.Output(SidePort<Trajectory>("TRAJECTORY", "world_from_base per tick"));
-    c.Output(SidePort<Rig>("CALIBRATED_RIG", "the SfM's calibrated rig"));
+    c.Input(kSequence).Output(kTrajectory).Output(kCalibratedRig);
     c.params.Path("dir", "", "sfm/WriteSfm's folder").Required();
     return c;
   }
@@ -153,17 +156,18 @@ class ReadSfm : public Node {
     }
     StatusOr<Rig> rig = ReadRigYaml(rig_path);
     if (!rig.ok()) return rig.status().WithContext("param dir");
-    if (ctx.IsConnected("SEQUENCE")) {
+    if (ctx.IsConnected(kSequence)) {
+      // Connected: a value is required (the typed Input would give nullptr).
       RIR_ASSIGN_OR_RETURN(const FrameSequence* frames,
-                           ctx.Input<FrameSequence>("SEQUENCE"));
+                           ctx.Input<FrameSequence>(kSequence.name()));
       RIR_RETURN_IF_ERROR(
           CheckRigAgainst(*rig, frames->rig(), rig_path, frames->Describe()));
       RIR_RETURN_IF_ERROR(
           CheckPosesAgainst(*trajectory, *frames, trajectory_path, ctx));
     }
     ctx.AddCounter("poses", static_cast<double>(trajectory->entries.size()));
-    RIR_RETURN_IF_ERROR(ctx.Emit("TRAJECTORY", std::move(trajectory).value()));
-    return ctx.Emit("CALIBRATED_RIG", std::move(rig).value());
+    RIR_RETURN_IF_ERROR(ctx.Emit(kTrajectory, std::move(trajectory).value()));
+    return ctx.Emit(kCalibratedRig, std::move(rig).value());
   }
 };
 

@@ -36,6 +36,7 @@
 #include <set>
 
 #include "engine/vision/io/labelme.h"
+#include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/frame_views.h"
 
@@ -73,45 +74,71 @@ std::string VaryName(const std::string& category, std::mt19937& rng) {
   return name;
 }
 
+// The node's params (the defaults are the fields' initial values).
+struct SimulatedAnnotatorOptions {
+  std::vector<double> ticks;
+  double simplify_px = 1.0;
+  double boundary_noise_px = 0.5;
+  int64_t min_area_px = 50;
+  bool name_variation = true;
+  std::vector<std::string> categories;
+  int64_t seed = 1;
+};
+
+const ParamBinding<SimulatedAnnotatorOptions>& SimulatedAnnotatorParams() {
+  static const ParamBinding<SimulatedAnnotatorOptions> b = [] {
+    using O = SimulatedAnnotatorOptions;
+    ParamBinding<O> p;
+    p.Bind("ticks", &O::ticks, "ticks to annotate without SELECTION");
+    p.Bind("simplify_px", &O::simplify_px, "polygon simplification tolerance")
+        .Range(0.0, 20.0)
+        .Units("px");
+    p.Bind("boundary_noise_px", &O::boundary_noise_px, "sd of vertex jitter")
+        .Range(0.0, 10.0)
+        .Units("px");
+    p.Bind("min_area_px", &O::min_area_px, "smaller regions are not drawn")
+        .Range(1, 1000000)
+        .Units("px");
+    p.Bind("name_variation", &O::name_variation,
+           "write category names loosely, as humans do");
+    p.Bind("categories", &O::categories,
+           "the place's category list; empty: TRUTH's");
+    p.Bind("seed", &O::seed, "random seed").Range(0, 1 << 30);
+    return p;
+  }();
+  return b;
+}
+
 class SimulatedAnnotator : public Node {
  public:
+  static constexpr SideIn<InstanceTable> kTruth{"TRUTH",
+                                                "ground-truth instance table"};
+  static constexpr SideIn<ImageSelection> kSelection{
+      "SELECTION", "images to annotate", kOptionalPort};
+  static constexpr SideOut<AnnotationSet> kAnnotations{"ANNOTATIONS",
+                                                       "LabelMe documents"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/SimulatedAnnotator",
                    "Draws LabelMe polygons from ground-truth masks like a "
                    "careful human.");
     AddViewPorts(c);
-    c.Input(SidePort<InstanceTable>("TRUTH", "ground-truth instance table"));
-    c.Input(
-        SidePort<ImageSelection>("SELECTION", "images to annotate").Optional());
-    c.Output(SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents"));
-    c.params.NumberList("ticks", {}, "ticks to annotate without SELECTION");
-    c.params.Double("simplify_px", 1.0, "polygon simplification tolerance")
-        .Range(0.0, 20.0)
-        .Units("px");
-    c.params.Double("boundary_noise_px", 0.5, "sd of vertex jitter")
-        .Range(0.0, 10.0)
-        .Units("px");
-    c.params.Int("min_area_px", 50, "smaller regions are not drawn")
-        .Range(1, 1000000)
-        .Units("px");
-    c.params.Bool("name_variation", true,
-                  "write category names loosely, as humans do");
-    c.params.StringList("categories", {},
-                        "the place's category list; empty: TRUTH's");
-    c.params.Int("seed", 1, "random seed").Range(0, 1 << 30);
+    c.Input(kTruth).Input(kSelection).Output(kAnnotations);
+    SimulatedAnnotatorParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
-    const Params& p = ctx.params();
+    const SimulatedAnnotatorOptions p =
+        SimulatedAnnotatorParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(const InstanceTable* truth,
-                         ctx.Input<InstanceTable>("TRUTH"));
+    RIR_ASSIGN_OR_RETURN(const InstanceTable* truth, ctx.Input(kTruth));
     std::vector<ImageKey> keys, skipped;  // skipped: of unplaced frames
-    if (ctx.IsConnected("SELECTION")) {
+    if (ctx.IsConnected(kSelection)) {
+      // Connected: a value is required (the typed Input would give nullptr).
       RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
-                           ctx.Input<ImageSelection>("SELECTION"));
+                           ctx.Input<ImageSelection>(kSelection.name()));
       for (const ImageKey& key : sel->images) {
         if (views.Find(key) == nullptr && views.IsUnplaced(key.tick)) {
           skipped.push_back(key);
@@ -121,7 +148,7 @@ class SimulatedAnnotator : public Node {
       }
     } else {
       std::set<int64_t> ticks;
-      for (double t : p.GetNumbers("ticks")) {
+      for (double t : p.ticks) {
         ticks.insert(static_cast<int64_t>(t));
       }
       for (int64_t t : ticks) {
@@ -140,7 +167,7 @@ class SimulatedAnnotator : public Node {
       }
     }
     ReportSkippedImages(ctx,
-                        ctx.IsConnected("SELECTION") ? "SELECTION" : "ticks",
+                        ctx.IsConnected(kSelection) ? kSelection.name() : "ticks",
                         skipped, views);
     if (keys.empty()) {
       return InvalidArgumentError(
@@ -151,7 +178,7 @@ class SimulatedAnnotator : public Node {
     }
     AnnotationSet set;
     set.camera_names = views.camera_names;
-    set.categories = p.GetStrings("categories");
+    set.categories = p.categories;
     if (set.categories.empty()) {
       std::set<std::string> names;
       for (const auto& [id, info] : truth->instances)
@@ -176,24 +203,25 @@ class SimulatedAnnotator : public Node {
       set.images[key] = std::move(doc);
     }
     ctx.AddCounter("images", static_cast<double>(set.images.size()));
-    return ctx.Emit("ANNOTATIONS", std::move(set));
+    return ctx.Emit(kAnnotations, std::move(set));
   }
 
  private:
   StatusOr<LabelMeDocument> Draw(const View& view, const LabelMap& labels,
                                  const InstanceTable& truth,
-                                 const std::string& name, const Params& p) {
+                                 const std::string& name,
+                                 const SimulatedAnnotatorOptions& p) {
     const cv::Mat& ids = labels.ids;
     LabelMeDocument doc;
     doc.image_path = name + ".png";
     doc.image_width = ids.cols;
     doc.image_height = ids.rows;
-    std::mt19937 rng(static_cast<uint32_t>(p.GetInt("seed")) * 7919u +
+    std::mt19937 rng(static_cast<uint32_t>(p.seed) * 7919u +
                      static_cast<uint32_t>(view.key.tick) * 31u +
                      static_cast<uint32_t>(view.key.camera));
     std::normal_distribution<double> noise(0.0,
-                                           p.GetDouble("boundary_noise_px"));
-    const double min_area = static_cast<double>(p.GetInt("min_area_px"));
+                                           p.boundary_noise_px);
+    const double min_area = static_cast<double>(p.min_area_px);
     // Instances by pixel count, largest first.
     std::map<int32_t, int> area;
     for (int r = 0; r < ids.rows; ++r) {
@@ -216,7 +244,7 @@ class SimulatedAnnotator : public Node {
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(ids == id, contours, cv::RETR_EXTERNAL,
                        cv::CHAIN_APPROX_NONE);
-      const std::string label = p.GetBool("name_variation")
+      const std::string label = p.name_variation
                                     ? VaryName(info->category, rng)
                                     : info->category;
       bool drawn = false;
@@ -225,7 +253,7 @@ class SimulatedAnnotator : public Node {
           continue;
         }
         std::vector<cv::Point> simple;
-        cv::approxPolyDP(contour, simple, p.GetDouble("simplify_px"), true);
+        cv::approxPolyDP(contour, simple, p.simplify_px, true);
         if (simple.size() < 3) continue;
         LabelMeShape shape;
         shape.label = label;

@@ -74,22 +74,29 @@ Status WriteSelection(const ImageSelection& sel,
 
 class WriteResults : public Node {
  public:
+  // Optional inputs: each connected one is written (its value required).
+  static constexpr SideIn<Rig> kRig{"RIG", "calibrated rig", kOptionalPort};
+  static constexpr SideIn<Trajectory> kTrajectory{
+      "TRAJECTORY", "world_from_base", kOptionalPort};
+  static constexpr SideIn<LabelMapSet> kLabels{"LABELS", "label maps",
+                                               kOptionalPort};
+  static constexpr SideIn<InstanceAssociation> kAssociation{
+      "ASSOCIATION", "local -> global", kOptionalPort};
+  static constexpr SideIn<AnnotationSet> kAnnotations{
+      "ANNOTATIONS", "LabelMe documents", kOptionalPort};
+  static constexpr SideIn<ImageSelection> kSelection{
+      "SELECTION", "selected images", kOptionalPort};
+  static constexpr SideOut<ArtifactList> kArtifacts{
+      "ARTIFACTS", "records of the files written"};
+
   static NodeContract Contract() {
     NodeContract c("annotation/WriteResults",
                    "Writes the place directory of the annotation stage.");
-    c.Input(SidePort<Rig>("RIG", "calibrated rig").Optional());
-    c.Input(SidePort<Trajectory>("TRAJECTORY", "world_from_base").Optional());
-    c.Input(SidePort<LabelMapSet>("LABELS", "label maps").Optional());
-    c.Input(SidePort<InstanceAssociation>("ASSOCIATION", "local -> global")
-                .Optional());
-    c.Input(
-        SidePort<AnnotationSet>("ANNOTATIONS", "LabelMe documents").Optional());
-    c.Input(
-        SidePort<ImageSelection>("SELECTION", "selected images").Optional());
-    c.Output(SidePort<ArtifactList>("ARTIFACTS", "records of the files written")
-                 .Artifacts({"rig", "trajectory", "selection", "annotations",
-                             "annotations_coco", "local_to_global", "labels",
-                             "instances"}));
+    c.Input(kRig).Input(kTrajectory).Input(kLabels).Input(kAssociation);
+    c.Input(kAnnotations).Input(kSelection);
+    c.Output(kArtifacts.Spec().Artifacts(
+        {"rig", "trajectory", "selection", "annotations", "annotations_coco",
+         "local_to_global", "labels", "instances"}));
     c.params.Path("path", "", "output folder").Required().OutputFolder();
     return c;
   }
@@ -103,8 +110,8 @@ class WriteResults : public Node {
     int64_t stale = 0;  // files of an earlier run removed
     std::vector<Artifact> entries;
     std::vector<std::string> cameras;
-    if (ctx.IsConnected("RIG")) {
-      RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>("RIG"));
+    if (ctx.IsConnected(kRig)) {
+      RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input<Rig>(kRig.name()));
       RIR_RETURN_IF_ERROR(WriteRigYaml(*rig, dir + "/calibrated_rig.yaml"));
       for (const Camera& cam : rig->cameras) cameras.push_back(cam.name);
       entries.push_back({"rig", dir + "/calibrated_rig.yaml", false,
@@ -112,9 +119,9 @@ class WriteResults : public Node {
                          "rig.yaml)",
                          "RIG input", static_cast<int64_t>(cameras.size())});
     }
-    if (ctx.IsConnected("TRAJECTORY")) {
+    if (ctx.IsConnected(kTrajectory)) {
       RIR_ASSIGN_OR_RETURN(const Trajectory* t,
-                           ctx.Input<Trajectory>("TRAJECTORY"));
+                           ctx.Input<Trajectory>(kTrajectory.name()));
       RIR_RETURN_IF_ERROR(
           WriteTumTrajectory(*t, dir + "/trajectory.txt",
                              "world_from_base of the training frames"));
@@ -124,9 +131,9 @@ class WriteResults : public Node {
                          "TRAJECTORY input",
                          static_cast<int64_t>(t->entries.size())});
     }
-    if (ctx.IsConnected("SELECTION")) {
+    if (ctx.IsConnected(kSelection)) {
       RIR_ASSIGN_OR_RETURN(const ImageSelection* sel,
-                           ctx.Input<ImageSelection>("SELECTION"));
+                           ctx.Input<ImageSelection>(kSelection.name()));
       RIR_RETURN_IF_ERROR(
           WriteSelection(*sel, cameras, dir + "/selection.yaml"));
       entries.push_back({"selection", dir + "/selection.yaml", false,
@@ -135,9 +142,9 @@ class WriteResults : public Node {
                          "annotation/SelectViews",
                          static_cast<int64_t>(sel->images.size())});
     }
-    if (ctx.IsConnected("ANNOTATIONS")) {
+    if (ctx.IsConnected(kAnnotations)) {
       RIR_ASSIGN_OR_RETURN(const AnnotationSet* set,
-                           ctx.Input<AnnotationSet>("ANNOTATIONS"));
+                           ctx.Input<AnnotationSet>(kAnnotations.name()));
       std::set<std::string> written;
       for (const auto& [key, doc] : set->images) {
         const std::string path = dir + "/annotations/" +
@@ -161,9 +168,9 @@ class WriteResults : public Node {
                          false, "the same annotations as one COCO JSON", "",
                          static_cast<int64_t>(set->images.size())});
     }
-    if (ctx.IsConnected("ASSOCIATION")) {
+    if (ctx.IsConnected(kAssociation)) {
       RIR_ASSIGN_OR_RETURN(const InstanceAssociation* a,
-                           ctx.Input<InstanceAssociation>("ASSOCIATION"));
+                           ctx.Input<InstanceAssociation>(kAssociation.name()));
       RIR_RETURN_IF_ERROR(
           WriteLocalToGlobal(*a, dir + "/local_to_global.yaml"));
       entries.push_back({"local_to_global", dir + "/local_to_global.yaml",
@@ -173,9 +180,9 @@ class WriteResults : public Node {
                          "annotation/AssociateInstances",
                          static_cast<int64_t>(a->local_to_global.size())});
     }
-    if (ctx.IsConnected("LABELS")) {
+    if (ctx.IsConnected(kLabels)) {
       RIR_ASSIGN_OR_RETURN(const LabelMapSet* set,
-                           ctx.Input<LabelMapSet>("LABELS"));
+                           ctx.Input<LabelMapSet>(kLabels.name()));
       RIR_RETURN_IF_ERROR(WriteLabelMapSet(*set, dir));
       std::set<std::string> written;
       for (const auto& [key, ids] : set->ids) {
@@ -204,7 +211,7 @@ class WriteResults : public Node {
     }
     ArtifactList files;
     files.items = std::move(entries);
-    return ctx.Emit("ARTIFACTS", std::move(files));
+    return ctx.Emit(kArtifacts, std::move(files));
   }
 };
 
