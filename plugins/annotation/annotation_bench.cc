@@ -118,16 +118,16 @@ BENCHMARK(BM_PropagateApcPerTarget)->Unit(benchmark::kMillisecond);
 
 void BM_Transfer(benchmark::State& state, const annotation::TransferPair* pair,
                  bool lookup) {
-  const annotation::LookupView from = pair->Source();
-  const annotation::LookupView to = pair->Target();
-  const annotation::LookupOptions options;
+  const LookupView from = pair->Source();
+  const LookupView to = pair->Target();
+  const LookupOptions options;
   WarpResult warped;
   cv::Mat out;
   int64_t labelled = 0;
   for (auto _ : state) {
     StatusOr<int64_t> n =
-        lookup ? annotation::LookUpLabels(from, to, options, &out)
-               : annotation::SplatLabels(from, to, options, &warped, &out);
+        lookup ? LookUpLabels(from, to, options, &out)
+               : SplatLabels(from, to, options, &warped, &out);
     if (!n.ok()) return state.SkipWithError(n.status().ToString().c_str());
     labelled = *n;
     benchmark::DoNotOptimize(out.data);

@@ -63,14 +63,14 @@ int main(int argc, char** argv) {
   // keeps after a free, so it must match the real run).
   rir::KeepImageBuffersInHeap();
   const char* tmp = std::getenv("TMPDIR");
-  auto created = rir::sfm::FeatureStore::Create(
+  auto created = rir::FeatureStore::Create(
       tmp != nullptr && *tmp != '\0' ? tmp : "/tmp",
       static_cast<size_t>(cache_mb) << 20);
   if (!created.ok()) {
     std::cerr << "rir_sfm_memory: " << created.status() << "\n";
     return 1;
   }
-  std::shared_ptr<rir::sfm::FeatureStore> store = std::move(*created);
+  std::shared_ptr<rir::FeatureStore> store = std::move(*created);
   const rir::Rig rig = (*reader)->rig();
   int64_t n_frames = (*reader)->num_frames();
   if (max_frames > 0 && max_frames < n_frames) n_frames = max_frames;

@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <cstring>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 constexpr uint32_t kMagic = 0x46524952;  // "RIRF"
@@ -328,4 +328,4 @@ int64_t FeatureStore::reads_from_file() const {
   return reads_from_file_;
 }
 
-}  // namespace rir::sfm
+}  // namespace rir

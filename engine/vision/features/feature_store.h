@@ -37,7 +37,7 @@
 #include "engine/vision/features/sift.h"
 #include "engine/vision/geometry/depth_check.h"
 
-namespace rir::sfm {
+namespace rir {
 
 class FeatureStore {
  public:
@@ -110,4 +110,4 @@ class FeatureStore {
   int64_t reads_from_file_ = 0;
 };
 
-}  // namespace rir::sfm
+}  // namespace rir

@@ -7,7 +7,7 @@
 #include <random>
 #include <thread>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 // Random features of n keypoints with the given descriptor type.
@@ -238,4 +238,4 @@ TEST(FeatureStoreTest, BadCoarseDepthIsReportedAndNothingIsWritten) {
 }
 
 }  // namespace
-}  // namespace rir::sfm
+}  // namespace rir

@@ -7,7 +7,7 @@
 #include <queue>
 #include <string>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 using RowMatrix =
@@ -124,4 +124,4 @@ std::vector<LoopCandidate> FindLoopCandidatesExhaustive(
   return out;
 }
 
-}  // namespace rir::sfm
+}  // namespace rir

@@ -14,7 +14,7 @@
 #include "engine/runtime/status.h"
 #include "engine/vision/features/vocabulary.h"
 
-namespace rir::sfm {
+namespace rir {
 
 struct LoopSearchOptions {
   int num_cameras = 1;  // image i is frame i / num_cameras, camera i % ...
@@ -45,4 +45,4 @@ StatusOr<std::vector<LoopCandidate>> FindLoopCandidates(
 std::vector<LoopCandidate> FindLoopCandidatesExhaustive(
     const BowMatrix& bow, const LoopSearchOptions& options);
 
-}  // namespace rir::sfm
+}  // namespace rir

@@ -16,7 +16,7 @@
 
 #include "engine/vision/features/loop_search.h"
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 BowMatrix SyntheticVectors(int images) {
@@ -105,6 +105,6 @@ BENCHMARK(BM_LoopSearchSparseMaps)
     ->Iterations(1);
 
 }  // namespace
-}  // namespace rir::sfm
+}  // namespace rir
 
 BENCHMARK_MAIN();

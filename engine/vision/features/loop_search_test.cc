@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 // Images of a few "places": each a sparse non-negative unit vector near its
@@ -101,4 +101,4 @@ TEST(LoopSearchTest, BadInputIsReported) {
 }
 
 }  // namespace
-}  // namespace rir::sfm
+}  // namespace rir

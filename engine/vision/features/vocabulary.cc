@@ -7,7 +7,7 @@
 #include <opencv2/features2d.hpp>
 #include <set>
 
-namespace rir::sfm {
+namespace rir {
 
 double BowScore(const BowVector& a, const BowVector& b) {
   double s = 0;
@@ -234,4 +234,4 @@ void Vocabulary::FromWordsDense(const std::vector<int>& words,
   }
 }
 
-}  // namespace rir::sfm
+}  // namespace rir

@@ -11,7 +11,7 @@
 
 #include "engine/runtime/status.h"
 
-namespace rir::sfm {
+namespace rir {
 
 // A sparse, L2-normalised tf-idf vector: word -> weight.
 using BowVector = std::map<int, float>;
@@ -78,4 +78,4 @@ class Vocabulary {
   std::vector<float> idf_;  // per word
 };
 
-}  // namespace rir::sfm
+}  // namespace rir

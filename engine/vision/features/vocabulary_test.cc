@@ -6,7 +6,7 @@
 #include <mutex>
 #include <random>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 // Images whose descriptors are noisy copies of a few "places" (each place
@@ -134,4 +134,4 @@ TEST(VocabularyTest, BadInputIsReported) {
 }
 
 }  // namespace
-}  // namespace rir::sfm
+}  // namespace rir

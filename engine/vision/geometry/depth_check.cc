@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 // Cells of `from` (camera `cam_from`) warped into `to` with to_from_from.
@@ -224,4 +224,4 @@ RigCheckResult CheckRigConsistency(const Rig& rig,
   return result;
 }
 
-}  // namespace rir::sfm
+}  // namespace rir

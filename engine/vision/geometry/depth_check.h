@@ -18,7 +18,7 @@
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"
 
-namespace rir::sfm {
+namespace rir {
 
 // Per cell of `cell_px` x `cell_px` pixels: (min, median, max) of the valid
 // depths in metres, all 0 when fewer than half the cell's pixels are valid.
@@ -134,4 +134,4 @@ RigCheckResult CheckRigConsistency(const Rig& rig,
                                    const Rigid3d& a_from_b,
                                    const RigCheckOptions& options);
 
-}  // namespace rir::sfm
+}  // namespace rir

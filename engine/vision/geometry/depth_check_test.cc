@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-namespace rir::sfm {
+namespace rir {
 namespace {
 
 // A room: floor z = 0, walls x = +-2, y = +-2, ceiling z = 2.5, and a box
@@ -155,4 +155,4 @@ TEST(DepthCheckOptionsTest, BadOptionsAreNamed) {
 }
 
 }  // namespace
-}  // namespace rir::sfm
+}  // namespace rir

@@ -8,7 +8,7 @@
 
 #include "engine/vision/camera_model.h"
 
-namespace rir::annotation {
+namespace rir {
 namespace {
 
 Status CheckView(const LookupView& view, const char* role, bool labels) {
@@ -199,4 +199,4 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
   return labelled;
 }
 
-}  // namespace rir::annotation
+}  // namespace rir

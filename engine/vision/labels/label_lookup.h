@@ -45,7 +45,7 @@
 #include "engine/vision/types.h"
 #include "engine/vision/geometry/warp.h"
 
-namespace rir::annotation {
+namespace rir {
 
 struct LookupOptions {
   double max_relative_depth_diff = 0.03;  // |ds - z| / z, > 0
@@ -82,4 +82,4 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
                               const LookupOptions& options, WarpResult* warped,
                               cv::Mat* out);
 
-}  // namespace rir::annotation
+}  // namespace rir

@@ -6,7 +6,7 @@
 
 #include "engine/vision/camera_model.h"
 
-namespace rir::annotation {
+namespace rir {
 namespace {
 
 constexpr int kBrickBits = 4;  // 16 voxels a side
@@ -241,4 +241,4 @@ void SurfaceGrid::ForEachSurfaceVoxel(
   }
 }
 
-}  // namespace rir::annotation
+}  // namespace rir

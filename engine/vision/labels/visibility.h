@@ -42,7 +42,7 @@
 #include "engine/vision/types.h"
 #include "engine/vision/geometry/voxel_grid.h"
 
-namespace rir::annotation {
+namespace rir {
 
 struct VisibilityOptions {
   double max_depth_diff_m = 0.03;         // tolerance floor
@@ -123,4 +123,4 @@ class SurfaceGrid {
   std::vector<size_t> word_begin_;  // per brick, plus the end
 };
 
-}  // namespace rir::annotation
+}  // namespace rir

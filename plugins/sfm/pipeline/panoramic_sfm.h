@@ -44,9 +44,11 @@
 #include "engine/vision/geometry/depth_check.h"
 #include "plugins/sfm/pose_graph/pose_graph.h"
 
-namespace rir::sfm {
+namespace rir {
+class FeatureStore;  // engine/vision/features/feature_store.h
+}  // namespace rir
 
-class FeatureStore;
+namespace rir::sfm {
 
 // The keypoints of one rig frame (the payload of sfm/Keypoints).
 struct FrameKeypoints {
