@@ -51,6 +51,7 @@ void PrintText(const NodeTypeEntry& entry, std::ostream& out) {
   const NodeContract& c = entry.contract;
   out << c.type << "  [" << NodeRoleName(c.Role()) << ", "
       << (c.concurrency == Concurrency::kParallel ? "parallel" : "serial")
+      << ", version " << c.version << (c.cacheable ? ", cacheable" : "")
       << "]\n  " << c.doc << "\n";
   if (!entry.library.empty()) out << "  library: " << entry.library << "\n";
   auto ports = [&out](const char* title, const std::vector<PortSpec>& list) {
@@ -89,6 +90,8 @@ void PrintMarkdownTables(const NodeTypeEntry& entry, std::ostream& out) {
   const NodeContract& c = entry.contract;
   out << c.doc << " Role: " << NodeRoleName(c.Role()) << ", "
       << (c.concurrency == Concurrency::kParallel ? "parallel" : "serial")
+      << (c.cacheable ? "; its side outputs are cached (`rir run --resume`)"
+                      : "")
       << ".\n\n| port | direction | kind | type | doc "
          "|\n|---|---|---|---|---|\n";
   for (const PortSpec& p : c.inputs) {

@@ -226,6 +226,12 @@ TEST_F(CliTest, DescribeAndPlugins) {
         "count: int = 10", ">= 0", "[ticks]", "rate_hz: double"}) {
     EXPECT_TRUE(Contains(d.out, what)) << what << " in\n" << d.out;
   }
+  EXPECT_FALSE(Contains(d.out, "cacheable")) << d.out;
+  // A cacheable node says so, with the version its cache keys carry.
+  RunResult sfm = RunRir({"describe", "sfm/PanoramicSfm"});
+  ASSERT_EQ(sfm.exit_code, 0) << sfm.err;
+  EXPECT_TRUE(Contains(sfm.out, "[collector, serial, version 1, cacheable]"))
+      << sfm.out;
   RunResult md = RunRir({"describe", "core/Stride", "--markdown"});
   ASSERT_EQ(md.exit_code, 0) << md.err;
   EXPECT_TRUE(Contains(md.out, "| `every` | int | `1` | value >= 1 | ticks |"))
