@@ -1,7 +1,6 @@
 # librir_annotation.so: the collective annotation stage of the paper (§4.4).
 rir_plugin(annotation SOURCES
   plugin.cc
-  frame_views.cc
   select_views.cc
   top_view.cc
   simulated_annotator.cc

@@ -60,7 +60,7 @@
 #include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/association_truth.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/label_lookup.h"
 
 namespace rir::annotation {

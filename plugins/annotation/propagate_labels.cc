@@ -67,7 +67,7 @@
 #include "engine/vision/io/instance_io.h"
 #include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/label_lookup.h"
 #include "plugins/annotation/place_manifest.h"
 

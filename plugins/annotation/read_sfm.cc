@@ -41,7 +41,7 @@
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 
 namespace rir::annotation {
 namespace {

@@ -59,7 +59,7 @@
 #include "engine/vision/io/artifacts.h"
 #include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 #include "plugins/annotation/top_view.h"
 #include "engine/vision/labels/visibility.h"
 

@@ -38,7 +38,7 @@
 #include "engine/vision/io/labelme.h"
 #include "engine/runtime/param_binding.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 
 namespace rir::annotation {
 namespace {

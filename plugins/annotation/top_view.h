@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "engine/runtime/status.h"
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 
 namespace rir::annotation {
 

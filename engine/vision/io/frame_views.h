@@ -1,6 +1,6 @@
 #pragma once
 // The images of a rig-frame sequence with their camera poses, as the
-// annotation nodes see them. The frames come from the SEQUENCE side input
+// nodes of the second pass (annotation, place model) see them. The frames come from the SEQUENCE side input
 // (rir.FrameSequence, engine/vision/io/frame_sequence.h: a source's
 // re-readable handle, one frame read at a time when a node needs its
 // images); only the poses of all images are kept, so memory does not grow
@@ -23,7 +23,7 @@
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/types.h"
 
-namespace rir::annotation {
+namespace rir {
 
 // A frame with a trajectory connected takes the trajectory's pose
 // interpolated at its timestamp under the rule of kMaxTrajectoryGapS
@@ -113,4 +113,4 @@ struct ViewPorts {
 // from the source of SEQUENCE (`rir validate` checks the lineage).
 void AddViewPorts(NodeContract& c);
 
-}  // namespace rir::annotation
+}  // namespace rir

@@ -1,10 +1,10 @@
-#include "plugins/annotation/frame_views.h"
+#include "engine/vision/io/frame_views.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
 
-namespace rir::annotation {
+namespace rir {
 namespace {
 
 Status CheckFrame(const RigFrame& frame, const Rig& rig) {
@@ -192,4 +192,4 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   return out;
 }
 
-}  // namespace rir::annotation
+}  // namespace rir
