@@ -1,0 +1,65 @@
+#include "engine/vision/place/place_labels.h"
+
+#include <filesystem>
+
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
+
+namespace rir {
+
+StatusOr<PlaceLabels> PlaceLabels::Open(
+    const std::string& labels_dir, const std::string& instances_path,
+    const std::vector<std::string>& camera_names) {
+  PlaceLabels out;
+  out.labels_dir_ = labels_dir;
+  RIR_ASSIGN_OR_RETURN(out.instances_, ReadInstanceTable(instances_path));
+  for (size_t c = 0; c < camera_names.size(); ++c) {
+    for (const NumberedFile& f : ListNumberedFiles(
+             labels_dir + "/" + camera_names[c], "", ".png")) {
+      // Only the layout's NNNNNN.png: another numbered file ("12.png") is
+      // not a map of this place.
+      if (std::filesystem::path(f.path).filename().string().size() != 10) {
+        continue;
+      }
+      out.files_[ImageKey{f.number, static_cast<int>(c)}] = f.path;
+    }
+  }
+  if (out.files_.empty()) {
+    return NotFoundError("no label maps <camera>/NNNNNN.png in " +
+                         labels_dir);
+  }
+  return out;
+}
+
+StatusOr<PlaceLabels> PlaceLabels::FromArtifacts(
+    const ArtifactList& files, const std::vector<std::string>& camera_names,
+    const std::string& port) {
+  RIR_ASSIGN_OR_RETURN(const Artifact* labels,
+                       RequireArtifact(files, "labels", port));
+  RIR_ASSIGN_OR_RETURN(const Artifact* instances,
+                       RequireArtifact(files, "instances", port));
+  StatusOr<PlaceLabels> out =
+      Open(labels->path, instances->path, camera_names);
+  if (!out.ok()) return out.status().WithContext(port);
+  return out;
+}
+
+std::vector<ImageKey> PlaceLabels::keys() const {
+  std::vector<ImageKey> keys;
+  keys.reserve(files_.size());
+  for (const auto& [key, path] : files_) keys.push_back(key);
+  return keys;
+}
+
+StatusOr<cv::Mat> PlaceLabels::Read(const ImageKey& key) const {
+  auto it = files_.find(key);
+  if (it == files_.end()) {
+    return NotFoundError("no label map for tick " + std::to_string(key.tick) +
+                         " camera " + std::to_string(key.camera) + " in " +
+                         labels_dir_);
+  }
+  return ReadLabelImage(it->second);
+}
+
+}  // namespace rir

@@ -1,0 +1,56 @@
+#pragma once
+// PlaceLabels: the propagated label maps of a place's training images
+// (labels/<camera>/NNNNNN.png, NNNNNN = tick, 16-bit global ids, and the
+// instance table instances.yaml; docs/architecture.md "The place
+// directory"), looked up per image. The place-model builders (keyframes,
+// background, object library, dense cloud) read them one image at a time
+// beside the frames of the training sequence; only the file list is held.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/runtime/status.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/types.h"
+
+namespace rir {
+
+class PlaceLabels {
+ public:
+  // Lists `labels_dir`/<camera>/NNNNNN.png for the cameras of `camera_names`
+  // (rig order; a camera without a folder has no maps) and reads the
+  // instance table at `instances_path`. Files of other names are ignored.
+  // Fails naming the file when the table cannot be read, and when no map
+  // exists at all.
+  static StatusOr<PlaceLabels> Open(
+      const std::string& labels_dir, const std::string& instances_path,
+      const std::vector<std::string>& camera_names);
+
+  // The same from artifact records of kinds "labels" and "instances"
+  // (annotation/PropagateLabels' ARTIFACTS); errors name `port`.
+  static StatusOr<PlaceLabels> FromArtifacts(
+      const ArtifactList& files, const std::vector<std::string>& camera_names,
+      const std::string& port);
+
+  const InstanceTable& instances() const { return instances_; }
+  const std::string& labels_dir() const { return labels_dir_; }
+  // Images with a label map, ascending.
+  std::vector<ImageKey> keys() const;
+  bool Has(const ImageKey& key) const { return files_.count(key) > 0; }
+  // The map of `key` as CV_32SC1 ids (0 = no label). NotFound when the
+  // place has no map for the image; other failures name the file.
+  StatusOr<cv::Mat> Read(const ImageKey& key) const;
+  // The instance of `id`, or nullptr (0 and ids missing from the table).
+  const InstanceInfo* Find(int32_t id) const { return instances_.Find(id); }
+
+ private:
+  std::string labels_dir_;
+  InstanceTable instances_;
+  std::map<ImageKey, std::string> files_;
+};
+
+}  // namespace rir
