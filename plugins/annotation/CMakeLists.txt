@@ -8,7 +8,6 @@ rir_plugin(annotation SOURCES
   association_truth.cc
   propagate_labels.cc
   write_results.cc
-  place_manifest.cc
   place_manifest_node.cc
   read_sfm.cc
   DEPS rir_vision)

@@ -35,7 +35,7 @@
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_sequence.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/place_manifest.h"
+#include "engine/vision/place/place_manifest.h"
 
 namespace rir::annotation {
 namespace {

@@ -69,7 +69,7 @@
 #include "plugins/annotation/annotation_nodes.h"
 #include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/label_lookup.h"
-#include "plugins/annotation/place_manifest.h"
+#include "engine/vision/place/place_manifest.h"
 
 namespace rir::annotation {
 namespace {

@@ -49,7 +49,7 @@
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "plugins/annotation/place_manifest.h"
+#include "engine/vision/place/place_manifest.h"
 
 namespace rir::annotation {
 namespace {

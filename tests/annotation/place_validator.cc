@@ -36,8 +36,8 @@ class Checker {
     if (manifest["format"].as<std::string>("") != "rir.place") {
       Problem("place.yaml", "format is not 'rir.place'");
     }
-    if (manifest["format_version"].as<int>(0) != 1) {
-      Problem("place.yaml", "format_version is not 1");
+    if (manifest["format_version"].as<int>(0) != 2) {
+      Problem("place.yaml", "format_version is not 2");
     }
     if (manifest["sequence"] &&
         !fs::is_directory(manifest["sequence"].as<std::string>(""))) {

@@ -7,7 +7,7 @@
 //   // empty: the place is complete and consistent
 //
 // What it checks:
-//  - place.yaml: format rir.place, format_version 1, entries with name,
+//  - place.yaml: format rir.place, format_version 2, entries with name,
 //    path (relative, inside the place), kind file|dir matching the disk,
 //    what; every entry named in `required` present; `sequence`, when
 //    given, an existing folder;

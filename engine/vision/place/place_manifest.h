@@ -3,7 +3,7 @@
 // what each file is, how it was made. Testing reads a place through it.
 //
 //   format: rir.place
-//   format_version: 1
+//   format_version: 2                # 1: a place without the §5 model
 //   made_by: "graphs/train.yaml: SfM poses, simulated annotator"
 //   sequence: /data/kitchen/train    # the training frames (optional); what
 //                                    # `rir annotate export PLACE` reads
@@ -36,7 +36,7 @@
 
 #include "engine/runtime/status.h"
 
-namespace rir::annotation {
+namespace rir {
 
 struct PlaceEntry {
   std::string name;     // "rig", "trajectory", "annotations", ...
@@ -58,6 +58,34 @@ extern const char* const kInstancesWhat;
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
                           const std::string& sequence,
                           const std::vector<PlaceEntry>& entries);
+
+// The format version WritePlaceManifest writes. Version 1 places (the
+// training outputs without keyframes, background and object library) are
+// read too: graphs/build_place_model.yaml completes them.
+inline constexpr int kPlaceFormatVersion = 2;
+
+// place.yaml as read back.
+struct PlaceManifestFile {
+  std::string dir;       // the place directory as given
+  int format_version = 0;
+  std::string made_by;
+  std::string sequence;  // "" when not recorded
+  std::vector<PlaceEntry> entries;
+
+  // The entry called `name`, or nullptr.
+  const PlaceEntry* Find(const std::string& name) const;
+  // DIR/<path of entry `name`>, or an error naming place.yaml and the
+  // missing entry (`hint` says which graph makes it), or the listed path
+  // when it does not exist (file or folder as the entry's kind says).
+  StatusOr<std::string> Require(const std::string& name,
+                                const std::string& hint = "") const;
+};
+
+// Reads DIR/place.yaml. Fails naming the file (and line) when it is
+// missing, not YAML, not `format: rir.place`, of a format version other than
+// 1..kPlaceFormatVersion, or an entry lacks name/path/kind, repeats a name,
+// or has a path outside DIR.
+StatusOr<PlaceManifestFile> ReadPlaceManifest(const std::string& dir);
 
 // Removes DIR/place.yaml if there is one: the caller is about to change
 // files it lists. Fails naming the file when it cannot be removed.
@@ -83,4 +111,4 @@ std::string NormalPath(const std::string& path);
 // destroy it. Fails naming `param` and the file that marks it.
 Status RefuseRigSequence(const std::string& dir, const std::string& param);
 
-}  // namespace rir::annotation
+}  // namespace rir

@@ -1,4 +1,4 @@
-#include "plugins/annotation/place_manifest.h"
+#include "engine/vision/place/place_manifest.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,7 +7,7 @@
 
 #include "engine/runtime/report.h"
 
-namespace rir::annotation {
+namespace rir {
 
 const char* const kLabelsWhat =
     "propagated label maps: labels/<camera>/NNNNNN.png, 16-bit global "
@@ -21,7 +21,7 @@ Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "rir.place";
-  out << YAML::Key << "format_version" << YAML::Value << 1;
+  out << YAML::Key << "format_version" << YAML::Value << kPlaceFormatVersion;
   out << YAML::Key << "made_by" << YAML::Value << made_by;
   if (!sequence.empty()) {
     std::error_code ec;
@@ -113,4 +113,4 @@ Status RefuseRigSequence(const std::string& dir, const std::string& param) {
   return Status::Ok();
 }
 
-}  // namespace rir::annotation
+}  // namespace rir
