@@ -17,5 +17,6 @@ int CmdInfo(int argc, char** argv);      // rir_info.cc (vision layer)
 int CmdConvert(int argc, char** argv);   // rir_convert.cc (vision layer)
 int CmdSim(int argc, char** argv);       // rir_sim.cc (simulator)
 int CmdAnnotate(int argc, char** argv);  // rir_annotate.cc (annotator)
+int CmdPlace(int argc, char** argv);     // rir_place.cc (place model)
 
 }  // namespace rir::cli

@@ -23,6 +23,7 @@ int CmdInfo(int argc, char** argv) __attribute__((weak));
 int CmdConvert(int argc, char** argv) __attribute__((weak));
 int CmdSim(int argc, char** argv) __attribute__((weak));
 int CmdAnnotate(int argc, char** argv) __attribute__((weak));
+int CmdPlace(int argc, char** argv) __attribute__((weak));
 }  // namespace rir::cli
 
 namespace {
@@ -49,6 +50,7 @@ const Command* Commands(size_t* count) {
       {"convert", CmdConvert, "convert a dataset to a rig sequence"},
       {"sim", CmdSim, "simulate a place and render rig sequences"},
       {"annotate", CmdAnnotate, "export annotation tasks, serve the annotator"},
+      {"place", CmdPlace, "what a place directory holds; export its objects"},
   };
   *count = sizeof(kCommands) / sizeof(kCommands[0]);
   return kCommands;

@@ -10,6 +10,7 @@ rir_plugin(annotation SOURCES
   write_results.cc
   place_manifest_node.cc
   read_sfm.cc
+  read_place.cc
   DEPS rir_vision)
 
 # Tests: the node tests load librir_annotation.so through NodeRunner;

@@ -15,6 +15,7 @@ Status RegisterAssociateInstances(
 Status RegisterPropagateLabels(NodeRegistry& registry);  // PropagateLabels
 Status RegisterWriteResults(NodeRegistry& registry);     // WriteResults
 Status RegisterReadSfm(NodeRegistry& registry);          // ReadSfm
+Status RegisterReadPlace(NodeRegistry& registry);        // ReadPlace
 Status RegisterPlaceManifest(NodeRegistry& registry);    // PlaceManifest
 
 }  // namespace rir::annotation

@@ -12,12 +12,20 @@
 //                 sfm/WriteSfm's ARTIFACTS)
 //          TOP_VIEW (side, rir.Artifacts, optional) the top view (kind
 //                 top_view, annotation/SelectViews' ARTIFACTS)
+//          KEYFRAMES, BACKGROUND, OBJECTS, CLOUD (side, rir.Artifacts,
+//                 optional) the place model (paper §5): the keyframe set
+//                 (kind keyframes, place/SelectKeyframes), the background
+//                 OctoMap and its labels (background, background_labels;
+//                 background/BuildBackground), the object library (objects,
+//                 objects/BuildLibrary) and the dense cloud (cloud,
+//                 place/DenseCloud)
 //          SEQUENCE (side, rir.FrameSequence, optional) the training
 //                 frames: place.yaml `sequence:` is their folder, what
 //                 `rir annotate export PLACE` makes tasks from
 // Params:  path (path, required) the place directory
 //          made_by (default "") how the place was made, for place.yaml
-// Entries are listed in input order (FILES, LABELS, SFM, TOP_VIEW), each
+// Entries are listed in input order (FILES, LABELS, SFM, TOP_VIEW,
+// KEYFRAMES, BACKGROUND, OBJECTS, CLOUD), each
 // input's records in the order their writer emitted them, with paths
 // relative to DIR. Fails (writing nothing) when a record lies outside DIR
 // or two records share a kind.
@@ -69,6 +77,14 @@ class PlaceManifest : public Node {
       "SFM", "record of the SfM folder", kOptionalPort};
   static constexpr SideIn<ArtifactList> kTopView{
       "TOP_VIEW", "record of the top view", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kKeyframes{
+      "KEYFRAMES", "record of the keyframe set", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kBackground{
+      "BACKGROUND", "records of the background model", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kObjects{
+      "OBJECTS", "record of the object library", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kCloud{
+      "CLOUD", "record of the dense labelled cloud", kOptionalPort};
   static constexpr SideIn<FrameSequence> kSequence{
       "SEQUENCE", "the training frames, for place.yaml", kOptionalPort};
 
@@ -79,6 +95,10 @@ class PlaceManifest : public Node {
     c.Input(kLabels.Spec().Artifacts({"labels", "instances"}));
     c.Input(kSfm.Spec().Artifacts({"sfm"}));
     c.Input(kTopView.Spec().Artifacts({"top_view"}));
+    c.Input(kKeyframes.Spec().Artifacts({"keyframes"}));
+    c.Input(kBackground.Spec().Artifacts({"background", "background_labels"}));
+    c.Input(kObjects.Spec().Artifacts({"objects"}));
+    c.Input(kCloud.Spec().Artifacts({"cloud"}));
     c.Input(kSequence);
     c.params.Path("path", "", "the place directory").Required().OutputFolder();
     c.params.String("made_by", "", "how the place was made, for place.yaml");
@@ -92,7 +112,8 @@ class PlaceManifest : public Node {
     std::map<std::string, std::string> seen;  // kind -> input port
     // The records, in this order in place.yaml.
     for (const SideIn<ArtifactList>* record_port :
-         {&kFiles, &kLabels, &kSfm, &kTopView}) {
+         {&kFiles, &kLabels, &kSfm, &kTopView, &kKeyframes, &kBackground,
+          &kObjects, &kCloud}) {
       const char* port = record_port->name();
       if (!ctx.IsConnected(*record_port)) continue;
       RIR_ASSIGN_OR_RETURN(const ArtifactList* list,

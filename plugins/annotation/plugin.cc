@@ -17,6 +17,7 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterPropagateLabels(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterWriteResults(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterReadSfm(registry));
+  RIR_RETURN_IF_ERROR(rir::annotation::RegisterReadPlace(registry));
   RIR_RETURN_IF_ERROR(rir::annotation::RegisterPlaceManifest(registry));
   return rir::Status::Ok();
 }

@@ -42,13 +42,14 @@
 #include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "engine/vision/io/frame_views.h"
+#include "plugins/annotation/read_checks.h"
 
 namespace rir::annotation {
-namespace {
-
 // A trajectory written by WriteTumTrajectory keeps 6 decimals of the
 // frames' timestamps: "the same timestamp" within 10 µs (a frame is 33 ms).
+namespace {
 constexpr double kSameStampS = 1e-5;
+}  // namespace
 
 Status CheckRigAgainst(const Rig& rig, const Rig& sequence_rig,
                        const std::string& rig_path,
@@ -125,6 +126,8 @@ Status CheckPosesAgainst(const Trajectory& trajectory,
   }
   return Status::Ok();
 }
+
+namespace {
 
 class ReadSfm : public Node {
  public:
