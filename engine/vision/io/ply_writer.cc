@@ -1,9 +1,11 @@
 #include "engine/vision/io/ply_writer.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "engine/runtime/report.h"
+#include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
 
 namespace rir {
@@ -105,6 +107,135 @@ Status AppendRgbdToCloud(const Camera& camera, const Rigid3d& world_from_camera,
     }
   }
   return Status::Ok();
+}
+
+}  // namespace rir
+
+namespace rir {
+namespace {
+
+constexpr char kLabelledComment[] = "comment rir labelled_cloud 1";
+constexpr size_t kLabelledRecord = 21;  // 3 float, 3 uchar, int, ushort
+constexpr char kLabelledProperties[] =
+    "property float x\nproperty float y\nproperty float z\n"
+    "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+    "property int instance\nproperty ushort category\n";
+
+}  // namespace
+
+Status WriteLabelledPly(const std::string& path, const LabelledCloud& cloud) {
+  const size_t n = cloud.points.size();
+  if (cloud.colors_bgr.size() != n || cloud.instances.size() != n ||
+      cloud.categories.size() != n) {
+    return InvalidArgumentError(path + ": " + std::to_string(n) +
+                                " points but colours, instances or "
+                                "categories of another count");
+  }
+  std::string out = "ply\nformat binary_little_endian 1.0\n";
+  out += std::string(kLabelledComment) + "\n";
+  for (size_t i = 0; i < cloud.category_names.size(); ++i) {
+    const std::string& name = cloud.category_names[i];
+    if (name.find_first_of("\r\n") != std::string::npos) {
+      return InvalidArgumentError(path + ": category name '" + name +
+                                  "' spans lines");
+    }
+    out += "comment category " + std::to_string(i + 1) + " " + name + "\n";
+  }
+  out += "element vertex " + std::to_string(n) + "\n" + kLabelledProperties +
+         "end_header\n";
+  const size_t header = out.size();
+  out.resize(header + n * kLabelledRecord);
+  char* p = out.data() + header;
+  for (size_t i = 0; i < n; ++i) {  // x86/ARM little-endian hosts only
+    std::memcpy(p, cloud.points[i].data(), 12);
+    p[12] = static_cast<char>(cloud.colors_bgr[i][2]);
+    p[13] = static_cast<char>(cloud.colors_bgr[i][1]);
+    p[14] = static_cast<char>(cloud.colors_bgr[i][0]);
+    std::memcpy(p + 15, &cloud.instances[i], 4);
+    std::memcpy(p + 19, &cloud.categories[i], 2);
+    p += kLabelledRecord;
+  }
+  return WriteFileAtomically(path, out);
+}
+
+StatusOr<LabelledCloud> ReadLabelledPly(const std::string& path) {
+  RIR_ASSIGN_OR_RETURN(std::string bytes, ReadImageBytes(path));
+  const size_t end = bytes.find("end_header\n");
+  if (bytes.compare(0, 4, "ply\n") != 0 || end == std::string::npos) {
+    return InvalidArgumentError(path + ": not a PLY file (no 'ply' / "
+                                "'end_header')");
+  }
+  const std::string head = bytes.substr(0, end);
+  if (head.find("format binary_little_endian 1.0\n") == std::string::npos) {
+    return InvalidArgumentError(path + ": not binary little-endian PLY");
+  }
+  if (head.find(std::string(kLabelledComment) + "\n") == std::string::npos) {
+    return InvalidArgumentError(path + ": not a rir labelled cloud version 1 "
+                                "(no '" + kLabelledComment + "')");
+  }
+  if (head.find(kLabelledProperties) == std::string::npos) {
+    return InvalidArgumentError(path + ": vertex properties are not "
+                                "x y z red green blue instance category");
+  }
+  LabelledCloud cloud;
+  size_t n = 0;
+  bool have_count = false;
+  size_t pos = 0;
+  while (pos < head.size()) {
+    size_t eol = head.find('\n', pos);
+    if (eol == std::string::npos) eol = head.size();
+    const std::string line = head.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (line.rfind("element vertex ", 0) == 0) {
+      char* stop = nullptr;
+      const unsigned long long v = std::strtoull(line.c_str() + 15, &stop, 10);
+      if (stop == line.c_str() + 15 || *stop != '\0') {
+        return InvalidArgumentError(path + ": bad line '" + line + "'");
+      }
+      n = static_cast<size_t>(v);
+      have_count = true;
+    } else if (line.rfind("element ", 0) == 0) {
+      return InvalidArgumentError(path + ": unexpected '" + line + "'");
+    } else if (line.rfind("comment category ", 0) == 0) {
+      const size_t space = line.find(' ', 17);
+      const long id = std::strtol(line.c_str() + 17, nullptr, 10);
+      if (space == std::string::npos ||
+          id != static_cast<long>(cloud.category_names.size()) + 1) {
+        return InvalidArgumentError(path + ": bad line '" + line + "'");
+      }
+      cloud.category_names.push_back(line.substr(space + 1));
+    }
+  }
+  if (!have_count) {
+    return InvalidArgumentError(path + ": no 'element vertex N' line");
+  }
+  const size_t body = bytes.size() - (end + 11);
+  if (n > body / kLabelledRecord || body != n * kLabelledRecord) {
+    return DataLossError(path + ": header says " + std::to_string(n) +
+                         " points (" + std::to_string(n * kLabelledRecord) +
+                         " bytes), the file holds " + std::to_string(body) +
+                         " bytes of them");
+  }
+  cloud.points.resize(n);
+  cloud.colors_bgr.resize(n);
+  cloud.instances.resize(n);
+  cloud.categories.resize(n);
+  const char* p = bytes.data() + end + 11;
+  for (size_t i = 0; i < n; ++i, p += kLabelledRecord) {
+    std::memcpy(cloud.points[i].data(), p, 12);
+    cloud.colors_bgr[i] = cv::Vec3b(static_cast<uint8_t>(p[14]),
+                                    static_cast<uint8_t>(p[13]),
+                                    static_cast<uint8_t>(p[12]));
+    std::memcpy(&cloud.instances[i], p + 15, 4);
+    std::memcpy(&cloud.categories[i], p + 19, 2);
+    if (cloud.categories[i] > cloud.category_names.size()) {
+      return InvalidArgumentError(path + ": point " + std::to_string(i) +
+                                  " has category " +
+                                  std::to_string(cloud.categories[i]) +
+                                  " beyond the header's list");
+    }
+  }
+  return cloud;
 }
 
 }  // namespace rir

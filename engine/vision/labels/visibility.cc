@@ -231,6 +231,27 @@ void SurfaceGrid::Mark(const VisibleSet& set,
   }
 }
 
+VisibleSet SurfaceGrid::Union(const VisibleSet& a, const VisibleSet& b) const {
+  VisibleSet out;
+  size_t i = 0, j = 0, ka = 0, kb = 0;  // brick and word cursors
+  while (i < a.bricks.size() || j < b.bricks.size()) {
+    const bool take_a =
+        j == b.bricks.size() || (i < a.bricks.size() && a.bricks[i] <= b.bricks[j]);
+    const bool take_b =
+        i == a.bricks.size() || (j < b.bricks.size() && b.bricks[j] <= a.bricks[i]);
+    const uint32_t bi = take_a ? a.bricks[i] : b.bricks[j];
+    const size_t n = word_begin_[bi + 1] - word_begin_[bi];
+    out.bricks.push_back(bi);
+    for (size_t w = 0; w < n; ++w) {
+      out.words.push_back((take_a ? a.words[ka + w] : 0) |
+                          (take_b ? b.words[kb + w] : 0));
+    }
+    if (take_a) ++i, ka += n;
+    if (take_b) ++j, kb += n;
+  }
+  return out;
+}
+
 void SurfaceGrid::ForEachSurfaceVoxel(
     const std::function<void(const Eigen::Vector3d&, size_t)>& fn) const {
   for (size_t bi = 0; bi < bricks_.size(); ++bi) {

@@ -100,6 +100,9 @@ class SurfaceGrid {
                    const std::vector<uint64_t>& state) const;
   // Sets the bits of `set` in `state` (num_words() long).
   void Mark(const VisibleSet& set, std::vector<uint64_t>* state) const;
+  // The voxels of `a` or `b` (sets of this grid): what several images seen
+  // together cover, e.g. all cameras of a rig frame.
+  VisibleSet Union(const VisibleSet& a, const VisibleSet& b) const;
 
   // Calls fn(centre, bit) for every surface voxel, bit being its global bit
   // index (word bit / 64, bit % 64).

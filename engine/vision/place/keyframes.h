@@ -1,0 +1,130 @@
+#pragma once
+// Keyframes of a place: the few whole rig frames of the training sequence
+// that together see (almost) all of its surface, with colour, depth,
+// propagated labels and the training trajectory's (SfM) pose. Testing warps
+// from them instead of from the whole training sequence (design §1 step 6,
+// §6); KeyframeIndex (keyframe_index.h) finds those overlapping a view.
+//
+// Selection (SelectKeyframes): the surface voxels of the fused depth of all
+// training images and the voxels each image sees (occlusion-aware,
+// engine/vision/labels/visibility.h, as annotation/SelectViews). A rig
+// frame sees the union of its cameras' sets. Greedy set cover over rig
+// frames: pick the frame adding the most not-yet-covered voxels until the
+// covered share of the coverable voxels (those some frame sees) reaches
+// coverage_target, max_keyframes are picked, or no frame adds a voxel.
+// Gains only shrink as coverage grows (submodular), so a lazy priority
+// queue re-evaluates only the top candidate; ties go to the smaller tick.
+//
+// Storage (WriteKeyframes): PLACE/keyframes/ is a rig sequence (design §5,
+// written atomically by RigSequenceWriter, opened by rir's own reader):
+//   rig.yaml           the rig of the views (SfM's calibrated rig)
+//   frames.txt         keyframes as ticks 0, 1, ... (training order) with
+//                      their training timestamps
+//   groundtruth.txt    world_from_base of each keyframe from the training
+//                      trajectory (SfM): the pose testing uses
+//   <camera>/color|depth/NNNNNN.png, labels/<camera>/NNNNNN.png (the
+//                      propagated labels; an image without a map has none)
+//   instances.yaml     the place's instance table
+//   keyframes.yaml     format rir.keyframes version 1: per keyframe its
+//                      training tick, plus the selection's parameters and
+//                      coverage (the writer renumbers ticks 0, 1, ...)
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/runtime/status.h"
+#include "engine/vision/io/frame_views.h"
+#include "engine/vision/labels/visibility.h"
+#include "engine/vision/types.h"
+
+namespace rir {
+
+class PlaceLabels;
+
+struct KeyframeSelectionOptions {
+  // 2 cm: a few pixels' footprint at the rig's working depth (570 px focal:
+  // 1 px = 3.5 mm at 2 m), fine enough that a surface patch counts as seen
+  // only when a keyframe images it, coarse enough to smooth depth noise.
+  double voxel_size_m = 0.02;
+  int min_points = 6;    // points a surface voxel holds (SelectViews' rule)
+  int pixel_stride = 2;  // back-projection stride of the surface pass
+  VisibilityOptions visibility;
+  bool drop_seen_through = true;  // voxels looked through more than seen
+  // 0.995: the last picks of a greedy cover add a few noisy voxels each.
+  double coverage_target = 0.995;
+  int64_t max_keyframes = 0;  // 0: no limit
+};
+
+struct KeyframeSelection {
+  std::vector<int64_t> frames;         // FrameViews frame indices, pick order
+  std::vector<int64_t> ticks;          // their training ticks
+  std::vector<int64_t> covered_after;  // covered voxels after each pick
+  int64_t surface_voxels = 0;
+  int64_t coverable_voxels = 0;  // seen by some frame, not dropped
+  int64_t candidate_frames = 0;  // placed rig frames
+  double coverage() const;       // covered / coverable of the last pick
+};
+
+// Greedy keyframe choice over the placed rig frames of `views` (reads every
+// frame twice). Fails naming the frame whose images do not fit the rig.
+StatusOr<KeyframeSelection> SelectKeyframes(
+    const FrameViews& views, const KeyframeSelectionOptions& options);
+
+struct KeyframeWriteStats {
+  int64_t images = 0;
+  int64_t labelled_images = 0;
+};
+
+// Writes `selection` to `dir` (see above; `overwrite` replaces an existing
+// keyframe folder). Labels come from `labels` (images without a map get
+// none); with labels == nullptr, from the frames' ground truth (datasets
+// and simulator without a trained place). `made_by` goes to keyframes.yaml.
+StatusOr<KeyframeWriteStats> WriteKeyframes(
+    const std::string& dir, const FrameViews& views,
+    const KeyframeSelection& selection, const PlaceLabels* labels,
+    const KeyframeSelectionOptions& options, const std::string& made_by,
+    bool overwrite);
+
+// What keyframes.yaml states, without reading images (`rir place info`).
+struct KeyframeSummary {
+  int64_t keyframes = 0;
+  int64_t images = 0;           // keyframes x cameras
+  int64_t labelled_images = 0;  // with a label map
+  int num_cameras = 0;
+  int width = 0, height = 0;    // of the first camera
+  double voxel_size_m = 0, coverage_target = 0, coverage = 0;
+  int64_t candidate_frames = 0;  // training rig frames considered
+  std::string made_by;
+};
+
+struct Keyframe {
+  int64_t tick = 0;           // in keyframes/ (0, 1, ...)
+  int64_t training_tick = 0;  // in the training sequence
+  double timestamp_s = 0;
+  Rigid3d world_from_base;            // training trajectory (SfM)
+  std::vector<RgbdImage> images;      // per rig camera
+  std::vector<cv::Mat> labels;        // per camera CV_32SC1; empty: none
+};
+
+struct KeyframeSet {
+  std::string dir;
+  Rig rig;
+  InstanceTable instances;
+  std::vector<Keyframe> frames;
+  KeyframeSummary summary;
+  Rigid3d WorldFromCamera(size_t frame, size_t camera) const;
+};
+
+// Reads keyframes.yaml, checking format and version. Errors name the file.
+StatusOr<KeyframeSummary> ReadKeyframeSummary(const std::string& dir);
+
+// Reads the whole folder into memory (a handful of frames: kitchen's fit in
+// tens of MB). Fails naming the file when keyframes.yaml or any file of the
+// rig sequence is missing, corrupt or of another version, and when
+// keyframes.yaml and frames.txt disagree.
+StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir);
+
+}  // namespace rir
