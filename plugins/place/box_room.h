@@ -46,11 +46,13 @@ inline InstanceTable RoomInstances() {
 // FrameViews over `frames` with their ground-truth poses.
 inline FrameViews ViewsOf(const Rig& rig, const std::vector<RigFrame>& frames) {
   std::vector<std::shared_ptr<const RigFrame>> held;
-  for (const RigFrame& f : frames) held.push_back(std::make_shared<RigFrame>(f));
+  for (const RigFrame& f : frames)
+    held.push_back(std::make_shared<RigFrame>(f));
   FrameViews views;
   views.rig = rig;
   views.sequence = InMemoryFrameSequence::Create(rig, held).value();
-  for (const Camera& c : views.rig.cameras) views.camera_names.push_back(c.name);
+  for (const Camera& c : views.rig.cameras)
+    views.camera_names.push_back(c.name);
   views.num_frames = static_cast<int64_t>(frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
     for (size_t c = 0; c < views.rig.cameras.size(); ++c) {

@@ -124,8 +124,8 @@ class DenseCloud : public Node {
       }
       unlabelled += ids.empty();
       ++images;
-      Status added = builder.Add(*view.camera, view.world_from_camera,
-                                 *loaded.image, ids);
+      Status added =
+          builder.Add(*view.camera, view.world_from_camera, *loaded.image, ids);
       if (!added.ok()) {
         return added.WithContext("tick " + std::to_string(view.key.tick));
       }

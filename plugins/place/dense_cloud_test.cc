@@ -1,6 +1,8 @@
 // The dense cloud's voxel filter (mean position and colour, majority label)
 // and its PLY file read back by our reader.
 
+#include "engine/vision/place/dense_cloud.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <map>
 
 #include "engine/vision/io/ply_writer.h"
-#include "engine/vision/place/dense_cloud.h"
 #include "plugins/place/box_room.h"
 
 namespace rir::place {
@@ -114,9 +115,9 @@ TEST(DenseCloudTest, BoxRoomPlyRoundTrip) {
   EXPECT_EQ(per_id.count(4), 0u);  // the -x wall is behind both views
   EXPECT_EQ(per_id.count(0), 0u);  // every rendered point is labelled
 
-  const fs::path path = fs::temp_directory_path() /
-                        ("rir_dense_cloud_test_" + std::to_string(::getpid()) +
-                         ".ply");
+  const fs::path path =
+      fs::temp_directory_path() /
+      ("rir_dense_cloud_test_" + std::to_string(::getpid()) + ".ply");
   ASSERT_TRUE(WriteLabelledPly(path.string(), cloud).ok());
   StatusOr<LabelledCloud> back = ReadLabelledPly(path.string());
   ASSERT_TRUE(back.ok()) << back.status();

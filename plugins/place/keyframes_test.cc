@@ -1,6 +1,8 @@
 // Keyframe selection, storage and the overlap index on the box room
 // (box_room.h): known walls seen from known poses.
 
+#include "engine/vision/place/keyframes.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include <fstream>
 
 #include "engine/vision/place/keyframe_index.h"
-#include "engine/vision/place/keyframes.h"
 #include "plugins/place/box_room.h"
 
 namespace rir::place {
@@ -65,9 +66,9 @@ TEST_F(KeyframesTest, PicksEachWallOnceAndNotTheRepeatedView) {
   EXPECT_DOUBLE_EQ(sel->coverage(), 1.0);
   // Gains only shrink: the covered count grows by less each pick.
   for (size_t i = 2; i < sel->covered_after.size(); ++i) {
-    EXPECT_LE(sel->covered_after[i] - sel->covered_after[i - 1],
-              sel->covered_after[i - 1] - (i >= 2 ? sel->covered_after[i - 2]
-                                                  : 0));
+    EXPECT_LE(
+        sel->covered_after[i] - sel->covered_after[i - 1],
+        sel->covered_after[i - 1] - (i >= 2 ? sel->covered_after[i - 2] : 0));
   }
 }
 
@@ -91,9 +92,8 @@ TEST_F(KeyframesTest, StoreAndLoadRoundTrip) {
   const FrameViews views = ViewsOf(rig_, frames_);
   StatusOr<KeyframeSelection> sel = SelectKeyframes(views, CoarseOptions());
   ASSERT_TRUE(sel.ok()) << sel.status();
-  StatusOr<KeyframeWriteStats> stats =
-      WriteKeyframes(dir_.string(), views, *sel, nullptr, CoarseOptions(),
-                     "test", false);
+  StatusOr<KeyframeWriteStats> stats = WriteKeyframes(
+      dir_.string(), views, *sel, nullptr, CoarseOptions(), "test", false);
   ASSERT_TRUE(stats.ok()) << stats.status();
   EXPECT_EQ(stats->images, 4);
   EXPECT_EQ(stats->labelled_images, 4);
@@ -105,8 +105,10 @@ TEST_F(KeyframesTest, StoreAndLoadRoundTrip) {
     EXPECT_EQ(f.tick, static_cast<int64_t>(k));
     EXPECT_EQ(f.training_tick, static_cast<int64_t>(k));  // in tick order
     const RigFrame& truth = frames_[f.training_tick];
-    EXPECT_LT((f.world_from_base.translation -
-               truth.world_from_base->translation).norm(), 1e-6);
+    EXPECT_LT(
+        (f.world_from_base.translation - truth.world_from_base->translation)
+            .norm(),
+        1e-6);
     EXPECT_LT(RotationDistanceDeg(f.world_from_base, *truth.world_from_base),
               1e-3);
     ASSERT_EQ(f.labels.size(), 1u);
@@ -186,7 +188,8 @@ TEST_F(KeyframesTest, IndexReturnsTheKeyframesSeeingTheSameWall) {
   // From 1 m closer to the +x wall, looking at it: keyframe 0 (the +x wall)
   // shares voxels; keyframe 2 (the -x wall, behind) does not.
   const Camera& cam = rig_.cameras[0];
-  const Rigid3d near_x = annotation::testing::LookAt({1, 0.5, 1.5}, {3, 0.5, 1.5});
+  const Rigid3d near_x =
+      annotation::testing::LookAt({1, 0.5, 1.5}, {3, 0.5, 1.5});
   std::vector<KeyframeOverlap> hits = index->Query(cam, near_x);
   ASSERT_FALSE(hits.empty());
   EXPECT_EQ(hits[0].frame, 0);

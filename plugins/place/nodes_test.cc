@@ -33,9 +33,9 @@ class PlaceNodesTest : public ::testing::Test {
     const std::vector<Eigen::Vector3d> targets = {
         {3, 0, 1.5}, {3, 0, 1.5}, {0, 3, 1.5}, {-3, 0, 1.5}, {0, -3, 1.5}};
     for (size_t i = 0; i < targets.size(); ++i) {
-      frames_.push_back(testing::RenderFrame(
-          testing::BoxRoom(), rig_, testing::Looking(targets[i]),
-          static_cast<int64_t>(i)));
+      frames_.push_back(testing::RenderFrame(testing::BoxRoom(), rig_,
+                                             testing::Looking(targets[i]),
+                                             static_cast<int64_t>(i)));
       if (i != 0) {
         trajectory_.entries.push_back(
             {frames_.back().timestamp_s, *frames_.back().world_from_base});
@@ -46,16 +46,17 @@ class PlaceNodesTest : public ::testing::Test {
     fs::remove_all(dir_);
     // Label maps of ticks 1..3 only (tick 4 has none).
     for (int t = 1; t <= 3; ++t) {
-      ASSERT_TRUE(WriteLabelImage((dir_ / "place/labels/cam0" /
-                                   (TickFileStem(t) + ".png")).string(),
-                                  frames_[t].labels[0]->ids)
+      ASSERT_TRUE(WriteLabelImage(
+                      (dir_ / "place/labels/cam0" / (TickFileStem(t) + ".png"))
+                          .string(),
+                      frames_[t].labels[0]->ids)
                       .ok());
     }
     ASSERT_TRUE(WriteInstanceTable(testing::RoomInstances(),
                                    (dir_ / "place/instances.yaml").string())
                     .ok());
-    labels_.items.push_back({"labels", (dir_ / "place/labels").string(), true,
-                             "", "test", 3});
+    labels_.items.push_back(
+        {"labels", (dir_ / "place/labels").string(), true, "", "test", 3});
     labels_.items.push_back({"instances",
                              (dir_ / "place/instances.yaml").string(), false,
                              "", "test", -1});
@@ -99,8 +100,9 @@ TEST_F(PlaceNodesTest, SelectKeyframesSkipsUnplacedAndStoresLabels) {
   EXPECT_EQ(ticks, (std::vector<int64_t>{1, 2, 3, 4}));
   EXPECT_EQ(set->summary.labelled_images, 3);
   EXPECT_TRUE(set->frames[3].labels[0].empty());
-  EXPECT_EQ(cv::countNonZero(set->frames[0].labels[0] !=
-                             frames_[1].labels[0]->ids), 0);
+  EXPECT_EQ(
+      cv::countNonZero(set->frames[0].labels[0] != frames_[1].labels[0]->ids),
+      0);
   EXPECT_EQ(set->instances.instances.size(), 6u);
   // A rig sequence that is not a keyframe folder is not replaced.
   NodeRunner again("type: place/SelectKeyframes\nparams: {dir: \"" +

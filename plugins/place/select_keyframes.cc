@@ -131,9 +131,9 @@ class SelectKeyframes : public Node {
                          ::rir::SelectKeyframes(views, p.selection));
     RIR_ASSIGN_OR_RETURN(
         KeyframeWriteStats stats,
-        WriteKeyframes(p.dir, views, selection,
-                       labels ? &*labels : nullptr, p.selection,
-                       "place/SelectKeyframes", /*overwrite=*/true));
+        WriteKeyframes(p.dir, views, selection, labels ? &*labels : nullptr,
+                       p.selection, "place/SelectKeyframes",
+                       /*overwrite=*/true));
     const auto count = static_cast<int64_t>(selection.frames.size());
     ctx.AddCounter("keyframes", static_cast<double>(count));
     ctx.AddCounter("candidate_frames",

@@ -41,8 +41,9 @@ struct Cell {
   int32_t Majority() const {
     int best = -1;
     for (int s = 0; s < DenseCloudBuilder::kLabelSlots; ++s) {
-      if (votes[s] > 0 && (best < 0 || votes[s] > votes[best] ||
-                           (votes[s] == votes[best] && label[s] < label[best]))) {
+      if (votes[s] > 0 &&
+          (best < 0 || votes[s] > votes[best] ||
+           (votes[s] == votes[best] && label[s] < label[best]))) {
         best = s;
       }
     }

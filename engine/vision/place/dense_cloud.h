@@ -18,10 +18,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/io/ply_writer.h"

@@ -67,9 +67,12 @@ StatusOr<KeyframeIndex> KeyframeIndex::Build(
   index.post_begin_.push_back(0);
   for (auto& [key, ids] : voxels) {
     std::sort(ids.begin(), ids.end());
-    index.centres_.push_back(static_cast<float>((key.x + 0.5) * index.voxel_size_m_));
-    index.centres_.push_back(static_cast<float>((key.y + 0.5) * index.voxel_size_m_));
-    index.centres_.push_back(static_cast<float>((key.z + 0.5) * index.voxel_size_m_));
+    index.centres_.push_back(
+        static_cast<float>((key.x + 0.5) * index.voxel_size_m_));
+    index.centres_.push_back(
+        static_cast<float>((key.y + 0.5) * index.voxel_size_m_));
+    index.centres_.push_back(
+        static_cast<float>((key.z + 0.5) * index.voxel_size_m_));
     index.postings_.insert(index.postings_.end(), ids.begin(), ids.end());
     index.post_begin_.push_back(static_cast<uint32_t>(index.postings_.size()));
   }
@@ -83,12 +86,16 @@ std::vector<KeyframeOverlap> KeyframeIndex::Query(
   const Eigen::Matrix3f r =
       camera_from_world.rotation.toRotationMatrix().cast<float>();
   const Eigen::Vector3f t = camera_from_world.translation.cast<float>();
-  const float half_diag = static_cast<float>(0.5 * std::sqrt(3.0) * voxel_size_m_);
+  const float half_diag =
+      static_cast<float>(0.5 * std::sqrt(3.0) * voxel_size_m_);
   const float z_lo = static_cast<float>(camera.depth_min_m) - half_diag;
   const float z_hi = static_cast<float>(camera.depth_max_m) + half_diag;
-  const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
-  const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
-  const float w = static_cast<float>(camera.width), h = static_cast<float>(camera.height);
+  const float fx = static_cast<float>(camera.fx),
+              fy = static_cast<float>(camera.fy);
+  const float cx = static_cast<float>(camera.cx),
+              cy = static_cast<float>(camera.cy);
+  const float w = static_cast<float>(camera.width),
+              h = static_cast<float>(camera.height);
   std::vector<int64_t> shared(image_frame_.size(), 0);
   const size_t n = num_voxels();
   for (size_t v = 0; v < n; ++v) {
@@ -116,9 +123,10 @@ std::vector<KeyframeOverlap> KeyframeIndex::Query(
     o.frame = image_frame_[i];
     o.camera = image_camera_[i];
     o.shared_voxels = shared[i];
-    o.fraction = image_voxels_[i] > 0 ? static_cast<double>(shared[i]) /
-                                            static_cast<double>(image_voxels_[i])
-                                      : 0.0;
+    o.fraction = image_voxels_[i] > 0
+                     ? static_cast<double>(shared[i]) /
+                           static_cast<double>(image_voxels_[i])
+                     : 0.0;
     out.push_back(o);
   }
   std::stable_sort(out.begin(), out.end(),

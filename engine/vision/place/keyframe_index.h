@@ -40,8 +40,8 @@ struct KeyframeOverlap {
 
 class KeyframeIndex {
  public:
-  static StatusOr<KeyframeIndex> Build(const KeyframeSet& set,
-                                       const KeyframeIndexOptions& options = {});
+  static StatusOr<KeyframeIndex> Build(
+      const KeyframeSet& set, const KeyframeIndexOptions& options = {});
 
   // The keyframe images sharing >= min_shared voxels with the view of
   // `camera` (intrinsics, size, depth range) at `world_from_camera`, most

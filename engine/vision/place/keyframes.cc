@@ -31,8 +31,8 @@ struct FrameRange {
 std::vector<FrameRange> GroupByFrame(const FrameViews& views) {
   std::vector<FrameRange> out;
   for (size_t i = 0; i < views.views.size(); ++i) {
-    if (out.empty() || views.views[out.back().begin].index !=
-                           views.views[i].index) {
+    if (out.empty() ||
+        views.views[out.back().begin].index != views.views[i].index) {
       out.push_back({i, i});
     }
     out.back().end = i + 1;
@@ -154,23 +154,21 @@ StatusOr<KeyframeWriteStats> WriteKeyframes(
   }
   RigSequenceWriterOptions wopts;
   wopts.overwrite = overwrite;
-  RIR_ASSIGN_OR_RETURN(std::unique_ptr<RigSequenceWriter> writer,
-                       RigSequenceWriter::Create(dir, views.rig, std::nullopt,
-                                                 wopts));
+  RIR_ASSIGN_OR_RETURN(
+      std::unique_ptr<RigSequenceWriter> writer,
+      RigSequenceWriter::Create(dir, views.rig, std::nullopt, wopts));
   if (labels != nullptr) {
     RIR_RETURN_IF_ERROR(writer->WriteInstances(labels->instances()));
   } else if (views.sequence != nullptr) {
     // Ground-truth labels: the sequence's own table, when it has one.
     std::error_code ec;
     const std::string table = views.sequence->path() + "/instances.yaml";
-    if (!views.sequence->path().empty() &&
-        std::filesystem::exists(table, ec)) {
+    if (!views.sequence->path().empty() && std::filesystem::exists(table, ec)) {
       std::ifstream in(table);
       std::stringstream text;
       text << in.rdbuf();
-      RIR_RETURN_IF_ERROR(
-          WriteFileAtomically(writer->write_path() + "/instances.yaml",
-                              text.str()));
+      RIR_RETURN_IF_ERROR(WriteFileAtomically(
+          writer->write_path() + "/instances.yaml", text.str()));
     }
   }
   std::vector<FrameRange> ranges = GroupByFrame(views);
@@ -192,13 +190,12 @@ StatusOr<KeyframeWriteStats> WriteKeyframes(
     << "groundtruth.txt: world_from_base of each keyframe from the training "
        "trajectory (SfM); world_from_camera = world_from_base * "
        "base_from_camera of rig.yaml";
-  y << YAML::Key << "selection" << YAML::Value << YAML::BeginMap
-    << YAML::Key << "voxel_size_m" << YAML::Value << options.voxel_size_m
-    << YAML::Key << "coverage_target" << YAML::Value
-    << options.coverage_target << YAML::Key << "max_keyframes"
-    << YAML::Value << options.max_keyframes << YAML::Key << "candidate_frames"
-    << YAML::Value << selection.candidate_frames << YAML::Key
-    << "surface_voxels" << YAML::Value << selection.surface_voxels
+  y << YAML::Key << "selection" << YAML::Value << YAML::BeginMap << YAML::Key
+    << "voxel_size_m" << YAML::Value << options.voxel_size_m << YAML::Key
+    << "coverage_target" << YAML::Value << options.coverage_target << YAML::Key
+    << "max_keyframes" << YAML::Value << options.max_keyframes << YAML::Key
+    << "candidate_frames" << YAML::Value << selection.candidate_frames
+    << YAML::Key << "surface_voxels" << YAML::Value << selection.surface_voxels
     << YAML::Key << "coverable_voxels" << YAML::Value
     << selection.coverable_voxels << YAML::Key << "coverage" << YAML::Value
     << selection.coverage() << YAML::EndMap;
@@ -240,10 +237,9 @@ StatusOr<KeyframeWriteStats> WriteKeyframes(
     stats.labelled_images += labelled;
     RIR_RETURN_IF_ERROR(writer->Write(frame));
     y << YAML::Flow << YAML::BeginMap << YAML::Key << "tick" << YAML::Value
-      << tick << YAML::Key << "training_tick" << YAML::Value
-      << first.key.tick << YAML::Key << "pick" << YAML::Value << pick
-      << YAML::Key << "labelled_images" << YAML::Value << labelled
-      << YAML::EndMap;
+      << tick << YAML::Key << "training_tick" << YAML::Value << first.key.tick
+      << YAML::Key << "pick" << YAML::Value << pick << YAML::Key
+      << "labelled_images" << YAML::Value << labelled << YAML::EndMap;
     ++tick;
   }
   y << YAML::EndSeq << YAML::EndMap;

@@ -30,10 +30,9 @@
 //                      coverage (the writer renumbers ticks 0, 1, ...)
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/io/frame_views.h"
@@ -94,7 +93,7 @@ struct KeyframeSummary {
   int64_t images = 0;           // keyframes x cameras
   int64_t labelled_images = 0;  // with a label map
   int num_cameras = 0;
-  int width = 0, height = 0;    // of the first camera
+  int width = 0, height = 0;  // of the first camera
   double voxel_size_m = 0, coverage_target = 0, coverage = 0;
   int64_t candidate_frames = 0;  // training rig frames considered
   std::string made_by;
@@ -104,9 +103,9 @@ struct Keyframe {
   int64_t tick = 0;           // in keyframes/ (0, 1, ...)
   int64_t training_tick = 0;  // in the training sequence
   double timestamp_s = 0;
-  Rigid3d world_from_base;            // training trajectory (SfM)
-  std::vector<RgbdImage> images;      // per rig camera
-  std::vector<cv::Mat> labels;        // per camera CV_32SC1; empty: none
+  Rigid3d world_from_base;        // training trajectory (SfM)
+  std::vector<RgbdImage> images;  // per rig camera
+  std::vector<cv::Mat> labels;    // per camera CV_32SC1; empty: none
 };
 
 struct KeyframeSet {

@@ -16,11 +16,12 @@
 // RIR_SIM_DIR (default /work/pm/sim); a place whose train or test folder is
 // missing or unfinished is skipped with the reason.
 //
-//   RIR_SIM_DIR=/work/pm/sim build/engine/vision/keyframes_bench \
-//     --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   RIR_SIM_DIR=/work/pm/sim build/engine/vision/keyframes_bench
+// (the coverage runs once, the query five times: median reported)
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -221,9 +222,16 @@ const bool registered = [] {
     benchmark::RegisterBenchmark(("BM_KeyframeCoverage/" + place).c_str(),
                                  BM_KeyframeCoverage, place)
         ->Iterations(1)
+        ->Repetitions(1)
         ->Unit(benchmark::kSecond);
     benchmark::RegisterBenchmark(("BM_OverlapQuery/" + place).c_str(),
                                  BM_OverlapQuery, place)
+        ->Repetitions(5)
+        ->ComputeStatistics("median_of_5", [](const std::vector<double>& v) {
+          std::vector<double> s = v;
+          std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+          return s[s.size() / 2];
+        })
         ->Unit(benchmark::kMicrosecond);
   }
   return true;

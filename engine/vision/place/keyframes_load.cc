@@ -43,8 +43,7 @@ StatusOr<std::vector<YamlEntry>> ParseSummary(const std::string& dir,
                                   std::to_string(version) + ", this build " +
                                   "reads version " + std::to_string(kVersion));
     }
-    summary->made_by =
-        root["made_by"] ? root["made_by"].as<std::string>() : "";
+    summary->made_by = root["made_by"] ? root["made_by"].as<std::string>() : "";
     if (const YAML::Node s = root["selection"]) {
       summary->voxel_size_m = s["voxel_size_m"].as<double>(0.0);
       summary->coverage_target = s["coverage_target"].as<double>(0.0);
