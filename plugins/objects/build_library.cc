@@ -17,6 +17,7 @@
 #include <chrono>
 #include <iostream>
 
+#include "engine/runtime/node_registry.h"
 #include "engine/runtime/param_binding.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
@@ -79,6 +80,10 @@ const ParamBinding<BuildLibraryOptions>& BuildLibraryParams() {
     p.Bind("max_features", Field(&O::library, &L::sift, &S::max_features),
            "SIFT keypoints per image (on the objects), 0 = all")
         .Range(0, 100000);
+    p.Bind("max_keypoint_depth_m", Field(&O::library, &L::max_keypoint_depth_m),
+           "keypoints deeper than this are not used (depth noise ~ z^2)")
+        .Range(0.1, 100.0)
+        .Units("m");
     p.Bind("voxel_size_m", Field(&O::library, &L::voxel_size_m),
            "voxel filter of the box and normal statistics")
         .Range(1e-4, 1.0)
@@ -167,6 +172,7 @@ class BuildLibrary : public Node {
     ctx.AddCounter("cluster_points", static_cast<double>(sum.points));
     ctx.AddCounter("small_sets", st.small_sets);
     ctx.AddCounter("alignments", st.alignments);
+    ctx.AddCounter("merges_refused_by_pose", st.refused_by_pose);
     ctx.AddCounter("look_alike_pairs", sum.look_alike_pairs);
     if (without_labels > 0) {
       ctx.SetStatus(std::to_string(without_labels) +

@@ -156,7 +156,8 @@ int Run(int argc, char** argv) {
             << "build: " << t_extract << " s extraction + "
             << t_total - t_extract << " s clustering/statistics = " << t_total
             << " s; " << st.alignments << " alignments, " << st.merges
-            << " merges\n";
+            << " merges, " << st.refused_by_pose
+            << " refused (SfM contradicts)\n";
   // Label purity: re-read each member image's ground-truth label.
   std::map<int64_t, std::vector<std::tuple<int, int, int, PointObservation>>>
       by_tick;  // tick -> (object, cluster, camera, observation)
@@ -229,6 +230,23 @@ int Run(int argc, char** argv) {
       worst_rms = std::max(worst_rms, rms);
       geo_pure += geometric;
       within5 += rms <= 0.005;
+      if (rms > 0.005 || !geometric) {
+        double z = 0;
+        for (const Eigen::Vector3f& pc : c.points) z += pc.z();
+        double worst_member = 0;
+        for (const ClusterMember& m : c.members) {
+          worst_member = std::max(
+              worst_member, ((world_from_cluster * m.cluster_from_camera)
+                                 .translation -
+                             truth.at(m.key).translation)
+                                .norm());
+        }
+        std::printf("  object %d cluster %d: %d points, %zu members (worst "
+                    "member pose %.1f mm off), mean depth %.2f m, RMS %.2f "
+                    "mm%s\n", obj.id, k, c.num_points(), c.members.size(),
+                    worst_member * 1000, z / c.num_points(), rms * 1000,
+                    geometric ? "" : ", nearest surface of another instance");
+      }
     }
     std::string alikes;
     for (int32_t id : obj.look_alikes) alikes += std::to_string(id) + " ";

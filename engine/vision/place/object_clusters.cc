@@ -9,6 +9,11 @@ namespace rir {
 
 Status ClusterOptions::Check() const {
   RIR_RETURN_IF_ERROR(pairwise.Check());
+  if (!(max_pose_disagreement_m >= 0) || !(max_pose_disagreement_deg >= 0)) {
+    return InvalidArgumentError(
+        "Invalid ClusterOptions: max_pose_disagreement_m and _deg must be "
+        ">= 0");
+  }
   if (max_points_per_alignment < 3) {
     return InvalidArgumentError(
         "Invalid ClusterOptions. max_points_per_alignment = " +
@@ -79,6 +84,22 @@ StatusOr<Candidate> Align(const ObjectCluster& a, const ObjectCluster& b,
       ClusterFeatures(b, options.max_points_per_alignment, &c.rows_b);
   ++stats->alignments;
   RIR_ASSIGN_OR_RETURN(c.alignment, AlignPair(fa, fb, options.pairwise));
+  if (c.alignment.success && options.max_pose_disagreement_m > 0) {
+    const Rigid3d sfm_a_from_b =
+        a.world_from_cluster.Inverse() * b.world_from_cluster;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : fb.points_camera) centre += p;
+    centre /= static_cast<double>(std::max<size_t>(1, fb.points_camera.size()));
+    const double moved =
+        (c.alignment.a_from_b * centre - sfm_a_from_b * centre).norm();
+    if (moved > options.max_pose_disagreement_m ||
+        RotationDistanceDeg(c.alignment.a_from_b, sfm_a_from_b) >
+            options.max_pose_disagreement_deg) {
+      c.alignment.success = false;
+      c.alignment.failure = "RANSAC transform contradicts the SfM poses";
+      ++stats->refused_by_pose;
+    }
+  }
   return c;
 }
 

@@ -72,6 +72,16 @@ struct ClusterOptions {
   // Merging with a cluster aligns against at most this many of its points
   // (the most observed first), bounding the cost of big clusters.
   int max_points_per_alignment = 3000;
+  // Gross check against the SfM poses (0 = off): a merge whose RANSAC
+  // transform moves the joining points more than this from where SfM puts
+  // them, or rotates them more than max_pose_disagreement_deg, is refused.
+  // The transform itself still comes from RANSAC; the check only catches
+  // wrong merges that repeated texture (tiled surfaces, a table top) makes
+  // geometrically consistent, which SfM contradicts by decimetres to
+  // metres, while SfM's local error (millimetres to a few centimetres)
+  // stays far below the bound.
+  double max_pose_disagreement_m = 0.2;
+  double max_pose_disagreement_deg = 15.0;
 
   static PairwiseOptions Defaults() {
     PairwiseOptions p;
@@ -89,6 +99,7 @@ struct ClusterOptions {
 struct ClusteringStats {
   int alignments = 0;  // AlignPair calls
   int merges = 0;      // accepted merges
+  int refused_by_pose = 0;  // aligned, but SfM disagrees grossly
 };
 
 // Merges the sets (any order; the result does not depend on it except for

@@ -54,6 +54,7 @@ Status ObjectLibraryOptions::Check() const {
   if (min_cluster_points < 3) return bad("min_cluster_points < 3");
   if (dense_stride_px < 1) return bad("dense_stride_px < 1");
   if (!(voxel_size_m > 0)) return bad("voxel_size_m must be > 0");
+  if (!(max_keypoint_depth_m > 0)) return bad("max_keypoint_depth_m <= 0");
   return Status::Ok();
 }
 
@@ -206,6 +207,7 @@ Status ObjectLibraryBuilder::Impl::Add(const ImageKey& key,
     const int v = std::clamp(static_cast<int>(std::lround(f.keypoints[i].pt.y)),
                              0, size.height - 1);
     const int32_t id = ids.at<int32_t>(v, u);
+    if (f.points_camera[i].z() > options.max_keypoint_depth_m) continue;
     auto m = masks.find(id);
     if (m == masks.end() || m->second.at<uint8_t>(v, u) == 0) continue;
     rows[id].push_back(i);
@@ -308,6 +310,7 @@ StatusOr<ObjectLibrary> ObjectLibraryBuilder::Finish() {
         MergeIntoClusters(std::move(acc.sets), m.options.clustering, &cs));
     m.stats.alignments += cs.alignments;
     m.stats.merges += cs.merges;
+    m.stats.refused_by_pose += cs.refused_by_pose;
     for (ObjectCluster& c : clusters) {
       if (c.num_points() < m.options.min_cluster_points) {
         ++m.stats.dropped_clusters;

@@ -97,8 +97,15 @@ struct ObjectLibraryOptions {
   // Keypoints must lie this far inside the mask (erosion, px): a keypoint
   // on the boundary may lift onto the surface behind.
   int mask_erosion_px = 2;
-  // Clusters with fewer points are dropped (they match nothing reliably).
-  int min_cluster_points = 8;
+  // Keypoints deeper than this are not used: a cluster's geometry is only
+  // as good as its depths, and Kinect-class axial noise grows with z^2
+  // (about 1.4 mm z^2/m^2: 5.7 mm at 2 m, Khoshelham & Elberink 2012).
+  // Farther views of an object add noise, not accuracy; closer ones exist.
+  double max_keypoint_depth_m = 2.0;
+  // Clusters with fewer points are dropped: testing accepts a cluster's
+  // match with at least clustering.pairwise.min_inliers inliers, so a
+  // smaller cluster could never be recognised (default = min_inliers).
+  int min_cluster_points = 12;
   // Dense statistics: every n-th pixel in x and y, voxel size (metres).
   int dense_stride_px = 2;
   double voxel_size_m = 0.01;
@@ -122,6 +129,7 @@ struct ObjectLibraryBuildStats {
   int small_sets = 0;          // skipped: < min_keypoints_per_image
   int64_t keypoints = 0;       // in kept sets
   int alignments = 0, merges = 0;
+  int refused_by_pose = 0;     // merges SfM contradicts (ClusterOptions)
   int dropped_clusters = 0;    // < min_cluster_points
 };
 
