@@ -178,7 +178,7 @@ class ObjectDescriptorIndex {
     int checks = 64;   // leaves visited per query
   };
 
-  // Copies the library's descriptors; the library must outlive nothing.
+  // Copies the descriptors: the index does not refer to `library`.
   static StatusOr<ObjectDescriptorIndex> Build(const ObjectLibrary& library,
                                                Options options);
   static StatusOr<ObjectDescriptorIndex> Build(const ObjectLibrary& library) {
