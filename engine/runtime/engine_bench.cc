@@ -53,6 +53,13 @@ class Pass : public Node {
   }
 };
 
+// The integer work of Spin and SerialSpin: n rounds of an FNV-style mix.
+int64_t Burn(int64_t x, int64_t n) {
+  uint64_t h = static_cast<uint64_t>(x) + 1469598103934665603ull;
+  for (int64_t i = 0; i < n; ++i) h = (h ^ (h >> 7)) * 1099511628211ull;
+  return static_cast<int64_t>(h);
+}
+
 // CPU-bound and stateless: a fixed amount of integer work per tick.
 class Spin : public Node {
  public:
@@ -66,10 +73,8 @@ class Spin : public Node {
   }
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const int64_t* x, ctx.Input<int64_t>("IN"));
-    uint64_t h = static_cast<uint64_t>(*x) + 1469598103934665603ull;
-    const int64_t n = ctx.params().GetInt("iterations");
-    for (int64_t i = 0; i < n; ++i) h = (h ^ (h >> 7)) * 1099511628211ull;
-    return ctx.Emit<int64_t>("OUT", static_cast<int64_t>(h));
+    return ctx.Emit<int64_t>("OUT",
+                             Burn(*x, ctx.params().GetInt("iterations")));
   }
 };
 
@@ -85,10 +90,8 @@ class SerialSpin : public Node {
   }
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const int64_t* x, ctx.Input<int64_t>("IN"));
-    uint64_t h = static_cast<uint64_t>(*x) + 1469598103934665603ull;
-    const int64_t n = ctx.params().GetInt("iterations");
-    for (int64_t i = 0; i < n; ++i) h = (h ^ (h >> 7)) * 1099511628211ull;
-    return ctx.Emit<int64_t>("OUT", static_cast<int64_t>(h));
+    return ctx.Emit<int64_t>("OUT",
+                             Burn(*x, ctx.params().GetInt("iterations")));
   }
 };
 
@@ -126,30 +129,43 @@ std::unique_ptr<Graph> Build(const std::string& yaml) {
   return g;
 }
 
-void Run(benchmark::State& state, const Graph& g, int threads) {
+// A source of `ticks` ticks and `stages` nodes of `type` in a chain
+// (src -> n1 -> ... -> n<stages>).
+std::unique_ptr<Graph> BuildChain(int64_t ticks, int stages,
+                                  const std::string& type) {
+  std::string yaml =
+      "nodes:\n  - {name: src, type: bench/Ticks, outputs: "
+      "{OUT: s0}, params: {count: " +
+      std::to_string(ticks) + "}}\n";
+  for (int i = 1; i <= stages; ++i) {
+    yaml += "  - {name: n" + std::to_string(i) + ", type: " + type +
+            ", inputs: {IN: s" + std::to_string(i - 1) + "}, outputs: {OUT: s" +
+            std::to_string(i) + "}}\n";
+  }
+  return Build(yaml);
+}
+
+// Runs the graph once per benchmark iteration on `threads:` (the
+// benchmark's argument) threads.
+void RunIterations(benchmark::State& state, const Graph& g) {
   RunOptions options;
-  options.threads = threads;
-  RunReport report;
-  Status status = RunGraph(g.graph, options, &report);
-  if (!status.ok()) state.SkipWithError(status.ToString().c_str());
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    RunReport report;
+    Status status = RunGraph(g.graph, options, &report);
+    if (!status.ok()) {
+      state.SkipWithError(status.ToString().c_str());
+      break;
+    }
+  }
 }
 
 constexpr int kChainNodes = 10;
 constexpr int64_t kChainTicks = 100000;
 
 void BM_Chain(benchmark::State& state) {
-  std::string yaml =
-      "nodes:\n  - {name: src, type: bench/Ticks, outputs: "
-      "{OUT: s0}, params: {count: " +
-      std::to_string(kChainTicks) + "}}\n";
-  for (int i = 1; i <= kChainNodes; ++i) {
-    yaml += "  - {name: n" + std::to_string(i) +
-            ", type: bench/Pass, inputs: {IN: s" + std::to_string(i - 1) +
-            "}, outputs: {OUT: s" + std::to_string(i) + "}}\n";
-  }
-  auto g = Build(yaml);
-  const int threads = static_cast<int>(state.range(0));
-  for (auto _ : state) Run(state, *g, threads);
+  auto g = BuildChain(kChainTicks, kChainNodes, "bench/Pass");
+  RunIterations(state, *g);
   // Seconds per (node, tick): the source counts as a node too.
   state.counters["per_node_tick"] =
       benchmark::Counter(static_cast<double>((kChainNodes + 1) * kChainTicks),
@@ -169,8 +185,7 @@ void BM_CpuParallel(benchmark::State& state) {
   - {name: spin, type: bench/Spin, inputs: {IN: raw}, outputs: {OUT: h}}
   - {name: end, type: bench/Pass, inputs: {IN: h}}
 )");
-  const int threads = static_cast<int>(state.range(0));
-  for (auto _ : state) Run(state, *g, threads);
+  RunIterations(state, *g);
   state.counters["ticks_per_s"] =
       benchmark::Counter(64, benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -185,18 +200,8 @@ constexpr int kStages = 4;
 constexpr int64_t kStageTicks = 2000;
 
 void BM_SerialStages(benchmark::State& state) {
-  std::string yaml =
-      "nodes:\n  - {name: src, type: bench/Ticks, outputs: "
-      "{OUT: s0}, params: {count: " +
-      std::to_string(kStageTicks) + "}}\n";
-  for (int i = 1; i <= kStages; ++i) {
-    yaml += "  - {name: n" + std::to_string(i) +
-            ", type: bench/SerialSpin, inputs: {IN: s" + std::to_string(i - 1) +
-            "}, outputs: {OUT: s" + std::to_string(i) + "}}\n";
-  }
-  auto g = Build(yaml);
-  const int threads = static_cast<int>(state.range(0));
-  for (auto _ : state) Run(state, *g, threads);
+  auto g = BuildChain(kStageTicks, kStages, "bench/SerialSpin");
+  RunIterations(state, *g);
   state.counters["ticks_per_s"] = benchmark::Counter(
       kStageTicks, benchmark::Counter::kIsIterationInvariantRate);
 }
