@@ -29,6 +29,8 @@ rir_benchmark(annotation_bench SOURCES annotation_bench.cc
   label_transfer_scenes.cc test_scene.cc DEPS rir_vision)
 if(TARGET annotation_bench)
   add_dependencies(annotation_bench rir_plugin_annotation)
+  # test_scene.cc also holds the node tests' gtest fixture.
+  target_link_libraries(annotation_bench PRIVATE GTest::gtest)
 endif()
 
 # The skipping of unplaced frames is checked through the label metric too

@@ -4,11 +4,11 @@
 // 4 cm pose error so that labels of one box spill onto the other.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/runtime/plugin_loader.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/frame_sequence.h"
@@ -27,14 +27,10 @@ using testing::LookAt;
 using testing::RenderFrame;
 using testing::TestRig;
 
-class AssociationTest : public ::testing::Test {
+class AssociationTest : public testing::AnnotationNodeTest {
  protected:
-  static void SetUpTestSuite() {
-    StatusOr<const PluginInfo*> info =
-        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
-    ASSERT_TRUE(info.ok()) << info.status();
-  }
   void SetUp() override {
+    AnnotationNodeTest::SetUp();
     rig_ = TestRig();
     boxes_ = {Box{{2.0, -0.4, 0.5}, {2.4, 0.0, 1.0}, 1, {60, 120, 200}},
               Box{{2.0, 0.0, 0.5}, {2.4, 0.4, 1.0}, 2, {60, 120, 200}},

@@ -3,35 +3,27 @@
 // of one kind are refused and nothing is written.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/runtime/plugin_loader.h"
 #include "engine/vision/io/artifacts.h"
+#include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {
 namespace {
 
 namespace fs = std::filesystem;
 
-class PlaceManifestTest : public ::testing::Test {
+class PlaceManifestTest : public testing::AnnotationNodeTest {
  protected:
-  static void SetUpTestSuite() {
-    StatusOr<const PluginInfo*> info =
-        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
-    ASSERT_TRUE(info.ok()) << info.status();
-  }
+  PlaceManifestTest() : AnnotationNodeTest("rir_place_manifest") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rir_place_manifest_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    AnnotationNodeTest::SetUp();
     fs::create_directories(dir_ / "labels");
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   Status Run(const ArtifactList& files, const ArtifactList& labels) {
     NodeRunner runner("type: annotation/PlaceManifest\nparams: {path: " +
@@ -41,8 +33,6 @@ class PlaceManifestTest : public ::testing::Test {
     runner.SetSide("LABELS", Packet::Make(labels));
     return runner.Run();
   }
-
-  fs::path dir_;
 };
 
 TEST_F(PlaceManifestTest, ListsRecordsInInputOrderRelativeToThePlace) {

@@ -10,7 +10,6 @@
 #include <fstream>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/runtime/plugin_loader.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/io/rig_io.h"
@@ -29,18 +28,12 @@ using testing::TestRig;
 
 constexpr int kFrames = 8;
 
-class ReadSfmTest : public ::testing::Test {
+class ReadSfmTest : public testing::AnnotationNodeTest {
  protected:
-  static void SetUpTestSuite() {
-    StatusOr<const PluginInfo*> info =
-        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
-    ASSERT_TRUE(info.ok()) << info.status();
-  }
+  ReadSfmTest() : AnnotationNodeTest("rir_read_sfm") {}
 
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rir_read_sfm_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    AnnotationNodeTest::SetUp();
     const Rig rig = TestRig();
     const std::vector<Box> boxes = {
         Box{{2.0, -1.0, 0.0}, {2.2, 1.0, 1.5}, 1, {90, 140, 200}}};
@@ -69,7 +62,6 @@ class ReadSfmTest : public ::testing::Test {
     fs::create_directories(Sfm());
     WriteFolder(trajectory_, rig_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   std::string Seq() const { return (dir_ / "seq").string(); }
   std::string Sfm() const { return (dir_ / "sfm").string(); }
@@ -101,7 +93,6 @@ class ReadSfmTest : public ::testing::Test {
     return runner_->Run();
   }
 
-  fs::path dir_;
   Trajectory trajectory_;
   Rig rig_;
   std::unique_ptr<NodeRunner> runner_;

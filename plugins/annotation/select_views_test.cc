@@ -4,13 +4,13 @@
 // them, cover everything, and stop.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <map>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/runtime/plugin_loader.h"
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/camera_model.h"
 #include "engine/vision/io/artifacts.h"
@@ -25,14 +25,7 @@ using testing::Box;
 using testing::RenderFrame;
 using testing::TestRig;
 
-class SelectViewsTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    StatusOr<const PluginInfo*> info =
-        PluginLoader::Global().Load("annotation", NodeRegistry::Global());
-    ASSERT_TRUE(info.ok()) << info.status();
-  }
-};
+using SelectViewsTest = testing::AnnotationNodeTest;
 
 std::vector<Box> TwoBoxes() {
   // Front faces at x = 2.025 m (a voxel centre for 5 cm voxels, so faces do

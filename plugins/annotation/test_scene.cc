@@ -1,7 +1,13 @@
 #include "plugins/annotation/test_scene.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <limits>
+#include <utility>
+
+#include "engine/runtime/node_registry.h"
+#include "engine/runtime/plugin_loader.h"
 
 namespace rir::annotation::testing {
 
@@ -102,6 +108,27 @@ InstanceTable BoxesTruth() {
   add(3, "coffee_mug");
   add(10, "wall");
   return t;
+}
+
+AnnotationNodeTest::AnnotationNodeTest(std::string scratch_name)
+    : scratch_name_(std::move(scratch_name)) {}
+
+void AnnotationNodeTest::SetUpTestSuite() {
+  StatusOr<const PluginInfo*> info =
+      PluginLoader::Global().Load("annotation", NodeRegistry::Global());
+  ASSERT_TRUE(info.ok()) << info.status();
+}
+
+void AnnotationNodeTest::SetUp() {
+  if (scratch_name_.empty()) return;
+  dir_ = std::filesystem::temp_directory_path() /
+         (scratch_name_ + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+}
+
+void AnnotationNodeTest::TearDown() {
+  if (!dir_.empty()) std::filesystem::remove_all(dir_);
 }
 
 }  // namespace rir::annotation::testing

@@ -3,7 +3,12 @@
 // instance ids and colours, seen by one pinhole camera "cam0" whose
 // base_from_camera is the identity (so world_from_base = world_from_camera).
 // Exact depth, labels and a mild colour texture, with known ground truth.
+// And the fixture the node tests share.
 
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "engine/vision/types.h"
@@ -30,5 +35,24 @@ RigFrame RenderFrame(const std::vector<Box>& boxes, const Rig& rig,
 // The instance table the annotation tests give their boxes: ids 1 and 2
 // "storage_box" (two of one category), 3 "coffee_mug", 10 "wall".
 InstanceTable BoxesTruth();
+
+// The fixture of the annotation node tests: loads librir_annotation.so once
+// per suite (so that NodeRunner finds the nodes) and, constructed with a
+// scratch name, gives each test a fresh empty folder dir_ =
+// <tmp>/<scratch_name>_<pid>, removed after the test.
+class AnnotationNodeTest : public ::testing::Test {
+ protected:
+  AnnotationNodeTest() = default;
+  explicit AnnotationNodeTest(std::string scratch_name);
+
+  static void SetUpTestSuite();
+  void SetUp() override;
+  void TearDown() override;
+
+  std::filesystem::path dir_;  // empty without a scratch name
+
+ private:
+  std::string scratch_name_;
+};
 
 }  // namespace rir::annotation::testing
