@@ -9,24 +9,24 @@
 // Outputs: ASSOCIATION (side) rir.InstanceAssociation: local -> global ids
 //          per image, the global instance table
 //          LABELS (side) rir.LabelMapSet: the annotated images in global ids
-// Params:  min_pixels (px, default 50) a pair needs more co-occurrences
-//          max_relative_depth_diff (default 0.03) a warped pixel counts only
-//                     where its depth agrees with the target image's depth
+// Params (defaults: the options struct below and the README's table):
+//          min_pixels (px) a pair needs more co-occurrences
+//          max_relative_depth_diff a warped pixel counts only where its
+//                     depth agrees with the target image's depth
 //          unmovable (string list) categories that are not movable
-//          one_to_one (bool, default true) false: the naive baseline that
-//                     accepts every pair over min_pixels
-//          transfer (lookup | splat, default lookup) how a's labels reach
-//                     b: b's pixels looked up in a (label_lookup.h) or a
-//                     forward-warped into b (warp.h; session 3, ablation)
-//          path (path, default "") folder for local_to_global.yaml
-//          min_pixels_image_area_px (px, default 307200 = 640x480, the
-//                     paper's images) the image area min_pixels is stated
-//                     for: the threshold is min_pixels x (the pair's image
-//                     area / this), 12.5 px at 320x240; 0 keeps min_pixels
-//                     as pixels at any resolution (the paper's rule taken
-//                     literally)
-//          truth_report (path, default "") with ground truth, a YAML list of
-//                     the polygons not associated and why
+//          one_to_one (bool) false: the naive baseline that accepts every
+//                     pair over min_pixels
+//          transfer (lookup | splat) how a's labels reach b: b's pixels
+//                     looked up in a (label_lookup.h) or a forward-warped
+//                     into b (warp.h; session 3, ablation)
+//          path (path) folder for local_to_global.yaml; empty: not written
+//          min_pixels_image_area_px (px) the image area min_pixels is
+//                     stated for (by default the paper's 640x480 images):
+//                     the threshold is min_pixels x (the pair's image area
+//                     / this); 0 keeps min_pixels as pixels at any
+//                     resolution (the paper's rule taken literally)
+//          truth_report (path) with ground truth, a YAML list of the
+//                     polygons not associated and why; empty: not written
 // Counters (run report): global_instances, accepted_pairs and, when the
 // frames carry ground-truth labels, truth_merged_ids,
 // truth_unassociated_polygons and its split by cause

@@ -23,7 +23,7 @@
 //                 frames: place.yaml `sequence:` is their folder, what
 //                 `rir annotate export PLACE` makes tasks from
 // Params:  path (path, required) the place directory
-//          made_by (default "") how the place was made, for place.yaml
+//          made_by how the place was made, for place.yaml
 // Entries are listed in input order (FILES, LABELS, SFM, TOP_VIEW,
 // KEYFRAMES, BACKGROUND, OBJECTS, CLOUD), each
 // input's records in the order their writer emitted them, with paths

@@ -15,19 +15,20 @@
 //          of DIR/labels (kind labels, count = maps written) and
 //          DIR/instances.yaml (kind instances), once every file is
 //          written; empty without `output_dir`
-// Params:  max_relative_depth_diff (default 0.03) |d_warped - d| / d
-//          max_color_diff (0..255, default 40) mean absolute BGR difference
-//          min_votes (default 1) agreeing votes a label needs
-//          include_annotated (bool, default true) also output the annotated
-//                     images (their own labels); false: only the others
-//          max_source_distance_m (m, default 0 = any) only warp from
-//                     annotated images whose camera is this close
-//          transfer (lookup | splat, default lookup) how a source's labels
+// Params (defaults: the options struct below and the README's table):
+//          max_relative_depth_diff |d_warped - d| / d
+//          max_color_diff (0..255) mean absolute BGR difference
+//          min_votes agreeing votes a label needs
+//          include_annotated (bool) also output the annotated images (their
+//                     own labels); false: only the others
+//          max_source_distance_m (m) only warp from annotated images whose
+//                     camera is this close; 0: any
+//          transfer (lookup | splat) how a source's labels
 //                     reach the target: `lookup` looks each target pixel's
 //                     3D point up in the source (label_lookup.h); `splat`
 //                     forward-warps the source (warp.h; session 3, kept
 //                     for the ablation: it loses votes on slanted surfaces)
-//          output_dir (path, default "") write DIR/labels/<camera>/
+//          output_dir (path) write DIR/labels/<camera>/
 //                     NNNNNN.png as each map is made, and DIR/instances.yaml;
 //                     DIR/place.yaml is removed first (the maps it counts
 //                     change), and label maps NNNNNN.png of an earlier run

@@ -9,32 +9,34 @@
 //          surface voxels covered after each pick, the total coverable
 //          ARTIFACTS (side) rir.Artifacts: the record of the top view
 //          (kind top_view) once it is written; none without top_view_path
-// Params:  voxel_size_m (m, default 0.01) grid resolution
-//          min_points (1..255, default 6) a surface voxel holds at least
-//                     this many points of the fused depth ("more than five")
-//          max_depth_diff_m (m, default 0.03), max_relative_depth_diff
-//                     (default 0.03): a voxel is seen where the image's
-//                     depth agrees with the voxel centre's within
+// Params (defaults: the options struct below and the README's table):
+//          voxel_size_m (m) grid resolution
+//          min_points (1..255) a surface voxel holds at least this many
+//                     points of the fused depth (the paper: "more than five")
+//          max_depth_diff_m (m), max_relative_depth_diff: a voxel is seen
+//                     where the image's depth agrees with the voxel
+//                     centre's within
 //                     max(max_depth_diff_m, max_relative_depth_diff * z)
-//          max_view_angle_deg (deg, default 90 = off) seen: the image's
-//                     surface normal there is within this angle of the ray
-//          drop_seen_through (default true) a voxel that more images look
-//                     through than see is free space, not surface
-//          min_gain_voxels (default 1) stop when the best image adds fewer
-//          max_views (default 0 = no limit)
-//          stop_at_coverage (0..1, default 1) stop once this fraction of
+//          max_view_angle_deg (deg) seen: the image's surface normal there
+//                     is within this angle of the ray; 90: off
+//          drop_seen_through (bool) a voxel that more images look through
+//                     than see is free space, not surface
+//          min_gain_voxels stop when the best image adds fewer
+//          max_views stop after this many picks; 0: no limit
+//          stop_at_coverage (0..1) stop once this fraction of
 //                     the surface voxels all images see is covered: the
 //                     last picks of a greedy cover add a few voxels each
 //                     (sensor noise, grazing views), so 0.99 saves many
 //                     images for 1 % of the surface
-//          pixel_stride (px, default 1) back-project every n-th pixel per
-//                     axis into the surface (pass 1 only)
-//          top_view_path (path, default "") PNG of trajectory, picks, coverage
+//          pixel_stride (px) back-project every n-th pixel per axis into
+//                     the surface (pass 1 only)
+//          top_view_path (path) PNG of trajectory, picks, coverage; empty:
+//                     none
 // The algorithm, in two passes over the images (each frame is loaded once
 // per pass, so memory does not grow with the images' size or number beyond
 // one seen set of a few KiB per image):
 //  1. every image's depth, back-projected with its pose, adds points to a
-//     1 cm grid; voxels with >= min_points points are the surface;
+//     grid of voxel_size_m; voxels with >= min_points points are the surface;
 //  2. every image's seen set: the surface voxels whose centre projects into
 //     it, lies in its depth range and agrees with its depth there (not
 //     occluded, not looked through), see visibility.h.

@@ -9,11 +9,12 @@
 //          SELECTION (side, optional) rir.ImageSelection: images to annotate;
 //          unconnected: every camera of the frames whose tick is in `ticks`
 // Outputs: ANNOTATIONS (side) rir.AnnotationSet
-// Params:  ticks (number list) frames to annotate without SELECTION
-//          simplify_px (px, default 1.0) approxPolyDP tolerance
-//          boundary_noise_px (px, default 0.5) sd of vertex jitter
-//          min_area_px (px, default 50) regions smaller are not drawn
-//          name_variation (bool, default true) casing/separators/plurals
+// Params (defaults: the options struct below and the README's table):
+//          ticks (number list) frames to annotate without SELECTION
+//          simplify_px (px) approxPolyDP tolerance
+//          boundary_noise_px (px) sd of vertex jitter
+//          min_area_px (px) regions smaller are not drawn
+//          name_variation (bool) casing/separators/plurals
 //          categories (string list) the place's list; empty: TRUTH's
 //          seed (int) for noise and name variation
 // What a human does and the simulation copies: one polygon per visible

@@ -19,21 +19,22 @@
 //                 connected
 // Outputs: SUMMARY (side) std.string: one line, instance and category
 //          recall/precision of the place, in percent
-// Params:  match (enum overlap|identity, default overlap) how predicted ids
+// Params (defaults: the options struct below and the README's table):
+//          match (enum overlap|identity) how predicted ids
 //          relate to ground-truth ids at instance level: "identity" when
 //          they share one id space, "overlap" when predictions carry their
 //          own ids (each predicted id stands for the ground-truth id it
 //          overlaps most over all evaluated images)
-//          report_path (path, default "") JSON report: place totals,
+//          report_path (path) JSON report (empty: none): place totals,
 //          per-image counts and scores, and "identity": merges (a predicted
 //          id of which a second object holds >= 5 % and >= 500 px; with
 //          same_category when both objects share a category, the only
 //          kind association can make) and fragmented objects (main object
 //          of several predicted ids)
-//          predicted_dir (path, default "") instead of PREDICTED or
+//          predicted_dir (path) instead of PREDICTED or
 //          PREDICTED_FILES: a place directory written earlier (rescoring a
 //          run; SEQUENCE must then select the frames it was made from)
-//          unplaced (enum unlabelled|excluded, default unlabelled) with
+//          unplaced (enum unlabelled|excluded) with
 //          TRAJECTORY: how the images of unplaced frames count (below)
 //          TRAJECTORY (side, optional) rir.Trajectory: the poses the
 //                 predictions were made with (SfM's); a frame without a

@@ -4,7 +4,7 @@
 // Outputs: KEYPOINTS (stream, rir.sfm.FrameKeypoints).
 // Params:  max_features, contrast_threshold, scratch_dir, feature_cache_mb.
 // Descriptors, cv::KeyPoints and the coarse depth maps go to a FeatureStore
-// (a scratch file in scratch_dir, default $TMPDIR or /tmp, with a cache of
+// (a scratch file in scratch_dir, empty: $TMPDIR or /tmp, with a cache of
 // feature_cache_mb) as soon as they are extracted; the packets carry the
 // store and the ids, plus the points and colours (issue 5: the tea area's
 // 85,628 images must not hold every descriptor in memory). The file is removed

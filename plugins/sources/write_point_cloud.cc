@@ -8,8 +8,9 @@
 //          timestamp; without it each frame's ground-truth pose is used.
 // Outputs: none (the file, written in Close, atomically).
 // Params:  path (path, required) output .ply; color_by (rgb|instance);
-//          voxel_m (double, m, > 0, 0.01); pixel_stride (int, px, >= 1, 2);
-//          ascii (bool, false) ASCII instead of binary PLY.
+//          voxel_m (double, m, > 0); pixel_stride (int, px, >= 1);
+//          ascii (bool) ASCII instead of binary PLY. Defaults: the
+//          contract below (`rir describe`) and the README's table.
 // Frames without a pose are skipped (counted as frames_without_pose).
 // The cloud is re-downsampled whenever it grows past 4 M points, so memory
 // stays bounded by the scene's voxel count.

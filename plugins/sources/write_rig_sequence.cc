@@ -6,9 +6,10 @@
 //          INSTANCES (side, rir.InstanceTable, optional) -> instances.yaml.
 // Outputs: none (files; every file written atomically, and the folder
 //          appears only when the stream ended and the run succeeded).
-// Params:  path (path, required) output folder; overwrite (bool, false)
-//          allow writing over an existing rig sequence; write_labels (bool,
-//          true) write GT label maps when frames carry them.
+// Params:  path (path, required) output folder; overwrite (bool) allow
+//          writing over an existing rig sequence; write_labels (bool) write
+//          GT label maps when frames carry them. Defaults:
+//          RigSequenceWriterOptions and the README's table.
 //
 // Example:
 //   - name: save

@@ -4,7 +4,7 @@
 // Inputs:  TRAJECTORY (side, rir.Trajectory), e.g. world_from_base.
 // Outputs: none (the file).
 // Params:  path (path, required) output file, e.g. out/trajectory.txt;
-//          comment (string, "") a header comment line.
+//          comment (string) a header comment line; empty: none.
 //
 // Example:
 //   - name: save_trajectory
