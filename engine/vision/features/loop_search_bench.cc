@@ -1,16 +1,15 @@
 // Loop candidate scoring at tea-area scale: the blocked dense
-// products (FindLoopCandidates) against the scorer they replaced, sparse
-// std::map tf-idf vectors walked pair by pair (a LoopPairs loop,
-// reproduced here as the baseline), on the same synthetic vectors:
-// 500 words, ~60 % of them present per image as in the kitchen's real
-// vectors. Arg: number of images (4 cameras per frame).
+// products (FindLoopCandidates) against the library's exhaustive scorer
+// (FindLoopCandidatesExhaustive: every pair by BowScore, the reference the
+// tests compare with), on the same synthetic vectors: 500 words, ~60 % of
+// them present per image as in the kitchen's real vectors. Arg: number of
+// images (4 cameras per frame).
 //
 //   loop_search_bench --benchmark_filter='/2000'   # both scorers
 //   loop_search_bench --benchmark_filter='Blocked/20000'
 
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -50,59 +49,32 @@ LoopSearchOptions Options() {
   return o;
 }
 
-void BM_LoopSearchBlocked(benchmark::State& state) {
+// Times `scorer` on state.range(0) images, one run per repetition.
+template <typename Scorer>
+void TimeScorer(benchmark::State& state, Scorer scorer) {
   const BowMatrix bow = SyntheticVectors(static_cast<int>(state.range(0)));
   const LoopSearchOptions o = Options();
   for (auto _ : state) {
-    auto c = FindLoopCandidates(bow, o);
+    auto c = scorer(bow, o);
     benchmark::DoNotOptimize(c);
   }
   state.counters["pairs"] = 0.5 * bow.images * (bow.images - 1.0);
 }
 
-// The baseline scorer: sparse maps, every pair by BowScore.
-void BM_LoopSearchSparseMaps(benchmark::State& state) {
-  const BowMatrix bow = SyntheticVectors(static_cast<int>(state.range(0)));
-  const LoopSearchOptions o = Options();
-  std::vector<BowVector> sparse(bow.images);
-  for (int i = 0; i < bow.images; ++i) {
-    for (int w = 0; w < bow.words; ++w) {
-      if (bow.Row(i)[w] != 0) sparse[i][w] = bow.Row(i)[w];
-    }
-  }
-  for (auto _ : state) {
-    std::vector<LoopCandidate> out, mine;
-    for (int b = 0; b < bow.images; ++b) {
-      mine.clear();
-      const int fb = b / o.num_cameras, cb = b % o.num_cameras;
-      for (int a = 0; a < b; ++a) {
-        const int fa = a / o.num_cameras, ca = a % o.num_cameras;
-        if (fa == fb || (ca == cb && fb - fa < o.min_frame_gap)) continue;
-        const double s = BowScore(sparse[a], sparse[b]);
-        if (s >= o.min_score) mine.push_back({a, b, s});
-      }
-      const size_t k = std::min<size_t>(mine.size(), o.candidates_per_image);
-      std::partial_sort(mine.begin(), mine.begin() + k, mine.end(),
-                        [](const LoopCandidate& x, const LoopCandidate& y) {
-                          return x.score > y.score;
-                        });
-      out.insert(out.end(), mine.begin(), mine.begin() + k);
-    }
-    benchmark::DoNotOptimize(out);
-  }
-  state.counters["pairs"] = 0.5 * bow.images * (bow.images - 1.0);
+void BM_LoopSearchBlocked(benchmark::State& state) {
+  TimeScorer(state, FindLoopCandidates);
 }
 
-BENCHMARK(BM_LoopSearchBlocked)
-    ->Arg(2000)
-    ->Arg(20000)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
-BENCHMARK(BM_LoopSearchSparseMaps)
-    ->Arg(2000)
-    ->Arg(20000)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+// The reference scorer: every pair by BowScore, O(N^2) exact double sums.
+void BM_LoopSearchExhaustive(benchmark::State& state) {
+  TimeScorer(state, FindLoopCandidatesExhaustive);
+}
+
+void Sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(2000)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(1);
+}
+BENCHMARK(BM_LoopSearchBlocked)->Apply(Sizes);
+BENCHMARK(BM_LoopSearchExhaustive)->Apply(Sizes);
 
 }  // namespace
 }  // namespace rir
