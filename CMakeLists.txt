@@ -75,9 +75,10 @@ elseif(NOT RIR_ENGINE_ONLY)
     set_target_properties(Ceres::ceres PROPERTIES
       INTERFACE_LINK_LIBRARIES "${_rir_ceres_libs}")
   endif()
-  # OctoMap: no code uses it yet (background model, paper §5.1); recorded in
-  # the plugin ABI header when present.
-  find_package(octomap QUIET)
+  # OctoMap: the background model (engine/vision/place/background_model.h,
+  # paper §5.1) is part of rir_vision, so it is required; recorded in the
+  # plugin ABI header.
+  find_package(octomap REQUIRED)
   set(RIR_EIGEN_VERSION "${Eigen3_VERSION}")
   set(RIR_OPENCV_VERSION "${OpenCV_VERSION}")
   set(RIR_CERES_VERSION "${Ceres_VERSION}")

@@ -4,7 +4,7 @@
 file(GLOB_RECURSE vision_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER vision_sources EXCLUDE REGEX "_(test|bench)\\.cc$")
 rir_library(rir_vision SOURCES ${vision_sources}
-  DEPS rir_runtime Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp)
+  DEPS rir_runtime Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp ${OCTOMAP_LIBRARIES})
 
 file(GLOB_RECURSE vision_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(test_src ${vision_tests})

@@ -1,0 +1,226 @@
+#include "engine/vision/place/background_render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace rir {
+
+struct BackgroundRenderer::Impl {
+  const BackgroundModel* model = nullptr;
+  BackgroundRenderOptions options;
+  float resolution = 0;
+  // Leaf centres, block by block (structure of arrays).
+  std::vector<float> x, y, z;     // surface points
+  std::vector<float> nx, ny, nz;  // normals (zero: none)
+  std::vector<uint32_t> leaf;  // index into model->leaves()
+  struct Block {
+    Eigen::Vector3f center;
+    float radius;
+    uint32_t begin, end;
+  };
+  std::vector<Block> blocks;
+};
+
+BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
+                                       BackgroundRenderOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& r = *impl_;
+  r.model = &model;
+  r.options = options;
+  r.resolution = static_cast<float>(model.resolution_m());
+  // Blocks of 16^3 voxels: key >> 4 per axis.
+  std::map<uint64_t, std::vector<uint32_t>> by_block;
+  const std::vector<BackgroundLeaf>& leaves = model.leaves();
+  for (uint32_t i = 0; i < leaves.size(); ++i) {
+    const uint16_t* k = leaves[i].key;
+    by_block[(uint64_t{k[0]} >> 4) | ((uint64_t{k[1]} >> 4) << 12) |
+             ((uint64_t{k[2]} >> 4) << 24)]
+        .push_back(i);
+  }
+  r.x.reserve(leaves.size());
+  r.y.reserve(leaves.size());
+  r.z.reserve(leaves.size());
+  r.leaf.reserve(leaves.size());
+  for (const auto& [id, members] : by_block) {
+    Impl::Block b;
+    b.begin = static_cast<uint32_t>(r.leaf.size());
+    Eigen::Vector3f lo = leaves[members[0]].surface_m, hi = lo;
+    for (uint32_t i : members) {
+      const Eigen::Vector3f& c = leaves[i].center_m;
+      const Eigen::Vector3f& s = leaves[i].surface_m;
+      r.x.push_back(s.x());
+      r.y.push_back(s.y());
+      r.z.push_back(s.z());
+      r.nx.push_back(leaves[i].normal.x());
+      r.ny.push_back(leaves[i].normal.y());
+      r.nz.push_back(leaves[i].normal.z());
+      r.leaf.push_back(i);
+      lo = lo.cwiseMin(s);
+      hi = hi.cwiseMax(s);
+      (void)c;
+    }
+    b.end = static_cast<uint32_t>(r.leaf.size());
+    b.center = (lo + hi) / 2;
+    // Surface points lie within their voxel: half a diagonal from a centre.
+    b.radius = (hi - lo).norm() / 2 + r.resolution;
+    r.blocks.push_back(b);
+  }
+}
+
+BackgroundRenderer::~BackgroundRenderer() = default;
+BackgroundRenderer::BackgroundRenderer(BackgroundRenderer&&) noexcept =
+    default;
+int64_t BackgroundRenderer::blocks() const {
+  return static_cast<int64_t>(impl_->blocks.size());
+}
+
+namespace {
+
+void Allocate(const Camera& camera, BackgroundRender* out) {
+  const cv::Size size(camera.width, camera.height);
+  out->depth.create(size, CV_32FC1);
+  out->color.create(size, CV_8UC3);
+  out->instance.create(size, CV_32SC1);
+}
+
+}  // namespace
+
+void BackgroundRenderer::Render(const Camera& camera,
+                                const Rigid3d& world_from_camera,
+                                BackgroundRender* out) const {
+  const Impl& r = *impl_;
+  Allocate(camera, out);
+  const int w = camera.width, h = camera.height;
+  const Rigid3d camera_from_world = world_from_camera.Inverse();
+  const Eigen::Matrix3f R =
+      camera_from_world.rotation.toRotationMatrix().cast<float>();
+  const Eigen::Vector3f t = camera_from_world.translation.cast<float>();
+  const float fx = static_cast<float>(camera.fx);
+  const float fy = static_cast<float>(camera.fy);
+  const float cx = static_cast<float>(camera.cx);
+  const float cy = static_cast<float>(camera.cy);
+  const float near_z = static_cast<float>(r.options.near_m);
+  const float far_z = static_cast<float>(r.options.far_m);
+  const float half_edge =
+      0.5f * static_cast<float>(r.options.splat_scale) * r.resolution;
+  // Side planes of the frustum through the camera centre (inward normals):
+  // pixel column -0.5 .. w - 0.5, row -0.5 .. h - 0.5.
+  const Eigen::Vector3f planes[4] = {
+      Eigen::Vector3f(fx, 0, cx + 0.5f).normalized(),
+      Eigen::Vector3f(-fx, 0, w - 0.5f - cx).normalized(),
+      Eigen::Vector3f(0, fy, cy + 0.5f).normalized(),
+      Eigen::Vector3f(0, -fy, h - 0.5f - cy).normalized()};
+  std::vector<float> zbuf(static_cast<size_t>(w) * h,
+                          std::numeric_limits<float>::infinity());
+  std::vector<int32_t> ibuf(static_cast<size_t>(w) * h, -1);
+  for (const Impl::Block& b : r.blocks) {
+    const Eigen::Vector3f c = R * b.center + t;
+    if (c.z() + b.radius < near_z || c.z() - b.radius > far_z) continue;
+    bool outside = false;
+    for (const Eigen::Vector3f& n : planes) {
+      if (n.dot(c) < -b.radius) outside = true;
+    }
+    if (outside) continue;
+    for (uint32_t i = b.begin; i < b.end; ++i) {
+      const float pz = R(2, 0) * r.x[i] + R(2, 1) * r.y[i] + R(2, 2) * r.z[i] +
+                       t.z();
+      if (pz < near_z || pz > far_z) continue;
+      const float px = R(0, 0) * r.x[i] + R(0, 1) * r.y[i] +
+                       R(0, 2) * r.z[i] + t.x();
+      const float py = R(1, 0) * r.x[i] + R(1, 1) * r.y[i] +
+                       R(1, 2) * r.z[i] + t.y();
+      const float inv_z = 1.0f / pz;
+      const float u = fx * px * inv_z + cx;
+      const float v = fy * py * inv_z + cy;
+      const float hu = fx * half_edge * inv_z;
+      const float hv = fy * half_edge * inv_z;
+      // Depth along pixel (xx, yy)'s ray where it meets the leaf's plane:
+      // (n.p) / (n.ray), ray = ((xx - cx) / fx, (yy - cy) / fy, 1), whose
+      // denominator is linear in xx and yy; kept within an edge of the
+      // surface point (grazing rays).
+      const float qx = R(0, 0) * r.nx[i] + R(0, 1) * r.ny[i] + R(0, 2) * r.nz[i];
+      const float qy = R(1, 0) * r.nx[i] + R(1, 1) * r.ny[i] + R(1, 2) * r.nz[i];
+      const float qz = R(2, 0) * r.nx[i] + R(2, 1) * r.ny[i] + R(2, 2) * r.nz[i];
+      const bool planar = qx != 0 || qy != 0 || qz != 0;
+      const float num = qx * px + qy * py + qz * pz;
+      const float da = qx / fx, db = qy / fy;
+      const float dc = qz - qx * cx / fx - qy * cy / fy;
+      const float zlo = pz - r.resolution, zhi = pz + r.resolution;
+      const int ur = static_cast<int>(std::lround(u));
+      const int vr = static_cast<int>(std::lround(v));
+      const int x0 = std::max(0, std::min(ur, static_cast<int>(std::ceil(u - hu))));
+      const int x1 =
+          std::min(w - 1, std::max(ur, static_cast<int>(std::floor(u + hu))));
+      const int y0 = std::max(0, std::min(vr, static_cast<int>(std::ceil(v - hv))));
+      const int y1 =
+          std::min(h - 1, std::max(vr, static_cast<int>(std::floor(v + hv))));
+      for (int yy = y0; yy <= y1; ++yy) {
+        float* zrow = zbuf.data() + static_cast<size_t>(yy) * w;
+        int32_t* irow = ibuf.data() + static_cast<size_t>(yy) * w;
+        for (int xx = x0; xx <= x1; ++xx) {
+          float z = pz;
+          if (planar) {
+            const float den = da * xx + db * yy + dc;
+            z = std::abs(den) > 1e-6f ? std::clamp(num / den, zlo, zhi) : pz;
+          }
+          if (z < zrow[xx]) {
+            zrow[xx] = z;
+            irow[xx] = static_cast<int32_t>(r.leaf[i]);
+          }
+        }
+      }
+    }
+  }
+  const std::vector<BackgroundLeaf>& leaves = r.model->leaves();
+  for (int yy = 0; yy < h; ++yy) {
+    float* d = out->depth.ptr<float>(yy);
+    cv::Vec3b* col = out->color.ptr<cv::Vec3b>(yy);
+    int32_t* ins = out->instance.ptr<int32_t>(yy);
+    const size_t row = static_cast<size_t>(yy) * w;
+    for (int xx = 0; xx < w; ++xx) {
+      const int32_t i = ibuf[row + xx];
+      if (i < 0) {
+        d[xx] = 0;
+        col[xx] = cv::Vec3b(0, 0, 0);
+        ins[xx] = 0;
+      } else {
+        d[xx] = zbuf[row + xx];
+        col[xx] = leaves[i].color_bgr;
+        ins[xx] = leaves[i].instance;
+      }
+    }
+  }
+}
+
+void RenderBackgroundByRayCast(const BackgroundModel& model,
+                               const Camera& camera,
+                               const Rigid3d& world_from_camera,
+                               double max_range_m, BackgroundRender* out) {
+  Allocate(camera, out);
+  const Eigen::Matrix3d R = world_from_camera.rotation.toRotationMatrix();
+  const Eigen::Vector3d o = world_from_camera.translation;
+  for (int v = 0; v < camera.height; ++v) {
+    float* d = out->depth.ptr<float>(v);
+    cv::Vec3b* col = out->color.ptr<cv::Vec3b>(v);
+    int32_t* ins = out->instance.ptr<int32_t>(v);
+    for (int u = 0; u < camera.width; ++u) {
+      const Eigen::Vector3d dir =
+          R * Eigen::Vector3d((u - camera.cx) / camera.fx,
+                              (v - camera.cy) / camera.fy, 1.0);
+      Eigen::Vector3d hit;
+      d[u] = 0;
+      col[u] = cv::Vec3b(0, 0, 0);
+      ins[u] = 0;
+      if (!model.CastRay(o, dir, max_range_m, &hit)) continue;
+      d[u] = static_cast<float>((R.transpose() * (hit - o)).z());
+      if (const BackgroundLeaf* leaf = model.FindLeaf(hit)) {
+        col[u] = leaf->color_bgr;
+        ins[u] = leaf->instance;
+      }
+    }
+  }
+}
+
+}  // namespace rir
