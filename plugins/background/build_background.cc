@@ -1,0 +1,208 @@
+// background/BuildBackground — the OctoMap background model of a place
+// (paper §5.1, design §6): the unmovable structure seen by the training
+// images, with a side table of instance, category and mean colour per
+// occupied leaf (engine/vision/place/background_model.h).
+//
+// Inputs:  SEQUENCE (side) rir.FrameSequence, RIG (side) rir.Rig,
+//          TRAJECTORY (side, optional) world_from_base: the views
+//          (engine/vision/io/frame_views.h)
+//          LABELS (side, optional) rir.Artifacts of kinds "labels" and
+//          "instances" (annotation/PropagateLabels' ARTIFACTS): structure
+//          is what an unmovable instance labels. A training image without
+//          a label map is skipped (counter skipped_unlabelled_images).
+//          Unconnected: every pixel is structure (a place without labels,
+//          e.g. 7-Scenes).
+// Outputs: ARTIFACTS (side) rir.Artifacts: kinds "background" (the .bt,
+//          count = occupied leaves) and "background_labels" (the side
+//          table, count = its records), once both files are written
+// Params:  bt_path (file) the octree, octomap's binary format
+//          labels_path (file, default: bt_path with "_labels.bin" for
+//                     ".bt") the side table
+//          resolution_m (default 0.02), pixel_stride (default 2),
+//          max_range_m (default 4.5), unlabelled_is_structure (default
+//          false), progress_every (images, default 200: a stderr line)
+// Memory: the octree and one accumulator per structure voxel (about 1.3
+// GB per 10^7 leaves), one frame at a time.
+//
+// Example:
+//   - name: background
+//     type: background/BuildBackground
+//     inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base,
+//              LABELS: label_files}
+//     outputs: {ARTIFACTS: background_files}
+//     params: {bt_path: "${output}/background.bt"}
+
+#include <chrono>
+#include <iostream>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/node_registry.h"
+#include "engine/runtime/param_binding.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_views.h"
+#include "engine/vision/place/background_model.h"
+#include "engine/vision/place/place_labels.h"
+
+namespace rir::background {
+namespace {
+
+struct BuildBackgroundOptions {
+  BackgroundOptions model;
+  std::string bt_path;
+  std::string labels_path;
+  int progress_every = 200;
+};
+
+const ParamBinding<BuildBackgroundOptions>& BuildBackgroundParams() {
+  static const ParamBinding<BuildBackgroundOptions> b = [] {
+    using O = BuildBackgroundOptions;
+    using M = BackgroundOptions;
+    ParamBinding<O> p;
+    p.Bind("bt_path", &O::bt_path,
+           "the octree (octomap binary .bt; octovis opens it)")
+        .OutputFile()
+        .Required();
+    p.Bind("labels_path", &O::labels_path,
+           "the label side table; default: bt_path with _labels.bin for .bt")
+        .OutputFile();
+    p.Bind("resolution_m", Field(&O::model, &M::resolution_m), "leaf edge")
+        .Range(0.001, 1.0)
+        .Units("m");
+    p.Bind("pixel_stride", Field(&O::model, &M::pixel_stride),
+           "every n-th pixel in x and y casts a ray")
+        .Range(1, 64);
+    p.Bind("max_range_m", Field(&O::model, &M::max_range_m),
+           "rays are cut here and carve only")
+        .Range(0.1, 100.0)
+        .Units("m");
+    p.Bind("unlabelled_is_structure",
+           Field(&O::model, &M::unlabelled_is_structure),
+           "label 0 counts as structure (else it only carves free space)");
+    p.Bind("progress_every", &O::progress_every,
+           "a stderr line every this many images")
+        .Range(1, 1000000);
+    return p;
+  }();
+  return b;
+}
+
+std::string LabelsPathFor(const std::string& bt_path) {
+  const std::string ext = ".bt";
+  if (bt_path.size() > ext.size() &&
+      bt_path.compare(bt_path.size() - ext.size(), ext.size(), ext) == 0) {
+    return bt_path.substr(0, bt_path.size() - ext.size()) + "_labels.bin";
+  }
+  return bt_path + "_labels.bin";
+}
+
+class BuildBackground : public Node {
+ public:
+  static constexpr SideIn<ArtifactList> kLabels{
+      "LABELS",
+      "propagated label maps and instances (PropagateLabels' ARTIFACTS); "
+      "unconnected: every pixel is structure",
+      kOptionalPort};
+  static constexpr SideOut<ArtifactList> kArtifacts{
+      "ARTIFACTS", "background.bt and its label side table, once written"};
+
+  static NodeContract Contract() {
+    NodeContract c("background/BuildBackground",
+                   "OctoMap of the unmovable structure with a label side "
+                   "table.");
+    AddViewPorts(c);
+    c.Input(kLabels.Spec().Artifacts({"labels", "instances"}));
+    c.Output(kArtifacts.Spec().Artifacts({"background", "background_labels"}));
+    BuildBackgroundParams().AddTo(&c.params);
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const BuildBackgroundOptions p = BuildBackgroundParams().Apply(ctx.params());
+    const std::string labels_path =
+        p.labels_path.empty() ? LabelsPathFor(p.bt_path) : p.labels_path;
+    RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
+    std::optional<PlaceLabels> labels;
+    if (ctx.IsConnected(kLabels)) {
+      RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(kLabels));
+      RIR_ASSIGN_OR_RETURN(
+          PlaceLabels opened,
+          PlaceLabels::FromArtifacts(*files, views.camera_names, "LABELS"));
+      labels = std::move(opened);
+    }
+    RIR_ASSIGN_OR_RETURN(
+        BackgroundBuilder builder,
+        BackgroundBuilder::Create(
+            p.model, labels ? labels->instances() : InstanceTable()));
+    const auto start = std::chrono::steady_clock::now();
+    int64_t skipped = 0, done = 0;
+    const int64_t total = static_cast<int64_t>(views.views.size());
+    for (const View& view : views.views) {
+      cv::Mat ids;
+      if (labels) {
+        StatusOr<cv::Mat> read = labels->Read(view.key);
+        if (!read.ok() && read.status().code() == StatusCode::kNotFound) {
+          ++skipped;
+          continue;
+        }
+        if (!read.ok()) return read.status();
+        ids = *read;
+      }
+      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
+      Status s = builder.Insert(*view.camera, view.world_from_camera,
+                                images.image->depth, images.image->color, ids);
+      if (!s.ok()) {
+        return s.WithContext("image " +
+                             ImageKeyName(view.key, views.camera_names));
+      }
+      if (++done % p.progress_every == 0) {
+        const double secs = std::chrono::duration<double>(
+                                std::chrono::steady_clock::now() - start)
+                                .count();
+        std::cerr << ctx.node_name() << ": " << done << "/" << total
+                  << " images, " << builder.rays() << " rays, " << secs
+                  << " s\n";
+        ctx.SetStatus("inserted " + std::to_string(done) + "/" +
+                      std::to_string(total) + " images");
+      }
+    }
+    if (builder.images() == 0) {
+      return FailedPreconditionError(
+          "no training image has a label map (LABELS: " +
+          std::to_string(skipped) + " images without one)");
+    }
+    ctx.SetStatus("writing " + p.bt_path);
+    const BackgroundModel model = builder.Finish("background/BuildBackground");
+    RIR_RETURN_IF_ERROR(model.Write(p.bt_path, labels_path));
+    const BackgroundSummary summary = model.Summary();
+    std::cerr << ctx.node_name() << ": " << summary.ToString() << "\n";
+    ctx.AddCounter("images", static_cast<double>(builder.images()));
+    ctx.AddCounter("skipped_unlabelled_images", static_cast<double>(skipped));
+    ctx.AddCounter("rays", static_cast<double>(builder.rays()));
+    ctx.AddCounter("occupied_leaves",
+                   static_cast<double>(summary.occupied_leaves));
+    ctx.AddCounter("labelled_leaves",
+                   static_cast<double>(summary.labelled_leaves));
+    ctx.AddCounter("octree_nodes", static_cast<double>(summary.octree_nodes));
+    ArtifactList files;
+    files.items.push_back(
+        {"background", p.bt_path, false,
+         "OctoMap OcTree of the unmovable structure (octomap binary .bt, "
+         "resolution " +
+             std::to_string(summary.resolution_m) + " m)",
+         "background/BuildBackground", summary.occupied_leaves});
+    files.items.push_back(
+        {"background_labels", labels_path, false,
+         "instance, category, mean BGR and hits per occupied leaf "
+         "(RIRBGLBL v1 binary, plugins/background/README.md)",
+         "background/BuildBackground", summary.occupied_leaves});
+    return ctx.Emit(kArtifacts, std::move(files));
+  }
+};
+
+}  // namespace
+
+Status RegisterBuildBackground(NodeRegistry& registry) {
+  return registry.Register<BuildBackground>();
+}
+
+}  // namespace rir::background
