@@ -11,7 +11,7 @@
 //       [--train_first 0] [--train_last -1] [--test_first 0] [--test_last -1]
 //       [--labels truth|none] [--unlabelled_is_structure]
 //       [--resolution_m 0.02] [--pixel_stride 2] [--max_range_m 4.5]
-//       [--tol_m 0.03] [--bt out.bt]
+//       [--min_depth_m 0] [--tol_m 0.03] [--bt out.bt]
 //
 // Structure pixels of a test frame: those whose true label is an unmovable
 // instance of the test set's instance table (label 0 too with
@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -64,6 +65,7 @@ bool Parse(int argc, char** argv, Args* a) {
     else if (k == "--resolution_m") a->model.resolution_m = std::stod(v);
     else if (k == "--pixel_stride") a->model.pixel_stride = std::stoi(v);
     else if (k == "--max_range_m") a->model.max_range_m = std::stod(v);
+    else if (k == "--min_depth_m") a->model.min_depth_m = std::stod(v);
     else if (k == "--tol_m") a->tol_m = std::stod(v);
     else return false;
   }
@@ -74,6 +76,12 @@ bool Parse(int argc, char** argv, Args* a) {
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
       .count();
+}
+
+double ThreadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 // Labels as the builder takes them: without an instance table every
@@ -108,6 +116,7 @@ int Run(const Args& a) {
     return 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuSeconds();
   int64_t no_labels = 0;
   for (int64_t i = 0; i < (*train)->num_frames(); ++i) {
     StatusOr<RigFrame> f = (*train)->ReadFrame(i);
@@ -142,12 +151,13 @@ int Run(const Args& a) {
   }
   const BackgroundModel model = builder->Finish("background_measure");
   const double build_s = Seconds(t0);
+  const double build_cpu_s = ThreadCpuSeconds() - cpu0;
   const BackgroundSummary summary = model.Summary();
   std::printf("train %s: %lld images (%lld without labels), %lld rays, "
-              "build %.1f s\n  %s\n",
+              "build %.1f s (%.1f s CPU)\n  %s\n",
               a.train.c_str(), static_cast<long long>(builder->images()),
               static_cast<long long>(no_labels),
-              static_cast<long long>(builder->rays()), build_s,
+              static_cast<long long>(builder->rays()), build_s, build_cpu_s,
               summary.ToString().c_str());
   if (!a.bt.empty()) {
     const std::string labels_path =
@@ -186,9 +196,10 @@ int Run(const Args& a) {
         continue;
       }
       const Camera& cam = (*test)->rig().cameras[c];
-      const auto r0 = std::chrono::steady_clock::now();
+      // Thread CPU time: the machine may be shared.
+      const double r0 = ThreadCpuSeconds();
       renderer.Render(cam, *f->world_from_camera[c], &out);
-      ms.push_back(Seconds(r0) * 1000);
+      ms.push_back((ThreadCpuSeconds() - r0) * 1000);
       const cv::Mat& depth = f->images[c].depth;
       const bool use_labels =
           a.labels == "truth" && c < f->labels.size() && f->labels[c];
@@ -196,7 +207,7 @@ int Run(const Args& a) {
       for (int v = 0; v < depth.rows; ++v) {
         for (int u = 0; u < depth.cols; ++u) {
           const float d = depth.at<float>(v, u);
-          if (!(d > 0)) continue;
+          if (!(d > 0) || d < a.model.min_depth_m) continue;
           if (use_labels) {
             const int32_t id = f->labels[c]->ids.at<int32_t>(v, u);
             bool is_structure = a.model.unlabelled_is_structure;
@@ -219,7 +230,7 @@ int Run(const Args& a) {
   std::sort(ms.begin(), ms.end());
   std::printf("test %s: %zu views, %lld structure pixels; depth within %.0f "
               "mm: %.2f %% (nothing rendered %.2f %%, rendered nearer %.2f "
-              "%%, farther %.2f %%); render median %.2f ms\n",
+              "%%, farther %.2f %%); render median %.2f ms (thread CPU)\n",
               a.test.c_str(), ms.size(), static_cast<long long>(structure),
               a.tol_m * 1000, 100.0 * agree / std::max<int64_t>(1, structure),
               100.0 * holes / std::max<int64_t>(1, structure),

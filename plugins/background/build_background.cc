@@ -19,7 +19,8 @@
 //          labels_path (file, default: bt_path with "_labels.bin" for
 //                     ".bt") the side table
 //          resolution_m (default 0.02), pixel_stride (default 2),
-//          max_range_m (default 4.5), unlabelled_is_structure (default
+//          max_range_m (default 4.5), min_depth_m (default 0: pixels
+//          nearer are skipped), unlabelled_is_structure (default
 //          false), progress_every (images, default 200: a stderr line)
 // Memory: the octree and one accumulator per structure voxel (about 1.3
 // GB per 10^7 leaves), one frame at a time.
@@ -74,6 +75,10 @@ const ParamBinding<BuildBackgroundOptions>& BuildBackgroundParams() {
     p.Bind("max_range_m", Field(&O::model, &M::max_range_m),
            "rays are cut here and carve only")
         .Range(0.1, 100.0)
+        .Units("m");
+    p.Bind("min_depth_m", Field(&O::model, &M::min_depth_m),
+           "pixels nearer are skipped (the robot's own parts in view)")
+        .Range(0.0, 100.0)
         .Units("m");
     p.Bind("unlabelled_is_structure",
            Field(&O::model, &M::unlabelled_is_structure),

@@ -292,7 +292,7 @@ Status BackgroundBuilder::Insert(const Camera& camera,
     const int32_t* l_row = labels.empty() ? nullptr : labels.ptr<int32_t>(r);
     for (int c = 0; c < depth.cols; c += stride) {
       const double d = d_row[c];
-      if (!(d > 0) || !std::isfinite(d)) continue;
+      if (!(d > 0) || !std::isfinite(d) || d < b.options.min_depth_m) continue;
       bool structure = true;
       int32_t id = 0;
       if (l_row != nullptr) {

@@ -52,6 +52,9 @@ struct BackgroundOptions {
   double resolution_m = 0.02;  // leaf edge
   int pixel_stride = 2;        // every n-th pixel in x and y casts a ray
   double max_range_m = 4.5;    // rays are cut here (and carve only)
+  // Pixels nearer than this are skipped: parts of the robot in view (APC's
+  // gripper at ~0.1 m), nothing of the place.
+  double min_depth_m = 0.0;
   // Label 0 counts as structure (true) or carves only (false).
   bool unlabelled_is_structure = false;
   // Log-odds model: octomap's defaults (hit 0.7, miss 0.4, clamping 0.12 /
