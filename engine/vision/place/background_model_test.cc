@@ -53,8 +53,14 @@ BackgroundModel BuildRoom(bool with_labels = true) {
   return b->Finish("background_model_test");
 }
 
+// The labelled room, built once for the tests that only read it.
+const BackgroundModel& Room() {
+  static const BackgroundModel model = BuildRoom();
+  return model;
+}
+
 TEST(BackgroundModelTest, RenderOfNewPoseMatchesAnalyticDepth) {
-  const BackgroundModel model = BuildRoom();
+  const BackgroundModel& model = Room();
   ASSERT_GT(model.leaves().size(), 1000u);
   const Camera cam = TestCamera();
   // A pose not among the training views: nearer a corner, looking across.
@@ -99,7 +105,7 @@ TEST(BackgroundModelTest, RenderOfNewPoseMatchesAnalyticDepth) {
 }
 
 TEST(BackgroundModelTest, FreeSpaceQuery) {
-  const BackgroundModel model = BuildRoom();
+  const BackgroundModel& model = Room();
   EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.0, 1.3)), BackgroundSpace::kFree);
   EXPECT_EQ(model.Query(Eigen::Vector3d(3.0, 0.5, 1.0)), BackgroundSpace::kFree);
   // On the walls and the floor.
@@ -163,7 +169,7 @@ class BackgroundFilesTest : public ::testing::Test {
 };
 
 TEST_F(BackgroundFilesTest, RoundTripThroughOctomapAndOurReader) {
-  const BackgroundModel model = BuildRoom();
+  const BackgroundModel& model = Room();
   ASSERT_TRUE(model.Write(bt_, labels_).ok());
   // Octomap's own reader: every leaf of the side table is occupied there.
   octomap::OcTree tree(bt_);
@@ -204,7 +210,7 @@ TEST_F(BackgroundFilesTest, RoundTripThroughOctomapAndOurReader) {
 }
 
 TEST_F(BackgroundFilesTest, CorruptFilesFailNamingTheFile) {
-  const BackgroundModel model = BuildRoom();
+  const BackgroundModel& model = Room();
   ASSERT_TRUE(model.Write(bt_, labels_).ok());
   const std::string bt = Read(bt_), labels = Read(labels_);
 
