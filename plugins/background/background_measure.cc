@@ -21,9 +21,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <iostream>
 #include <map>
 #include <string>
@@ -52,22 +52,38 @@ bool Parse(int argc, char** argv, Args* a) {
     }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
-    if (k == "--train") a->train = v;
-    else if (k == "--test") a->test = v;
-    else if (k == "--labels") a->labels = v;
-    else if (k == "--bt") a->bt = v;
-    else if (k == "--train_first") a->train_first = std::stoll(v);
-    else if (k == "--train_last") a->train_last = std::stoll(v);
-    else if (k == "--train_stride") a->train_stride = std::stoll(v);
-    else if (k == "--test_first") a->test_first = std::stoll(v);
-    else if (k == "--test_last") a->test_last = std::stoll(v);
-    else if (k == "--test_stride") a->test_stride = std::stoll(v);
-    else if (k == "--resolution_m") a->model.resolution_m = std::stod(v);
-    else if (k == "--pixel_stride") a->model.pixel_stride = std::stoi(v);
-    else if (k == "--max_range_m") a->model.max_range_m = std::stod(v);
-    else if (k == "--min_depth_m") a->model.min_depth_m = std::stod(v);
-    else if (k == "--tol_m") a->tol_m = std::stod(v);
-    else return false;
+    if (k == "--train")
+      a->train = v;
+    else if (k == "--test")
+      a->test = v;
+    else if (k == "--labels")
+      a->labels = v;
+    else if (k == "--bt")
+      a->bt = v;
+    else if (k == "--train_first")
+      a->train_first = std::stoll(v);
+    else if (k == "--train_last")
+      a->train_last = std::stoll(v);
+    else if (k == "--train_stride")
+      a->train_stride = std::stoll(v);
+    else if (k == "--test_first")
+      a->test_first = std::stoll(v);
+    else if (k == "--test_last")
+      a->test_last = std::stoll(v);
+    else if (k == "--test_stride")
+      a->test_stride = std::stoll(v);
+    else if (k == "--resolution_m")
+      a->model.resolution_m = std::stod(v);
+    else if (k == "--pixel_stride")
+      a->model.pixel_stride = std::stoi(v);
+    else if (k == "--max_range_m")
+      a->model.max_range_m = std::stod(v);
+    else if (k == "--min_depth_m")
+      a->model.min_depth_m = std::stod(v);
+    else if (k == "--tol_m")
+      a->tol_m = std::stod(v);
+    else
+      return false;
   }
   return !a->train.empty() && !a->test.empty() &&
          (a->labels == "truth" || a->labels == "none");
@@ -153,12 +169,13 @@ int Run(const Args& a) {
   const double build_s = Seconds(t0);
   const double build_cpu_s = ThreadCpuSeconds() - cpu0;
   const BackgroundSummary summary = model.Summary();
-  std::printf("train %s: %lld images (%lld without labels), %lld rays, "
-              "build %.1f s (%.1f s CPU)\n  %s\n",
-              a.train.c_str(), static_cast<long long>(builder->images()),
-              static_cast<long long>(no_labels),
-              static_cast<long long>(builder->rays()), build_s, build_cpu_s,
-              summary.ToString().c_str());
+  std::printf(
+      "train %s: %lld images (%lld without labels), %lld rays, "
+      "build %.1f s (%.1f s CPU)\n  %s\n",
+      a.train.c_str(), static_cast<long long>(builder->images()),
+      static_cast<long long>(no_labels),
+      static_cast<long long>(builder->rays()), build_s, build_cpu_s,
+      summary.ToString().c_str());
   if (!a.bt.empty()) {
     const std::string labels_path =
         a.bt.substr(0, a.bt.size() - 3) + "_labels.bin";
@@ -220,24 +237,28 @@ int Run(const Args& a) {
           }
           ++structure;
           const float r = out.depth.at<float>(v, u);
-          if (std::abs(r - d) <= a.tol_m) ++agree;
-          else if (r == 0) ++holes;
-          else if (r < d) ++nearer;
+          if (std::abs(r - d) <= a.tol_m)
+            ++agree;
+          else if (r == 0)
+            ++holes;
+          else if (r < d)
+            ++nearer;
         }
       }
     }
   }
   std::sort(ms.begin(), ms.end());
-  std::printf("test %s: %zu views, %lld structure pixels; depth within %.0f "
-              "mm: %.2f %% (nothing rendered %.2f %%, rendered nearer %.2f "
-              "%%, farther %.2f %%); render median %.2f ms (thread CPU)\n",
-              a.test.c_str(), ms.size(), static_cast<long long>(structure),
-              a.tol_m * 1000, 100.0 * agree / std::max<int64_t>(1, structure),
-              100.0 * holes / std::max<int64_t>(1, structure),
-              100.0 * nearer / std::max<int64_t>(1, structure),
-              100.0 * (structure - agree - holes - nearer) /
-                  std::max<int64_t>(1, structure),
-              ms.empty() ? 0.0 : ms[ms.size() / 2]);
+  std::printf(
+      "test %s: %zu views, %lld structure pixels; depth within %.0f "
+      "mm: %.2f %% (nothing rendered %.2f %%, rendered nearer %.2f "
+      "%%, farther %.2f %%); render median %.2f ms (thread CPU)\n",
+      a.test.c_str(), ms.size(), static_cast<long long>(structure),
+      a.tol_m * 1000, 100.0 * agree / std::max<int64_t>(1, structure),
+      100.0 * holes / std::max<int64_t>(1, structure),
+      100.0 * nearer / std::max<int64_t>(1, structure),
+      100.0 * (structure - agree - holes - nearer) /
+          std::max<int64_t>(1, structure),
+      ms.empty() ? 0.0 : ms[ms.size() / 2]);
   return 0;
 }
 

@@ -122,7 +122,8 @@ class BuildBackground : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    const BuildBackgroundOptions p = BuildBackgroundParams().Apply(ctx.params());
+    const BuildBackgroundOptions p =
+        BuildBackgroundParams().Apply(ctx.params());
     const std::string labels_path =
         p.labels_path.empty() ? LabelsPathFor(p.bt_path) : p.labels_path;
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));

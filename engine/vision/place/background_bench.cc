@@ -31,8 +31,8 @@ const BackgroundModel& Model() {
   static const BackgroundModel model = [] {
     if (const char* bt = std::getenv("RIR_BACKGROUND_BT")) {
       std::string path(bt);
-      StatusOr<BackgroundModel> m = LoadBackground(
-          path, path.substr(0, path.size() - 3) + "_labels.bin");
+      StatusOr<BackgroundModel> m =
+          LoadBackground(path, path.substr(0, path.size() - 3) + "_labels.bin");
       if (!m.ok()) {
         std::cerr << m.status().ToString() << "\n";
         std::exit(1);
@@ -90,9 +90,8 @@ void BM_RenderRayCast(benchmark::State& state) {
   BackgroundRender out;
   int i = 0;
   for (auto _ : state) {
-    RenderBackgroundByRayCast(model, cam,
-                              LookPose(Eye(), (i++ % 8) * M_PI / 4, -0.3),
-                              10.0, &out);
+    RenderBackgroundByRayCast(
+        model, cam, LookPose(Eye(), (i++ % 8) * M_PI / 4, -0.3), 10.0, &out);
     benchmark::DoNotOptimize(out.depth.data);
   }
 }

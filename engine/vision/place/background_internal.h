@@ -3,13 +3,13 @@
 // (background_model.cc, background_io.cc, background_render.cc). Includes
 // octomap: never include this from a public header.
 
+#include <octomap/OcTree.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <octomap/OcTree.h>
 
 #include "engine/vision/place/background_model.h"
 
@@ -35,8 +35,7 @@ struct BackgroundModel::Impl {
       const BackgroundLeaf& l = leaves[i];
       index[static_cast<uint64_t>(l.key[0]) |
             (static_cast<uint64_t>(l.key[1]) << 16) |
-            (static_cast<uint64_t>(l.key[2]) << 32)] =
-          static_cast<uint32_t>(i);
+            (static_cast<uint64_t>(l.key[2]) << 32)] = static_cast<uint32_t>(i);
     }
   }
   const BackgroundLeaf* Find(const octomap::OcTreeKey& k) const {

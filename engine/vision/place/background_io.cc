@@ -185,10 +185,9 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
   uint32_t version = 0;
   RIR_RETURN_IF_ERROR(in.Get(&version, "the version"));
   if (version != kVersion) {
-    return InvalidArgumentError(labels_path + ": format version " +
-                                std::to_string(version) +
-                                ", this build reads version " +
-                                std::to_string(kVersion));
+    return InvalidArgumentError(
+        labels_path + ": format version " + std::to_string(version) +
+        ", this build reads version " + std::to_string(kVersion));
   }
   double resolution = 0;
   uint64_t bt_bytes = 0, bt_hash = 0;
@@ -214,14 +213,12 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
   uint64_t count = 0;
   RIR_RETURN_IF_ERROR(in.Get(&count, "the record count"));
   if (in.remaining() != count * kRecordBytes) {
-    return DataLossError(labels_path + ": " + std::to_string(count) +
-                         " records need " +
-                         std::to_string(count * kRecordBytes) +
-                         " bytes, the file has " +
-                         std::to_string(in.remaining()) +
-                         (in.remaining() < count * kRecordBytes
-                              ? " (truncated)"
-                              : " (trailing bytes)"));
+    return DataLossError(
+        labels_path + ": " + std::to_string(count) + " records need " +
+        std::to_string(count * kRecordBytes) + " bytes, the file has " +
+        std::to_string(in.remaining()) +
+        (in.remaining() < count * kRecordBytes ? " (truncated)"
+                                               : " (trailing bytes)"));
   }
   impl->leaves.resize(count);
   for (BackgroundLeaf& l : impl->leaves) {
@@ -243,11 +240,12 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
                            std::to_string(l.category) + " is not among the " +
                            std::to_string(num_categories) + " categories");
     }
-    const octomap::point3d c = impl->tree.keyToCoord(
-        octomap::OcTreeKey(l.key[0], l.key[1], l.key[2]));
+    const octomap::point3d c =
+        impl->tree.keyToCoord(octomap::OcTreeKey(l.key[0], l.key[1], l.key[2]));
     l.center_m = Eigen::Vector3f(c.x(), c.y(), c.z());
     const float half = static_cast<float>(resolution / 2);
-    l.surface_m = l.center_m + Eigen::Vector3f(q[0], q[1], q[2]) / 127.0f * half;
+    l.surface_m =
+        l.center_m + Eigen::Vector3f(q[0], q[1], q[2]) / 127.0f * half;
     l.normal = Eigen::Vector3f(q[3], q[4], q[5]) / 127.0f;
   }
 
@@ -262,9 +260,8 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
   if (bt.size() != bt_bytes || Fnv1a64(bt) != bt_hash) {
     return DataLossError(
         bt_path + ": " + std::to_string(bt.size()) + " bytes, but " +
-        labels_path + " was written with a .bt of " +
-        std::to_string(bt_bytes) + " bytes" +
-        (bt.size() == bt_bytes ? " and another content hash" : "") +
+        labels_path + " was written with a .bt of " + std::to_string(bt_bytes) +
+        " bytes" + (bt.size() == bt_bytes ? " and another content hash" : "") +
         " (truncated, changed, or not the pair of this label table)");
   }
   std::istringstream bt_stream(bt);

@@ -1,12 +1,11 @@
 #include "engine/vision/place/background_model.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
 
 #include "engine/vision/place/background_internal.h"
 
@@ -73,10 +72,10 @@ void EstimateNormals(BackgroundModel::Impl* model) {
     for (int dz = -1; dz <= 1; ++dz) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-          const BackgroundLeaf* other = model->Find(octomap::OcTreeKey(
-              static_cast<uint16_t>(leaf.key[0] + dx),
-              static_cast<uint16_t>(leaf.key[1] + dy),
-              static_cast<uint16_t>(leaf.key[2] + dz)));
+          const BackgroundLeaf* other = model->Find(
+              octomap::OcTreeKey(static_cast<uint16_t>(leaf.key[0] + dx),
+                                 static_cast<uint16_t>(leaf.key[1] + dy),
+                                 static_cast<uint16_t>(leaf.key[2] + dz)));
           if (other == nullptr) continue;
           // Relative to the leaf: float precision far from the origin.
           const Eigen::Vector3f p = other->surface_m - leaf.surface_m;
@@ -113,9 +112,8 @@ std::string BackgroundSummary::ToString() const {
   std::ostringstream s;
   s << occupied_leaves << " occupied leaves (" << labelled_leaves
     << " labelled) at " << resolution_m * 100 << " cm, " << octree_nodes
-    << " octree nodes, " << memory_bytes / (1024.0 * 1024.0)
-    << " MiB; box [" << min_m.transpose() << "] .. [" << max_m.transpose()
-    << "] m";
+    << " octree nodes, " << memory_bytes / (1024.0 * 1024.0) << " MiB; box ["
+    << min_m.transpose() << "] .. [" << max_m.transpose() << "] m";
   if (!made_by.empty()) s << "; made by " << made_by;
   return s.str();
 }
@@ -152,9 +150,9 @@ BackgroundSummary BackgroundModel::Summary() const {
   s.resolution_m = resolution_m();
   s.occupied_leaves = static_cast<int64_t>(impl_->leaves.size());
   s.octree_nodes = static_cast<int64_t>(impl_->tree.size());
-  s.memory_bytes = static_cast<int64_t>(
-      impl_->tree.memoryUsage() +
-      impl_->leaves.size() * (sizeof(BackgroundLeaf) + 24));
+  s.memory_bytes = static_cast<int64_t>(impl_->tree.memoryUsage() +
+                                        impl_->leaves.size() *
+                                            (sizeof(BackgroundLeaf) + 24));
   s.made_by = impl_->made_by;
   if (!impl_->leaves.empty()) {
     s.min_m = s.max_m = impl_->leaves[0].center_m.cast<double>();
@@ -248,8 +246,9 @@ int64_t BackgroundBuilder::rays() const { return impl_->rays; }
 StatusOr<BackgroundBuilder> BackgroundBuilder::Create(
     const BackgroundOptions& options, const InstanceTable& instances) {
   if (!(options.resolution_m >= 0.001 && options.resolution_m <= 1.0)) {
-    return InvalidArgumentError("background: resolution_m must be in "
-                                "[0.001, 1] m");
+    return InvalidArgumentError(
+        "background: resolution_m must be in "
+        "[0.001, 1] m");
   }
   if (options.pixel_stride < 1) {
     return InvalidArgumentError("background: pixel_stride must be >= 1");
@@ -360,14 +359,14 @@ Status BackgroundBuilder::Insert(const Camera& camera,
 
 BackgroundModel BackgroundBuilder::Finish(const std::string& made_by) {
   Impl& b = *impl_;
-  auto model =
-      std::make_unique<BackgroundModel::Impl>(b.options.resolution_m);
+  auto model = std::make_unique<BackgroundModel::Impl>(b.options.resolution_m);
   model->made_by = made_by;
   std::map<std::string, uint16_t> category_index;
   for (const auto& [packed, acc] : b.accum) {
-    const octomap::OcTreeKey key(static_cast<uint16_t>(packed & 0xFFFF),
-                                 static_cast<uint16_t>((packed >> 16) & 0xFFFF),
-                                 static_cast<uint16_t>((packed >> 32) & 0xFFFF));
+    const octomap::OcTreeKey key(
+        static_cast<uint16_t>(packed & 0xFFFF),
+        static_cast<uint16_t>((packed >> 16) & 0xFFFF),
+        static_cast<uint16_t>((packed >> 32) & 0xFFFF));
     const octomap::OcTreeNode* node = b.tree.search(key);
     if (node == nullptr || !b.tree.isNodeOccupied(node)) continue;
     BackgroundLeaf leaf;

@@ -35,13 +35,12 @@
 //
 // Octomap types stay in the .cc files (pimpl).
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/types.h"
@@ -66,8 +65,8 @@ struct BackgroundOptions {
 struct BackgroundLeaf {
   uint16_t key[3] = {0, 0, 0};  // octomap OcTreeKey (depth 16)
   Eigen::Vector3f center_m = Eigen::Vector3f::Zero();  // world frame
-  int32_t instance = 0;   // majority instance id of its pixels, 0 = none
-  uint16_t category = 0;  // index into BackgroundModel::categories()
+  int32_t instance = 0;          // majority instance id of its pixels, 0 = none
+  uint16_t category = 0;         // index into BackgroundModel::categories()
   cv::Vec3b color_bgr{0, 0, 0};  // mean colour of its pixels
   uint32_t hits = 0;             // pixels that ended in it
   // The mean of the pixels' end points (inside the voxel; quantised to
@@ -84,10 +83,10 @@ struct BackgroundLeaf {
 // What `rir place info` prints.
 struct BackgroundSummary {
   double resolution_m = 0;
-  int64_t occupied_leaves = 0;   // side-table records
-  int64_t labelled_leaves = 0;   // with an instance id
-  int64_t octree_nodes = 0;      // all nodes of the tree (free included)
-  int64_t memory_bytes = 0;      // tree + side table in memory
+  int64_t occupied_leaves = 0;  // side-table records
+  int64_t labelled_leaves = 0;  // with an instance id
+  int64_t octree_nodes = 0;     // all nodes of the tree (free included)
+  int64_t memory_bytes = 0;     // tree + side table in memory
   Eigen::Vector3d min_m = Eigen::Vector3d::Zero();  // occupied bounding box
   Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
   std::string made_by;
@@ -180,8 +179,9 @@ class BackgroundBuilder {
 
 // Reads a model written by BackgroundModel::Write. Fails naming the file
 // when it is missing, truncated, not ours, of another version, or when the
-// two files disagree (resolution; a record outside the tree's occupied
-// leaves is kept but counted nowhere else).
+// two files are not a pair: the label table records the resolution, size
+// and hash of the .bt written with it, checked before octomap reads the
+// tree (octomap's reader does not check its input).
 StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
                                          const std::string& labels_path);
 

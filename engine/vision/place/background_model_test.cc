@@ -6,14 +6,13 @@
 #include "engine/vision/place/background_model.h"
 
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
-#include <octomap/OcTree.h>
 
 #include "engine/vision/place/background_render.h"
 #include "engine/vision/place/background_test_scene.h"
@@ -88,8 +87,8 @@ TEST(BackgroundModelTest, RenderOfNewPoseMatchesAnalyticDepth) {
             << agree_cast << " of " << n << " pixels\n";
   // Behind the movable box the room was seen from other views, so the
   // background is complete but for a few pixels at its silhouette.
-  EXPECT_GT(static_cast<double>(agree) / n, 0.97) << agree << " / " << n << ", holes " << holes
-                                            << ", nearer " << nearer;
+  EXPECT_GT(static_cast<double>(agree) / n, 0.97)
+      << agree << " / " << n << ", holes " << holes << ", nearer " << nearer;
   // Voxel centres: within one edge on most pixels only.
   EXPECT_GT(static_cast<double>(agree_cast) / n, 0.75)
       << agree_cast << " / " << n;
@@ -106,8 +105,10 @@ TEST(BackgroundModelTest, RenderOfNewPoseMatchesAnalyticDepth) {
 
 TEST(BackgroundModelTest, FreeSpaceQuery) {
   const BackgroundModel& model = Room();
-  EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.0, 1.3)), BackgroundSpace::kFree);
-  EXPECT_EQ(model.Query(Eigen::Vector3d(3.0, 0.5, 1.0)), BackgroundSpace::kFree);
+  EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.0, 1.3)),
+            BackgroundSpace::kFree);
+  EXPECT_EQ(model.Query(Eigen::Vector3d(3.0, 0.5, 1.0)),
+            BackgroundSpace::kFree);
   // On the walls and the floor.
   EXPECT_EQ(model.Query(Eigen::Vector3d(4.0, 1.5, 1.2)),
             BackgroundSpace::kOccupied);
@@ -121,7 +122,8 @@ TEST(BackgroundModelTest, FreeSpaceQuery) {
   EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.5, 0.2)),
             BackgroundSpace::kUnknown);
   // The box's surface is not structure: just above it is free.
-  EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.5, 0.55)), BackgroundSpace::kFree);
+  EXPECT_EQ(model.Query(Eigen::Vector3d(2.0, 1.5, 0.55)),
+            BackgroundSpace::kFree);
   EXPECT_EQ(model.FindLeaf(Eigen::Vector3d(2.0, 1.5, 0.41)), nullptr);
   // A pixel: the centre of a view at half the wall's depth is free, at the
   // wall's depth occupied, beyond it unknown.
@@ -204,7 +206,8 @@ TEST_F(BackgroundFilesTest, RoundTripThroughOctomapAndOurReader) {
   EXPECT_EQ(back->categories(), model.categories());
   EXPECT_EQ(back->made_by(), "background_model_test");
   EXPECT_EQ(back->Summary().occupied_leaves, model.Summary().occupied_leaves);
-  EXPECT_EQ(back->Query(Eigen::Vector3d(2.0, 1.0, 1.3)), BackgroundSpace::kFree);
+  EXPECT_EQ(back->Query(Eigen::Vector3d(2.0, 1.0, 1.3)),
+            BackgroundSpace::kFree);
   EXPECT_EQ(back->Query(Eigen::Vector3d(4.0, 1.5, 1.2)),
             BackgroundSpace::kOccupied);
 }
@@ -269,9 +272,8 @@ TEST(BackgroundBuilderTest, RejectsBadInput) {
                               "instance table"),
             std::string::npos)
       << s.ToString();
-  EXPECT_FALSE(b->Insert(cam, pose, cv::Mat(10, 10, CV_32FC1), color,
-                         cv::Mat())
-                   .ok());
+  EXPECT_FALSE(
+      b->Insert(cam, pose, cv::Mat(10, 10, CV_32FC1), color, cv::Mat()).ok());
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ struct BackgroundRenderer::Impl {
   // Leaf centres, block by block (structure of arrays).
   std::vector<float> x, y, z;     // surface points
   std::vector<float> nx, ny, nz;  // normals (zero: none)
-  std::vector<uint32_t> leaf;  // index into model->leaves()
+  std::vector<uint32_t> leaf;     // index into model->leaves()
   struct Block {
     Eigen::Vector3f center;
     float radius;
@@ -70,8 +70,7 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
 }
 
 BackgroundRenderer::~BackgroundRenderer() = default;
-BackgroundRenderer::BackgroundRenderer(BackgroundRenderer&&) noexcept =
-    default;
+BackgroundRenderer::BackgroundRenderer(BackgroundRenderer&&) noexcept = default;
 int64_t BackgroundRenderer::blocks() const {
   return static_cast<int64_t>(impl_->blocks.size());
 }
@@ -124,13 +123,13 @@ void BackgroundRenderer::Render(const Camera& camera,
     }
     if (outside) continue;
     for (uint32_t i = b.begin; i < b.end; ++i) {
-      const float pz = R(2, 0) * r.x[i] + R(2, 1) * r.y[i] + R(2, 2) * r.z[i] +
-                       t.z();
+      const float pz =
+          R(2, 0) * r.x[i] + R(2, 1) * r.y[i] + R(2, 2) * r.z[i] + t.z();
       if (pz < near_z || pz > far_z) continue;
-      const float px = R(0, 0) * r.x[i] + R(0, 1) * r.y[i] +
-                       R(0, 2) * r.z[i] + t.x();
-      const float py = R(1, 0) * r.x[i] + R(1, 1) * r.y[i] +
-                       R(1, 2) * r.z[i] + t.y();
+      const float px =
+          R(0, 0) * r.x[i] + R(0, 1) * r.y[i] + R(0, 2) * r.z[i] + t.x();
+      const float py =
+          R(1, 0) * r.x[i] + R(1, 1) * r.y[i] + R(1, 2) * r.z[i] + t.y();
       const float inv_z = 1.0f / pz;
       const float u = fx * px * inv_z + cx;
       const float v = fy * py * inv_z + cy;
@@ -140,9 +139,12 @@ void BackgroundRenderer::Render(const Camera& camera,
       // (n.p) / (n.ray), ray = ((xx - cx) / fx, (yy - cy) / fy, 1), whose
       // denominator is linear in xx and yy; kept within an edge of the
       // surface point (grazing rays).
-      const float qx = R(0, 0) * r.nx[i] + R(0, 1) * r.ny[i] + R(0, 2) * r.nz[i];
-      const float qy = R(1, 0) * r.nx[i] + R(1, 1) * r.ny[i] + R(1, 2) * r.nz[i];
-      const float qz = R(2, 0) * r.nx[i] + R(2, 1) * r.ny[i] + R(2, 2) * r.nz[i];
+      const float qx =
+          R(0, 0) * r.nx[i] + R(0, 1) * r.ny[i] + R(0, 2) * r.nz[i];
+      const float qy =
+          R(1, 0) * r.nx[i] + R(1, 1) * r.ny[i] + R(1, 2) * r.nz[i];
+      const float qz =
+          R(2, 0) * r.nx[i] + R(2, 1) * r.ny[i] + R(2, 2) * r.nz[i];
       const bool planar = qx != 0 || qy != 0 || qz != 0;
       const float num = qx * px + qy * py + qz * pz;
       const float da = qx / fx, db = qy / fy;
@@ -150,10 +152,12 @@ void BackgroundRenderer::Render(const Camera& camera,
       const float zlo = pz - r.resolution, zhi = pz + r.resolution;
       const int ur = static_cast<int>(std::lround(u));
       const int vr = static_cast<int>(std::lround(v));
-      const int x0 = std::max(0, std::min(ur, static_cast<int>(std::ceil(u - hu))));
+      const int x0 =
+          std::max(0, std::min(ur, static_cast<int>(std::ceil(u - hu))));
       const int x1 =
           std::min(w - 1, std::max(ur, static_cast<int>(std::floor(u + hu))));
-      const int y0 = std::max(0, std::min(vr, static_cast<int>(std::ceil(v - hv))));
+      const int y0 =
+          std::max(0, std::min(vr, static_cast<int>(std::ceil(v - hv))));
       const int y1 =
           std::min(h - 1, std::max(vr, static_cast<int>(std::floor(v + hv))));
       for (int yy = y0; yy <= y1; ++yy) {

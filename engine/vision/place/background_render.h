@@ -58,7 +58,8 @@ class BackgroundRenderer {
 };
 
 // One octomap castRay per pixel up to `max_range_m`; the depth is that of
-// the hit voxel's centre (up to half a diagonal off the surface). Slow (see background_bench.cc): the reference.
+// the hit voxel's centre (up to half a diagonal off the surface). Slow (see
+// background_bench.cc): the reference.
 void RenderBackgroundByRayCast(const BackgroundModel& model,
                                const Camera& camera,
                                const Rigid3d& world_from_camera,

@@ -5,11 +5,10 @@
 // [0, 0.4] m (instance 2) on the floor. Depth is exact (ray-box
 // intersection), so the model's render can be compared with it.
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "engine/vision/types.h"
