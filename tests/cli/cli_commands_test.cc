@@ -259,7 +259,8 @@ TEST_F(CliTest, ReadmeNodeTablesAreCurrent) {
               src + "/plugins/sfm/README.md", src + "/plugins/sim/README.md",
               src + "/plugins/sources/README.md",
               src + "/plugins/evaluation/README.md",
-              src + "/plugins/annotation/README.md"});
+              src + "/plugins/annotation/README.md",
+              src + "/plugins/background/README.md"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
