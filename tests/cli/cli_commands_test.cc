@@ -261,7 +261,8 @@ TEST_F(CliTest, ReadmeNodeTablesAreCurrent) {
               src + "/plugins/evaluation/README.md",
               src + "/plugins/annotation/README.md",
               src + "/plugins/place/README.md",
-              src + "/plugins/objects/README.md"});
+              src + "/plugins/objects/README.md",
+              src + "/plugins/background/README.md"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
