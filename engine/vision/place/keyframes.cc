@@ -3,9 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <queue>
 #include <sstream>
 #include <utility>
@@ -40,6 +42,67 @@ std::vector<FrameRange> GroupByFrame(const FrameViews& views) {
   return out;
 }
 
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+// Reads the rig frames frames[order[0]], frames[order[1]], ..., decoding the
+// next one on a second thread while the caller works on the current one
+// (FrameSequence::Read is thread-safe): PNG decoding is about as costly as
+// a pass's geometry, so the two overlap on two cores. Adds the time spent
+// waiting for a frame to *wait_s.
+class FramePrefetcher {
+ public:
+  using Frame = StatusOr<std::shared_ptr<const RigFrame>>;
+  FramePrefetcher(const FrameViews& views,
+                  const std::vector<FrameRange>& frames,
+                  std::vector<size_t> order, bool read_ahead, double* wait_s)
+      : views_(views),
+        frames_(frames),
+        order_(std::move(order)),
+        read_ahead_(read_ahead),
+        wait_s_(wait_s) {
+    Start(0);
+  }
+  ~FramePrefetcher() {
+    if (next_.valid()) next_.wait();
+  }
+
+  // The next frame of `order`, checked against the rig.
+  Frame Next() {
+    const auto start = std::chrono::steady_clock::now();
+    Frame frame = next_.get();
+    *wait_s_ += Seconds(start);
+    Start(++pos_);
+    if (!frame.ok()) return frame.status().WithContext("SEQUENCE");
+    if ((*frame)->images.size() != views_.rig.cameras.size()) {
+      return InvalidArgumentError(
+          "SEQUENCE: " + TickName((*frame)->tick) + " has " +
+          std::to_string((*frame)->images.size()) + " images, the rig " +
+          std::to_string(views_.rig.cameras.size()) + " cameras");
+    }
+    return frame;
+  }
+
+ private:
+  void Start(size_t pos) {
+    if (pos >= order_.size()) return;
+    const FrameSequence* seq = views_.sequence.get();
+    const int64_t index = views_.views[frames_[order_[pos]].begin].index;
+    next_ = std::async(read_ahead_ ? std::launch::async : std::launch::deferred,
+                       [seq, index]() -> Frame { return seq->Read(index); });
+  }
+
+  const FrameViews& views_;
+  const std::vector<FrameRange>& frames_;
+  const std::vector<size_t> order_;
+  size_t pos_ = 0;
+  bool read_ahead_;
+  double* wait_s_;
+  std::future<Frame> next_;
+};
+
 }  // namespace
 
 double KeyframeSelection::coverage() const {
@@ -59,38 +122,88 @@ StatusOr<KeyframeSelection> SelectKeyframes(
     return InvalidArgumentError(
         "pixel_stride must be >= 1 and min_points in 1..255");
   }
+  if (views.sequence == nullptr) return InvalidArgumentError("no SEQUENCE");
+  KeyframeSelection out;
   RIR_ASSIGN_OR_RETURN(SurfaceGrid grid,
                        SurfaceGrid::Create(options.voxel_size_m));
-  for (const View& view : views.views) {  // pass 1: the surface
-    RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
-    Status added = grid.AddDepth(*view.camera, view.world_from_camera,
-                                 images.image->depth, options.pixel_stride);
-    if (!added.ok()) return added.WithContext(TickName(view.key.tick));
+  const std::vector<FrameRange> frames = GroupByFrame(views);
+  auto start = std::chrono::steady_clock::now();
+  // Depth images pass 2 takes from memory: per frame, per view (shared
+  // with the decoded frame, whose colour is freed).
+  std::vector<std::vector<cv::Mat>> cached(frames.size());
+  std::vector<size_t> reread;  // frames pass 2 decodes again
+  {
+    std::vector<size_t> all(frames.size());
+    for (size_t k = 0; k < all.size(); ++k) all[k] = k;
+    FramePrefetcher reader(views, frames, std::move(all), options.read_ahead,
+                           &out.read_s);
+    const double budget = options.depth_cache_mb * 1024.0 * 1024.0;
+    double used = 0;
+    for (size_t k = 0; k < frames.size(); ++k) {  // pass 1: the surface
+      RIR_ASSIGN_OR_RETURN(std::shared_ptr<const RigFrame> frame,
+                           reader.Next());
+      double bytes = 0;
+      for (size_t i = frames[k].begin; i < frames[k].end; ++i) {
+        const View& view = views.views[i];
+        const cv::Mat& depth =
+            frame->images[static_cast<size_t>(view.key.camera)].depth;
+        Status added = grid.AddDepth(*view.camera, view.world_from_camera,
+                                     depth, options.pixel_stride);
+        if (!added.ok()) return added.WithContext(TickName(view.key.tick));
+        bytes += static_cast<double>(depth.total() * depth.elemSize());
+      }
+      if (used + bytes <= budget) {
+        used += bytes;
+        for (size_t i = frames[k].begin; i < frames[k].end; ++i) {
+          cached[k].push_back(
+              frame->images[static_cast<size_t>(views.views[i].key.camera)]
+                  .depth);
+        }
+      } else {
+        reread.push_back(k);
+      }
+    }
+    out.cached_frames = static_cast<int64_t>(frames.size() - reread.size());
   }
   grid.Finalize(options.min_points);
+  out.surface_s = Seconds(start);
 
-  const std::vector<FrameRange> frames = GroupByFrame(views);
+  start = std::chrono::steady_clock::now();
   const size_t num_bits = grid.num_words() * 64;
   Votes votes;
   votes.seen.assign(num_bits, 0);
   votes.through.assign(num_bits, 0);
   std::vector<VisibleSet> sees;  // per rig frame: union of its cameras
   sees.reserve(frames.size());
-  for (const FrameRange& f : frames) {  // pass 2: who sees what
-    VisibleSet frame_set;
-    for (size_t i = f.begin; i < f.end; ++i) {
-      const View& view = views.views[i];
-      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
-      StatusOr<VisibleSet> set =
-          grid.Visible(*view.camera, view.world_from_camera,
-                       images.image->depth, options.visibility, &votes);
-      if (!set.ok()) {
-        return set.status().WithContext(TickName(view.key.tick));
+  {
+    FramePrefetcher reader(views, frames, reread, options.read_ahead,
+                           &out.read_s);
+    for (size_t k = 0; k < frames.size(); ++k) {  // pass 2: who sees what
+      std::shared_ptr<const RigFrame> frame;
+      if (cached[k].empty()) {
+        RIR_ASSIGN_OR_RETURN(frame, reader.Next());
       }
-      frame_set = grid.Union(frame_set, *set);
+      VisibleSet frame_set;
+      for (size_t i = frames[k].begin; i < frames[k].end; ++i) {
+        const View& view = views.views[i];
+        const cv::Mat& depth =
+            frame != nullptr
+                ? frame->images[static_cast<size_t>(view.key.camera)].depth
+                : cached[k][i - frames[k].begin];
+        StatusOr<VisibleSet> set =
+            grid.Visible(*view.camera, view.world_from_camera, depth,
+                         options.visibility, &votes);
+        if (!set.ok()) {
+          return set.status().WithContext(TickName(view.key.tick));
+        }
+        frame_set = grid.Union(frame_set, *set);
+      }
+      sees.push_back(std::move(frame_set));
+      cached[k].clear();
     }
-    sees.push_back(std::move(frame_set));
   }
+  out.visible_s = Seconds(start);
+  start = std::chrono::steady_clock::now();
   // Dropped voxels start out covered: they never add to a gain.
   std::vector<uint64_t> covered(grid.num_words(), 0);
   if (options.drop_seen_through) {
@@ -104,7 +217,6 @@ StatusOr<KeyframeSelection> SelectKeyframes(
   const std::vector<uint64_t> dropped = covered;
   std::vector<uint64_t> coverable = covered;
   for (const VisibleSet& set : sees) grid.Mark(set, &coverable);
-  KeyframeSelection out;
   out.surface_voxels = grid.num_surface_voxels();
   out.candidate_frames = static_cast<int64_t>(frames.size());
   for (size_t w = 0; w < coverable.size(); ++w) {
@@ -141,6 +253,7 @@ StatusOr<KeyframeSelection> SelectKeyframes(
     out.ticks.push_back(first.key.tick);
     out.covered_after.push_back(done);
   }
+  out.greedy_s = Seconds(start);
   return out;
 }
 

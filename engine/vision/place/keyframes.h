@@ -55,6 +55,14 @@ struct KeyframeSelectionOptions {
   // 0.995: the last picks of a greedy cover add a few noisy voxels each.
   double coverage_target = 0.995;
   int64_t max_keyframes = 0;  // 0: no limit
+  // Decode the next rig frame on a second thread while the current one is
+  // processed (same selection; false: one thread, for comparison).
+  bool read_ahead = true;
+  // Decoded depth images kept from the surface pass for the seen-set pass,
+  // up to this many MiB (float depth: 1.2 MB per 640x480 image; the
+  // kitchen's 1680 images take 2 GB); frames past it are decoded again.
+  // Decoding is most of the selection's time. Same selection either way.
+  double depth_cache_mb = 4096;
 };
 
 struct KeyframeSelection {
@@ -65,6 +73,11 @@ struct KeyframeSelection {
   int64_t coverable_voxels = 0;  // seen by some frame, not dropped
   int64_t candidate_frames = 0;  // placed rig frames
   double coverage() const;       // covered / coverable of the last pick
+  // Wall time of the stages (profiling; keyframes_bench reports them):
+  // waiting for frames to be read and decoded, the surface pass, the
+  // seen-set pass and the greedy cover.
+  double read_s = 0, surface_s = 0, visible_s = 0, greedy_s = 0;
+  int64_t cached_frames = 0;  // not decoded again for the second pass
 };
 
 // Greedy keyframe choice over the placed rig frames of `views` (reads every
