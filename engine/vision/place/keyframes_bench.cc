@@ -154,8 +154,7 @@ double DepthRatio(const KeyframeSet& set, size_t frame, size_t camera,
     for (int dr = -window; dr <= window; ++dr) {
       for (int dc = -window; dc <= window; ++dc) {
         const int r = row + dr, c = col + dc;
-        if (r < 0 || c < 0 || r >= depth.rows || c >= depth.cols)
-          continue;
+        if (r < 0 || c < 0 || r >= depth.rows || c >= depth.cols) continue;
         const float d = depth.at<float>(r, c);
         if (!(d > 0)) continue;
         const double ratio = std::abs(d - z) / std::max(0.03, 0.03 * z);
@@ -256,10 +255,9 @@ Status Measure(const std::string& place, const FrameViews& views,
           m->seen_tol2 += best <= 2.0;
           for (const KeyframeOverlap& h : hits) {
             bool nearer = false;
-            const double ratio =
-                DepthRatio(set, h.frame, h.camera,
-                           from_world[h.frame * num_cams + h.camera], x,
-                           &nearer, 1);
+            const double ratio = DepthRatio(
+                set, h.frame, h.camera,
+                from_world[h.frame * num_cams + h.camera], x, &nearer, 1);
             if (ratio >= 0 && ratio <= 1.0) {
               ++m->seen_3x3;
               break;
