@@ -66,6 +66,11 @@ const ParamBinding<BuildLibraryOptions>& BuildLibraryParams() {
            "inlier RMSE a merge allows")
         .Range(1e-5, 1.0)
         .Units("m");
+    p.Bind("distinctive_ratio",
+           Field(&O::library, &L::clustering, &C::distinctive_ratio),
+           "a merge's inliers must pass the ratio test over both sets "
+           "(repeated texture), 0 = off")
+        .Range(0.0, 1.0);
     p.Bind("min_keypoints_per_image",
            Field(&O::library, &L::min_keypoints_per_image),
            "keypoints an object needs in an image to form a set")
@@ -173,6 +178,7 @@ class BuildLibrary : public Node {
     ctx.AddCounter("small_sets", st.small_sets);
     ctx.AddCounter("alignments", st.alignments);
     ctx.AddCounter("merges_refused_by_pose", st.refused_by_pose);
+    ctx.AddCounter("merges_refused_repeated", st.refused_repeated);
     ctx.AddCounter("look_alike_pairs", sum.look_alike_pairs);
     if (without_labels > 0) {
       ctx.SetStatus(std::to_string(without_labels) +

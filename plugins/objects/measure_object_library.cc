@@ -16,7 +16,9 @@
 //    would measure the sensor, not the cluster.
 //
 //   measure_object_library DATASET [--stride N] [--mesh place_mesh.ply]
-//                          [--out DIR] [--last N]
+//                          [--out DIR] [--last N] [--min-inliers N]
+//                          [--inlier-distance-m D] [--distinctive-ratio R]
+// (--min-inliers sets min_cluster_points too, as the node's defaults do.)
 
 #include <algorithm>
 #include <array>
@@ -112,12 +114,21 @@ int Run(int argc, char** argv) {
   const std::string path = argv[1];
   DatasetOptions dopt;
   std::string mesh_path, out_dir;
+  ObjectLibraryOptions lopt;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--stride") dopt.stride = std::stoi(argv[i + 1]);
     else if (a == "--mesh") mesh_path = argv[i + 1];
     else if (a == "--out") out_dir = argv[i + 1];
     else if (a == "--last") dopt.last = std::stoi(argv[i + 1]);
+    else if (a == "--min-inliers") {
+      lopt.clustering.pairwise.min_inliers = std::stoi(argv[i + 1]);
+      lopt.min_cluster_points = lopt.clustering.pairwise.min_inliers;
+    } else if (a == "--inlier-distance-m") {
+      lopt.clustering.pairwise.ransac.max_error = std::stod(argv[i + 1]);
+    } else if (a == "--distinctive-ratio") {
+      lopt.clustering.distinctive_ratio = std::stod(argv[i + 1]);
+    }
     else { std::cerr << "unknown option " << a << "\n"; return 2; }
   }
   auto reader = OpenDataset(path, dopt);
@@ -126,7 +137,7 @@ int Run(int argc, char** argv) {
   if (!r.instances()) { std::cerr << path << ": no instance table\n"; return 1; }
   const Rig& rig = r.true_rig();
   KeepImageBuffersInHeap();
-  ObjectLibraryBuilder builder(*r.instances(), ObjectLibraryOptions{});
+  ObjectLibraryBuilder builder(*r.instances(), lopt);
   const auto t0 = std::chrono::steady_clock::now();
   std::map<ImageKey, Rigid3d> truth;
   for (int64_t i = 0; i < r.num_frames(); ++i) {
@@ -157,7 +168,8 @@ int Run(int argc, char** argv) {
             << t_total - t_extract << " s clustering/statistics = " << t_total
             << " s; " << st.alignments << " alignments, " << st.merges
             << " merges, " << st.refused_by_pose
-            << " refused (SfM contradicts)\n";
+            << " refused (SfM contradicts), " << st.refused_repeated
+            << " refused (repeated texture)\n";
   // Label purity: re-read each member image's ground-truth label.
   std::map<int64_t, std::vector<std::tuple<int, int, int, PointObservation>>>
       by_tick;  // tick -> (object, cluster, camera, observation)

@@ -1,6 +1,7 @@
 #include "engine/vision/place/object_clusters.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <utility>
@@ -9,6 +10,12 @@ namespace rir {
 
 Status ClusterOptions::Check() const {
   RIR_RETURN_IF_ERROR(pairwise.Check());
+  if (!(distinctive_ratio >= 0 && distinctive_ratio <= 1)) {
+    return InvalidArgumentError(
+        "Invalid ClusterOptions. distinctive_ratio = " +
+        std::to_string(distinctive_ratio) +
+        ". Violated constraint: 0 <= distinctive_ratio <= 1");
+  }
   if (!(max_pose_disagreement_m >= 0) || !(max_pose_disagreement_deg >= 0)) {
     return InvalidArgumentError(
         "Invalid ClusterOptions: max_pose_disagreement_m and _deg must be "
@@ -69,6 +76,45 @@ ObjectCluster Singleton(ObjectPointSet set) {
   return c;
 }
 
+// Squared L2 distance from row `i` of `d` (CV_32F) to its nearest other
+// row.
+float NearestOtherSq(const cv::Mat& d, int i) {
+  float best = std::numeric_limits<float>::infinity();
+  const float* q = d.ptr<float>(i);
+  for (int r = 0; r < d.rows; ++r) {
+    if (r == i) continue;
+    const float* x = d.ptr<float>(r);
+    float s = 0;
+    for (int k = 0; k < d.cols && s < best; ++k) {
+      const float e = q[k] - x[k];
+      s += e * e;
+    }
+    best = std::min(best, s);
+  }
+  return best;
+}
+
+// The inliers that pass the ratio test over the union of both sets
+// (ClusterOptions::distinctive_ratio).
+int DistinctiveInliers(const LiftedFeatures& a, const LiftedFeatures& b,
+                       const PairwiseAlignment& alignment, double ratio) {
+  const float r2 = static_cast<float>(ratio * ratio);
+  int n = 0;
+  for (const auto& [ia, ib] : alignment.inliers) {
+    const float* x = a.descriptors.ptr<float>(ia);
+    const float* y = b.descriptors.ptr<float>(ib);
+    float d2 = 0;
+    for (int k = 0; k < a.descriptors.cols; ++k) {
+      d2 += (x[k] - y[k]) * (x[k] - y[k]);
+    }
+    if (d2 < r2 * NearestOtherSq(a.descriptors, ia) &&
+        d2 < r2 * NearestOtherSq(b.descriptors, ib)) {
+      ++n;
+    }
+  }
+  return n;
+}
+
 struct Candidate {
   PairwiseAlignment alignment;  // a_from_b; inliers index the feature rows
   std::vector<int> rows_a, rows_b;
@@ -84,6 +130,18 @@ StatusOr<Candidate> Align(const ObjectCluster& a, const ObjectCluster& b,
       ClusterFeatures(b, options.max_points_per_alignment, &c.rows_b);
   ++stats->alignments;
   RIR_ASSIGN_OR_RETURN(c.alignment, AlignPair(fa, fb, options.pairwise));
+  if (c.alignment.success && options.distinctive_ratio > 0) {
+    const int distinctive =
+        DistinctiveInliers(fa, fb, c.alignment, options.distinctive_ratio);
+    if (distinctive < options.pairwise.min_inliers) {
+      c.alignment.success = false;
+      c.alignment.failure = std::to_string(distinctive) +
+                            " distinctive inliers < min_inliers (repeated "
+                            "texture)";
+      ++stats->refused_repeated;
+      return c;
+    }
+  }
   if (c.alignment.success && options.max_pose_disagreement_m > 0) {
     const Rigid3d sfm_a_from_b =
         a.world_from_cluster.Inverse() * b.world_from_cluster;

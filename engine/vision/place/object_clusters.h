@@ -82,6 +82,18 @@ struct ClusterOptions {
   // stays far below the bound.
   double max_pose_disagreement_m = 0.2;
   double max_pose_disagreement_deg = 15.0;
+  // Repeated texture (tiles, a patterned table top): Lowe's ratio test
+  // compares a match only with the other set's second-best candidate, so a
+  // tile whose twin lies outside the other view passes, and a shift by the
+  // tile period becomes a consistent merge that stays on the surface. An
+  // inlier counts as distinctive only when its descriptor distance is
+  // below `distinctive_ratio` times the distance of either point to its
+  // nearest other descriptor in its own set; at 1 the matched point is the
+  // nearest descriptor over the union of both sets. A merge needs
+  // pairwise.min_inliers distinctive inliers (0 = off). 1 keeps every
+  // cluster pure on the simulator's office and kitchen; 0.8 (Lowe's ratio)
+  // is as pure and refuses more merges (plugins/objects/README.md).
+  double distinctive_ratio = 1.0;
 
   static PairwiseOptions Defaults() {
     PairwiseOptions p;
@@ -100,6 +112,7 @@ struct ClusteringStats {
   int alignments = 0;  // AlignPair calls
   int merges = 0;      // accepted merges
   int refused_by_pose = 0;  // aligned, but SfM disagrees grossly
+  int refused_repeated = 0;  // aligned, too few distinctive inliers
 };
 
 // Merges the sets (any order; the result does not depend on it except for

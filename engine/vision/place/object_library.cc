@@ -311,6 +311,7 @@ StatusOr<ObjectLibrary> ObjectLibraryBuilder::Finish() {
     m.stats.alignments += cs.alignments;
     m.stats.merges += cs.merges;
     m.stats.refused_by_pose += cs.refused_by_pose;
+    m.stats.refused_repeated += cs.refused_repeated;
     for (ObjectCluster& c : clusters) {
       if (c.num_points() < m.options.min_cluster_points) {
         ++m.stats.dropped_clusters;

@@ -130,6 +130,7 @@ struct ObjectLibraryBuildStats {
   int64_t keypoints = 0;       // in kept sets
   int alignments = 0, merges = 0;
   int refused_by_pose = 0;     // merges SfM contradicts (ClusterOptions)
+  int refused_repeated = 0;    // too few distinctive inliers (ClusterOptions)
   int dropped_clusters = 0;    // < min_cluster_points
 };
 
