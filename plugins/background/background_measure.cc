@@ -12,6 +12,8 @@
 //       [--labels truth|none] [--unlabelled_is_structure]
 //       [--resolution_m 0.02] [--pixel_stride 2] [--max_range_m 4.5]
 //       [--min_depth_m 0] [--tol_m 0.03] [--bt out.bt]
+//       [--load model.bt] [--splat_scale 1.2]
+// --load evaluates a model written earlier with --bt (no build).
 //
 // Structure pixels of a test frame: those whose true label is an unmovable
 // instance of the test set's instance table (label 0 too with
@@ -41,6 +43,8 @@ struct Args {
   int64_t test_first = 0, test_last = -1, test_stride = 1;
   BackgroundOptions model;
   double tol_m = 0.03;
+  std::string load;  // a model written with --bt: skip the build
+  double splat_scale = BackgroundRenderOptions().splat_scale;
 };
 
 bool Parse(int argc, char** argv, Args* a) {
@@ -80,6 +84,8 @@ bool Parse(int argc, char** argv, Args* a) {
       a->model.max_range_m = std::stod(v);
     else if (k == "--min_depth_m")
       a->model.min_depth_m = std::stod(v);
+    else if (k == "--load") a->load = v;
+    else if (k == "--splat_scale") a->splat_scale = std::stod(v);
     else if (k == "--tol_m")
       a->tol_m = std::stod(v);
     else
@@ -110,7 +116,20 @@ cv::Mat BuilderLabels(const RigFrame& f, size_t c, bool has_table) {
   return ids;
 }
 
+int Evaluate(const Args& a, const BackgroundModel& model);
+
 int Run(const Args& a) {
+  if (!a.load.empty()) {
+    StatusOr<BackgroundModel> m = LoadBackground(
+        a.load, a.load.substr(0, a.load.size() - 3) + "_labels.bin");
+    if (!m.ok()) {
+      std::cerr << m.status().ToString() << "\n";
+      return 1;
+    }
+    std::printf("loaded %s: %s\n", a.load.c_str(),
+                m->Summary().ToString().c_str());
+    return Evaluate(a, *m);
+  }
   DatasetOptions train_options;
   train_options.first = a.train_first;
   train_options.last = a.train_last;
@@ -186,6 +205,10 @@ int Run(const Args& a) {
     }
   }
 
+  return Evaluate(a, model);
+}
+
+int Evaluate(const Args& a, const BackgroundModel& model) {
   DatasetOptions test_options;
   test_options.first = a.test_first;
   test_options.last = a.test_last;
@@ -198,7 +221,9 @@ int Run(const Args& a) {
     return 1;
   }
   const std::optional<InstanceTable>& test_table = (*test)->instances();
-  const BackgroundRenderer renderer(model);
+  BackgroundRenderOptions render_options;
+  render_options.splat_scale = a.splat_scale;
+  const BackgroundRenderer renderer(model, render_options);
   BackgroundRender out;
   int64_t structure = 0, agree = 0, holes = 0, nearer = 0;
   std::vector<double> ms;
