@@ -14,7 +14,7 @@
 # writes place.yaml last with the old entries and the new model.
 graph: build_place_model
 description: Keyframes, background OctoMap, object library and dense cloud of an existing place directory.
-plugins: [sources, annotation, place, objects]
+plugins: [sources, annotation, place, background, objects]
 args:
   input: {default: ../out/demo/train, doc: "the place's training rig sequence"}
   place: {default: ../out/demo/train_result, doc: "place directory to complete"}
@@ -34,6 +34,11 @@ nodes:
     inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
     outputs: {ARTIFACTS: keyframe_files}
     params: {dir: "${place}/keyframes"}
+  - name: background
+    type: background/BuildBackground
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
+    outputs: {ARTIFACTS: background_files}
+    params: {bt_path: "${place}/background.bt"}
   - name: objects
     type: objects/BuildLibrary
     inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
@@ -46,5 +51,5 @@ nodes:
     params: {path: "${place}/cloud.ply"}
   - name: manifest
     type: annotation/PlaceManifest
-    inputs: {FILES: place_files, LABELS: label_files, KEYFRAMES: keyframe_files, OBJECTS: object_files, CLOUD: cloud_file, SEQUENCE: sequence}
+    inputs: {FILES: place_files, LABELS: label_files, KEYFRAMES: keyframe_files, BACKGROUND: background_files, OBJECTS: object_files, CLOUD: cloud_file, SEQUENCE: sequence}
     params: {path: "${place}", made_by: "graphs/build_place_model.yaml"}

@@ -1,7 +1,8 @@
-# The training pipeline so far (paper §4.3–4.4, issue 6 item 9):
+# The training pipeline (paper §4.3–4.4 and the place model of §5):
 #   rig sequence -> panoramic SfM -> view selection -> simulated annotation
-#   -> instance association -> label propagation -> place directory + §7
-#   metric.
+#   -> instance association -> label propagation -> place model (keyframes,
+#   background OctoMap, object library, dense cloud) -> place directory +
+#   §7 metric of the propagation.
 #
 #   rir run graphs/train.yaml --set input=SEQ --set output=PLACE
 #
@@ -17,7 +18,13 @@
 # trajectory.txt, selection.yaml, annotations/<camera>/NNNNNN.json (LabelMe)
 # + annotations/coco.json, instances.yaml, local_to_global.yaml,
 # labels/<camera>/NNNNNN.png, sfm/{trajectory.txt,rig.yaml,cloud.ply,
-# report.json}, top_view.png; besides, label_metrics.json and summary.txt.
+# report.json}, top_view.png, and the place model testing reads:
+# keyframes/ (a rig sequence of the keyframes with SfM poses and labels),
+# background.bt + background_labels.bin (OctoMap of the unmovable
+# structure and its labels), objects/ (the SIFT-cluster object library),
+# cloud.ply (dense, coloured, instance ids); besides, label_metrics.json
+# and summary.txt. graphs/build_place_model.yaml rebuilds the place model
+# of a finished place without SfM.
 #
 # Data flow: the source's FRAMES stream feeds SfM; its SEQUENCE (the same
 # frames, re-readable, selected once at `stride`) is the second pass of the
@@ -27,7 +34,7 @@
 # takes them and writes place.yaml last.
 graph: train
 description: SfM, view selection, simulated annotation, association, propagation, place directory, metric.
-plugins: [sources, sfm, annotation, evaluation, core]
+plugins: [sources, sfm, annotation, place, background, objects, evaluation, core]
 args:
   input: {default: ../out/demo/train, doc: "rig sequence with ground-truth labels"}
   output: {default: ../out/demo/train_result, doc: "place directory to write"}
@@ -74,9 +81,29 @@ nodes:
     inputs: {RIG: rig, TRAJECTORY: world_from_base, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
     outputs: {ARTIFACTS: place_files}
     params: {path: "${output}"}
+  - name: keyframes
+    type: place/SelectKeyframes
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
+    outputs: {ARTIFACTS: keyframe_files}
+    params: {dir: "${output}/keyframes"}
+  - name: background
+    type: background/BuildBackground
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
+    outputs: {ARTIFACTS: background_files}
+    params: {bt_path: "${output}/background.bt"}
+  - name: objects
+    type: objects/BuildLibrary
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
+    outputs: {ARTIFACTS: object_files}
+    params: {dir: "${output}/objects"}
+  - name: cloud
+    type: place/DenseCloud
+    inputs: {SEQUENCE: sequence, RIG: rig, TRAJECTORY: world_from_base, LABELS: label_files}
+    outputs: {ARTIFACTS: cloud_file}
+    params: {path: "${output}/cloud.ply"}
   - name: manifest
     type: annotation/PlaceManifest
-    inputs: {FILES: place_files, LABELS: label_files, SFM: sfm_files, TOP_VIEW: top_view_file, SEQUENCE: sequence}
+    inputs: {FILES: place_files, LABELS: label_files, SFM: sfm_files, TOP_VIEW: top_view_file, KEYFRAMES: keyframe_files, BACKGROUND: background_files, OBJECTS: object_files, CLOUD: cloud_file, SEQUENCE: sequence}
     params: {path: "${output}", made_by: "graphs/train.yaml: panoramic SfM poses, simulated annotator"}
   - name: metrics
     type: evaluation/LabelMetrics

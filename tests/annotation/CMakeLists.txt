@@ -18,7 +18,8 @@ rir_test(annotation_place_directory_test
          DEPS yaml-cpp ${OpenCV_LIBS} LABELS integration)
 add_dependencies(annotation_place_directory_test rir rir_plugin_sources
                  rir_plugin_sfm rir_plugin_annotation rir_plugin_evaluation
-                 rir_plugin_core rir_plugin_sim)
+                 rir_plugin_core rir_plugin_sim rir_plugin_place
+                 rir_plugin_background rir_plugin_objects)
 target_compile_definitions(annotation_place_directory_test PRIVATE
   RIR_ANNOT_BINARY="$<TARGET_FILE:rir>")
 

@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <map>
+#include <yaml-cpp/yaml.h>
 
 #include "tests/annotation/place_validator.h"
 
@@ -82,17 +84,30 @@ class PlaceDirectoryTest : public ::testing::Test {
     return to;
   }
 
+  static int RunPlace(const std::string& args, std::string* out);
   static fs::path root_;
 };
 
 fs::path PlaceDirectoryTest::root_;
+
+// `rir place ARGS`; the exit status, stdout and stderr in `out`.
+int PlaceDirectoryTest::RunPlace(const std::string& args, std::string* out) {
+  static int n = 0;
+  const fs::path log = root_ / ("place_cmd_" + std::to_string(n++) + ".log");
+  const std::string cmd = std::string(RIR_ANNOT_BINARY) + " place " + args +
+                          " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  *out = FileText(log);
+  return status;
+}
 
 TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
   const fs::path place = root_ / "place";
   const std::vector<std::string> problems = ValidatePlaceDirectory(
       place.string(),
       {{"rig", "trajectory", "selection", "annotations", "instances", "labels",
-        "local_to_global", "sfm", "top_view"}});
+        "local_to_global", "sfm", "top_view", "keyframes", "background",
+        "background_labels", "objects", "cloud"}});
   EXPECT_TRUE(problems.empty()) << Joined(problems);
   // Every training image of the 4-camera rig has a propagated label map.
   int64_t maps = 0;
@@ -211,6 +226,83 @@ TEST_F(PlaceDirectoryTest, CorruptAnnotationAndMissingSfmFileAreNamed) {
       problems, fs::relative(json, place).string() + ": bad LabelMe JSON"))
       << Joined(problems);
   EXPECT_TRUE(Mentions(problems, "sfm/cloud.ply: missing")) << Joined(problems);
+}
+
+// The place model train.yaml leaves is what `rir place info` reads back,
+// and graphs/build_place_model.yaml rebuilds it from the place directory
+// alone (plus the training frames) with the same files.
+TEST_F(PlaceDirectoryTest, PlaceModelIsReadBackAndRebuiltWithoutSfm) {
+  const fs::path place = root_ / "place";
+  std::string info;
+  ASSERT_EQ(RunPlace("info " + place.string(), &info), 0) << info;
+  for (const char* line : {"keyframes:", "background:", "objects:", "cloud:"}) {
+    EXPECT_NE(info.find(line), std::string::npos) << line << "\n" << info;
+  }
+  EXPECT_EQ(info.find("missing"), std::string::npos) << info;
+
+  const fs::path again = Copy("rebuilt");
+  for (const char* model : {"keyframes", "objects"}) fs::remove_all(again / model);
+  for (const char* model : {"background.bt", "background_labels.bin", "cloud.ply"}) {
+    fs::remove(again / model);
+  }
+  const std::string args = "--set input=" + (root_ / "seq").string() +
+                           " --set place=" + again.string();
+  ASSERT_EQ(RunGraph("build_place_model.yaml", args, root_ / "rebuild.log"), 0)
+      << FileText(root_ / "rebuild.log");
+  EXPECT_TRUE(ValidatePlaceDirectory(again.string()).empty())
+      << Joined(ValidatePlaceDirectory(again.string()));
+  // The same model: train.yaml's in-memory SfM poses and trajectory.txt's
+  // 9 decimals move a few points into neighbouring voxels, so the counts
+  // agree within 1 % (the keyframes and objects exactly).
+  const auto counts = [](const fs::path& dir) {
+    std::map<std::string, int64_t> out;
+    const YAML::Node m = YAML::LoadFile((dir / "place.yaml").string());
+    for (const YAML::Node& e : m["entries"]) {
+      if (e["count"]) out[e["name"].as<std::string>()] = e["count"].as<int64_t>();
+    }
+    return out;
+  };
+  const auto before = counts(place), after = counts(again);
+  for (const char* name : {"keyframes", "objects"}) {
+    EXPECT_EQ(after.at(name), before.at(name)) << name;
+  }
+  for (const char* name : {"background", "cloud"}) {
+    EXPECT_GT(before.at(name), 0) << name;
+    EXPECT_NEAR(after.at(name), before.at(name), 0.01 * before.at(name))
+        << name;
+  }
+  std::string exported;
+  EXPECT_EQ(RunPlace("export " + again.string() + " " +
+                         (root_ / "export_ply").string(),
+                     &exported),
+            0)
+      << exported;
+  EXPECT_FALSE(fs::is_empty(root_ / "export_ply"));
+}
+
+// A place with a missing, corrupt or other-version file: `rir place info`
+// fails naming the file.
+TEST_F(PlaceDirectoryTest, PlaceInfoNamesMissingAndCorruptFiles) {
+  const fs::path missing = Copy("info_missing");
+  fs::remove(missing / "background.bt");
+  std::string out;
+  EXPECT_NE(RunPlace("info " + missing.string(), &out), 0);
+  EXPECT_NE(out.find((missing / "background.bt").string()), std::string::npos)
+      << out;
+
+  const fs::path corrupt = Copy("info_corrupt");
+  fs::resize_file(corrupt / "objects" / "clusters.bin",
+                  fs::file_size(corrupt / "objects" / "clusters.bin") / 2);
+  EXPECT_NE(RunPlace("info " + corrupt.string(), &out), 0);
+  EXPECT_NE(out.find("clusters.bin"), std::string::npos) << out;
+
+  const fs::path version = Copy("info_version");
+  std::string manifest = FileText(version / "place.yaml");
+  manifest.replace(manifest.find("format_version: 2"), 17, "format_version: 9");
+  std::ofstream(version / "place.yaml") << manifest;
+  EXPECT_NE(RunPlace("info " + version.string(), &out), 0);
+  EXPECT_NE(out.find("format_version 9 is not supported"), std::string::npos)
+      << out;
 }
 
 }  // namespace

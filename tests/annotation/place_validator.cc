@@ -74,6 +74,7 @@ class Checker {
         }
       }
     }
+    CheckPlaceModel();
     if (entries_.count("top_view") &&
         cv::imread(Path(entries_["top_view"]).string()).empty()) {
       Problem(Rel(entries_["top_view"]), "not a readable image");
@@ -156,6 +157,67 @@ class Checker {
       Problem(Rel(e), std::string("bad instance table: ") + ex.what());
     }
     if (instances_.empty()) Problem(Rel(e), "no instances");
+  }
+
+  // The first `n` bytes of a file ("" when unreadable).
+  static std::string Head(const fs::path& path, size_t n) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(n, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(n));
+    head.resize(static_cast<size_t>(in.gcount()));
+    return head;
+  }
+
+  // The place model (paper §5) by its formats' own markers: OctoMap's .bt
+  // header, a binary PLY whose vertex count is the entry's count, a
+  // keyframe folder that is a rig sequence, a versioned object library.
+  void CheckPlaceModel() {
+    if (entries_.count("background")) {
+      const YAML::Node& e = entries_["background"];
+      if (Head(Path(e), 28) != "# Octomap OcTree binary file") {
+        Problem(Rel(e), "not an OctoMap .bt file (no OctoMap header)");
+      }
+    }
+    if (entries_.count("background_labels") &&
+        fs::file_size(Path(entries_["background_labels"])) < 16) {
+      Problem(Rel(entries_["background_labels"]), "shorter than a header");
+    }
+    if (entries_.count("cloud")) {
+      const YAML::Node& e = entries_["cloud"];
+      const std::string head = Head(Path(e), 4096);
+      const size_t at = head.find("element vertex ");
+      if (head.rfind("ply\nformat binary_little_endian 1.0\n", 0) != 0 ||
+          at == std::string::npos) {
+        Problem(Rel(e), "not a binary little-endian PLY with vertices");
+      } else if (e["count"] &&
+                 std::stoll(head.substr(at + 15)) != e["count"].as<int64_t>()) {
+        Problem(Rel(e), "vertex count is not place.yaml's count");
+      }
+    }
+    if (entries_.count("keyframes")) {
+      const fs::path dir = Path(entries_["keyframes"]);
+      for (const char* f : {"frames.txt", "rig.yaml", "groundtruth.txt",
+                            "keyframes.yaml", "instances.yaml"}) {
+        if (!fs::is_regular_file(dir / f)) {
+          Problem(Rel(entries_["keyframes"]) + "/" + f, "missing");
+        }
+      }
+    }
+    if (entries_.count("objects")) {
+      const fs::path dir = Path(entries_["objects"]);
+      try {
+        const YAML::Node lib = YAML::LoadFile((dir / "library.yaml").string());
+        if (lib["format"].as<std::string>("") != "rir.object_library") {
+          Problem(Rel(entries_["objects"]) + "/library.yaml",
+                  "format is not rir.object_library");
+        }
+      } catch (const YAML::Exception& ex) {
+        Problem(Rel(entries_["objects"]) + "/library.yaml", ex.what());
+      }
+      if (!fs::is_regular_file(dir / "clusters.bin")) {
+        Problem(Rel(entries_["objects"]) + "/clusters.bin", "missing");
+      }
+    }
   }
 
   void CheckTrajectory(const YAML::Node& e) {

@@ -21,7 +21,12 @@
 //    id in instances.yaml; count; at least one labelled pixel overall;
 //  - local_to_global.yaml: global ids in instances.yaml;
 //  - sfm: trajectory.txt, rig.yaml, cloud.ply, report.json present;
-//  - top_view: a readable image.
+//  - top_view: a readable image;
+//  - the place model: background (OctoMap's .bt header),
+//    background_labels (longer than a header), cloud (binary little-endian
+//    PLY whose vertex count is the entry's count), keyframes (a rig
+//    sequence with keyframes.yaml and instances.yaml), objects
+//    (library.yaml of format rir.object_library and clusters.bin).
 // Each problem names the file and what is wrong.
 
 #include <string>

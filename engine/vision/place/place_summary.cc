@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "engine/vision/io/ply_writer.h"
+#include "engine/vision/place/background_model.h"
 #include "engine/vision/place/keyframes.h"
 #include "engine/vision/place/object_library.h"
 
@@ -62,6 +63,16 @@ Status SummariseCloud(const std::string& path,
   return Status::Ok();
 }
 
+Status SummariseBackground(const PlaceManifestFile& place,
+                           std::vector<std::string>* lines) {
+  RIR_ASSIGN_OR_RETURN(const std::string bt, place.Require("background"));
+  RIR_ASSIGN_OR_RETURN(const std::string labels,
+                       place.Require("background_labels"));
+  RIR_ASSIGN_OR_RETURN(const BackgroundModel model, LoadBackground(bt, labels));
+  lines->push_back("  background: " + model.Summary().ToString());
+  return Status::Ok();
+}
+
 }  // namespace
 
 const std::vector<std::string>& PlaceModelEntries() {
@@ -101,6 +112,10 @@ Status SummarisePlaceModel(const PlaceManifestFile& place,
       continue;
     }
     keep(summarise(*path, lines));
+  }
+  if (place.Find("background") != nullptr ||
+      place.Find("background_labels") != nullptr) {
+    keep(SummariseBackground(place, lines));
   }
   return first;
 }
