@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The README's main job on the built-in demo place: install, build, simulate,
 # train (SfM -> view selection -> simulated annotation -> association ->
-# propagation), then print SfM accuracy and the paper's recall/precision.
+# propagation -> place model), then print SfM accuracy and the paper's
+# recall/precision.
 #
-# The paper's testing phase (localisation, background model, object library,
-# conservative propagation) is not built yet: this job runs the most complete
+# The paper's testing phase (localisation, background subtraction,
+# recognition, conservative propagation) is not built yet: this job runs the most complete
 # chain the project has, and the table it prints is the propagation of the
 # training labels (paper §4.4) scored with the §7 metric.
 set -euo pipefail
@@ -27,8 +28,9 @@ mkdir -p "$OUT"
 echo "-- 1/4 simulate the training scan"
 "$RIR" sim demo --phase train --out "$OUT/train" --resolution "$RES" --overwrite
 
-echo "-- 2/4 train: SfM, view selection, simulated annotation, association, propagation"
+echo "-- 2/4 train: SfM, view selection, simulated annotation, association, propagation, place model"
 "$RIR" run "$ROOT/graphs/train.yaml" --set input="$OUT/train" --set output="$OUT/train_result"
+"$RIR" place info "$OUT/train_result"
 
 echo "-- 3/4 SfM accuracy against the simulator's ground truth"
 if [ -n "$EVAL_SFM" ]; then
