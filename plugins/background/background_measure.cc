@@ -12,7 +12,9 @@
 //       [--labels truth|none] [--unlabelled_is_structure]
 //       [--resolution_m 0.02] [--pixel_stride 2] [--max_range_m 4.5]
 //       [--min_depth_m 0] [--tol_m 0.03] [--bt out.bt]
-//       [--load model.bt] [--splat_scale 1.2]
+//       [--load model.bt] [--splat_scale 1.2] [--clip 1] [--clip_margin 0]
+// --clip 0: the nearest splat wins; 1: in-voxel hits first (default); 2: in-
+// voxel hits only (no fill, for measuring)
 // --load evaluates a model written earlier with --bt (no build).
 //
 // Structure pixels of a test frame: those whose true label is an unmovable
@@ -45,6 +47,8 @@ struct Args {
   double tol_m = 0.03;
   std::string load;  // a model written with --bt: skip the build
   double splat_scale = BackgroundRenderOptions().splat_scale;
+  int clip = BackgroundRenderOptions().clip_to_voxel ? 1 : 0;
+  double clip_margin = BackgroundRenderOptions().clip_margin;
 };
 
 bool Parse(int argc, char** argv, Args* a) {
@@ -86,6 +90,8 @@ bool Parse(int argc, char** argv, Args* a) {
       a->model.min_depth_m = std::stod(v);
     else if (k == "--load") a->load = v;
     else if (k == "--splat_scale") a->splat_scale = std::stod(v);
+    else if (k == "--clip") a->clip = std::stoi(v);
+    else if (k == "--clip_margin") a->clip_margin = std::stod(v);
     else if (k == "--tol_m")
       a->tol_m = std::stod(v);
     else
@@ -223,6 +229,9 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
   const std::optional<InstanceTable>& test_table = (*test)->instances();
   BackgroundRenderOptions render_options;
   render_options.splat_scale = a.splat_scale;
+  render_options.clip_to_voxel = a.clip != 0;
+  render_options.fill_outside_voxel = a.clip != 2;
+  render_options.clip_margin = a.clip_margin;
   const BackgroundRenderer renderer(model, render_options);
   BackgroundRender out;
   int64_t structure = 0, agree = 0, holes = 0, nearer = 0;

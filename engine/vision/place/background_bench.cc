@@ -70,9 +70,12 @@ Eigen::Vector3d Eye() {
   return eye;
 }
 
+// Argument 1: in-voxel hits first (the default); 0: the nearest splat wins.
 void BM_RenderProjection(benchmark::State& state) {
   const BackgroundModel& model = Model();
-  const BackgroundRenderer renderer(model);
+  BackgroundRenderOptions options;
+  options.clip_to_voxel = state.range(0) != 0;
+  const BackgroundRenderer renderer(model, options);
   const Camera cam = TestCamera();
   BackgroundRender out;
   int i = 0;
@@ -82,7 +85,7 @@ void BM_RenderProjection(benchmark::State& state) {
   }
   state.counters["leaves"] = static_cast<double>(model.leaves().size());
 }
-BENCHMARK(BM_RenderProjection)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderProjection)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_RenderRayCast(benchmark::State& state) {
   const BackgroundModel& model = Model();

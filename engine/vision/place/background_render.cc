@@ -14,6 +14,7 @@ struct BackgroundRenderer::Impl {
   // Leaf centres, block by block (structure of arrays).
   std::vector<float> x, y, z;     // surface points
   std::vector<float> nx, ny, nz;  // normals (zero: none)
+  std::vector<float> ox, oy, oz;  // voxel centres
   std::vector<uint32_t> leaf;     // index into model->leaves()
   struct Block {
     Eigen::Vector3f center;
@@ -56,10 +57,12 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
       r.nx.push_back(leaves[i].normal.x());
       r.ny.push_back(leaves[i].normal.y());
       r.nz.push_back(leaves[i].normal.z());
+      r.ox.push_back(c.x());
+      r.oy.push_back(c.y());
+      r.oz.push_back(c.z());
       r.leaf.push_back(i);
       lo = lo.cwiseMin(s);
       hi = hi.cwiseMax(s);
-      (void)c;
     }
     b.end = static_cast<uint32_t>(r.leaf.size());
     b.center = (lo + hi) / 2;
@@ -111,10 +114,38 @@ void BackgroundRenderer::Render(const Camera& camera,
       Eigen::Vector3f(-fx, 0, w - 0.5f - cx).normalized(),
       Eigen::Vector3f(0, fy, cy + 0.5f).normalized(),
       Eigen::Vector3f(0, -fy, h - 0.5f - cy).normalized()};
-  std::vector<float> zbuf(static_cast<size_t>(w) * h,
+  // Two z-buffers: `zbuf` takes the hits of rays that meet a leaf's plane
+  // inside the leaf's voxel (the ray passes through that patch of
+  // surface); `fbuf` takes the rest of each leaf's splat (the plane
+  // extended beyond its voxel, depth kept within an edge of the surface
+  // point), and fills only pixels that no in-voxel hit reaches. Without
+  // the split a splat drawn past its voxel at a silhouette hides the
+  // farther surface that the pixel's ray does reach.
+  const bool clip = r.options.clip_to_voxel;
+  const float inside = 0.5f * r.resolution *
+                       (1.0f + 2.0f * static_cast<float>(r.options.clip_margin));
+  const size_t n_px = static_cast<size_t>(w) * h;
+  std::vector<float> zbuf(n_px, std::numeric_limits<float>::infinity());
+  std::vector<int32_t> ibuf(n_px, -1);
+  std::vector<float> fbuf(clip ? n_px : 0,
                           std::numeric_limits<float>::infinity());
-  std::vector<int32_t> ibuf(static_cast<size_t>(w) * h, -1);
-  for (const Impl::Block& b : r.blocks) {
+  std::vector<int32_t> jbuf(clip ? n_px : 0, -1);
+  // C_k . ray = P1[k] xx + P0[k][yy] for world axis k in camera axes.
+  float P1[3];
+  std::vector<float> P0[3];
+  for (int k = 0; k < 3; ++k) {
+    P1[k] = R(0, k) / fx;
+    P0[k].resize(clip ? h : 0);
+    for (int yy = 0; yy < static_cast<int>(P0[k].size()); ++yy) {
+      P0[k][yy] = -R(0, k) * cx / fx + R(1, k) * (yy - cy) / fy + R(2, k);
+    }
+  }
+  // Visible blocks, nearest first: most pixels then find their in-voxel
+  // hit early and later leaves fail the depth test before the voxel test.
+  std::vector<std::pair<float, uint32_t>> visible;
+  visible.reserve(r.blocks.size());
+  for (uint32_t bi = 0; bi < r.blocks.size(); ++bi) {
+    const Impl::Block& b = r.blocks[bi];
     const Eigen::Vector3f c = R * b.center + t;
     if (c.z() + b.radius < near_z || c.z() - b.radius > far_z) continue;
     bool outside = false;
@@ -122,6 +153,11 @@ void BackgroundRenderer::Render(const Camera& camera,
       if (n.dot(c) < -b.radius) outside = true;
     }
     if (outside) continue;
+    visible.emplace_back(c.norm() - b.radius, bi);
+  }
+  std::sort(visible.begin(), visible.end());
+  for (const auto& [block_near, bi] : visible) {
+    const Impl::Block& b = r.blocks[bi];
     for (uint32_t i = b.begin; i < b.end; ++i) {
       const float pz =
           R(2, 0) * r.x[i] + R(2, 1) * r.y[i] + R(2, 2) * r.z[i] + t.z();
@@ -137,8 +173,7 @@ void BackgroundRenderer::Render(const Camera& camera,
       const float hv = fy * half_edge * inv_z;
       // Depth along pixel (xx, yy)'s ray where it meets the leaf's plane:
       // (n.p) / (n.ray), ray = ((xx - cx) / fx, (yy - cy) / fy, 1), whose
-      // denominator is linear in xx and yy; kept within an edge of the
-      // surface point (grazing rays).
+      // denominator is linear in xx and yy.
       const float qx =
           R(0, 0) * r.nx[i] + R(0, 1) * r.ny[i] + R(0, 2) * r.nz[i];
       const float qy =
@@ -152,28 +187,83 @@ void BackgroundRenderer::Render(const Camera& camera,
       const float zlo = pz - r.resolution, zhi = pz + r.resolution;
       const int ur = static_cast<int>(std::lround(u));
       const int vr = static_cast<int>(std::lround(v));
-      const int x0 =
-          std::max(0, std::min(ur, static_cast<int>(std::ceil(u - hu))));
-      const int x1 =
-          std::min(w - 1, std::max(ur, static_cast<int>(std::floor(u + hu))));
-      const int y0 =
-          std::max(0, std::min(vr, static_cast<int>(std::ceil(v - hv))));
-      const int y1 =
-          std::min(h - 1, std::max(vr, static_cast<int>(std::floor(v + hv))));
-      for (int yy = y0; yy <= y1; ++yy) {
-        float* zrow = zbuf.data() + static_cast<size_t>(yy) * w;
-        int32_t* irow = ibuf.data() + static_cast<size_t>(yy) * w;
-        for (int xx = x0; xx <= x1; ++xx) {
-          float z = pz;
-          if (planar) {
-            const float den = da * xx + db * yy + dc;
-            z = std::abs(den) > 1e-6f ? std::clamp(num / den, zlo, zhi) : pz;
-          }
-          if (z < zrow[xx]) {
-            zrow[xx] = z;
-            irow[xx] = static_cast<int32_t>(r.leaf[i]);
+      // The splat square (at least the pixel of the surface point).
+      const int sx0 = std::min(ur, static_cast<int>(std::ceil(u - hu)));
+      const int sx1 = std::max(ur, static_cast<int>(std::floor(u + hu)));
+      const int sy0 = std::min(vr, static_cast<int>(std::ceil(v - hv)));
+      const int sy1 = std::max(vr, static_cast<int>(std::floor(v + hv)));
+      if (!clip || !planar) {
+        const int x0 = std::max(0, sx0), x1 = std::min(w - 1, sx1);
+        const int y0 = std::max(0, sy0), y1 = std::min(h - 1, sy1);
+        for (int yy = y0; yy <= y1; ++yy) {
+          float* zrow = zbuf.data() + static_cast<size_t>(yy) * w;
+          int32_t* irow = ibuf.data() + static_cast<size_t>(yy) * w;
+          for (int xx = x0; xx <= x1; ++xx) {
+            float z = pz;
+            if (planar) {
+              const float den = da * xx + db * yy + dc;
+              z = std::abs(den) > 1e-6f ? std::clamp(num / den, zlo, zhi)
+                                        : pz;
+            }
+            if (z < zrow[xx]) {
+              zrow[xx] = z;
+              irow[xx] = static_cast<int32_t>(r.leaf[i]);
+            }
           }
         }
+        continue;
+      }
+      // Voxel centre in the camera frame.
+      const float vx =
+          R(0, 0) * r.ox[i] + R(0, 1) * r.oy[i] + R(0, 2) * r.oz[i] + t.x();
+      const float vy =
+          R(1, 0) * r.ox[i] + R(1, 1) * r.oy[i] + R(1, 2) * r.oz[i] + t.y();
+      const float vz =
+          R(2, 0) * r.ox[i] + R(2, 1) * r.oy[i] + R(2, 2) * r.oz[i] + t.z();
+      // The hit of pixel (xx, yy), z = num / den, has voxel coordinate k
+      // (world axis k = column k of R) L_k = z (C_k . ray) - C_k . v, with
+      // C_k . ray = P1[k] xx + P0[k][yy]: three multiply-adds per pixel.
+      float Bk[3];
+      for (int k = 0; k < 3; ++k) {
+        Bk[k] = R(0, k) * vx + R(1, k) * vy + R(2, k) * vz;
+      }
+      // The splat square only (the voxel's footprint reaches past it on
+      // oblique surfaces; the neighbouring leaves' squares cover that).
+      const int x0 = std::max(0, sx0), x1 = std::min(w - 1, sx1);
+      const int y0 = std::max(0, sy0), y1 = std::min(h - 1, sy1);
+      for (int yy = y0; yy <= y1; ++yy) {
+        const size_t row = static_cast<size_t>(yy) * w;
+        const float p00 = P0[0][yy], p01 = P0[1][yy], p02 = P0[2][yy];
+        for (int xx = x0; xx <= x1; ++xx) {
+          const float den = da * xx + db * yy + dc;
+          if (!(std::abs(den) > 1e-6f)) continue;
+          const float z = num / den;
+          // A pixel with an in-voxel hit nearer needs neither test.
+          if (!(z < zbuf[row + xx])) continue;
+          const float fxx = static_cast<float>(xx);
+          const bool hit =
+              z > 0 && std::abs(z * (P1[0] * fxx + p00) - Bk[0]) <= inside &&
+              std::abs(z * (P1[1] * fxx + p01) - Bk[1]) <= inside &&
+              std::abs(z * (P1[2] * fxx + p02) - Bk[2]) <= inside;
+          if (hit) {
+            zbuf[row + xx] = z;
+            ibuf[row + xx] = static_cast<int32_t>(r.leaf[i]);
+          } else {
+            const float zc = std::clamp(z, zlo, zhi);
+            if (zc < fbuf[row + xx]) {
+              fbuf[row + xx] = zc;
+              jbuf[row + xx] = static_cast<int32_t>(r.leaf[i]);
+            }
+          }
+        }
+      }
+    }
+  }
+  if (clip && r.options.fill_outside_voxel) {
+    for (size_t p = 0; p < n_px; ++p) {
+      if (ibuf[p] < 0 && jbuf[p] >= 0) {
+        zbuf[p] = fbuf[p];
+        ibuf[p] = jbuf[p];
       }
     }
   }

@@ -32,6 +32,15 @@ struct BackgroundRenderOptions {
   // surface's voxels are up to sqrt(2) apart off-axis (1.2: few holes,
   // silhouettes grow by a tenth of a voxel).
   double splat_scale = 1.2;
+  // A pixel takes the nearest leaf whose plane its ray meets inside the
+  // leaf's voxel (grown by `clip_margin` edges on every side); the rest of
+  // a splat (the plane extended past its voxel) only fills pixels no
+  // in-voxel hit reaches. Off: the nearest splat wins everywhere.
+  bool clip_to_voxel = true;
+  double clip_margin = 0.0;
+  // With clip_to_voxel: whether the rest of a splat fills pixels no
+  // in-voxel hit reaches (off: those stay empty; for measuring).
+  bool fill_outside_voxel = true;
 };
 
 class BackgroundRenderer {
