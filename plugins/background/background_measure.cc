@@ -235,6 +235,10 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
   const BackgroundRenderer renderer(model, render_options);
   BackgroundRender out;
   int64_t structure = 0, agree = 0, holes = 0, nearer = 0;
+  // Rendered-nearer pixels: the leaf drawn is of the true instance (the
+  // same surface, too thick or noisy) or of another; and by how much
+  // (under 6 cm: a voxel or two; more: a surface in front).
+  int64_t nearer_same = 0, nearer_far = 0;
   std::vector<double> ms;
   for (int64_t i = 0; i < (*test)->num_frames(); ++i) {
     StatusOr<RigFrame> f = (*test)->ReadFrame(i);
@@ -275,8 +279,15 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
             ++agree;
           else if (r == 0)
             ++holes;
-          else if (r < d)
+          else if (r < d) {
             ++nearer;
+            if (use_labels &&
+                out.instance.at<int32_t>(v, u) ==
+                    f->labels[c]->ids.at<int32_t>(v, u)) {
+              ++nearer_same;
+            }
+            if (d - r > 0.06f) ++nearer_far;
+          }
         }
       }
     }
@@ -293,6 +304,12 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
       100.0 * (structure - agree - holes - nearer) /
           std::max<int64_t>(1, structure),
       ms.empty() ? 0.0 : ms[ms.size() / 2]);
+  std::printf(
+      "  rendered nearer: %.2f %% of the pixels the true instance's leaves, "
+      "%.2f %% another's; %.2f %% by more than 6 cm\n",
+      100.0 * nearer_same / std::max<int64_t>(1, structure),
+      100.0 * (nearer - nearer_same) / std::max<int64_t>(1, structure),
+      100.0 * nearer_far / std::max<int64_t>(1, structure));
   return 0;
 }
 
