@@ -125,11 +125,14 @@ void BackgroundRenderer::Render(const Camera& camera,
   const float inside = 0.5f * r.resolution *
                        (1.0f + 2.0f * static_cast<float>(r.options.clip_margin));
   const size_t n_px = static_cast<size_t>(w) * h;
-  std::vector<float> zbuf(n_px, std::numeric_limits<float>::infinity());
-  std::vector<int32_t> ibuf(n_px, -1);
-  std::vector<float> fbuf(clip ? n_px : 0,
-                          std::numeric_limits<float>::infinity());
-  std::vector<int32_t> jbuf(clip ? n_px : 0, -1);
+  // Per-thread buffers, reused from view to view: a fresh megabyte each
+  // view costs its page faults, more than a small model's drawing.
+  static thread_local std::vector<float> zbuf, fbuf;
+  static thread_local std::vector<int32_t> ibuf, jbuf;
+  zbuf.assign(n_px, std::numeric_limits<float>::infinity());
+  ibuf.assign(n_px, -1);
+  fbuf.assign(clip ? n_px : 0, std::numeric_limits<float>::infinity());
+  jbuf.assign(clip ? n_px : 0, -1);
   // C_k . ray = P1[k] xx + P0[k][yy] for world axis k in camera axes.
   float P1[3];
   std::vector<float> P0[3];
