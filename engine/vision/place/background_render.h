@@ -8,9 +8,13 @@
 // z-buffer; each leaf is splatted as a square of its projected size (edge
 // `splat_scale` * f * resolution / z pixels, at least one pixel) so that
 // the leaves of a surface tile the image without holes. The depth of a
-// pixel is where its ray meets the plane of the nearest leaf (its mean
-// surface point and normal, BackgroundLeaf), kept within one edge of the
-// point; a leaf without a normal is drawn at its point's depth.
+// pixel is where its ray meets the plane of a leaf (its mean surface point
+// and normal, BackgroundLeaf): the nearest leaf whose plane the ray meets
+// inside the leaf's own voxel wins (the ray passes through that patch of
+// surface); the part of a splat where the ray meets the plane outside the
+// voxel (past a silhouette) only fills pixels that no in-voxel hit reaches,
+// kept within one edge of the point. A leaf without a normal is drawn at
+// its point's depth.
 // RenderBackgroundByRayCast casts one octomap ray per pixel instead (exact
 // voxel traversal, the reference; background_bench.cc measures both:
 // projection is the one to use).
