@@ -88,10 +88,14 @@ bool Parse(int argc, char** argv, Args* a) {
       a->model.max_range_m = std::stod(v);
     else if (k == "--min_depth_m")
       a->model.min_depth_m = std::stod(v);
-    else if (k == "--load") a->load = v;
-    else if (k == "--splat_scale") a->splat_scale = std::stod(v);
-    else if (k == "--clip") a->clip = std::stoi(v);
-    else if (k == "--clip_margin") a->clip_margin = std::stod(v);
+    else if (k == "--load")
+      a->load = v;
+    else if (k == "--splat_scale")
+      a->splat_scale = std::stod(v);
+    else if (k == "--clip")
+      a->clip = std::stoi(v);
+    else if (k == "--clip_margin")
+      a->clip_margin = std::stod(v);
     else if (k == "--tol_m")
       a->tol_m = std::stod(v);
     else
@@ -281,9 +285,8 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
             ++holes;
           else if (r < d) {
             ++nearer;
-            if (use_labels &&
-                out.instance.at<int32_t>(v, u) ==
-                    f->labels[c]->ids.at<int32_t>(v, u)) {
+            if (use_labels && out.instance.at<int32_t>(v, u) ==
+                                  f->labels[c]->ids.at<int32_t>(v, u)) {
               ++nearer_same;
             }
             if (d - r > 0.06f) ++nearer_far;

@@ -122,8 +122,9 @@ void BackgroundRenderer::Render(const Camera& camera,
   // the split a splat drawn past its voxel at a silhouette hides the
   // farther surface that the pixel's ray does reach.
   const bool clip = r.options.clip_to_voxel;
-  const float inside = 0.5f * r.resolution *
-                       (1.0f + 2.0f * static_cast<float>(r.options.clip_margin));
+  const float inside =
+      0.5f * r.resolution *
+      (1.0f + 2.0f * static_cast<float>(r.options.clip_margin));
   const size_t n_px = static_cast<size_t>(w) * h;
   // Per-thread buffers, reused from view to view: a fresh megabyte each
   // view costs its page faults, more than a small model's drawing.
@@ -205,8 +206,7 @@ void BackgroundRenderer::Render(const Camera& camera,
             float z = pz;
             if (planar) {
               const float den = da * xx + db * yy + dc;
-              z = std::abs(den) > 1e-6f ? std::clamp(num / den, zlo, zhi)
-                                        : pz;
+              z = std::abs(den) > 1e-6f ? std::clamp(num / den, zlo, zhi) : pz;
             }
             if (z < zrow[xx]) {
               zrow[xx] = z;
