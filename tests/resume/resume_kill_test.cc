@@ -194,14 +194,24 @@ TEST(ResumeKillTest, KilledThreeTimesResumesToTheSameBytes) {
   const fs::path out = root / "out";
   const fs::path cache = root / "out.rir-cache";
 
-  // 1. During SfM.
-  {
+  // 1. During SfM. The kill is timed by the reference run, which may have
+  // run slower (other tests share the machine): when SfM has already
+  // stored its entry at the kill, the try is discarded and repeated
+  // earlier.
+  bool killed_during_sfm = false;
+  for (double fraction : {0.6, 0.3, 0.15, 0.05}) {
     Child run(args(out, true), root / "kill1.log");
-    ASSERT_TRUE(run.WaitFor([&] { return run.Elapsed() > 0.6 * sfm_done_s; }))
-        << FileText(root / "kill1.log");
-    ASSERT_EQ(CountEntries(cache), 0) << "killed too late: SfM had finished";
+    ASSERT_TRUE(run.WaitFor([&] {
+      return run.Elapsed() > fraction * sfm_done_s || CountEntries(cache) > 0;
+    })) << FileText(root / "kill1.log");
+    killed_during_sfm = CountEntries(cache) == 0;
     run.Kill();
+    if (killed_during_sfm) break;
+    fs::remove_all(out);
+    fs::remove_all(cache);
   }
+  ASSERT_TRUE(killed_during_sfm)
+      << "SfM stored its entry before 5 % of the reference run's SfM time";
   // 2. Right after SfM.
   {
     Child run(args(out, true), root / "kill2.log");
