@@ -18,7 +18,7 @@
 //                     pair over min_pixels
 //          transfer (lookup | splat) how a's labels reach b: b's pixels
 //                     looked up in a (label_lookup.h) or a forward-warped
-//                     into b (warp.h; session 3, ablation)
+//                     into b (warp.h; kept for the ablation)
 //          path (path) folder for local_to_global.yaml; empty: not written
 //          min_pixels_image_area_px (px) the image area min_pixels is
 //                     stated for (by default the paper's 640x480 images):

@@ -26,7 +26,7 @@
 //          transfer (lookup | splat) how a source's labels
 //                     reach the target: `lookup` looks each target pixel's
 //                     3D point up in the source (label_lookup.h); `splat`
-//                     forward-warps the source (warp.h; session 3, kept
+//                     forward-warps the source (warp.h; kept
 //                     for the ablation: it loses votes on slanted surfaces)
 //          output_dir (path) write DIR/labels/<camera>/
 //                     NNNNNN.png as each map is made, and DIR/instances.yaml;

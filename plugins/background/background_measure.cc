@@ -3,7 +3,7 @@
 // the propagated ones) and renders it into the frames of another (or other
 // frames of the same one) at their true poses; prints the share of test
 // pixels showing structure whose rendered depth is within --tol_m of the
-// true depth (issue 20's goal: >= 97 % at 3 cm), the build time and the
+// true depth (the goal: >= 97 % at 3 cm), the build time and the
 // model's size. Peak memory: run it under /usr/bin/time -v.
 //
 //   build/bin/background_measure --train /work/pm/sim/kitchen-train \

@@ -1,5 +1,5 @@
-// Measures the object library on a dataset with ground truth (issue 20
-// goals): builds the library from the ground-truth labels (standing in for
+// Measures the object library on a dataset with ground truth (the place
+// model's goals): builds the library from the ground-truth labels (standing in for
 // propagated ones) and ground-truth poses (standing in for SfM), then
 // reports per object the clusters and keypoints per cluster, the build
 // time, cluster purity and surface accuracy:

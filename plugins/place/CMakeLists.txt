@@ -1,5 +1,5 @@
 # librir_place.so: the place model's keyframes and dense labelled cloud
-# (issue 20; shared code in engine/vision/place).
+# (shared code in engine/vision/place).
 rir_plugin(place SOURCES
   plugin.cc
   select_keyframes.cc

@@ -1,6 +1,6 @@
 // Rendering the background model into a 640x480 view, one thread:
 // projection of the leaves with a z-buffer (BackgroundRenderer) against one
-// octomap castRay per pixel (RenderBackgroundByRayCast). Goal (issue 20):
+// octomap castRay per pixel (RenderBackgroundByRayCast). The budget of testing:
 // <= 10 ms per view.
 //
 // The model: the box room of background_test_scene.h at 2 cm, or a model on

@@ -1,5 +1,5 @@
 #pragma once
-// The object library of a place (paper §5.2, issue 20 item 3): for every
+// The object library of a place (paper §5.2): for every
 // movable instance a mixture of SIFT clusters (object_clusters.h: 3D points
 // with descriptors in the cluster's frame, plus the cluster's world pose at
 // training time), its colour and surface-normal distributions, and an
