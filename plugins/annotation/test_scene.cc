@@ -2,12 +2,17 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/plugin_loader.h"
+#include "engine/vision/io/frame_sequence.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 
 namespace rir::annotation::testing {
 
@@ -129,6 +134,55 @@ void AnnotationNodeTest::SetUp() {
 
 void AnnotationNodeTest::TearDown() {
   if (!dir_.empty()) std::filesystem::remove_all(dir_);
+}
+
+Trajectory TrajectoryWithout(const std::vector<RigFrame>& frames,
+                             const std::vector<int64_t>& unplaced) {
+  Trajectory trajectory;
+  for (const RigFrame& f : frames) {
+    if (std::find(unplaced.begin(), unplaced.end(), f.tick) != unplaced.end() ||
+        !f.world_from_base) {
+      continue;
+    }
+    trajectory.entries.push_back({f.timestamp_s, *f.world_from_base});
+  }
+  return trajectory;
+}
+
+ArtifactList WriteLabelFiles(const Rig& rig, const std::vector<RigFrame>& frames,
+                             const std::vector<int64_t>& ticks,
+                             const InstanceTable& instances,
+                             const std::filesystem::path& dir) {
+  int64_t written = 0;
+  for (const RigFrame& f : frames) {
+    if (std::find(ticks.begin(), ticks.end(), f.tick) == ticks.end()) continue;
+    for (size_t c = 0; c < f.labels.size() && c < rig.cameras.size(); ++c) {
+      if (!f.labels[c]) continue;
+      const std::filesystem::path path = dir / "labels" / rig.cameras[c].name /
+                                         (TickFileStem(f.tick) + ".png");
+      const Status s = WriteLabelImage(path.string(), f.labels[c]->ids);
+      EXPECT_TRUE(s.ok()) << s;
+      ++written;
+    }
+  }
+  const Status s = WriteInstanceTable(instances, (dir / "instances.yaml").string());
+  EXPECT_TRUE(s.ok()) << s;
+  ArtifactList labels;
+  labels.items.push_back(
+      {"labels", (dir / "labels").string(), true, "", "test", written});
+  labels.items.push_back(
+      {"instances", (dir / "instances.yaml").string(), false, "", "test", -1});
+  return labels;
+}
+
+void FeedBuilder(NodeRunner& runner, const Rig& rig,
+                 const std::vector<RigFrame>& frames,
+                 const Trajectory& trajectory, const ArtifactList& labels) {
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig, frames).value());
+  runner.SetSide("RIG", Packet::Make(rig));
+  runner.SetSide("TRAJECTORY", Packet::Make(trajectory));
+  runner.SetSide("LABELS", Packet::Make(labels));
 }
 
 }  // namespace rir::annotation::testing

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/runtime/node_runner.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/types.h"
 
 namespace rir::annotation::testing {
@@ -54,5 +56,27 @@ class AnnotationNodeTest : public ::testing::Test {
  private:
   std::string scratch_name_;
 };
+
+// The inputs of a place-model builder node (place/SelectKeyframes,
+// place/DenseCloud, background/BuildBackground, objects/BuildLibrary) for
+// frames held in memory.
+//
+// The trajectory: the frames' ground-truth base poses, except for the ticks
+// in `unplaced` (those frames get no pose, as SfM leaves them out).
+Trajectory TrajectoryWithout(const std::vector<RigFrame>& frames,
+                             const std::vector<int64_t>& unplaced);
+// Writes the ground-truth label maps of the frames with ticks in `ticks`
+// (every camera that has one) to DIR/labels/<camera>/NNNNNN.png and
+// `instances` to DIR/instances.yaml, and returns their records as
+// annotation/PropagateLabels emits them (kinds labels, instances). Fails
+// the test on a write error.
+ArtifactList WriteLabelFiles(const Rig& rig, const std::vector<RigFrame>& frames,
+                             const std::vector<int64_t>& ticks,
+                             const InstanceTable& instances,
+                             const std::filesystem::path& dir);
+// Sets the side inputs SEQUENCE, RIG, TRAJECTORY and LABELS of `runner`.
+void FeedBuilder(NodeRunner& runner, const Rig& rig,
+                 const std::vector<RigFrame>& frames,
+                 const Trajectory& trajectory, const ArtifactList& labels);
 
 }  // namespace rir::annotation::testing

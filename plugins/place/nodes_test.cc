@@ -9,10 +9,7 @@
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/io/artifacts.h"
-#include "engine/vision/io/image_io.h"
-#include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/ply_writer.h"
-#include "engine/vision/io/rig_sequence_writer.h"
 #include "engine/vision/place/keyframes.h"
 #include "plugins/place/box_room.h"
 
@@ -36,38 +33,20 @@ class PlaceNodesTest : public ::testing::Test {
       frames_.push_back(testing::RenderFrame(testing::BoxRoom(), rig_,
                                              testing::Looking(targets[i]),
                                              static_cast<int64_t>(i)));
-      if (i != 0) {
-        trajectory_.entries.push_back(
-            {frames_.back().timestamp_s, *frames_.back().world_from_base});
-      }
     }
     dir_ = fs::temp_directory_path() /
            ("rir_place_nodes_test_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
+    // Tick 0 is unplaced.
+    trajectory_ = annotation::testing::TrajectoryWithout(frames_, {0});
     // Label maps of ticks 1..3 only (tick 4 has none).
-    for (int t = 1; t <= 3; ++t) {
-      ASSERT_TRUE(WriteLabelImage(
-                      (dir_ / "place/labels/cam0" / (TickFileStem(t) + ".png"))
-                          .string(),
-                      frames_[t].labels[0]->ids)
-                      .ok());
-    }
-    ASSERT_TRUE(WriteInstanceTable(testing::RoomInstances(),
-                                   (dir_ / "place/instances.yaml").string())
-                    .ok());
-    labels_.items.push_back(
-        {"labels", (dir_ / "place/labels").string(), true, "", "test", 3});
-    labels_.items.push_back({"instances",
-                             (dir_ / "place/instances.yaml").string(), false,
-                             "", "test", -1});
+    labels_ = annotation::testing::WriteLabelFiles(
+        rig_, frames_, {1, 2, 3}, testing::RoomInstances(), dir_ / "place");
   }
   void TearDown() override { fs::remove_all(dir_); }
   void Feed(NodeRunner& runner) const {
-    ASSERT_TRUE(runner.status().ok()) << runner.status();
-    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
-    runner.SetSide("RIG", Packet::Make(rig_));
-    runner.SetSide("TRAJECTORY", Packet::Make(trajectory_));
-    runner.SetSide("LABELS", Packet::Make(labels_));
+    annotation::testing::FeedBuilder(runner, rig_, frames_, trajectory_,
+                                     labels_);
   }
 
   Rig rig_;
