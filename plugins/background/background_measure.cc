@@ -27,12 +27,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <iostream>
-#include <map>
 #include <string>
 
 #include "engine/vision/io/dataset.h"
+#include "engine/vision/place/background_eval.h"
 #include "engine/vision/place/background_model.h"
 #include "engine/vision/place/background_render.h"
 
@@ -110,23 +109,11 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
       .count();
 }
 
-double ThreadCpuSeconds() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-// Labels as the builder takes them: without an instance table every
-// labelled pixel becomes instance 1, a movable "object".
-cv::Mat BuilderLabels(const RigFrame& f, size_t c, bool has_table) {
-  if (c >= f.labels.size() || !f.labels[c]) return cv::Mat();
-  if (has_table) return f.labels[c]->ids;
-  cv::Mat ids = f.labels[c]->ids.clone();
-  ids.setTo(1, ids != 0);
-  return ids;
-}
-
 int Evaluate(const Args& a, const BackgroundModel& model);
+
+void Progress(int64_t done, int64_t total) {
+  std::cerr << "built " << done << "/" << total << " frames\n";
+}
 
 int Run(const Args& a) {
   if (!a.load.empty()) {
@@ -151,71 +138,31 @@ int Run(const Args& a) {
     std::cerr << train.status().ToString() << "\n";
     return 1;
   }
-  const bool has_table = (*train)->instances().has_value();
-  InstanceTable table = has_table ? *(*train)->instances() : InstanceTable();
-  if (!has_table) table.instances[1] = InstanceInfo{1, "object", true, {}, ""};
-  StatusOr<BackgroundBuilder> builder =
-      BackgroundBuilder::Create(a.model, table);
-  if (!builder.ok()) {
-    std::cerr << builder.status().ToString() << "\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  BackgroundBuildStats stats;
+  StatusOr<BackgroundModel> model =
+      BuildBackgroundFromDataset(**train, a.model, a.labels == "truth",
+                                 "background_measure", &stats, &Progress);
+  if (!model.ok()) {
+    std::cerr << model.status().ToString() << "\n";
     return 1;
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = ThreadCpuSeconds();
-  int64_t no_labels = 0;
-  for (int64_t i = 0; i < (*train)->num_frames(); ++i) {
-    StatusOr<RigFrame> f = (*train)->ReadFrame(i);
-    if (!f.ok()) {
-      std::cerr << f.status().ToString() << "\n";
-      return 1;
-    }
-    for (size_t c = 0; c < f->images.size(); ++c) {
-      if (c >= f->world_from_camera.size() || !f->world_from_camera[c]) {
-        continue;
-      }
-      cv::Mat ids;
-      if (a.labels == "truth") {
-        ids = BuilderLabels(*f, c, has_table);
-        if (ids.empty()) {
-          ++no_labels;
-          continue;
-        }
-      }
-      const Camera& cam = (*train)->rig().cameras[c];
-      Status s = builder->Insert(cam, *f->world_from_camera[c],
-                                 f->images[c].depth, f->images[c].color, ids);
-      if (!s.ok()) {
-        std::cerr << "frame " << i << ": " << s.ToString() << "\n";
-        return 1;
-      }
-    }
-    if ((i + 1) % 100 == 0) {
-      std::cerr << "built " << i + 1 << "/" << (*train)->num_frames()
-                << " frames, " << Seconds(t0) << " s\n";
-    }
-  }
-  const BackgroundModel model = builder->Finish("background_measure");
-  const double build_s = Seconds(t0);
-  const double build_cpu_s = ThreadCpuSeconds() - cpu0;
-  const BackgroundSummary summary = model.Summary();
   std::printf(
-      "train %s: %lld images (%lld without labels), %lld rays, "
-      "build %.1f s (%.1f s CPU)\n  %s\n",
-      a.train.c_str(), static_cast<long long>(builder->images()),
-      static_cast<long long>(no_labels),
-      static_cast<long long>(builder->rays()), build_s, build_cpu_s,
-      summary.ToString().c_str());
+      "train %s: %lld images (%lld without labels), build %.1f s (%.1f s "
+      "CPU)\n  %s\n",
+      a.train.c_str(), static_cast<long long>(stats.images),
+      static_cast<long long>(stats.without_labels), Seconds(t0), stats.cpu_s,
+      model->Summary().ToString().c_str());
   if (!a.bt.empty()) {
     const std::string labels_path =
         a.bt.substr(0, a.bt.size() - 3) + "_labels.bin";
-    Status s = model.Write(a.bt, labels_path);
+    Status s = model->Write(a.bt, labels_path);
     if (!s.ok()) {
       std::cerr << s.ToString() << "\n";
       return 1;
     }
   }
-
-  return Evaluate(a, model);
+  return Evaluate(a, *model);
 }
 
 int Evaluate(const Args& a, const BackgroundModel& model) {
@@ -230,89 +177,37 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
     std::cerr << test.status().ToString() << "\n";
     return 1;
   }
-  const std::optional<InstanceTable>& test_table = (*test)->instances();
   BackgroundRenderOptions render_options;
   render_options.splat_scale = a.splat_scale;
   render_options.clip_to_voxel = a.clip != 0;
   render_options.fill_outside_voxel = a.clip != 2;
   render_options.clip_margin = a.clip_margin;
-  const BackgroundRenderer renderer(model, render_options);
-  BackgroundRender out;
-  int64_t structure = 0, agree = 0, holes = 0, nearer = 0;
-  // Rendered-nearer pixels: the leaf drawn is of the true instance (the
-  // same surface, too thick or noisy) or of another; and by how much
-  // (under 6 cm: a voxel or two; more: a surface in front).
-  int64_t nearer_same = 0, nearer_far = 0;
-  std::vector<double> ms;
-  for (int64_t i = 0; i < (*test)->num_frames(); ++i) {
-    StatusOr<RigFrame> f = (*test)->ReadFrame(i);
-    if (!f.ok()) {
-      std::cerr << f.status().ToString() << "\n";
-      return 1;
-    }
-    for (size_t c = 0; c < f->images.size(); ++c) {
-      if (c >= f->world_from_camera.size() || !f->world_from_camera[c]) {
-        continue;
-      }
-      const Camera& cam = (*test)->rig().cameras[c];
-      // Thread CPU time: the machine may be shared.
-      const double r0 = ThreadCpuSeconds();
-      renderer.Render(cam, *f->world_from_camera[c], &out);
-      ms.push_back((ThreadCpuSeconds() - r0) * 1000);
-      const cv::Mat& depth = f->images[c].depth;
-      const bool use_labels =
-          a.labels == "truth" && c < f->labels.size() && f->labels[c];
-      if (a.labels == "truth" && !use_labels) continue;
-      for (int v = 0; v < depth.rows; ++v) {
-        for (int u = 0; u < depth.cols; ++u) {
-          const float d = depth.at<float>(v, u);
-          if (!(d > 0) || d < a.model.min_depth_m) continue;
-          if (use_labels) {
-            const int32_t id = f->labels[c]->ids.at<int32_t>(v, u);
-            bool is_structure = a.model.unlabelled_is_structure;
-            if (id != 0) {
-              const InstanceInfo* info =
-                  test_table ? test_table->Find(id) : nullptr;
-              is_structure = info != nullptr && !info->movable;
-            }
-            if (!is_structure) continue;
-          }
-          ++structure;
-          const float r = out.depth.at<float>(v, u);
-          if (std::abs(r - d) <= a.tol_m)
-            ++agree;
-          else if (r == 0)
-            ++holes;
-          else if (r < d) {
-            ++nearer;
-            if (use_labels && out.instance.at<int32_t>(v, u) ==
-                                  f->labels[c]->ids.at<int32_t>(v, u)) {
-              ++nearer_same;
-            }
-            if (d - r > 0.06f) ++nearer_far;
-          }
-        }
-      }
-    }
+  StatusOr<RenderAgreement> r = MeasureRenderAgreement(
+      model, **test, render_options, a.labels == "truth",
+      a.model.unlabelled_is_structure, a.model.min_depth_m, a.tol_m);
+  if (!r.ok()) {
+    std::cerr << r.status().ToString() << "\n";
+    return 1;
   }
-  std::sort(ms.begin(), ms.end());
+  const int64_t farther = r->structure - r->agree - r->holes - r->nearer;
   std::printf(
       "test %s: %zu views, %lld structure pixels; depth within %.0f "
       "mm: %.2f %% (nothing rendered %.2f %%, rendered nearer %.2f "
       "%%, farther %.2f %%); render median %.2f ms (thread CPU)\n",
-      a.test.c_str(), ms.size(), static_cast<long long>(structure),
-      a.tol_m * 1000, 100.0 * agree / std::max<int64_t>(1, structure),
-      100.0 * holes / std::max<int64_t>(1, structure),
-      100.0 * nearer / std::max<int64_t>(1, structure),
-      100.0 * (structure - agree - holes - nearer) /
-          std::max<int64_t>(1, structure),
-      ms.empty() ? 0.0 : ms[ms.size() / 2]);
+      a.test.c_str(), r->render_ms.size(),
+      static_cast<long long>(r->structure), a.tol_m * 1000,
+      100 * r->Share(r->agree), 100 * r->Share(r->holes),
+      100 * r->Share(r->nearer), 100 * r->Share(farther),
+      r->render_ms.empty() ? 0.0 : r->render_ms[r->render_ms.size() / 2]);
+  // Rendered-nearer pixels: the leaf drawn is of the true instance (the
+  // same surface, too thick or noisy) or of another; and by how much
+  // (under 6 cm: a voxel or two; more: a surface in front).
   std::printf(
       "  rendered nearer: %.2f %% of the pixels the true instance's leaves, "
       "%.2f %% another's; %.2f %% by more than 6 cm\n",
-      100.0 * nearer_same / std::max<int64_t>(1, structure),
-      100.0 * (nearer - nearer_same) / std::max<int64_t>(1, structure),
-      100.0 * nearer_far / std::max<int64_t>(1, structure));
+      100 * r->Share(r->nearer_same),
+      100 * r->Share(r->nearer - r->nearer_same),
+      100 * r->Share(r->nearer_far));
   return 0;
 }
 
