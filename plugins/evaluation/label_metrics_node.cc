@@ -81,6 +81,7 @@
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/metrics/label_metrics.h"
+#include "engine/vision/place/place_labels.h"
 
 namespace rir::evaluation {
 namespace {
@@ -372,19 +373,11 @@ class LabelMetrics : public Node {
       }
       RIR_ASSIGN_OR_RETURN(predicted_instances,
                            ReadInstanceTable(instances_path));
-      for (size_t c = 0; c < cameras.size(); ++c) {
-        for (const NumberedFile& f :
-             ListNumberedFiles(labels_dir + "/" + cameras[c], "", ".png")) {
-          // Only the layout's NNNNNN.png: another numbered file ("12.png")
-          // in the folder is not a prediction of this run.
-          const std::string name =
-              std::filesystem::path(f.path).filename().string();
-          if (name.size() != 10) continue;
-          items.push_back({ImageKey{f.number, static_cast<int>(c)}, f.path});
-        }
+      // Only the layout's NNNNNN.png: another numbered file ("12.png") in
+      // the folder is not a prediction of this run. In key order.
+      for (const auto& [key, path] : ListLabelMaps(labels_dir, cameras)) {
+        items.push_back({key, path});
       }
-      std::sort(items.begin(), items.end(),
-                [](const Item& a, const Item& b) { return a.key < b.key; });
     } else {
       for (const auto& [key, ids] : predicted->ids) items.push_back({key, ""});
     }

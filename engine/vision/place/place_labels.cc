@@ -8,23 +8,29 @@
 
 namespace rir {
 
+std::map<ImageKey, std::string> ListLabelMaps(
+    const std::string& labels_dir,
+    const std::vector<std::string>& camera_names) {
+  std::map<ImageKey, std::string> files;
+  for (size_t c = 0; c < camera_names.size(); ++c) {
+    for (const NumberedFile& f : ListNumberedFiles(
+             labels_dir + "/" + camera_names[c], "", ".png")) {
+      if (std::filesystem::path(f.path).filename().string().size() != 10) {
+        continue;
+      }
+      files[ImageKey{f.number, static_cast<int>(c)}] = f.path;
+    }
+  }
+  return files;
+}
+
 StatusOr<PlaceLabels> PlaceLabels::Open(
     const std::string& labels_dir, const std::string& instances_path,
     const std::vector<std::string>& camera_names) {
   PlaceLabels out;
   out.labels_dir_ = labels_dir;
   RIR_ASSIGN_OR_RETURN(out.instances_, ReadInstanceTable(instances_path));
-  for (size_t c = 0; c < camera_names.size(); ++c) {
-    for (const NumberedFile& f : ListNumberedFiles(
-             labels_dir + "/" + camera_names[c], "", ".png")) {
-      // Only the layout's NNNNNN.png: another numbered file ("12.png") is
-      // not a map of this place.
-      if (std::filesystem::path(f.path).filename().string().size() != 10) {
-        continue;
-      }
-      out.files_[ImageKey{f.number, static_cast<int>(c)}] = f.path;
-    }
-  }
+  out.files_ = ListLabelMaps(labels_dir, camera_names);
   if (out.files_.empty()) {
     return NotFoundError("no label maps <camera>/NNNNNN.png in " +
                          labels_dir);

@@ -19,6 +19,14 @@
 
 namespace rir {
 
+// The label maps LABELS_DIR/<camera>/NNNNNN.png of the cameras of
+// `camera_names` (rig order; a camera without a folder has none), by
+// image: only the layout's six-digit names count, another numbered file
+// ("12.png") is not a map of the place. Empty when there are none.
+std::map<ImageKey, std::string> ListLabelMaps(
+    const std::string& labels_dir,
+    const std::vector<std::string>& camera_names);
+
 class PlaceLabels {
  public:
   // Lists `labels_dir`/<camera>/NNNNNN.png for the cameras of `camera_names`
