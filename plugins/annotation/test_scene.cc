@@ -149,7 +149,8 @@ Trajectory TrajectoryWithout(const std::vector<RigFrame>& frames,
   return trajectory;
 }
 
-ArtifactList WriteLabelFiles(const Rig& rig, const std::vector<RigFrame>& frames,
+ArtifactList WriteLabelFiles(const Rig& rig,
+                             const std::vector<RigFrame>& frames,
                              const std::vector<int64_t>& ticks,
                              const InstanceTable& instances,
                              const std::filesystem::path& dir) {
@@ -165,7 +166,8 @@ ArtifactList WriteLabelFiles(const Rig& rig, const std::vector<RigFrame>& frames
       ++written;
     }
   }
-  const Status s = WriteInstanceTable(instances, (dir / "instances.yaml").string());
+  const Status s =
+      WriteInstanceTable(instances, (dir / "instances.yaml").string());
   EXPECT_TRUE(s.ok()) << s;
   ArtifactList labels;
   labels.items.push_back(

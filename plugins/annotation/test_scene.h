@@ -70,7 +70,8 @@ Trajectory TrajectoryWithout(const std::vector<RigFrame>& frames,
 // `instances` to DIR/instances.yaml, and returns their records as
 // annotation/PropagateLabels emits them (kinds labels, instances). Fails
 // the test on a write error.
-ArtifactList WriteLabelFiles(const Rig& rig, const std::vector<RigFrame>& frames,
+ArtifactList WriteLabelFiles(const Rig& rig,
+                             const std::vector<RigFrame>& frames,
                              const std::vector<int64_t>& ticks,
                              const InstanceTable& instances,
                              const std::filesystem::path& dir);

@@ -127,14 +127,8 @@ class BuildBackground : public Node {
     const std::string labels_path =
         p.labels_path.empty() ? LabelsPathFor(p.bt_path) : p.labels_path;
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    std::optional<PlaceLabels> labels;
-    if (ctx.IsConnected(kLabels)) {
-      RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(kLabels));
-      RIR_ASSIGN_OR_RETURN(
-          PlaceLabels opened,
-          PlaceLabels::FromArtifacts(*files, views.camera_names, "LABELS"));
-      labels = std::move(opened);
-    }
+    RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> labels,
+                         OpenLabelsInput(ctx, kLabels, views.camera_names));
     RIR_ASSIGN_OR_RETURN(
         BackgroundBuilder builder,
         BackgroundBuilder::Create(
@@ -145,13 +139,11 @@ class BuildBackground : public Node {
     for (const View& view : views.views) {
       cv::Mat ids;
       if (labels) {
-        StatusOr<cv::Mat> read = labels->Read(view.key);
-        if (!read.ok() && read.status().code() == StatusCode::kNotFound) {
+        if (!labels->Has(view.key)) {
           ++skipped;
           continue;
         }
-        if (!read.ok()) return read.status();
-        ids = *read;
+        RIR_ASSIGN_OR_RETURN(ids, labels->Read(view.key));
       }
       RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
       Status s = builder.Insert(*view.camera, view.world_from_camera,

@@ -50,10 +50,10 @@ const ParamBinding<BuildLibraryOptions>& BuildLibraryParams() {
            Field(&O::library, &L::clustering, &C::pairwise, &P::min_inliers),
            "RANSAC inliers a merge needs")
         .Range(3, 100000);
-    p.Bind("min_inlier_ratio",
-           Field(&O::library, &L::clustering, &C::pairwise,
-                 &P::min_inlier_ratio),
-           "inliers / descriptor matches a merge needs")
+    p.Bind(
+         "min_inlier_ratio",
+         Field(&O::library, &L::clustering, &C::pairwise, &P::min_inlier_ratio),
+         "inliers / descriptor matches a merge needs")
         .Range(0.0, 1.0);
     p.Bind("inlier_distance_m",
            Field(&O::library, &L::clustering, &C::pairwise, &P::ransac,
@@ -128,10 +128,13 @@ class BuildLibrary : public Node {
     }
     RIR_RETURN_IF_ERROR(p.library.Check());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(kLabels));
-    RIR_ASSIGN_OR_RETURN(
-        PlaceLabels labels,
-        PlaceLabels::FromArtifacts(*files, views.camera_names, "LABELS"));
+    RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> opened,
+                         OpenLabelsInput(ctx, kLabels, views.camera_names));
+    if (!opened) {
+      return FailedPreconditionError(
+          "objects/BuildLibrary: LABELS is not connected");
+    }
+    const PlaceLabels& labels = *opened;
     ObjectLibraryBuilder builder(labels.instances(), p.library);
     const auto start = std::chrono::steady_clock::now();
     int64_t without_labels = 0, used = 0;
@@ -145,14 +148,14 @@ class BuildLibrary : public Node {
       }
       RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
       RIR_ASSIGN_OR_RETURN(cv::Mat ids, labels.Read(view.key));
-      Status s = builder.AddImage(view.key, *view.camera,
-                                  view.world_from_camera, images.image->color,
-                                  images.image->depth, ids);
+      Status s =
+          builder.AddImage(view.key, *view.camera, view.world_from_camera,
+                           images.image->color, images.image->depth, ids);
       if (!s.ok()) return s.WithContext("objects/BuildLibrary");
       if (++used % 100 == 0) {
         std::cerr << "objects: " << used << " images, "
-                  << builder.stats().point_sets << " keypoint sets ("
-                  << i + 1 << " of " << n << " views)\n";
+                  << builder.stats().point_sets << " keypoint sets (" << i + 1
+                  << " of " << n << " views)\n";
       }
     }
     std::cerr << "objects: clustering " << builder.stats().point_sets
@@ -162,15 +165,16 @@ class BuildLibrary : public Node {
     RIR_RETURN_IF_ERROR(SaveObjectLibrary(library, p.dir));
     const ObjectLibrarySummary sum = Summarize(library);
     const ObjectLibraryBuildStats& st = builder.stats();
-    const double seconds = std::chrono::duration<double>(
-                               std::chrono::steady_clock::now() - start)
-                               .count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
     std::cerr << "objects: " << sum.objects << " objects, " << sum.clusters
               << " clusters, " << sum.points << " points, "
               << sum.look_alike_pairs << " look-alike pairs in " << seconds
               << " s -> " << p.dir << "\n";
     ctx.AddCounter("images", static_cast<double>(used));
-    ctx.AddCounter("images_without_labels", static_cast<double>(without_labels));
+    ctx.AddCounter("images_without_labels",
+                   static_cast<double>(without_labels));
     ctx.AddCounter("objects", sum.objects);
     ctx.AddCounter("clusters", sum.clusters);
     ctx.AddCounter("keypoints", static_cast<double>(st.keypoints));

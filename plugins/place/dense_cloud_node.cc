@@ -90,14 +90,10 @@ class DenseCloud : public Node {
   Status Process(NodeContext& ctx) override {
     const DenseCloudNodeOptions p = DenseCloudParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    std::optional<PlaceLabels> labels;
+    RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> labels,
+                         OpenLabelsInput(ctx, kLabels, views.camera_names));
     InstanceTable instances;
-    if (ctx.IsConnected(kLabels)) {
-      RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(kLabels));
-      RIR_ASSIGN_OR_RETURN(
-          PlaceLabels opened,
-          PlaceLabels::FromArtifacts(*files, views.camera_names, "LABELS"));
-      labels.emplace(std::move(opened));
+    if (labels) {
       instances = labels->instances();
     } else if (!views.sequence->path().empty()) {
       StatusOr<InstanceTable> table =
@@ -113,12 +109,7 @@ class DenseCloud : public Node {
       RIR_ASSIGN_OR_RETURN(ViewImages loaded, views.Load(view));
       cv::Mat ids;
       if (labels) {
-        StatusOr<cv::Mat> map = labels->Read(view.key);
-        if (map.ok()) {
-          ids = *map;
-        } else if (map.status().code() != StatusCode::kNotFound) {
-          return map.status();
-        }
+        RIR_ASSIGN_OR_RETURN(ids, labels->ReadIfAny(view.key));
       } else if (loaded.truth != nullptr) {
         ids = loaded.truth->ids;
       }

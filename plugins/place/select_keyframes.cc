@@ -110,14 +110,8 @@ class SelectKeyframes : public Node {
     const SelectKeyframesOptions p =
         SelectKeyframesParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    std::optional<PlaceLabels> labels;
-    if (ctx.IsConnected(kLabels)) {
-      RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(kLabels));
-      RIR_ASSIGN_OR_RETURN(
-          PlaceLabels opened,
-          PlaceLabels::FromArtifacts(*files, views.camera_names, "LABELS"));
-      labels.emplace(std::move(opened));
-    }
+    RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> labels,
+                         OpenLabelsInput(ctx, kLabels, views.camera_names));
     namespace fs = std::filesystem;
     std::error_code ec;
     if (fs::exists(p.dir + "/rig.yaml", ec) &&

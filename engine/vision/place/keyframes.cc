@@ -335,12 +335,8 @@ StatusOr<KeyframeWriteStats> WriteKeyframes(
       const View& v = views.views[i];
       const size_t c = static_cast<size_t>(v.key.camera);
       if (labels != nullptr) {
-        StatusOr<cv::Mat> map = labels->Read(v.key);
-        if (map.ok()) {
-          frame.labels[c] = LabelMap{*map};
-        } else if (map.status().code() != StatusCode::kNotFound) {
-          return map.status();
-        }
+        RIR_ASSIGN_OR_RETURN(cv::Mat map, labels->ReadIfAny(v.key));
+        if (!map.empty()) frame.labels[c] = LabelMap{map};
       } else if (c < loaded.frame->labels.size()) {
         frame.labels[c] = loaded.frame->labels[c];
       }

@@ -13,8 +13,8 @@ std::map<ImageKey, std::string> ListLabelMaps(
     const std::vector<std::string>& camera_names) {
   std::map<ImageKey, std::string> files;
   for (size_t c = 0; c < camera_names.size(); ++c) {
-    for (const NumberedFile& f : ListNumberedFiles(
-             labels_dir + "/" + camera_names[c], "", ".png")) {
+    for (const NumberedFile& f :
+         ListNumberedFiles(labels_dir + "/" + camera_names[c], "", ".png")) {
       if (std::filesystem::path(f.path).filename().string().size() != 10) {
         continue;
       }
@@ -32,8 +32,7 @@ StatusOr<PlaceLabels> PlaceLabels::Open(
   RIR_ASSIGN_OR_RETURN(out.instances_, ReadInstanceTable(instances_path));
   out.files_ = ListLabelMaps(labels_dir, camera_names);
   if (out.files_.empty()) {
-    return NotFoundError("no label maps <camera>/NNNNNN.png in " +
-                         labels_dir);
+    return NotFoundError("no label maps <camera>/NNNNNN.png in " + labels_dir);
   }
   return out;
 }
@@ -45,8 +44,7 @@ StatusOr<PlaceLabels> PlaceLabels::FromArtifacts(
                        RequireArtifact(files, "labels", port));
   RIR_ASSIGN_OR_RETURN(const Artifact* instances,
                        RequireArtifact(files, "instances", port));
-  StatusOr<PlaceLabels> out =
-      Open(labels->path, instances->path, camera_names);
+  StatusOr<PlaceLabels> out = Open(labels->path, instances->path, camera_names);
   if (!out.ok()) return out.status().WithContext(port);
   return out;
 }
@@ -66,6 +64,22 @@ StatusOr<cv::Mat> PlaceLabels::Read(const ImageKey& key) const {
                          labels_dir_);
   }
   return ReadLabelImage(it->second);
+}
+
+StatusOr<cv::Mat> PlaceLabels::ReadIfAny(const ImageKey& key) const {
+  if (!Has(key)) return cv::Mat();
+  return Read(key);
+}
+
+StatusOr<std::optional<PlaceLabels>> OpenLabelsInput(
+    NodeContext& ctx, const SideIn<ArtifactList>& port,
+    const std::vector<std::string>& camera_names) {
+  if (!ctx.IsConnected(port)) return std::optional<PlaceLabels>();
+  RIR_ASSIGN_OR_RETURN(const ArtifactList* files, ctx.Input(port));
+  RIR_ASSIGN_OR_RETURN(
+      PlaceLabels labels,
+      PlaceLabels::FromArtifacts(*files, camera_names, port.name()));
+  return std::optional<PlaceLabels>(std::move(labels));
 }
 
 }  // namespace rir

@@ -7,11 +7,13 @@
 // beside the frames of the training sequence; only the file list is held.
 
 #include <map>
+#include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
+#include "engine/runtime/node.h"
+#include "engine/runtime/ports.h"
 #include "engine/runtime/status.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/labels/annotation_types.h"
@@ -52,6 +54,8 @@ class PlaceLabels {
   // The map of `key` as CV_32SC1 ids (0 = no label). NotFound when the
   // place has no map for the image; other failures name the file.
   StatusOr<cv::Mat> Read(const ImageKey& key) const;
+  // The same with an image the place has no map for as an empty Mat.
+  StatusOr<cv::Mat> ReadIfAny(const ImageKey& key) const;
   // The instance of `id`, or nullptr (0 and ids missing from the table).
   const InstanceInfo* Find(int32_t id) const { return instances_.Find(id); }
 
@@ -60,5 +64,12 @@ class PlaceLabels {
   InstanceTable instances_;
   std::map<ImageKey, std::string> files_;
 };
+
+// The LABELS input `port` of a place-model builder (PropagateLabels'
+// records) opened for `camera_names`; nullopt when the port is optional and
+// unconnected (the builder then falls back as its contract says).
+StatusOr<std::optional<PlaceLabels>> OpenLabelsInput(
+    NodeContext& ctx, const SideIn<ArtifactList>& port,
+    const std::vector<std::string>& camera_names);
 
 }  // namespace rir
