@@ -1,4 +1,5 @@
-// Rendering the background model into a 640x480 view, one thread:
+// Building the background model from 640x480 views (BM_BuildRoom), and
+// rendering it into a 640x480 view, one thread:
 // projection of the leaves with a z-buffer (BackgroundRenderer) against one
 // octomap castRay per pixel (RenderBackgroundByRayCast). The budget of testing:
 // <= 10 ms per view.
@@ -99,6 +100,44 @@ void BM_RenderRayCast(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RenderRayCast)->Unit(benchmark::kMillisecond)->Iterations(4);
+
+// Building: 24 of the box room's views (rendered once, outside the
+// timing) inserted into a new builder and finished; items = images.
+void BM_BuildRoom(benchmark::State& state) {
+  struct Image {
+    Rigid3d pose;
+    cv::Mat depth, labels, color;
+  };
+  const Camera cam = TestCamera();
+  std::vector<Image> images;
+  int n = 0;
+  for (const Eigen::Vector3d& eye :
+       {Eigen::Vector3d(1.3, 0.9, 1.4), Eigen::Vector3d(2.7, 2.2, 1.5)}) {
+    for (int i = 0; i < 8; ++i) {
+      for (double pitch : {-0.9, -0.3, 0.4}) {
+        if (++n % 2 != 0) continue;
+        Image im;
+        im.pose = LookPose(eye, i * M_PI / 4, pitch);
+        RenderRoom(cam, im.pose, true, &im.depth, &im.labels, &im.color);
+        images.push_back(std::move(im));
+      }
+    }
+  }
+  BackgroundOptions o;
+  o.max_range_m = 8;
+  for (auto _ : state) {
+    StatusOr<BackgroundBuilder> b =
+        BackgroundBuilder::Create(o, TestInstances());
+    for (const Image& im : images) {
+      (void)b->Insert(cam, im.pose, im.depth, im.color, im.labels);
+    }
+    BackgroundModel model = b->Finish("background_bench");
+    benchmark::DoNotOptimize(model.leaves().data());
+  }
+  state.SetItemsProcessed(state.iterations() *
+                          static_cast<int64_t>(images.size()));
+}
+BENCHMARK(BM_BuildRoom)->Unit(benchmark::kMillisecond);
 
 void BM_QueryPoint(benchmark::State& state) {
   const BackgroundModel& model = Model();
