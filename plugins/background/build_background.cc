@@ -23,7 +23,8 @@
 //          nearer are skipped), unlabelled_is_structure (default
 //          false), progress_every (images, default 200: a stderr line)
 // Memory: the octree and one accumulator per structure voxel (about 1.3
-// GB per 10^7 leaves), one frame at a time.
+// GB per 10^7 leaves), and up to three images in flight (the next two are
+// read and their rays traced on a second thread while one is applied).
 //
 // Example:
 //   - name: background
@@ -39,6 +40,7 @@
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/param_binding.h"
+#include "engine/runtime/read_ahead.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
 #include "engine/vision/place/background_model.h"
@@ -133,25 +135,56 @@ class BuildBackground : public Node {
         BackgroundBuilder builder,
         BackgroundBuilder::Create(
             p.model, labels ? labels->instances() : InstanceTable()));
-    const auto start = std::chrono::steady_clock::now();
-    int64_t skipped = 0, done = 0;
+    // Reading an image and its rays (Prepare) run on a second thread while
+    // this one applies the image before it to the octree (Apply), in order.
+    struct Prepared {
+      Status status;
+      bool skipped = false;
+      BackgroundUpdate update;
+    };
     const int64_t total = static_cast<int64_t>(views.views.size());
-    for (const View& view : views.views) {
+    ReadAhead<Prepared> ahead(total, 2, [&](int64_t i) {
+      const View& view = views.views[static_cast<size_t>(i)];
+      Prepared out;
       cv::Mat ids;
       if (labels) {
         if (!labels->Has(view.key)) {
-          ++skipped;
-          continue;
+          out.skipped = true;
+          return out;
         }
-        RIR_ASSIGN_OR_RETURN(ids, labels->Read(view.key));
+        StatusOr<cv::Mat> read = labels->Read(view.key);
+        if (!read.ok()) {
+          out.status = read.status();
+          return out;
+        }
+        ids = std::move(*read);
       }
-      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
-      Status s = builder.Insert(*view.camera, view.world_from_camera,
-                                images.image->depth, images.image->color, ids);
-      if (!s.ok()) {
-        return s.WithContext("image " +
-                             ImageKeyName(view.key, views.camera_names));
+      StatusOr<ViewImages> images = views.Load(view);
+      if (!images.ok()) {
+        out.status = images.status();
+        return out;
       }
+      StatusOr<BackgroundUpdate> update =
+          builder.Prepare(*view.camera, view.world_from_camera,
+                          images->image->depth, images->image->color, ids);
+      if (!update.ok()) {
+        out.status = update.status().WithContext(
+            "image " + ImageKeyName(view.key, views.camera_names));
+        return out;
+      }
+      out.update = std::move(*update);
+      return out;
+    });
+    const auto start = std::chrono::steady_clock::now();
+    int64_t skipped = 0, done = 0;
+    for (int64_t i = 0; i < total; ++i) {
+      Prepared prepared = ahead.Next();
+      RIR_RETURN_IF_ERROR(prepared.status);
+      if (prepared.skipped) {
+        ++skipped;
+        continue;
+      }
+      builder.Apply(std::move(prepared.update));
       if (++done % p.progress_every == 0) {
         const double secs = std::chrono::duration<double>(
                                 std::chrono::steady_clock::now() - start)

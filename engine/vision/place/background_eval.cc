@@ -4,12 +4,14 @@
 #include <cmath>
 #include <ctime>
 
+#include "engine/runtime/read_ahead.h"
+
 namespace rir {
 namespace {
 
-double ThreadCpuSeconds() {
+double CpuSeconds(clockid_t clock) {
   timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
@@ -39,32 +41,54 @@ StatusOr<BackgroundModel> BuildBackgroundFromDataset(
   RIR_ASSIGN_OR_RETURN(BackgroundBuilder builder,
                        BackgroundBuilder::Create(options, table));
   BackgroundBuildStats local;
-  const double cpu0 = ThreadCpuSeconds();
-  for (int64_t i = 0; i < train.num_frames(); ++i) {
-    RIR_ASSIGN_OR_RETURN(const RigFrame f, train.ReadFrame(i));
-    for (size_t c = 0; c < f.images.size(); ++c) {
-      if (!HasPose(f, c)) continue;
+  const double cpu0 = CpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+  // A frame is read and its images' rays traced (Prepare) on a second
+  // thread while this one applies the frame before (Apply), in order.
+  struct Prepared {
+    Status status;
+    int64_t without_labels = 0;
+    std::vector<BackgroundUpdate> updates;
+  };
+  const int64_t n = train.num_frames();
+  ReadAhead<Prepared> ahead(n, 2, [&](int64_t i) {
+    Prepared out;
+    StatusOr<RigFrame> f = train.ReadFrame(i);
+    if (!f.ok()) {
+      out.status = f.status();
+      return out;
+    }
+    for (size_t c = 0; c < f->images.size(); ++c) {
+      if (!HasPose(*f, c)) continue;
       cv::Mat ids;
       if (use_labels) {
-        ids = BuilderLabels(f, c, has_table);
+        ids = BuilderLabels(*f, c, has_table);
         if (ids.empty()) {
-          ++local.without_labels;
+          ++out.without_labels;
           continue;
         }
       }
-      Status s = builder.Insert(train.rig().cameras[c], *f.world_from_camera[c],
-                                f.images[c].depth, f.images[c].color, ids);
-      if (!s.ok()) {
-        return s.WithContext(train.path() + " frame " + std::to_string(i));
+      StatusOr<BackgroundUpdate> u =
+          builder.Prepare(train.rig().cameras[c], *f->world_from_camera[c],
+                          f->images[c].depth, f->images[c].color, ids);
+      if (!u.ok()) {
+        out.status = u.status().WithContext(train.path() + " frame " +
+                                            std::to_string(i));
+        return out;
       }
+      out.updates.push_back(std::move(*u));
     }
-    if (progress != nullptr && (i + 1) % 100 == 0) {
-      progress(i + 1, train.num_frames());
-    }
+    return out;
+  });
+  for (int64_t i = 0; i < n; ++i) {
+    Prepared p = ahead.Next();
+    RIR_RETURN_IF_ERROR(p.status);
+    local.without_labels += p.without_labels;
+    for (BackgroundUpdate& u : p.updates) builder.Apply(std::move(u));
+    if (progress != nullptr && (i + 1) % 100 == 0) progress(i + 1, n);
   }
   local.images = builder.images();
   BackgroundModel model = builder.Finish(made_by);
-  local.cpu_s = ThreadCpuSeconds() - cpu0;
+  local.cpu_s = CpuSeconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
   if (stats != nullptr) *stats = local;
   return model;
 }
@@ -83,9 +107,9 @@ StatusOr<RenderAgreement> MeasureRenderAgreement(
       if (!HasPose(f, c)) continue;
       const bool labelled = use_labels && c < f.labels.size() && f.labels[c];
       if (use_labels && !labelled) continue;
-      const double r0 = ThreadCpuSeconds();
+      const double r0 = CpuSeconds(CLOCK_THREAD_CPUTIME_ID);
       renderer.Render(test.rig().cameras[c], *f.world_from_camera[c], &out);
-      a.render_ms.push_back((ThreadCpuSeconds() - r0) * 1000);
+      a.render_ms.push_back((CpuSeconds(CLOCK_THREAD_CPUTIME_ID) - r0) * 1000);
       const cv::Mat& depth = f.images[c].depth;
       for (int v = 0; v < depth.rows; ++v) {
         for (int u = 0; u < depth.cols; ++u) {

@@ -20,7 +20,7 @@ namespace rir {
 struct BackgroundBuildStats {
   int64_t images = 0;          // inserted
   int64_t without_labels = 0;  // skipped: labels asked for, none there
-  double cpu_s = 0;            // thread CPU time of the build
+  double cpu_s = 0;            // process CPU time of the build (both threads)
 };
 
 // Builds from every frame of `train` with a ground-truth pose. With

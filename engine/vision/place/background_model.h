@@ -19,6 +19,9 @@
 // Rays beyond `max_range_m` are cut there and carve only. End points are
 // discretised to voxel keys first (octomap's insertPointCloud with
 // `discretize`): the pixels of one image falling in one voxel cast one ray.
+// The tree is updated lazily (octomap's lazy_eval): its inner nodes are
+// brought up to date, and equal children pruned, every 64 images and at
+// Finish.
 //
 // Files (plugins/background/README.md has the byte layout):
 //   background.bt           octomap's writeBinary: octovis and
@@ -146,7 +149,30 @@ class BackgroundModel {
   std::unique_ptr<Impl> impl_;
 };
 
-// Builds a model image by image.
+// One image's changes to a model under construction: the voxels its rays
+// carve, the voxels they end in, and what its structure pixels saw there.
+// Made by BackgroundBuilder::Prepare, consumed by Apply.
+class BackgroundUpdate {
+ public:
+  BackgroundUpdate();
+  ~BackgroundUpdate();
+  BackgroundUpdate(BackgroundUpdate&&) noexcept;
+  BackgroundUpdate& operator=(BackgroundUpdate&&) noexcept;
+  int64_t rays() const;  // distinct end voxels, one ray each
+
+  struct Data;
+  Data& data() { return *data_; }
+
+ private:
+  std::unique_ptr<Data> data_;
+};
+
+// Builds a model image by image. Insert(image) is Apply(Prepare(image)).
+// Prepare does the per-pixel and per-ray work (about half an image's cost)
+// without touching the model, so a caller may prepare the next images on
+// other threads while Apply runs: Prepare is const and safe to call from
+// several threads at once and concurrently with Apply; Apply is not (one
+// thread, in image order — the result then equals inserting serially).
 class BackgroundBuilder {
  public:
   // Fails on options out of range (resolution 1 mm .. 1 m, stride >= 1,
@@ -164,6 +190,12 @@ class BackgroundBuilder {
   Status Insert(const Camera& camera, const Rigid3d& world_from_camera,
                 const cv::Mat& depth, const cv::Mat& color,
                 const cv::Mat& labels);
+  // Insert in two steps (see above); the same checks and errors.
+  StatusOr<BackgroundUpdate> Prepare(const Camera& camera,
+                                     const Rigid3d& world_from_camera,
+                                     const cv::Mat& depth, const cv::Mat& color,
+                                     const cv::Mat& labels) const;
+  void Apply(BackgroundUpdate update);
   int64_t images() const;
   int64_t rays() const;  // rays cast (after discretisation)
 
