@@ -16,9 +16,11 @@
 
 #include <chrono>
 #include <iostream>
+#include <vector>
 
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/param_binding.h"
+#include "engine/runtime/read_ahead.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
 #include "engine/vision/place/object_library.h"
@@ -139,6 +141,8 @@ class BuildLibrary : public Node {
     const auto start = std::chrono::steady_clock::now();
     int64_t without_labels = 0, used = 0;
     const size_t n = views.views.size();
+    // The views used: every frame_stride-th frame's, with a label map.
+    std::vector<size_t> chosen;
     for (size_t i = 0; i < n; ++i) {
       const View& view = views.views[i];
       if (view.index % p.frame_stride != 0) continue;
@@ -146,11 +150,37 @@ class BuildLibrary : public Node {
         ++without_labels;
         continue;
       }
-      RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));
-      RIR_ASSIGN_OR_RETURN(cv::Mat ids, labels.Read(view.key));
-      Status s =
-          builder.AddImage(view.key, *view.camera, view.world_from_camera,
-                           images.image->color, images.image->depth, ids);
+      chosen.push_back(i);
+    }
+    // Decoding an image and its labels runs on a second thread while this
+    // one extracts and lifts the keypoints of the image before it.
+    struct Loaded {
+      Status status;
+      ViewImages images;
+      cv::Mat ids;
+    };
+    ReadAhead<Loaded> ahead(
+        static_cast<int64_t>(chosen.size()), 2, [&](int64_t k) {
+          const View& view = views.views[chosen[static_cast<size_t>(k)]];
+          Loaded out;
+          StatusOr<ViewImages> images = views.Load(view);
+          StatusOr<cv::Mat> ids =
+              images.ok() ? labels.Read(view.key) : images.status();
+          if (!ids.ok()) {
+            out.status = ids.status();
+            return out;
+          }
+          out.images = std::move(*images);
+          out.ids = std::move(*ids);
+          return out;
+        });
+    for (const size_t i : chosen) {
+      const View& view = views.views[i];
+      Loaded loaded = ahead.Next();
+      RIR_RETURN_IF_ERROR(loaded.status);
+      Status s = builder.AddImage(
+          view.key, *view.camera, view.world_from_camera,
+          loaded.images.image->color, loaded.images.image->depth, loaded.ids);
       if (!s.ok()) return s.WithContext("objects/BuildLibrary");
       if (++used % 100 == 0) {
         std::cerr << "objects: " << used << " images, "

@@ -25,9 +25,11 @@
 //     params: {path: "${output}/cloud.ply"}
 
 #include <optional>
+#include <vector>
 
 #include "engine/runtime/node_registry.h"
 #include "engine/runtime/param_binding.h"
+#include "engine/runtime/read_ahead.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
 #include "engine/vision/io/instance_io.h"
@@ -102,23 +104,53 @@ class DenseCloud : public Node {
     }
     RIR_ASSIGN_OR_RETURN(DenseCloudBuilder builder,
                          DenseCloudBuilder::Create(p.cloud));
-    int64_t frame_number = -1, last_index = -1, images = 0, unlabelled = 0;
+    // The views of every frame_stride-th placed frame.
+    std::vector<const View*> chosen;
+    int64_t frame_number = -1, last_index = -1;
     for (const View& view : views.views) {
       if (view.index != last_index) ++frame_number, last_index = view.index;
-      if (frame_number % p.frame_stride != 0) continue;
-      RIR_ASSIGN_OR_RETURN(ViewImages loaded, views.Load(view));
+      if (frame_number % p.frame_stride == 0) chosen.push_back(&view);
+    }
+    // Decoding an image and its labels runs on a second thread while this
+    // one adds the image before it to the grid (in order: the vote is
+    // order-dependent).
+    struct Loaded {
+      Status status;
+      ViewImages images;
       cv::Mat ids;
-      if (labels) {
-        RIR_ASSIGN_OR_RETURN(ids, labels->ReadIfAny(view.key));
-      } else if (loaded.truth != nullptr) {
-        ids = loaded.truth->ids;
-      }
-      unlabelled += ids.empty();
+    };
+    ReadAhead<Loaded> ahead(
+        static_cast<int64_t>(chosen.size()), 2, [&](int64_t i) {
+          const View& view = *chosen[static_cast<size_t>(i)];
+          Loaded out;
+          StatusOr<ViewImages> images = views.Load(view);
+          if (!images.ok()) {
+            out.status = images.status();
+            return out;
+          }
+          out.images = std::move(*images);
+          if (labels) {
+            StatusOr<cv::Mat> ids = labels->ReadIfAny(view.key);
+            if (!ids.ok()) {
+              out.status = ids.status();
+              return out;
+            }
+            out.ids = std::move(*ids);
+          } else if (out.images.truth != nullptr) {
+            out.ids = out.images.truth->ids;
+          }
+          return out;
+        });
+    int64_t images = 0, unlabelled = 0;
+    for (const View* view : chosen) {
+      Loaded loaded = ahead.Next();
+      RIR_RETURN_IF_ERROR(loaded.status);
+      unlabelled += loaded.ids.empty();
       ++images;
-      Status added =
-          builder.Add(*view.camera, view.world_from_camera, *loaded.image, ids);
+      Status added = builder.Add(*view->camera, view->world_from_camera,
+                                 *loaded.images.image, loaded.ids);
       if (!added.ok()) {
-        return added.WithContext("tick " + std::to_string(view.key.tick));
+        return added.WithContext("tick " + std::to_string(view->key.tick));
       }
     }
     const LabelledCloud cloud = builder.Finish(instances);
