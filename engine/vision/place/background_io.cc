@@ -105,7 +105,17 @@ StatusOr<std::string> ReadWhole(const std::string& path) {
 }
 
 // The resolution in the text header of a .bt ("res R" before "data").
-StatusOr<double> BtResolution(const std::string& bt, const std::string& path) {
+// The header of octomap's binary format ("# Octomap OcTree binary file",
+// then "id", "size", "res" lines and "data"): read here rather than by
+// octomap's readBinary, which prints a debug line on stderr for every read.
+struct BtHeader {
+  double resolution_m = 0;
+  uint64_t nodes = 0;      // the tree's size() when written
+  size_t data_offset = 0;  // of the node data after the "data" line
+};
+
+StatusOr<BtHeader> ReadBtHeader(const std::string& bt,
+                                const std::string& path) {
   std::istringstream s(bt);
   std::string line;
   std::getline(s, line);
@@ -113,22 +123,28 @@ StatusOr<double> BtResolution(const std::string& bt, const std::string& path) {
     return DataLossError(path + ": not an octomap binary tree (first line '" +
                          line.substr(0, 40) + "')");
   }
-  double res = 0;
+  BtHeader h;
+  bool has_size = false;
   std::string id;
   while (std::getline(s, line) && line != "data") {
     std::istringstream l(line);
     std::string token;
     l >> token;
-    if (token == "res") l >> res;
+    if (token == "res") l >> h.resolution_m;
     if (token == "id") l >> id;
+    if (token == "size") has_size = static_cast<bool>(l >> h.nodes);
   }
   if (line != "data") return DataLossError(path + ": truncated header");
   if (id != "OcTree") {
     return InvalidArgumentError(path + ": tree type '" + id +
                                 "', expected OcTree");
   }
-  if (!(res > 0)) return DataLossError(path + ": no resolution in header");
-  return res;
+  if (!(h.resolution_m > 0)) {
+    return DataLossError(path + ": no resolution in header");
+  }
+  if (!has_size) return DataLossError(path + ": no size in header");
+  h.data_offset = static_cast<size_t>(s.tellg());
+  return h;
 }
 
 }  // namespace
@@ -250,11 +266,11 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
   }
 
   RIR_ASSIGN_OR_RETURN(std::string bt, ReadWhole(bt_path));
-  RIR_ASSIGN_OR_RETURN(double bt_resolution, BtResolution(bt, bt_path));
-  if (std::abs(bt_resolution - resolution) > 1e-9) {
+  RIR_ASSIGN_OR_RETURN(const BtHeader header, ReadBtHeader(bt, bt_path));
+  if (std::abs(header.resolution_m - resolution) > 1e-9) {
     return InvalidArgumentError(
-        bt_path + ": resolution " + std::to_string(bt_resolution) + " m, " +
-        labels_path + " has " + std::to_string(resolution) +
+        bt_path + ": resolution " + std::to_string(header.resolution_m) +
+        " m, " + labels_path + " has " + std::to_string(resolution) +
         " m: the files are not a pair");
   }
   if (bt.size() != bt_bytes || Fnv1a64(bt) != bt_hash) {
@@ -264,9 +280,14 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
         " bytes" + (bt.size() == bt_bytes ? " and another content hash" : "") +
         " (truncated, changed, or not the pair of this label table)");
   }
-  std::istringstream bt_stream(bt);
-  if (!impl->tree.readBinary(bt_stream)) {
-    return DataLossError(bt_path + ": octomap could not read the tree");
+  impl->tree.clear();
+  impl->tree.setResolution(header.resolution_m);
+  std::istringstream data(bt.substr(header.data_offset));
+  impl->tree.readBinaryData(data);
+  if (!data || impl->tree.size() != header.nodes) {
+    return DataLossError(bt_path + ": octomap could not read the tree (" +
+                         std::to_string(impl->tree.size()) + " of " +
+                         std::to_string(header.nodes) + " nodes)");
   }
   impl->BuildIndex();
   return BackgroundModel(std::move(impl));
