@@ -213,5 +213,36 @@ TEST_F(KeyframesTest, IndexReturnsTheKeyframesSeeingTheSameWall) {
   EXPECT_EQ(std::find(frames.begin(), frames.end(), 3), frames.end());
 }
 
+// The image-by-image builder (any images: e.g. every training image) gives
+// what the caller numbers them as, and rejects depth of the wrong size.
+TEST_F(KeyframesTest, IndexBuilderTakesImagesOfAnySet) {
+  StatusOr<KeyframeIndexBuilder> b = KeyframeIndexBuilder::Create();
+  ASSERT_TRUE(b.ok()) << b.status();
+  for (int i = 0; i < 4; ++i) {
+    for (size_t c = 0; c < rig_.cameras.size(); ++c) {
+      const Rigid3d pose =
+          *frames_[i].world_from_base * rig_.cameras[c].base_from_camera;
+      ASSERT_TRUE(b->Add(100 + i, static_cast<int>(c), rig_.cameras[c], pose,
+                         frames_[i].images[c].depth)
+                      .ok());
+    }
+  }
+  Status bad =
+      b->Add(7, 0, rig_.cameras[0], Rigid3d(), cv::Mat(3, 3, CV_32FC1));
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("camera " + rig_.cameras[0].name),
+            std::string::npos)
+      << bad;
+  const KeyframeIndex index = b->Finish();
+  EXPECT_EQ(index.num_images(), 4 * rig_.cameras.size());  // not the bad one
+  const Rigid3d near_x =
+      annotation::testing::LookAt({1, 0.5, 1.5}, {3, 0.5, 1.5});
+  std::vector<KeyframeOverlap> hits = index.Query(rig_.cameras[0], near_x);
+  ASSERT_FALSE(hits.empty());
+  EXPECT_EQ(hits[0].frame, 100);  // the +x wall's frame, as numbered
+  for (const KeyframeOverlap& h : hits) EXPECT_NE(h.frame, 7);
+  EXPECT_FALSE(KeyframeIndexBuilder::Create({0.0, 4, 4}).ok());
+}
+
 }  // namespace
 }  // namespace rir::place

@@ -2,81 +2,128 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <unordered_map>
 
 #include "engine/vision/geometry/voxel_grid.h"
 
 namespace rir {
 
-StatusOr<KeyframeIndex> KeyframeIndex::Build(
-    const KeyframeSet& set, const KeyframeIndexOptions& options) {
+namespace {
+
+// Voxel coordinates (within +-2^20 voxels: +-200 km at 0.2 m) packed so
+// that the packed order is the VoxelKey order (x, then y, then z).
+constexpr int64_t kBias = int64_t{1} << 20;
+uint64_t PackVoxel(const VoxelKey& k) {
+  return (static_cast<uint64_t>(k.x + kBias) << 42) |
+         (static_cast<uint64_t>(k.y + kBias) << 21) |
+         static_cast<uint64_t>(k.z + kBias);
+}
+VoxelKey UnpackVoxel(uint64_t p) {
+  constexpr uint64_t m = (uint64_t{1} << 21) - 1;
+  return VoxelKey{static_cast<int>(static_cast<int64_t>(p >> 42) - kBias),
+                  static_cast<int>(static_cast<int64_t>((p >> 21) & m) - kBias),
+                  static_cast<int>(static_cast<int64_t>(p & m) - kBias)};
+}
+
+}  // namespace
+
+StatusOr<KeyframeIndexBuilder> KeyframeIndexBuilder::Create(
+    const KeyframeIndexOptions& options) {
   if (!(options.voxel_size_m > 0.0) || !std::isfinite(options.voxel_size_m) ||
       options.pixel_stride < 1 || options.min_points < 1) {
     return InvalidArgumentError(
         "keyframe index: voxel_size_m > 0, pixel_stride >= 1 and "
         "min_points >= 1 needed");
   }
-  KeyframeIndex index;
-  index.voxel_size_m_ = options.voxel_size_m;
-  const double inv = 1.0 / options.voxel_size_m;
-  // voxel -> image ids, ordered so that the index is deterministic.
-  std::map<VoxelKey, std::vector<uint16_t>> voxels;
+  KeyframeIndexBuilder b;
+  b.options_ = options;
+  b.index_.voxel_size_m_ = options.voxel_size_m;
+  return b;
+}
+
+Status KeyframeIndexBuilder::Add(int frame, int camera, const Camera& cam,
+                                 const Rigid3d& world_from_camera,
+                                 const cv::Mat& depth) {
+  if (depth.type() != CV_32FC1 || depth.cols != cam.width ||
+      depth.rows != cam.height) {
+    return InvalidArgumentError("keyframe index: camera " + cam.name +
+                                ": depth is not CV_32FC1 of the camera's size");
+  }
+  if (index_.image_frame_.size() >= UINT32_MAX) {
+    return InvalidArgumentError("keyframe index: too many images");
+  }
+  const uint32_t id = static_cast<uint32_t>(index_.image_frame_.size());
+  index_.image_frame_.push_back(frame);
+  index_.image_camera_.push_back(camera);
+  const double inv = 1.0 / options_.voxel_size_m;
+  const double lim = static_cast<double>(kBias - 1);
+  const Eigen::Matrix3d r = world_from_camera.rotation.toRotationMatrix();
+  std::unordered_map<VoxelKey, int, VoxelKeyHash> counts;
+  for (int row = 0; row < depth.rows; row += options_.pixel_stride) {
+    const float* d = depth.ptr<float>(row);
+    for (int col = 0; col < depth.cols; col += options_.pixel_stride) {
+      const double z = d[col];
+      if (!(z >= cam.depth_min_m && z <= cam.depth_max_m)) continue;
+      const Eigen::Vector3d p(z * (col - cam.cx) / cam.fx,
+                              z * (row - cam.cy) / cam.fy, z);
+      const Eigen::Vector3d w = (r * p + world_from_camera.translation) * inv;
+      if (!(w.cwiseAbs().maxCoeff() < lim)) continue;  // far off, or NaN
+      ++counts[VoxelKey{static_cast<int>(std::floor(w.x())),
+                        static_cast<int>(std::floor(w.y())),
+                        static_cast<int>(std::floor(w.z()))}];
+    }
+  }
+  int64_t n = 0;
+  for (const auto& [key, count] : counts) {
+    if (count < options_.min_points) continue;
+    postings_.emplace_back(PackVoxel(key), id);
+    ++n;
+  }
+  index_.image_voxels_.push_back(n);
+  return Status::Ok();
+}
+
+KeyframeIndex KeyframeIndexBuilder::Finish() {
+  // By voxel, then image: the index is deterministic.
+  std::sort(postings_.begin(), postings_.end());
+  KeyframeIndex& index = index_;
+  index.post_begin_.assign(1, 0);
+  for (size_t i = 0; i < postings_.size();) {
+    const uint64_t voxel = postings_[i].first;
+    const VoxelKey key = UnpackVoxel(voxel);
+    for (int a = 0; a < 3; ++a) {
+      const int k = a == 0 ? key.x : a == 1 ? key.y : key.z;
+      index.centres_.push_back(
+          static_cast<float>((k + 0.5) * index.voxel_size_m_));
+    }
+    for (; i < postings_.size() && postings_[i].first == voxel; ++i) {
+      index.postings_.push_back(postings_[i].second);
+    }
+    index.post_begin_.push_back(index.postings_.size());
+  }
+  postings_.clear();
+  KeyframeIndex out = std::move(index_);
+  index_ = KeyframeIndex();
+  index_.voxel_size_m_ = options_.voxel_size_m;
+  return out;
+}
+
+StatusOr<KeyframeIndex> KeyframeIndex::Build(
+    const KeyframeSet& set, const KeyframeIndexOptions& options) {
+  RIR_ASSIGN_OR_RETURN(KeyframeIndexBuilder builder,
+                       KeyframeIndexBuilder::Create(options));
   for (size_t f = 0; f < set.frames.size(); ++f) {
     const Keyframe& k = set.frames[f];
     for (size_t c = 0; c < k.images.size(); ++c) {
-      if (index.image_frame_.size() >= 65535) {
-        return InvalidArgumentError("keyframe index: more than 65535 images");
+      Status s = builder.Add(static_cast<int>(f), static_cast<int>(c),
+                             set.rig.cameras.at(c), set.WorldFromCamera(f, c),
+                             k.images[c].depth);
+      if (!s.ok()) {
+        return s.WithContext(set.dir + ": keyframe " + std::to_string(f));
       }
-      const uint16_t id = static_cast<uint16_t>(index.image_frame_.size());
-      index.image_frame_.push_back(static_cast<int>(f));
-      index.image_camera_.push_back(static_cast<int>(c));
-      const Camera& cam = set.rig.cameras.at(c);
-      const cv::Mat& depth = k.images[c].depth;
-      if (depth.type() != CV_32FC1 || depth.cols != cam.width ||
-          depth.rows != cam.height) {
-        return InvalidArgumentError(set.dir + ": keyframe " +
-                                    std::to_string(f) + " camera " + cam.name +
-                                    ": depth does not fit the rig");
-      }
-      const Rigid3d pose = set.WorldFromCamera(f, c);
-      const Eigen::Matrix3d r = pose.rotation.toRotationMatrix();
-      std::unordered_map<VoxelKey, int, VoxelKeyHash> counts;
-      for (int row = 0; row < depth.rows; row += options.pixel_stride) {
-        const float* d = depth.ptr<float>(row);
-        for (int col = 0; col < depth.cols; col += options.pixel_stride) {
-          const double z = d[col];
-          if (!(z >= cam.depth_min_m && z <= cam.depth_max_m)) continue;
-          const Eigen::Vector3d p(z * (col - cam.cx) / cam.fx,
-                                  z * (row - cam.cy) / cam.fy, z);
-          const Eigen::Vector3d w = r * p + pose.translation;
-          ++counts[VoxelKey{static_cast<int>(std::floor(w.x() * inv)),
-                            static_cast<int>(std::floor(w.y() * inv)),
-                            static_cast<int>(std::floor(w.z() * inv))}];
-        }
-      }
-      int64_t n = 0;
-      for (const auto& [key, count] : counts) {
-        if (count < options.min_points) continue;
-        voxels[key].push_back(id);
-        ++n;
-      }
-      index.image_voxels_.push_back(n);
     }
   }
-  index.post_begin_.push_back(0);
-  for (auto& [key, ids] : voxels) {
-    std::sort(ids.begin(), ids.end());
-    index.centres_.push_back(
-        static_cast<float>((key.x + 0.5) * index.voxel_size_m_));
-    index.centres_.push_back(
-        static_cast<float>((key.y + 0.5) * index.voxel_size_m_));
-    index.centres_.push_back(
-        static_cast<float>((key.z + 0.5) * index.voxel_size_m_));
-    index.postings_.insert(index.postings_.end(), ids.begin(), ids.end());
-    index.post_begin_.push_back(static_cast<uint32_t>(index.postings_.size()));
-  }
-  return index;
+  return builder.Finish();
 }
 
 std::vector<KeyframeOverlap> KeyframeIndex::Query(
@@ -112,7 +159,7 @@ std::vector<KeyframeOverlap> KeyframeIndex::Query(
         vv > h - 0.5f + mv) {
       continue;
     }
-    for (uint32_t k = post_begin_[v]; k < post_begin_[v + 1]; ++k) {
+    for (uint64_t k = post_begin_[v]; k < post_begin_[v + 1]; ++k) {
       ++shared[postings_[k]];
     }
   }

@@ -13,8 +13,14 @@
 // Cost: one transform and projection per occupied voxel (a room of
 // 5 x 5 x 3 m holds a few thousand surface voxels at 0.2 m) plus one
 // increment per posting: microseconds (keyframe_index_bench).
+//
+// The index is built from a keyframe set (Build) or image by image from
+// any images with depth and a pose (KeyframeIndexBuilder: e.g. every
+// training image, for the nearest-view baselines); (frame, camera) in the
+// results are what the caller passed.
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engine/runtime/status.h"
@@ -38,8 +44,11 @@ struct KeyframeOverlap {
   double fraction = 0;  // shared / the keyframe image's voxels
 };
 
+class KeyframeIndexBuilder;
+
 class KeyframeIndex {
  public:
+  // Every image of `set`; frame = KeyframeSet::frames index.
   static StatusOr<KeyframeIndex> Build(
       const KeyframeSet& set, const KeyframeIndexOptions& options = {});
 
@@ -57,10 +66,31 @@ class KeyframeIndex {
  private:
   double voxel_size_m_ = 0.2;
   std::vector<float> centres_;        // x y z per voxel
-  std::vector<uint32_t> post_begin_;  // per voxel, plus the end
-  std::vector<uint16_t> postings_;    // image ids
+  std::vector<uint64_t> post_begin_;  // per voxel, plus the end
+  std::vector<uint32_t> postings_;    // image ids
   std::vector<int> image_frame_, image_camera_;
   std::vector<int64_t> image_voxels_;
+  friend class KeyframeIndexBuilder;
+};
+
+class KeyframeIndexBuilder {
+ public:
+  // Fails on options out of range.
+  static StatusOr<KeyframeIndexBuilder> Create(
+      const KeyframeIndexOptions& options = {});
+  // Adds the image of camera `cam` (intrinsics, size, depth range) at
+  // `world_from_camera` with `depth` (CV_32FC1 metres of cam's size);
+  // queries report it as (frame, camera).
+  Status Add(int frame, int camera, const Camera& cam,
+             const Rigid3d& world_from_camera, const cv::Mat& depth);
+  size_t num_images() const { return index_.image_frame_.size(); }
+  // The index; the builder is empty afterwards.
+  KeyframeIndex Finish();
+
+ private:
+  KeyframeIndexOptions options_;
+  KeyframeIndex index_;
+  std::vector<std::pair<uint64_t, uint32_t>> postings_;  // voxel, image
 };
 
 }  // namespace rir
