@@ -21,7 +21,8 @@
 //          resolution_m (default 0.02), pixel_stride (default 2),
 //          max_range_m (default 4.5), min_depth_m (default 0: pixels
 //          nearer are skipped), unlabelled_is_structure (default
-//          false), progress_every (images, default 200: a stderr line)
+//          false), frame_stride (default 1: every placed frame),
+//          progress_every (images, default 200: a stderr line)
 // Memory: the octree and one accumulator per structure voxel (about 1.3
 // GB per 10^7 leaves), and up to three images in flight (the next two are
 // read and their rays traced on a second thread while one is applied).
@@ -36,6 +37,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <vector>
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/node_registry.h"
@@ -54,6 +56,7 @@ struct BuildBackgroundOptions {
   std::string bt_path;
   std::string labels_path;
   int progress_every = 200;
+  int64_t frame_stride = 1;
 };
 
 const ParamBinding<BuildBackgroundOptions>& BuildBackgroundParams() {
@@ -85,6 +88,10 @@ const ParamBinding<BuildBackgroundOptions>& BuildBackgroundParams() {
     p.Bind("unlabelled_is_structure",
            Field(&O::model, &M::unlabelled_is_structure),
            "label 0 counts as structure (else it only carves free space)");
+    p.Bind("frame_stride", &O::frame_stride,
+           "use every k-th placed frame (a dense trajectory: the model "
+           "needs views, not every frame)")
+        .Range(1, 1000000);
     p.Bind("progress_every", &O::progress_every,
            "a stderr line every this many images")
         .Range(1, 1000000);
@@ -142,9 +149,15 @@ class BuildBackground : public Node {
       bool skipped = false;
       BackgroundUpdate update;
     };
-    const int64_t total = static_cast<int64_t>(views.views.size());
+    std::vector<const View*> chosen;  // of every frame_stride-th frame
+    int64_t frame_number = -1, last_index = -1;
+    for (const View& view : views.views) {
+      if (view.index != last_index) ++frame_number, last_index = view.index;
+      if (frame_number % p.frame_stride == 0) chosen.push_back(&view);
+    }
+    const int64_t total = static_cast<int64_t>(chosen.size());
     ReadAhead<Prepared> ahead(total, 2, [&](int64_t i) {
-      const View& view = views.views[static_cast<size_t>(i)];
+      const View& view = *chosen[static_cast<size_t>(i)];
       Prepared out;
       cv::Mat ids;
       if (labels) {

@@ -12,9 +12,9 @@
 // Outputs: ARTIFACTS (side) rir.Artifacts: kind cloud (file, count =
 //          points), once written
 // Params:  path (path, required) the PLY file (PLACE/cloud.ply)
-//          voxel_size_m (m, default 0.01) voxel filter size
+//          voxel_size_m (m, default 0.02) voxel filter size
 //          frame_stride (default 1) use every k-th placed frame
-//          pixel_stride (px, default 1) every n-th pixel per axis
+//          pixel_stride (px, default 2) every n-th pixel per axis
 //
 // Example:
 //   - name: cloud

@@ -36,6 +36,7 @@ Camera TinyCamera() {
 TEST(DenseCloudTest, VoxelFilterAveragesAndVotes) {
   DenseCloudOptions o;
   o.voxel_size_m = 0.04;
+  o.pixel_stride = 1;  // every one of the tiny image's pixels
   StatusOr<DenseCloudBuilder> b = DenseCloudBuilder::Create(o);
   ASSERT_TRUE(b.ok()) << b.status();
   RgbdImage img;

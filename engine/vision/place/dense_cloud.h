@@ -29,10 +29,14 @@
 namespace rir {
 
 struct DenseCloudOptions {
-  // 1 cm: finer than the objects' details testing compares against, and
-  // the training depth's own noise at 2 m is about that.
-  double voxel_size_m = 0.01;
-  int pixel_stride = 1;  // every n-th pixel per axis
+  // 2 cm, the background model's resolution: the sensor's depth noise at
+  // 2-4 m is 1-3 cm, so a finer grid resolves noise, and memory and file
+  // grow as 1/voxel^2 of the surface (the tea area: 33 M points, 670 MB
+  // and ~3.5 GB while building at 1 cm; a quarter of that at 2 cm).
+  double voxel_size_m = 0.02;
+  // Every 2nd pixel per axis: at 570 px focal a 2 cm voxel still gets a
+  // point from every image up to ~5 m, and overlapping images add more.
+  int pixel_stride = 2;
 };
 
 class DenseCloudBuilder {
