@@ -10,8 +10,10 @@
 //          "instances" (annotation/PropagateLabels' ARTIFACTS): structure
 //          is what an unmovable instance labels. A training image without
 //          a label map is skipped (counter skipped_unlabelled_images).
-//          Unconnected: every pixel is structure (a place without labels,
-//          e.g. 7-Scenes).
+//          Unconnected: the frames' ground-truth labels when the sequence
+//          has an instance table (simulator, datasets; a frame without
+//          them is skipped and counted the same way), else every pixel is
+//          structure (a place without labels, e.g. 7-Scenes).
 // Outputs: ARTIFACTS (side) rir.Artifacts: kinds "background" (the .bt,
 //          count = occupied leaves) and "background_labels" (the side
 //          table, count = its records), once both files are written
@@ -36,6 +38,7 @@
 //     params: {bt_path: "${output}/background.bt"}
 
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -45,6 +48,7 @@
 #include "engine/runtime/read_ahead.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
+#include "engine/vision/io/instance_io.h"
 #include "engine/vision/place/background_model.h"
 #include "engine/vision/place/place_labels.h"
 
@@ -114,7 +118,8 @@ class BuildBackground : public Node {
   static constexpr SideIn<ArtifactList> kLabels{
       "LABELS",
       "propagated label maps and instances (PropagateLabels' ARTIFACTS); "
-      "unconnected: every pixel is structure",
+      "unconnected: the frames' ground-truth labels if the sequence has "
+      "instances.yaml, else every pixel is structure",
       kOptionalPort};
   static constexpr SideOut<ArtifactList> kArtifacts{
       "ARTIFACTS", "background.bt and its label side table, once written"};
@@ -138,10 +143,25 @@ class BuildBackground : public Node {
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
     RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> labels,
                          OpenLabelsInput(ctx, kLabels, views.camera_names));
+    // LABELS unconnected: the frames' ground-truth labels when the
+    // sequence has an instance table (simulator, datasets), else every
+    // pixel is structure (7-Scenes).
+    std::optional<InstanceTable> truth_table;
+    if (!labels && !views.sequence->path().empty()) {
+      const std::string path = views.sequence->path() + "/instances.yaml";
+      if (std::filesystem::exists(path)) {
+        RIR_ASSIGN_OR_RETURN(InstanceTable table, ReadInstanceTable(path));
+        truth_table = std::move(table);
+        std::cerr << ctx.node_name()
+                  << ": LABELS unconnected: the frames' ground-truth labels ("
+                  << path << ")\n";
+      }
+    }
     RIR_ASSIGN_OR_RETURN(
         BackgroundBuilder builder,
-        BackgroundBuilder::Create(
-            p.model, labels ? labels->instances() : InstanceTable()));
+        BackgroundBuilder::Create(p.model, labels        ? labels->instances()
+                                           : truth_table ? *truth_table
+                                                         : InstanceTable()));
     // Reading an image and its rays (Prepare) run on a second thread while
     // this one applies the image before it to the octree (Apply), in order.
     struct Prepared {
@@ -176,6 +196,13 @@ class BuildBackground : public Node {
       if (!images.ok()) {
         out.status = images.status();
         return out;
+      }
+      if (truth_table) {
+        if (images->truth == nullptr) {
+          out.skipped = true;
+          return out;
+        }
+        ids = images->truth->ids;
       }
       StatusOr<BackgroundUpdate> update =
           builder.Prepare(*view.camera, view.world_from_camera,

@@ -11,9 +11,11 @@
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/dataset.h"
 #include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/rig_sequence_writer.h"
 #include "engine/vision/place/background_model.h"
 #include "engine/vision/place/background_test_scene.h"
 
@@ -52,6 +54,7 @@ class BuildBackgroundTest : public ::testing::Test {
       RenderRoom(rig_.cameras[0], pose, true, &image.depth, &labels,
                  &image.color);
       f.images = {image};
+      f.labels = {LabelMap{labels}};
       if (i < 12) {  // frame 12 has no label map
         char name[32];
         std::snprintf(name, sizeof(name), "%06d.png", i);
@@ -106,6 +109,50 @@ TEST_F(BuildBackgroundTest, WritesTheModelAndItsRecords) {
             BackgroundSpace::kFree);
   EXPECT_EQ(model->Query(Eigen::Vector3d(4.0, 1.5, 1.2)),
             BackgroundSpace::kOccupied);
+  for (const BackgroundLeaf& l : model->leaves()) ASSERT_EQ(l.instance, 1);
+}
+
+TEST_F(BuildBackgroundTest, FrameStrideTakesEveryKthFrame) {
+  NodeRunner runner("type: background/BuildBackground\nparams: {bt_path: " +
+                    (dir_ / "s.bt").string() +
+                    ", resolution_m: 0.05, pixel_stride: 4, frame_stride: 3}");
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
+  runner.SetSide("RIG", Packet::Make(rig_));
+  runner.SetSide("LABELS", Packet::Make(LabelFiles()));
+  const Status run = runner.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  // Frames 0, 3, 6, 9 and 12; 12 has no label map.
+  EXPECT_EQ(runner.counters().at("images"), 4);
+  EXPECT_EQ(runner.counters().at("skipped_unlabelled_images"), 1);
+}
+
+// LABELS unconnected, the sequence on disk with ground-truth labels and
+// instances.yaml: the movable box stays out of the model, as with LABELS.
+TEST_F(BuildBackgroundTest, UnconnectedLabelsTakeTheGroundTruth) {
+  const std::string seq = (dir_ / "seq").string();
+  {
+    StatusOr<std::unique_ptr<RigSequenceWriter>> w =
+        RigSequenceWriter::Create(seq, rig_);
+    ASSERT_TRUE(w.ok()) << w.status();
+    ASSERT_TRUE((*w)->WriteInstances(TestInstances()).ok());
+    for (const RigFrame& f : frames_) ASSERT_TRUE((*w)->Write(f).ok());
+    ASSERT_TRUE((*w)->Finish().ok());
+  }
+  StatusOr<std::unique_ptr<DatasetReader>> reader = OpenDataset(seq, {});
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  const std::string bt = (dir_ / "t.bt").string();
+  NodeRunner runner("type: background/BuildBackground\nparams: {bt_path: " +
+                    bt + ", resolution_m: 0.05, pixel_stride: 4}");
+  runner.SetSide("SEQUENCE", Packet::FromShared<FrameSequence>(
+                                 MakeDatasetSequence(std::move(*reader), {})));
+  runner.SetSide("RIG", Packet::Make(rig_));
+  const Status run = runner.Run();
+  ASSERT_TRUE(run.ok()) << run;
+  EXPECT_EQ(runner.counters().at("images"), 13);
+  StatusOr<BackgroundModel> model =
+      LoadBackground(bt, (dir_ / "t_labels.bin").string());
+  ASSERT_TRUE(model.ok()) << model.status();
   for (const BackgroundLeaf& l : model->leaves()) ASSERT_EQ(l.instance, 1);
 }
 
