@@ -66,6 +66,13 @@ class BuildBackgroundTest : public ::testing::Test {
     }
   }
   void TearDown() override { fs::remove_all(dir_); }
+  // Runs the node on the in-memory frames and the label files on disk.
+  Status RunOnLabelledFrames(NodeRunner& runner) const {
+    runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
+    runner.SetSide("RIG", Packet::Make(rig_));
+    runner.SetSide("LABELS", Packet::Make(LabelFiles()));
+    return runner.Run();
+  }
   ArtifactList LabelFiles() const {
     ArtifactList files;
     files.items.push_back(
@@ -84,10 +91,7 @@ TEST_F(BuildBackgroundTest, WritesTheModelAndItsRecords) {
   NodeRunner runner("type: background/BuildBackground\nparams: {bt_path: " +
                     bt + ", resolution_m: 0.05, pixel_stride: 4}");
   ASSERT_TRUE(runner.status().ok()) << runner.status();
-  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
-  runner.SetSide("RIG", Packet::Make(rig_));
-  runner.SetSide("LABELS", Packet::Make(LabelFiles()));
-  const Status run = runner.Run();
+  const Status run = RunOnLabelledFrames(runner);
   ASSERT_TRUE(run.ok()) << run;
   EXPECT_EQ(runner.counters().at("images"), 12);
   EXPECT_EQ(runner.counters().at("skipped_unlabelled_images"), 1);
@@ -117,10 +121,7 @@ TEST_F(BuildBackgroundTest, FrameStrideTakesEveryKthFrame) {
                     (dir_ / "s.bt").string() +
                     ", resolution_m: 0.05, pixel_stride: 4, frame_stride: 3}");
   ASSERT_TRUE(runner.status().ok()) << runner.status();
-  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
-  runner.SetSide("RIG", Packet::Make(rig_));
-  runner.SetSide("LABELS", Packet::Make(LabelFiles()));
-  const Status run = runner.Run();
+  const Status run = RunOnLabelledFrames(runner);
   ASSERT_TRUE(run.ok()) << run;
   // Frames 0, 3, 6, 9 and 12; 12 has no label map.
   EXPECT_EQ(runner.counters().at("images"), 4);
@@ -163,10 +164,7 @@ TEST_F(BuildBackgroundTest, LabelsOfAnotherTableFailNamingTheImage) {
       WriteInstanceTable(only_box, (dir_ / "instances.yaml").string()).ok());
   NodeRunner runner("type: background/BuildBackground\nparams: {bt_path: " +
                     (dir_ / "b.bt").string() + "}");
-  runner.SetSide("SEQUENCE", InMemorySequencePacket(rig_, frames_).value());
-  runner.SetSide("RIG", Packet::Make(rig_));
-  runner.SetSide("LABELS", Packet::Make(LabelFiles()));
-  const Status run = runner.Run();
+  const Status run = RunOnLabelledFrames(runner);
   ASSERT_FALSE(run.ok());
   EXPECT_NE(run.ToString().find("label 1 of camera cam0 is not in the "
                                 "instance table"),
