@@ -154,7 +154,7 @@ struct BackgroundUpdate::Data {
   std::vector<uint64_t> free_keys;      // carved, none of them an end point
   std::vector<uint64_t> occupied_keys;  // end voxels of structure pixels
   std::vector<Seen> seen;               // in pixel order
-  int64_t rays = 0;
+  int64_t rays = 0;  // distinct end voxels, one ray each
 };
 
 BackgroundUpdate::BackgroundUpdate() : data_(std::make_unique<Data>()) {}
@@ -162,7 +162,6 @@ BackgroundUpdate::~BackgroundUpdate() = default;
 BackgroundUpdate::BackgroundUpdate(BackgroundUpdate&&) noexcept = default;
 BackgroundUpdate& BackgroundUpdate::operator=(BackgroundUpdate&&) noexcept =
     default;
-int64_t BackgroundUpdate::rays() const { return data_->rays; }
 
 struct BackgroundBuilder::Impl {
   Impl(const BackgroundOptions& o, const InstanceTable& t)

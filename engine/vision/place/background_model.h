@@ -158,7 +158,6 @@ class BackgroundUpdate {
   ~BackgroundUpdate();
   BackgroundUpdate(BackgroundUpdate&&) noexcept;
   BackgroundUpdate& operator=(BackgroundUpdate&&) noexcept;
-  int64_t rays() const;  // distinct end voxels, one ray each
 
   struct Data;
   Data& data() { return *data_; }

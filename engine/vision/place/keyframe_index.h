@@ -83,7 +83,6 @@ class KeyframeIndexBuilder {
   // queries report it as (frame, camera).
   Status Add(int frame, int camera, const Camera& cam,
              const Rigid3d& world_from_camera, const cv::Mat& depth);
-  size_t num_images() const { return index_.image_frame_.size(); }
   // The index; the builder is empty afterwards.
   KeyframeIndex Finish();
 
