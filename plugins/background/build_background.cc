@@ -176,37 +176,22 @@ class BuildBackground : public Node {
       if (frame_number % p.frame_stride == 0) chosen.push_back(&view);
     }
     const int64_t total = static_cast<int64_t>(chosen.size());
+    const ViewLabels from = labels        ? ViewLabels::kPlaceRequired
+                            : truth_table ? ViewLabels::kTruth
+                                          : ViewLabels::kNone;
     ReadAhead<Prepared> ahead(total, 2, [&](int64_t i) {
       const View& view = *chosen[static_cast<size_t>(i)];
       Prepared out;
-      cv::Mat ids;
-      if (labels) {
-        if (!labels->Has(view.key)) {
-          out.skipped = true;
-          return out;
-        }
-        StatusOr<cv::Mat> read = labels->Read(view.key);
-        if (!read.ok()) {
-          out.status = read.status();
-          return out;
-        }
-        ids = std::move(*read);
-      }
-      StatusOr<ViewImages> images = views.Load(view);
-      if (!images.ok()) {
-        out.status = images.status();
-        return out;
-      }
-      if (truth_table) {
-        if (images->truth == nullptr) {
-          out.skipped = true;
-          return out;
-        }
-        ids = images->truth->ids;
-      }
-      StatusOr<BackgroundUpdate> update =
-          builder.Prepare(*view.camera, view.world_from_camera,
-                          images->image->depth, images->image->color, ids);
+      LabelledView loaded =
+          LoadLabelledView(views, view, labels ? &*labels : nullptr, from);
+      out.status = loaded.status;
+      // A view without its map (or without ground truth) is skipped.
+      out.skipped =
+          loaded.no_map || (from == ViewLabels::kTruth && loaded.ids.empty());
+      if (!out.status.ok() || out.skipped) return out;
+      StatusOr<BackgroundUpdate> update = builder.Prepare(
+          *view.camera, view.world_from_camera, loaded.images.image->depth,
+          loaded.images.image->color, loaded.ids);
       if (!update.ok()) {
         out.status = update.status().WithContext(
             "image " + ImageKeyName(view.key, views.camera_names));

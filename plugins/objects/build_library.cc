@@ -154,29 +154,15 @@ class BuildLibrary : public Node {
     }
     // Decoding an image and its labels runs on a second thread while this
     // one extracts and lifts the keypoints of the image before it.
-    struct Loaded {
-      Status status;
-      ViewImages images;
-      cv::Mat ids;
-    };
-    ReadAhead<Loaded> ahead(
+    ReadAhead<LabelledView> ahead(
         static_cast<int64_t>(chosen.size()), 2, [&](int64_t k) {
-          const View& view = views.views[chosen[static_cast<size_t>(k)]];
-          Loaded out;
-          StatusOr<ViewImages> images = views.Load(view);
-          StatusOr<cv::Mat> ids =
-              images.ok() ? labels.Read(view.key) : images.status();
-          if (!ids.ok()) {
-            out.status = ids.status();
-            return out;
-          }
-          out.images = std::move(*images);
-          out.ids = std::move(*ids);
-          return out;
+          return LoadLabelledView(views,
+                                  views.views[chosen[static_cast<size_t>(k)]],
+                                  &labels, ViewLabels::kPlaceRequired);
         });
     for (const size_t i : chosen) {
       const View& view = views.views[i];
-      Loaded loaded = ahead.Next();
+      LabelledView loaded = ahead.Next();
       RIR_RETURN_IF_ERROR(loaded.status);
       Status s = builder.AddImage(
           view.key, *view.camera, view.world_from_camera,

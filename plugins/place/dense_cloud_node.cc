@@ -114,36 +114,16 @@ class DenseCloud : public Node {
     // Decoding an image and its labels runs on a second thread while this
     // one adds the image before it to the grid (in order: the vote is
     // order-dependent).
-    struct Loaded {
-      Status status;
-      ViewImages images;
-      cv::Mat ids;
-    };
-    ReadAhead<Loaded> ahead(
+    const ViewLabels from =
+        labels ? ViewLabels::kPlaceIfAny : ViewLabels::kTruth;
+    ReadAhead<LabelledView> ahead(
         static_cast<int64_t>(chosen.size()), 2, [&](int64_t i) {
-          const View& view = *chosen[static_cast<size_t>(i)];
-          Loaded out;
-          StatusOr<ViewImages> images = views.Load(view);
-          if (!images.ok()) {
-            out.status = images.status();
-            return out;
-          }
-          out.images = std::move(*images);
-          if (labels) {
-            StatusOr<cv::Mat> ids = labels->ReadIfAny(view.key);
-            if (!ids.ok()) {
-              out.status = ids.status();
-              return out;
-            }
-            out.ids = std::move(*ids);
-          } else if (out.images.truth != nullptr) {
-            out.ids = out.images.truth->ids;
-          }
-          return out;
+          return LoadLabelledView(views, *chosen[static_cast<size_t>(i)],
+                                  labels ? &*labels : nullptr, from);
         });
     int64_t images = 0, unlabelled = 0;
     for (const View* view : chosen) {
-      Loaded loaded = ahead.Next();
+      LabelledView loaded = ahead.Next();
       RIR_RETURN_IF_ERROR(loaded.status);
       unlabelled += loaded.ids.empty();
       ++images;

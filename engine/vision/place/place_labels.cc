@@ -82,4 +82,36 @@ StatusOr<std::optional<PlaceLabels>> OpenLabelsInput(
   return std::optional<PlaceLabels>(std::move(labels));
 }
 
+LabelledView LoadLabelledView(const FrameViews& views, const View& view,
+                              const PlaceLabels* labels, ViewLabels from) {
+  LabelledView out;
+  const bool from_place =
+      from == ViewLabels::kPlaceRequired || from == ViewLabels::kPlaceIfAny;
+  if (from_place && labels == nullptr) {
+    out.status = InternalError("LoadLabelledView: no place labels given");
+    return out;
+  }
+  if (from == ViewLabels::kPlaceRequired && !labels->Has(view.key)) {
+    out.no_map = true;
+    return out;
+  }
+  StatusOr<ViewImages> images = views.Load(view);
+  if (!images.ok()) {
+    out.status = images.status();
+    return out;
+  }
+  out.images = std::move(*images);
+  if (from_place) {
+    StatusOr<cv::Mat> ids = labels->ReadIfAny(view.key);
+    if (!ids.ok()) {
+      out.status = ids.status();
+      return out;
+    }
+    out.ids = std::move(*ids);
+  } else if (from == ViewLabels::kTruth && out.images.truth != nullptr) {
+    out.ids = out.images.truth->ids;
+  }
+  return out;
+}
+
 }  // namespace rir

@@ -16,6 +16,7 @@
 #include "engine/runtime/ports.h"
 #include "engine/runtime/status.h"
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/types.h"
 
@@ -71,5 +72,29 @@ class PlaceLabels {
 StatusOr<std::optional<PlaceLabels>> OpenLabelsInput(
     NodeContext& ctx, const SideIn<ArtifactList>& port,
     const std::vector<std::string>& camera_names);
+
+// A training view's images with its label map, as a place-model builder
+// reads them (on its read-ahead thread: errors travel in `status`).
+struct LabelledView {
+  Status status;        // the first failure, naming the file
+  bool no_map = false;  // the map was required and the place has none:
+                        // nothing was read
+  ViewImages images;
+  cv::Mat ids;  // CV_32SC1; empty: no labels for the view
+};
+
+// Where a builder's label maps come from.
+enum class ViewLabels {
+  kPlaceRequired,  // the place's map; a view without one is no_map
+  kPlaceIfAny,     // the place's map, or empty ids
+  kTruth,          // the frame's ground truth, or empty ids
+  kNone,           // no labels
+};
+
+// Reads `view` from `views` (FrameViews::Load: not thread-safe, so one
+// thread reads) and its labels as `from` says; `labels` must be set for
+// the kPlace* modes.
+LabelledView LoadLabelledView(const FrameViews& views, const View& view,
+                              const PlaceLabels* labels, ViewLabels from);
 
 }  // namespace rir
