@@ -222,21 +222,8 @@ class PropagateLabels : public Node {
         }
         if (*n > 0) votes.push_back(vote);
       }
-      cv::Mat result(depth.size(), CV_32SC1, cv::Scalar(0));
-      std::vector<int32_t> here(votes.size());
-      for (int r = 0; r < depth.rows; ++r) {
-        int32_t* res = result.ptr<int32_t>(r);
-        for (int c = 0; c < depth.cols; ++c) {
-          int k = 0;
-          for (const cv::Mat& v : votes) {
-            const int32_t l = v.ptr<int32_t>(r)[c];
-            if (l != 0) here[k++] = l;
-          }
-          if (k < min_votes) continue;
-          res[c] = Majority(here.data(), k, min_votes);
-          labelled += res[c] != 0;
-        }
-      }
+      cv::Mat result;
+      labelled += MajorityVote(votes, min_votes, depth.size(), &result);
       RIR_RETURN_IF_ERROR(Keep(target.key, result, dir, &out));
     }
     ctx.AddCounter("images", static_cast<double>(kept_));
@@ -289,24 +276,6 @@ class PropagateLabels : public Node {
   int64_t kept_ = 0;
   std::set<std::string> written_;
 
-  // The label with the most votes among labels[0..n), or 0 on a tie or
-  // when the winner has fewer than min_votes. n is small (one vote per
-  // annotated image at most), so quadratic counting is fine.
-  static int32_t Majority(int32_t* labels, int n, int min_votes) {
-    int best_count = 0;
-    int32_t best = 0;
-    bool tie = false;
-    for (int i = 0; i < n; ++i) {
-      int count = 0;
-      for (int j = 0; j < n; ++j) count += labels[j] == labels[i];
-      if (count > best_count) {
-        best_count = count, best = labels[i], tie = false;
-      } else if (count == best_count && labels[i] != best) {
-        tie = true;
-      }
-    }
-    return tie || best_count < min_votes ? 0 : best;
-  }
 };
 
 }  // namespace

@@ -7,21 +7,22 @@
 namespace rir {
 namespace {
 
-Status CheckFrame(const RigFrame& frame, const Rig& rig) {
+Status CheckFrame(const RigFrame& frame, const Rig& rig,
+                  const std::string& port) {
   if (frame.images.size() != rig.cameras.size()) {
     return InvalidArgumentError(
-        "SEQUENCE tick " + std::to_string(frame.tick) + ": " +
+        port + " tick " + std::to_string(frame.tick) + ": " +
         std::to_string(frame.images.size()) + " images for a rig of " +
         std::to_string(rig.cameras.size()) + " cameras");
   }
   return Status::Ok();
 }
 
-Status NoPose(int64_t tick, const Camera& camera) {
+Status NoPose(int64_t tick, const Camera& camera, const ViewPortSet& ports) {
   return FailedPreconditionError(
-      "SEQUENCE tick " + std::to_string(tick) + ", camera " + camera.name +
-      ": no pose (connect TRAJECTORY or use a dataset with ground-truth "
-      "poses)");
+      std::string(ports.sequence.name()) + " tick " + std::to_string(tick) +
+      ", camera " + camera.name + ": no pose (connect " +
+      ports.trajectory.name() + " or use a dataset with ground-truth poses)");
 }
 
 // "0.2 s".
@@ -88,7 +89,8 @@ namespace {
 
 // RIG (the cameras the views use) must be the sequence's rig, calibrated
 // or not: the same cameras in the same order.
-Status CheckRig(const Rig& rig, const FrameSequence& sequence) {
+Status CheckRig(const Rig& rig, const FrameSequence& sequence,
+                const ViewPortSet& ports) {
   std::string ours, theirs;
   for (const Camera& c : rig.cameras)
     ours += (ours.empty() ? "" : ", ") + c.name;
@@ -97,7 +99,8 @@ Status CheckRig(const Rig& rig, const FrameSequence& sequence) {
   }
   if (ours != theirs) {
     return InvalidArgumentError(
-        "RIG has cameras [" + ours + "], but the frames of SEQUENCE (" +
+        std::string(ports.rig.name()) + " has cameras [" + ours +
+        "], but the frames of " + ports.sequence.name() + " (" +
         sequence.Describe() + ") have [" + theirs + "]");
   }
   return Status::Ok();
@@ -109,8 +112,8 @@ StatusOr<ViewImages> FrameViews::Load(const View& view) const {
   if (view.index != last_index_) {
     StatusOr<std::shared_ptr<const RigFrame>> frame =
         sequence->Read(view.index);
-    if (!frame.ok()) return frame.status().WithContext("SEQUENCE");
-    RIR_RETURN_IF_ERROR(CheckFrame(**frame, rig));
+    if (!frame.ok()) return frame.status().WithContext(sequence_port);
+    RIR_RETURN_IF_ERROR(CheckFrame(**frame, rig, sequence_port));
     last_frame_ = std::move(frame).value();
     last_index_ = view.index;
   }
@@ -124,30 +127,33 @@ StatusOr<ViewImages> FrameViews::Load(const View& view) const {
   return out;
 }
 
-void AddViewPorts(NodeContract& c) {
-  c.Input(ViewPorts::kSequence);
-  c.Input(ViewPorts::kRig.Spec().SameSourceAs(ViewPorts::kSequence.name()));
-  c.Input(
-      ViewPorts::kTrajectory.Spec().SameSourceAs(ViewPorts::kSequence.name()));
+void AddViewPorts(NodeContract& c, const ViewPortSet& ports) {
+  c.Input(ports.sequence);
+  c.Input(ports.rig.Spec().SameSourceAs(ports.sequence.name()));
+  c.Input(ports.trajectory.Spec().SameSourceAs(ports.sequence.name()));
 }
 
-StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
+StatusOr<FrameViews> CollectViews(NodeContext& ctx, const ViewPortSet& ports) {
   FrameViews out;
-  RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(ViewPorts::kRig));
+  out.sequence_port = ports.sequence.name();
+  RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(ports.rig));
   out.rig = *rig;
   for (const Camera& cam : out.rig.cameras)
     out.camera_names.push_back(cam.name);
   StatusOr<std::shared_ptr<const FrameSequence>> sequence =
-      ctx.InputPacket(ViewPorts::kSequence).Share<FrameSequence>();
-  if (!sequence.ok()) return sequence.status().WithContext("input SEQUENCE");
+      ctx.InputPacket(ports.sequence).Share<FrameSequence>();
+  if (!sequence.ok()) {
+    return sequence.status().WithContext(std::string("input ") +
+                                         ports.sequence.name());
+  }
   out.sequence = std::move(sequence).value();
   const FrameSequence& seq = *out.sequence;
-  RIR_RETURN_IF_ERROR(CheckRig(out.rig, seq));
+  RIR_RETURN_IF_ERROR(CheckRig(out.rig, seq, ports));
   const Trajectory* trajectory = nullptr;
-  if (ctx.IsConnected(ViewPorts::kTrajectory)) {
+  if (ctx.IsConnected(ports.trajectory)) {
     // Connected: a value is required (the typed Input would give nullptr).
-    RIR_ASSIGN_OR_RETURN(trajectory, ctx.Input<Trajectory>(
-                                         ViewPorts::kTrajectory.name()));
+    RIR_ASSIGN_OR_RETURN(trajectory,
+                         ctx.Input<Trajectory>(ports.trajectory.name()));
   }
   for (int64_t i = 0; i < seq.size(); ++i) {
     const int64_t tick = seq.tick(i);
@@ -173,7 +179,7 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
       std::optional<Rigid3d> pose =
           world_from_base ? *world_from_base * view.camera->base_from_camera
                           : seq.world_from_camera(i, static_cast<int>(c));
-      if (!pose) return NoPose(tick, *view.camera);
+      if (!pose) return NoPose(tick, *view.camera, ports);
       view.world_from_camera = *pose;
       out.views.push_back(view);
     }
@@ -184,8 +190,9 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx) {
   ReportUnplaced(ctx, out);
   if (out.views.empty() && !out.unplaced_ticks.empty()) {
     return NotFoundError(
-        "TRAJECTORY: none of the " + std::to_string(out.num_frames) +
-        " frames has a pose within " + GapText() +
+        std::string(ports.trajectory.name()) + ": none of the " +
+        std::to_string(out.num_frames) + " frames has a pose within " +
+        GapText() +
         " of its timestamp (SfM placed none, or the trajectory is of "
         "another sequence)");
   }

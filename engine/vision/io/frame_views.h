@@ -1,15 +1,15 @@
 #pragma once
 // The images of a rig-frame sequence with their camera poses, as the
-// nodes of the second pass (annotation, place model) see them. The frames come from the SEQUENCE side input
-// (rir.FrameSequence, engine/vision/io/frame_sequence.h: a source's
-// re-readable handle, one frame read at a time when a node needs its
-// images); only the poses of all images are kept, so memory does not grow
-// with the number of frames (the tea area has 21,175 rig frames). These
-// nodes need SfM's trajectory, which exists only after the stream ended:
-// the sequence is their second pass over the frames. Poses come from a
-// trajectory side input (world_from_base, e.g. SfM's, interpolated at the
-// frame timestamp) when one is connected, else from the sequence's ground
-// truth (datasets, simulator).
+// nodes of the second pass (annotation, place model) see them. The frames come
+// from the SEQUENCE side input (rir.FrameSequence,
+// engine/vision/io/frame_sequence.h: a source's re-readable handle, one frame
+// read at a time when a node needs its images); only the poses of all images
+// are kept, so memory does not grow with the number of frames (the tea area has
+// 21,175 rig frames). These nodes need SfM's trajectory, which exists only
+// after the stream ended: the sequence is their second pass over the frames.
+// Poses come from a trajectory side input (world_from_base, e.g. SfM's,
+// interpolated at the frame timestamp) when one is connected, else from the
+// sequence's ground truth (datasets, simulator).
 
 #include <cstdint>
 #include <memory>
@@ -55,6 +55,7 @@ struct FrameViews {
   FrameViews& operator=(FrameViews&&) = default;
 
   Rig rig;                                        // the RIG input
+  std::string sequence_port = "SEQUENCE";         // named in errors
   std::shared_ptr<const FrameSequence> sequence;  // the SEQUENCE input
   std::vector<View> views;  // by (tick, camera), placed only
   std::vector<std::string> camera_names;
@@ -75,27 +76,15 @@ struct FrameViews {
   mutable int64_t last_index_ = -1;
 };
 
-// Reads ports SEQUENCE (side rir.FrameSequence), RIG (side rir.Rig, the
-// cameras the views use: SfM's calibrated rig or the sequence's) and
-// TRAJECTORY (optional side rir.Trajectory). With TRAJECTORY, frames
-// without a pose there are unplaced: left out of `views`, listed in
-// `unplaced_ticks`, and reported on `ctx` (counter `unplaced_frames`, a
-// node status and a line on stderr naming the first ticks). Fails when no
-// frame is placed, when a frame has no pose at all (no TRAJECTORY and no
-// ground truth), and when RIG's cameras are not the sequence's (names, in
-// order).
-StatusOr<FrameViews> CollectViews(NodeContext& ctx);
-
-// Reports the images of input `what` (e.g. "ANNOTATIONS") that a node
-// skipped because their frames are unplaced: counter
-// `skipped_unplaced_images`, and when there are any a node status and a
-// stderr line naming them ("ANNOTATIONS: skipped 2 images of unplaced
-// frames: cam0/000000, cam1/000000").
-void ReportSkippedImages(NodeContext& ctx, const std::string& what,
-                         const std::vector<ImageKey>& keys,
-                         const FrameViews& views);
-
 // The ports CollectViews reads, declared once for every node that uses it.
+// A node reading two sequences (test frames and training frames) declares a
+// second ViewPortSet with its own names (e.g. TRAIN_SEQUENCE).
+struct ViewPortSet {
+  SideIn<FrameSequence> sequence;
+  SideIn<Rig> rig;
+  SideIn<Trajectory> trajectory;  // optional
+};
+
 struct ViewPorts {
   static constexpr SideIn<FrameSequence> kSequence{
       "SEQUENCE",
@@ -108,9 +97,34 @@ struct ViewPorts {
       "ground-truth poses",
       kOptionalPort};
 };
+inline constexpr ViewPortSet kViewPorts{ViewPorts::kSequence, ViewPorts::kRig,
+                                        ViewPorts::kTrajectory};
 
-// Adds the ViewPorts to a node contract: RIG and TRAJECTORY must descend
-// from the source of SEQUENCE (`rir validate` checks the lineage).
-void AddViewPorts(NodeContract& c);
+// Reads ports SEQUENCE (side rir.FrameSequence), RIG (side rir.Rig, the
+// cameras the views use: SfM's calibrated rig or the sequence's) and
+// TRAJECTORY (optional side rir.Trajectory). With TRAJECTORY, frames
+// without a pose there are unplaced: left out of `views`, listed in
+// `unplaced_ticks`, and reported on `ctx` (counter `unplaced_frames`, a
+// node status and a line on stderr naming the first ticks). Fails when no
+// frame is placed, when a frame has no pose at all (no TRAJECTORY and no
+// ground truth), and when RIG's cameras are not the sequence's (names, in
+// order).
+// With `ports`, the same on those ports (errors name them).
+StatusOr<FrameViews> CollectViews(NodeContext& ctx,
+                                  const ViewPortSet& ports = kViewPorts);
+
+// Reports the images of input `what` (e.g. "ANNOTATIONS") that a node
+// skipped because their frames are unplaced: counter
+// `skipped_unplaced_images`, and when there are any a node status and a
+// stderr line naming them ("ANNOTATIONS: skipped 2 images of unplaced
+// frames: cam0/000000, cam1/000000").
+void ReportSkippedImages(NodeContext& ctx, const std::string& what,
+                         const std::vector<ImageKey>& keys,
+                         const FrameViews& views);
+
+// Adds the ports of `ports` to a node contract: its rig and trajectory
+// must descend from the source of its sequence (`rir validate` checks the
+// lineage).
+void AddViewPorts(NodeContract& c, const ViewPortSet& ports = kViewPorts);
 
 }  // namespace rir

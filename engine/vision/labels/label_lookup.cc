@@ -199,4 +199,52 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
   return labelled;
 }
 
+namespace {
+
+// The label with the most votes among labels[0..n), or 0 on a tie or when
+// the winner has fewer than min_votes. n is one vote per source at most,
+// so quadratic counting is fine.
+int32_t Majority(const int32_t* labels, int n, int min_votes) {
+  int best_count = 0;
+  int32_t best = 0;
+  bool tie = false;
+  for (int i = 0; i < n; ++i) {
+    int count = 0;
+    for (int j = 0; j < n; ++j) count += labels[j] == labels[i];
+    if (count > best_count) {
+      best_count = count, best = labels[i], tie = false;
+    } else if (count == best_count && labels[i] != best) {
+      tie = true;
+    }
+  }
+  return tie || best_count < min_votes ? 0 : best;
+}
+
+}  // namespace
+
+int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
+                     cv::Size size, cv::Mat* out) {
+  out->create(size, CV_32SC1);
+  out->setTo(cv::Scalar(0));
+  std::vector<const int32_t*> rows(votes.size());
+  std::vector<int32_t> here(votes.size());
+  int64_t labelled = 0;
+  for (int r = 0; r < size.height; ++r) {
+    for (size_t k = 0; k < votes.size(); ++k) {
+      rows[k] = votes[k].ptr<int32_t>(r);
+    }
+    int32_t* res = out->ptr<int32_t>(r);
+    for (int c = 0; c < size.width; ++c) {
+      int n = 0;
+      for (const int32_t* row : rows) {
+        if (row[c] != 0) here[static_cast<size_t>(n++)] = row[c];
+      }
+      if (n < min_votes || n == 0) continue;
+      res[c] = Majority(here.data(), n, min_votes);
+      labelled += res[c] != 0;
+    }
+  }
+  return labelled;
+}
+
 }  // namespace rir

@@ -3,9 +3,9 @@
 // annotated image's label at the place where each target pixel's own 3D
 // point lands in it. Label propagation and instance association use it.
 //
-// Why not the forward warp (engine/vision/geometry/warp.h): both images of a pair
-// have depth, so the target pixel's surface point is known exactly and only
-// has to be looked up in the source. Splatting the source instead lets the
+// Why not the forward warp (engine/vision/geometry/warp.h): both images of a
+// pair have depth, so the target pixel's surface point is known exactly and
+// only has to be looked up in the source. Splatting the source instead lets the
 // nearest of several overlapping square footprints win a target pixel, so
 // on slanted surfaces (walls and floors seen obliquely) the winner is a
 // source point up to a footprint away: its depth misses the target's by
@@ -40,10 +40,11 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "engine/runtime/status.h"
-#include "engine/vision/types.h"
 #include "engine/vision/geometry/warp.h"
+#include "engine/vision/types.h"
 
 namespace rir {
 
@@ -81,5 +82,13 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
                               const LookupView& target,
                               const LookupOptions& options, WarpResult* warped,
                               cv::Mat* out);
+
+// The vote of several transfers into one target: per pixel, the label
+// given by most of `votes` (CV_32SC1 maps of one size, 0 = no vote); a tie
+// between two labels, or a winner with fewer than `min_votes` votes, leaves
+// 0 (precision before recall). `out` is CV_32SC1 of the votes' size (or
+// all 0 of `size` when there are no votes). Returns the labelled pixels.
+int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
+                     cv::Size size, cv::Mat* out);
 
 }  // namespace rir
