@@ -67,6 +67,42 @@ class Parser {
     }
     return static_cast<int64_t>(v);
   }
+  // A number in [lo, hi].
+  double Ranged(const YAML::Node& n, const std::string& key, double lo,
+                double hi) {
+    const double v = Num(n, key);
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << key << " = " << Scalar(n) << " violates " << lo << " <= " << key
+         << " <= " << hi;
+      Fail(n, os.str());
+    }
+    return v;
+  }
+  // A light: position, intensity [0, 10], colour temperature (0 or
+  // [1000, 20000] K).
+  Light ParseLight(const YAML::Node& l, const std::string& what) {
+    Keys(l, what, {"position_m", "intensity", "color_temperature_k"});
+    Light light;
+    light.line = Line(l);
+    if (!l["position_m"]) Fail(l, what + " needs position_m");
+    light.position_m = Vec3(l["position_m"], "position_m");
+    if (l["intensity"]) {
+      light.intensity = Ranged(l["intensity"], "intensity", 0, 10);
+    }
+    if (l["color_temperature_k"]) {
+      light.color_temperature_k = Temperature(l["color_temperature_k"]);
+    }
+    return light;
+  }
+  double Temperature(const YAML::Node& n) {
+    const double k = Num(n, "color_temperature_k");
+    if (k != 0 && (k < 1000 || k > 20000)) {
+      Fail(n, "color_temperature_k = " + Scalar(n) +
+                  " must be 0 (neutral) or in [1000, 20000]");
+    }
+    return k;
+  }
   uint32_t Seed(const YAML::Node& n, const std::string& key) {
     return static_cast<uint32_t>(Int(n, key, 0, 4294967295LL));
   }
@@ -305,11 +341,15 @@ class Parser {
 
   void Test(const YAML::Node& n, TestChanges* t) {
     Keys(n, "test_changes",
-         {"generate", "moved", "removed", "new", "light_gain", "light_tint"});
+         {"generate", "moved", "removed", "new", "light_gain", "light_tint",
+          "lights", "lamps", "ambient", "daylight", "exposure_bias",
+          "swapped", "opened"});
     if (n["generate"]) {
       const YAML::Node& g = n["generate"];
       Keys(g, "generate",
-           {"seed", "moved_fraction", "removed_fraction", "new_fraction"});
+           {"seed", "moved_fraction", "removed_fraction", "new_fraction",
+            "lights_off_fraction", "lamps", "swaps", "doors_opened_fraction",
+            "lookalike_fraction"});
       TestChanges::Generate& gen = t->generate;
       gen.enabled = true;
       gen.line = Line(g);
@@ -325,6 +365,17 @@ class Parser {
       fraction("moved_fraction", &gen.moved_fraction);
       fraction("removed_fraction", &gen.removed_fraction);
       fraction("new_fraction", &gen.new_fraction);
+      fraction("lookalike_fraction", &gen.lookalike_fraction);
+      if (g["lights_off_fraction"]) {
+        gen.lights_off_fraction =
+            Ranged(g["lights_off_fraction"], "lights_off_fraction", 0, 1);
+      }
+      if (g["doors_opened_fraction"]) {
+        gen.doors_opened_fraction =
+            Ranged(g["doors_opened_fraction"], "doors_opened_fraction", 0, 1);
+      }
+      if (g["lamps"]) gen.lamps = static_cast<int>(Int(g["lamps"], "lamps", 0, 100));
+      if (g["swaps"]) gen.swaps = static_cast<int>(Int(g["swaps"], "swaps", 0, 100));
     }
     if (n["moved"]) {
       for (const auto& m : n["moved"]) {
@@ -342,12 +393,55 @@ class Parser {
     if (n["new"]) Objects(n["new"], &t->added);
     if (n["light_gain"]) t->light_gain = Num(n["light_gain"], "light_gain");
     if (n["light_tint"]) t->light_tint = Vec3(n["light_tint"], "light_tint");
+    if (n["lights"]) {
+      for (const auto& l : n["lights"]) {
+        Keys(l, "lights entry", {"index", "intensity", "color_temperature_k"});
+        if (!l["index"]) Fail(l, "lights entry needs index (into lights)");
+        TestChanges::LightChange c;
+        c.line = Line(l);
+        c.index = static_cast<int>(Int(l["index"], "index", 0, 100000));
+        if (l["intensity"]) c.intensity = Ranged(l["intensity"], "intensity", 0, 10);
+        if (l["color_temperature_k"]) {
+          c.color_temperature_k = Temperature(l["color_temperature_k"]);
+        }
+        t->light_changes.push_back(c);
+      }
+    }
+    if (n["lamps"]) {
+      for (const auto& l : n["lamps"]) t->lamps.push_back(ParseLight(l, "lamp"));
+    }
+    if (n["ambient"]) t->ambient = Ranged(n["ambient"], "ambient", 0, 1);
+    if (n["daylight"]) t->daylight = Ranged(n["daylight"], "daylight", 0, 10);
+    if (n["exposure_bias"]) {
+      t->exposure_bias = Ranged(n["exposure_bias"], "exposure_bias", 0.25, 4);
+    }
+    if (n["swapped"]) {
+      for (const auto& w : n["swapped"]) {
+        if (!w.IsSequence() || w.size() != 2) {
+          Fail(w, "swapped entry must be a pair of object ids [a, b]");
+        }
+        t->swapped.push_back({Str(w[0], "swapped id"), Str(w[1], "swapped id"),
+                              Line(w)});
+      }
+    }
+    if (n["opened"]) {
+      for (const auto& o : n["opened"]) {
+        Keys(o, "opened entry", {"id", "angle_deg"});
+        if (!o["id"]) Fail(o, "opened entry needs id");
+        TestChanges::Opening op;
+        op.line = Line(o);
+        op.id = Str(o["id"], "id");
+        if (o["angle_deg"]) op.angle_deg = Ranged(o["angle_deg"], "angle_deg", -120, 120);
+        t->opened.push_back(op);
+      }
+    }
   }
 
   Place ParseTop(const YAML::Node& root) {
     Keys(root, "place file",
          {"place", "description", "seed", "rooms", "openings", "lights",
-          "objects", "scan", "test_changes", "reference"});
+          "ambient", "daylight", "objects", "scan", "test_changes",
+          "reference"});
     Place p;
     p.file = file_;
     if (!root["place"]) Fail(root, "missing 'place: NAME'");
@@ -372,15 +466,10 @@ class Parser {
       }
     }
     if (root["lights"]) {
-      for (const auto& l : root["lights"]) {
-        Keys(l, "light", {"position_m", "intensity"});
-        Light light;
-        light.line = Line(l);
-        light.position_m = Vec3(l["position_m"], "position_m");
-        if (l["intensity"]) light.intensity = Num(l["intensity"], "intensity");
-        p.lights.push_back(light);
-      }
+      for (const auto& l : root["lights"]) p.lights.push_back(ParseLight(l, "light"));
     }
+    if (root["ambient"]) p.ambient = Ranged(root["ambient"], "ambient", 0, 1);
+    if (root["daylight"]) p.daylight = Ranged(root["daylight"], "daylight", 0, 10);
     if (root["objects"]) Objects(root["objects"], &p.objects);
     if (root["scan"]) Scan(root["scan"], &p.scan);
     if (root["test_changes"]) Test(root["test_changes"], &p.test);

@@ -41,6 +41,9 @@ struct Opening {
 struct Light {
   Eigen::Vector3d position_m = Eigen::Vector3d(0, 0, 2.4);
   double intensity = 1.0;  // relative; 1 = a ceiling light
+  // Colour of the light as a black body's temperature (1000..20000 K);
+  // 0 = neutral white (what the camera's white balance is set for).
+  double color_temperature_k = 0;
   int line = 0;
 };
 
@@ -93,11 +96,50 @@ struct TestChanges {
     bool enabled = false;
     uint32_t seed = 1;
     double moved_fraction = 0.2, removed_fraction = 0.05, new_fraction = 0.06;
+    // Harder revisits (docs/places.md, "Difficulty"); all off by default.
+    double lights_off_fraction = 0;  // of the place's lights, switched off
+    int lamps = 0;                   // warm lamps switched on (2400-3200 K)
+    int swaps = 0;                   // pairs of small objects swapped
+    double doors_opened_fraction = 0;  // of the doors, opened 60-100 deg
+    // New look-alikes (same model and look as a movable object) beside
+    // their original or where a removed object stood, of the movable
+    // objects.
+    double lookalike_fraction = 0;
     int line = 0;
   } generate;
-  // Lighting change train -> test (sensor realism): gain and colour tint.
+  // Lighting change train -> test (sensor realism): gain and colour tint
+  // of all light (the camera's white balance).
   double light_gain = 0.85;
   Eigen::Vector3d light_tint = Eigen::Vector3d(1.0, 0.95, 0.85);
+  // A place light switched off (intensity 0), dimmed or of another colour
+  // in the test phase ("lights" in the file; index into Place::lights).
+  struct LightChange {
+    int index = 0;
+    std::optional<double> intensity;
+    std::optional<double> color_temperature_k;
+    int line = 0;
+  };
+  std::vector<LightChange> light_changes;
+  std::vector<Light> lamps;       // lights on in the test phase only
+  std::optional<double> ambient;  // test ambient level; default as training
+  // Daylight through the windows in the test phase (a light inside each
+  // window, 6500 K); Place::daylight is the training phase's.
+  std::optional<double> daylight;
+  double exposure_bias = 1.0;  // auto exposure's target brightness x bias
+  // Two objects that exchange their places (poses) in the test phase.
+  struct Swap {
+    std::string a, b;
+    int line = 0;
+  };
+  std::vector<Swap> swapped;
+  // A door turned open about its hinge (the -y end of its leaf) into the
+  // room by angle_deg (negative: the other way round, hinge at +y).
+  struct Opening {
+    std::string id;
+    double angle_deg = 90;
+    int line = 0;
+  };
+  std::vector<Opening> opened;
 };
 
 struct Place {
@@ -108,6 +150,8 @@ struct Place {
   std::vector<Room> rooms;
   std::vector<Opening> openings;
   std::vector<Light> lights;
+  double ambient = 0.38;   // light reaching every surface (fraction of albedo)
+  double daylight = 0.0;   // training: light through each window (0: night)
   std::vector<PlaceObject> objects;
   ScanSettings scan;
   TestChanges test;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "plugins/sim/catalogue.h"
+#include "plugins/sim/polygon2d.h"
 
 namespace rir::sim {
 namespace {
@@ -59,6 +60,8 @@ class Generator {
     for (const PlaceObject& o : place_->objects) carriers.insert(o.pose.on);
     for (const auto& m : t.moved) touched.insert(m.id);
     for (const auto& r : t.removed) touched.insert(r);
+    for (const auto& w : t.swapped) touched.insert({w.a, w.b});
+    for (const auto& o : t.opened) touched.insert(o.id);
     std::vector<std::string> candidates;
     int movable = 0;
     for (const PlaceObject& o : place_->objects) {
@@ -95,6 +98,17 @@ class Generator {
       ++attempts;
       TryAdd();
     }
+    // The harder revisit: lights, swaps, doors, look-alikes.
+    RIR_RETURN_IF_ERROR(SwitchLights());
+    for (int k = 0; k < g.swaps && next + 1 < candidates.size(); ++k) {
+      // Small things on supports only; a failed pair uses up its two.
+      TrySwap(candidates[next], candidates[next + 1]);
+      next += 2;
+    }
+    OpenDoors(touched);
+    const int want_lookalikes =
+        static_cast<int>(std::lround(g.lookalike_fraction * movable));
+    for (int k = 0; k < want_lookalikes; ++k) TryLookalike(k);
     if (static_cast<int>(t.moved.size()) < want_moved ||
         static_cast<int>(t.added.size()) < want_new) {
       return FailedPreconditionError(
@@ -273,6 +287,137 @@ class Generator {
         }
         if (sups.empty()) return;
         to = OnSupport(cur_[sups[rng_.Index(sups.size())]], r, 0, false);
+      }
+      if (PutIfFits(o, to, true)) {
+        o.spec.pose = to;
+        place_->test.added.push_back(o.spec);
+        return;
+      }
+    }
+  }
+
+  // Switches off round(lights_off_fraction x lights) of the place's lights
+  // and turns on `lamps` warm lamps at 1.2-1.6 m in random rooms.
+  Status SwitchLights() {
+    TestChanges& t = place_->test;
+    const TestChanges::Generate& g = t.generate;
+    RIR_ASSIGN_OR_RETURN(std::vector<SceneLight> train,
+                         PhaseLights(*place_, Phase::kTrain, cur_));
+    const int lights = place_->lights.empty()
+                           ? static_cast<int>(place_->rooms.size())
+                           : static_cast<int>(place_->lights.size());
+    std::vector<int> order(static_cast<size_t>(lights));
+    for (int i = 0; i < lights; ++i) order[static_cast<size_t>(i)] = i;
+    for (size_t i = order.size(); i > 1; --i) {
+      std::swap(order[i - 1], order[rng_.Index(i)]);
+    }
+    const int off = static_cast<int>(std::lround(g.lights_off_fraction * lights));
+    for (int i = 0; i < off; ++i) {
+      t.light_changes.push_back({order[static_cast<size_t>(i)], 0.0,
+                                 std::nullopt, g.line});
+    }
+    for (int k = 0; k < g.lamps; ++k) {
+      const Room& room = place_->rooms[rng_.Index(place_->rooms.size())];
+      Eigen::AlignedBox2d box;
+      for (const auto& p : room.polygon_m) box.extend(p);
+      for (int tries = 0; tries < kTries; ++tries) {
+        const Vector2d xy(rng_.Uniform(box.min().x(), box.max().x()),
+                          rng_.Uniform(box.min().y(), box.max().y()));
+        if (!InPolygon(room.polygon_m, xy)) continue;
+        Light lamp;
+        lamp.position_m = {xy.x(), xy.y(), rng_.Uniform(1.2, 1.6)};
+        lamp.intensity = rng_.Uniform(0.6, 1.0);
+        lamp.color_temperature_k = rng_.Uniform(2400, 3200);
+        lamp.line = g.line;
+        t.lamps.push_back(lamp);
+        break;
+      }
+    }
+    return Status::Ok();
+  }
+
+  // Exchanges the places of `a` and `b` when both stand on supports and
+  // each fits where the other stood.
+  void TrySwap(const std::string& a, const std::string& b) {
+    const size_t ia = Find(a), ib = Find(b);
+    if (ia == cur_.size() || ib == cur_.size()) return;
+    const PlacedObject oa = cur_[ia], ob = cur_[ib];
+    if (oa.spec.pose.on.empty() || ob.spec.pose.on.empty()) return;
+    const ObjectPose pa = oa.spec.pose, pb = ob.spec.pose;
+    if (!PutIfFits(oa, pb, false)) return;
+    if (!PutIfFits(ob, pa, false)) {
+      PutIfFits(oa, pa, false);  // back where it was: it fitted there
+      return;
+    }
+    place_->test.swapped.push_back({a, b, place_->test.generate.line});
+  }
+
+  // Opens round(doors_opened_fraction x doors) doors by 60-100 deg, either
+  // way round, when the opened leaf hits nothing.
+  void OpenDoors(const std::set<std::string>& touched) {
+    const TestChanges::Generate& g = place_->test.generate;
+    std::vector<std::string> doors;
+    for (const PlaceObject& o : place_->objects) {
+      if (o.model == "door" && !touched.count(o.id)) doors.push_back(o.id);
+    }
+    const int want = static_cast<int>(
+        std::lround(g.doors_opened_fraction * static_cast<double>(doors.size())));
+    int opened = 0;
+    for (const std::string& id : doors) {
+      if (opened >= want) break;
+      const PlaceObject* door = place_->FindObject(id);
+      for (int k = 0; k < 4; ++k) {
+        const double angle =
+            rng_.Uniform(60, 100) * (rng_.Index(2) ? 1.0 : -1.0);
+        if (PutIfFits(cur_[Find(id)], OpenedDoorPose(*door, angle), false)) {
+          place_->test.opened.push_back({id, angle, g.line});
+          ++opened;
+          break;
+        }
+      }
+    }
+  }
+
+  // A new object that looks like a known one (twin_of: same model, size
+  // and textures): where a removed object stood (the first ones), else on
+  // the support of its original, or beside it on the floor.
+  void TryLookalike(int k) {
+    std::vector<size_t> originals;
+    for (size_t i = 0; i < cur_.size(); ++i) {
+      const PlacedObject& o = cur_[i];
+      if (o.status == "new" || !CategoryMovable(o.spec.model)) continue;
+      if (o.spec.model == "sofa" || o.spec.model == "table" ||
+          o.spec.model == "desk" || o.spec.model == "coffee_table") {
+        continue;
+      }
+      originals.push_back(i);
+    }
+    if (originals.empty()) return;
+    const TestChanges& t = place_->test;
+    for (int tries = 0; tries < kTries; ++tries) {
+      PlacedObject o = cur_[originals[rng_.Index(originals.size())]];
+      const std::string original = o.spec.id;
+      o.spec.id = "new_" + o.spec.model + "_like_" + std::to_string(k);
+      o.spec.twin_of = original;
+      o.spec.line = t.generate.line;
+      o.status = "new";
+      const double r = 0.5 * std::hypot(o.spec.size_m.x(), o.spec.size_m.y());
+      ObjectPose to = o.spec.pose;
+      const size_t removed = static_cast<size_t>(k);
+      if (removed < t.removed.size() && tries < kTries / 2) {
+        const PlaceObject* gone = place_->FindObject(t.removed[removed]);
+        if (gone == nullptr) continue;
+        to = gone->pose;
+      } else if (!to.on.empty()) {
+        const size_t s0 = Find(to.on);
+        if (s0 == cur_.size()) continue;
+        to = OnSupport(cur_[s0], r, 0, false);
+      } else {
+        const double a = rng_.Uniform(0, 2 * M_PI);
+        to.xy_m += rng_.Uniform(2 * r, 2 * r + 0.4) *
+                   Vector2d(std::cos(a), std::sin(a));
+        to.yaw_deg += rng_.Uniform(-40, 40);
+        if (NearDoor(to.xy_m, r)) continue;
       }
       if (PutIfFits(o, to, true)) {
         o.spec.pose = to;

@@ -1,6 +1,7 @@
 // ValidatePlace: the checks that make a place file physically sensible.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -194,10 +195,47 @@ Status ValidatePlace(const Place& place) {
                                   "' is not an object of the place");
     }
   }
+  // An object takes part in one change at most.
+  std::map<std::string, std::string> change_of;
+  for (const auto& m : place.test.moved) change_of[m.id] = "moved";
+  for (const std::string& r : place.test.removed) change_of[r] = "removed";
+  auto one_change = [&](const std::string& id, int line,
+                        const std::string& what) -> Status {
+    if (place.FindObject(id) == nullptr) {
+      return InvalidArgumentError(At(place, line) + "test_changes." + what +
+                                  ": '" + id +
+                                  "' is not an object of the place");
+    }
+    auto [it, fresh] = change_of.emplace(id, what);
+    if (!fresh) {
+      return InvalidArgumentError(At(place, line) + "test_changes." + what +
+                                  ": '" + id + "' is already " + it->second);
+    }
+    return Status::Ok();
+  };
+  for (const auto& w : place.test.swapped) {
+    if (w.a == w.b) {
+      return InvalidArgumentError(At(place, w.line) +
+                                  "test_changes.swapped: '" + w.a +
+                                  "' cannot swap with itself");
+    }
+    RIR_RETURN_IF_ERROR(one_change(w.a, w.line, "swapped"));
+    RIR_RETURN_IF_ERROR(one_change(w.b, w.line, "swapped"));
+  }
+  for (const auto& o : place.test.opened) {
+    RIR_RETURN_IF_ERROR(one_change(o.id, o.line, "opened"));
+    const PlaceObject* door = place.FindObject(o.id);
+    if (door->model != "door") {
+      return InvalidArgumentError(At(place, o.line) + "test_changes.opened: '" +
+                                  o.id + "' is a " + door->model +
+                                  ", not a door");
+    }
+  }
   for (Phase phase : {Phase::kTrain, Phase::kTest}) {
     RIR_ASSIGN_OR_RETURN(const std::vector<PlacedObject> objects,
                          LayOut(place, phase));
     RIR_RETURN_IF_ERROR(CheckObjects(place, phase, objects));
+    RIR_RETURN_IF_ERROR(PhaseLights(place, phase, objects).status());
   }
   return Status::Ok();
 }

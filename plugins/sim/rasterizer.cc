@@ -201,7 +201,8 @@ void Render(const Scene& scene, const Camera& camera,
   std::vector<std::pair<float, SceneLight>> lights;
   for (const SceneLight& l : scene.lights) {
     lights.push_back({(l.position_m - cam_pos).squaredNorm(),
-                      SceneLight{R * l.position_m + T, l.intensity}});
+                      SceneLight{R * l.position_m + T, l.intensity,
+                                 l.color_bgr}});
   }
   std::sort(lights.begin(), lights.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -248,7 +249,8 @@ void Render(const Scene& scene, const Camera& camera,
       const float footprint = z * ray_len * inv_fx / std::max(cos_in, 0.15f);
       const cv::Vec3f albedo =
           m.Sample(p.dot(t.tex_u) - t.u0, p.dot(t.tex_v) - t.v0, footprint);
-      float diffuse = lighting.ambient, spec = 0;
+      Vector3f diffuse = Vector3f::Constant(lighting.ambient);
+      Vector3f spec = Vector3f::Zero();
       const Vector3f view = p * (-1.0f / (z * ray_len));  // unit, to the eye
       for (const auto& [d2, l] : lights) {
         Vector3f to_light = l.position_m - p;
@@ -258,7 +260,7 @@ void Render(const Scene& scene, const Camera& camera,
         if (ndl <= 0) continue;
         // Soft inverse-square falloff: indoor lights are extended sources.
         const float falloff = l.intensity / (1.0f + 0.12f * dist2);
-        diffuse += 0.9f * ndl * falloff;
+        diffuse += (0.9f * ndl * falloff) * l.color_bgr;
         if (m.specular > 0) {
           // Blinn: (n·h / |h|)^16 from the squared cosine, without a sqrt.
           const Vector3f half = to_light + view;
@@ -266,14 +268,14 @@ void Render(const Scene& scene, const Camera& camera,
           if (nh > 0) {
             const float c2 = nh * nh / half.squaredNorm();
             const float c4 = c2 * c2, c8 = c4 * c4;
-            spec += m.specular * falloff * c8 * c8 * 0.6f;
+            spec += (m.specular * falloff * c8 * c8 * 0.6f) * l.color_bgr;
           }
         }
       }
       cv::Vec3b& c = color[x];
       for (int ch = 0; ch < 3; ++ch) {
-        c[ch] = cv::saturate_cast<uint8_t>((albedo[ch] * diffuse + spec) *
-                                           tint[ch]);
+        c[ch] = cv::saturate_cast<uint8_t>(
+            (albedo[ch] * diffuse[ch] + spec[ch]) * tint[ch]);
       }
       depth[x] = z;
       inst[x] = t.instance;

@@ -42,6 +42,11 @@ WorldBox PartBox(const PlacedObject& object, const Part& part);
 // True when the boxes overlap by more than `tolerance_m` (separating axes).
 bool BoxesOverlap(const WorldBox& a, const WorldBox& b, double tolerance_m);
 
+// The pose of `door` (thin along x, leaf along y, facing +x) turned open by
+// `angle_deg` about the vertical edge at its back -y corner (+y for a
+// negative angle), into the room it faces.
+ObjectPose OpenedDoorPose(const PlaceObject& door, double angle_deg);
+
 // Resolves supports and applies the phase's changes. Errors name the line
 // of the object whose support is missing or forms a cycle.
 StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase);
@@ -67,7 +72,21 @@ struct InstanceRange {
 struct SceneLight {
   Eigen::Vector3f position_m;
   float intensity = 1;
+  Eigen::Vector3f color_bgr = Eigen::Vector3f::Ones();  // relative, ~1
 };
+
+// RGB of a black body at `kelvin` relative to 6500 K (what a camera's
+// white balance is set for) with the same luminance; (1, 1, 1) for 0.
+Eigen::Vector3d LightColorRgb(double kelvin);
+
+// The lights of `place` in `phase`: its `lights` (or one per room below the
+// ceiling's centre when it lists none), with the test phase's changes
+// (switched off, dimmed, recoloured, lamps added), plus daylight through
+// every window of `objects` when the phase has any (a 6500 K light 0.6 m
+// inside the window's centre). Errors name the line of a light change whose
+// index is not a light.
+StatusOr<std::vector<SceneLight>> PhaseLights(
+    const Place& place, Phase phase, const std::vector<PlacedObject>& objects);
 
 struct Scene {
   Phase phase = Phase::kTrain;
@@ -75,6 +94,7 @@ struct Scene {
   std::vector<InstanceRange> ranges;
   std::vector<Material> materials;
   std::vector<SceneLight> lights;
+  float ambient = 0.38f;  // the phase's ambient level (Place, TestChanges)
   InstanceTable instances;        // every id of this phase (incl. removed)
   std::vector<int32_t> category;  // instance id -> CategoryId (0 unknown)
   std::vector<PlacedObject> objects;

@@ -4,6 +4,8 @@
 #include <map>
 #include <set>
 
+#include <Eigen/Geometry>
+
 #include "plugins/sim/scene.h"
 
 namespace rir::sim {
@@ -59,6 +61,21 @@ double DefaultWallHeight(const std::string& model) {
 
 }  // namespace
 
+ObjectPose OpenedDoorPose(const PlaceObject& door, double angle_deg) {
+  const double d = door.size_m.x(), w = door.size_m.y();
+  const double side = angle_deg >= 0 ? 1.0 : -1.0;
+  const double a = -angle_deg * M_PI / 180;
+  const Eigen::Vector2d corner(-d / 2, -side * w / 2);
+  const Eigen::Vector2d to_centre(d / 2, side * w / 2);
+  const Eigen::Vector2d local =
+      corner + Eigen::Rotation2Dd(a) * to_centre;
+  const double yaw = door.pose.yaw_deg * M_PI / 180;
+  ObjectPose pose = door.pose;
+  pose.xy_m = door.pose.xy_m + Eigen::Rotation2Dd(yaw) * local;
+  pose.yaw_deg = door.pose.yaw_deg - angle_deg;
+  return pose;
+}
+
 StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   const int base_id = StructureInstanceCount(place);
   std::vector<PlacedObject> out;
@@ -66,6 +83,21 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   std::set<std::string> removed(place.test.removed.begin(), place.test.removed.end());
   std::map<std::string, const TestChanges::Move*> moved;
   for (const auto& m : place.test.moved) moved[m.id] = &m;
+  // Swapped pairs and opened doors are moves too: each object of a pair
+  // takes the other's training pose.
+  std::map<std::string, ObjectPose> changed_pose;
+  for (const auto& w : place.test.swapped) {
+    const PlaceObject* a = place.FindObject(w.a);
+    const PlaceObject* b = place.FindObject(w.b);
+    if (a != nullptr && b != nullptr) {
+      changed_pose[w.a] = b->pose;
+      changed_pose[w.b] = a->pose;
+    }
+  }
+  for (const auto& o : place.test.opened) {
+    const PlaceObject* door = place.FindObject(o.id);
+    if (door != nullptr) changed_pose[o.id] = OpenedDoorPose(*door, o.angle_deg);
+  }
 
   auto add = [&](const PlaceObject& spec, int32_t id, const std::string& status) {
     PlacedObject o;
@@ -82,7 +114,12 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
       add(spec, id, "");
     } else if (!removed.count(spec.id)) {
       auto it = moved.find(spec.id);
-      if (it == moved.end()) {
+      auto changed = changed_pose.find(spec.id);
+      if (changed != changed_pose.end()) {
+        PlaceObject copy = spec;
+        copy.pose = changed->second;
+        add(copy, id, "moved");
+      } else if (it == moved.end()) {
         add(spec, id, "static");
       } else {
         PlaceObject copy = spec;

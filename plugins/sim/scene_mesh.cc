@@ -279,18 +279,10 @@ StatusOr<Scene> BuildScene(const Place& place, Phase phase) {
     }
     mesh.End();
   }
-  for (const Light& l : place.lights) {
-    scene.lights.push_back({l.position_m.cast<float>(), static_cast<float>(l.intensity)});
-  }
-  if (scene.lights.empty()) {
-    // One light per room at its centroid below the ceiling.
-    for (const Room& r : place.rooms) {
-      Vector2d c = Vector2d::Zero();
-      for (const auto& p : r.polygon_m) c += p;
-      c /= r.polygon_m.size();
-      scene.lights.push_back({Vector3f(c.x(), c.y(), r.wall_height_m - 0.2), 1.0f});
-    }
-  }
+  RIR_ASSIGN_OR_RETURN(scene.lights, PhaseLights(place, phase, scene.objects));
+  scene.ambient = static_cast<float>(
+      phase == Phase::kTest ? place.test.ambient.value_or(place.ambient)
+                            : place.ambient);
   return scene;
 }
 

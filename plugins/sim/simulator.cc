@@ -2,6 +2,7 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/asio/thread_pool.hpp>
+#include <algorithm>
 #include <future>
 
 namespace rir::sim {
@@ -34,10 +35,16 @@ StatusOr<std::unique_ptr<Simulator>> Simulator::Create(
   }
   sim->nominal_rig_ = NominalRig(options.rig);
   sim->true_rig_ = TrueRig(options.rig, options.seed);
+  sim->lighting_.ambient = sim->scene_.ambient;
   if (options.phase == Phase::kTest) {
     const Eigen::Vector3d& t = place.test.light_tint;
     sim->lighting_.gain = static_cast<float>(place.test.light_gain);
     sim->lighting_.tint_bgr = cv::Vec3f(t.z(), t.y(), t.x());
+    // The camera's auto exposure aims at another brightness (a setting
+    // changed, or a camera of another make).
+    sim->options_.sensor.exposure_target =
+        std::min(0.95, sim->options_.sensor.exposure_target *
+                           place.test.exposure_bias);
   }
   if (options.threads > 1) {
     sim->pool_ =
