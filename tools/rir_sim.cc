@@ -20,10 +20,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: rir sim PLACE --phase train|test --out DIR [--seed N] [--stride K]\n"
-    "               [--resolution WxH] [--threads N] [--no-noise] [--overwrite]\n"
+    "               [--variant NAME] [--resolution WxH] [--threads N]\n"
+    "               [--no-noise] [--overwrite]\n"
     "  PLACE         built-in place (demo, kitchen, office, tea_area,\n"
     "                meeting_place) or a place file (docs/places.md)\n"
     "  --phase       train (rotate-and-move scan) or test (changed place)\n"
+    "  --variant     test phase: the place file's test_variants entry NAME\n"
+    "                (e.g. mild) instead of its test_changes\n"
     "  --out DIR     output rig sequence folder\n"
     "  --seed N      rig perturbation and sensor noise seed (default 1)\n"
     "  --stride K    keep every K-th frame of the path (default 1)\n"
@@ -44,7 +47,7 @@ bool ParseInt(const std::string& text, long lo, long hi, long* out) {
 }  // namespace
 
 int CmdSim(int argc, char** argv) {
-  std::string place_arg, phase, out;
+  std::string place_arg, phase, out, variant;
   long seed = 1, stride = 1;
   long threads = std::max(1u, std::thread::hardware_concurrency());
   bool noise = true, overwrite = false;
@@ -62,10 +65,11 @@ int CmdSim(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     } else if (a == "--phase" || a == "--out" || a == "--seed" || a == "--stride" ||
-               a == "--resolution" || a == "--threads") {
+               a == "--resolution" || a == "--threads" || a == "--variant") {
       const char* v = value(a.c_str());
       if (v == nullptr) return 2;
       if (a == "--phase") phase = v;
+      if (a == "--variant") variant = v;
       if (a == "--out") out = v;
       if ((a == "--seed" && !ParseInt(v, 0, 0xFFFFFFFFl, &seed)) ||
           (a == "--stride" && !ParseInt(v, 1, 1000000, &stride)) ||
@@ -110,7 +114,7 @@ int CmdSim(int argc, char** argv) {
     std::cerr << "rir sim: " << path.status() << "\n";
     return 2;
   }
-  auto place = sim::LoadPlace(path.value());
+  auto place = sim::LoadPlace(path.value(), variant);
   if (!place.ok()) {
     std::cerr << "rir sim: " << place.status() << "\n";
     return 2;

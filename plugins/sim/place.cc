@@ -348,7 +348,8 @@ class Parser {
       const YAML::Node& g = n["generate"];
       Keys(g, "generate",
            {"seed", "moved_fraction", "removed_fraction", "new_fraction",
-            "lights_off_fraction", "lamps", "swaps", "doors_opened_fraction",
+            "lights_off_fraction", "lamps", "corner_lamps", "swaps",
+            "doors_opened_fraction",
             "lookalike_fraction"});
       TestChanges::Generate& gen = t->generate;
       gen.enabled = true;
@@ -373,6 +374,13 @@ class Parser {
       if (g["doors_opened_fraction"]) {
         gen.doors_opened_fraction =
             Ranged(g["doors_opened_fraction"], "doors_opened_fraction", 0, 1);
+      }
+      if (g["corner_lamps"]) {
+        try {
+          gen.corner_lamps = g["corner_lamps"].as<bool>();
+        } catch (const YAML::Exception&) {
+          Fail(g["corner_lamps"], "corner_lamps must be true or false");
+        }
       }
       if (g["lamps"]) gen.lamps = static_cast<int>(Int(g["lamps"], "lamps", 0, 100));
       if (g["swaps"]) gen.swaps = static_cast<int>(Int(g["swaps"], "swaps", 0, 100));
@@ -441,7 +449,7 @@ class Parser {
     Keys(root, "place file",
          {"place", "description", "seed", "rooms", "openings", "lights",
           "ambient", "daylight", "objects", "scan", "test_changes",
-          "reference"});
+          "test_variants", "reference"});
     Place p;
     p.file = file_;
     if (!root["place"]) Fail(root, "missing 'place: NAME'");
@@ -473,6 +481,20 @@ class Parser {
     if (root["objects"]) Objects(root["objects"], &p.objects);
     if (root["scan"]) Scan(root["scan"], &p.scan);
     if (root["test_changes"]) Test(root["test_changes"], &p.test);
+    if (root["test_variants"]) {
+      const YAML::Node& v = root["test_variants"];
+      if (!v.IsMap()) Fail(v, "test_variants must be a map of name: test changes");
+      for (const auto& kv : v) {
+        const std::string name = kv.first.Scalar();
+        if (name.empty() ||
+            name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") !=
+                std::string::npos) {
+          Fail(kv.first, "test variant name '" + name +
+                             "' must be lower case letters, digits and _");
+        }
+        Test(kv.second, &p.test_variants[name]);
+      }
+    }
     if (root["reference"]) {
       for (const auto& kv : root["reference"]) {
         p.reference[kv.first.Scalar()] = Num(kv.second, kv.first.Scalar());
@@ -509,7 +531,8 @@ const PlaceObject* Place::FindObject(const std::string& id) const {
 }
 
 StatusOr<Place> ParsePlace(const std::string& yaml_text,
-                           const std::string& file) {
+                           const std::string& file,
+                           const std::string& variant) {
   Place place;
   try {
     const YAML::Node root = YAML::Load(yaml_text);
@@ -521,9 +544,31 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
     return InvalidArgumentError(file + ":" + std::to_string(e.mark.line + 1) +
                                 ": YAML error: " + YamlErrorText(e));
   }
-  // The hand-written file must be valid on its own; the generated changes
-  // are checked again with the same rules.
+  if (!variant.empty()) {
+    auto it = place.test_variants.find(variant);
+    if (it == place.test_variants.end()) {
+      std::string names;
+      for (const auto& [name, changes] : place.test_variants) {
+        names += (names.empty() ? "" : ", ") + name;
+      }
+      return NotFoundError(file + ": no test variant '" + variant + "' (" +
+                           (names.empty() ? "the file has none"
+                                          : "the file has " + names) +
+                           ")");
+    }
+    place.test = it->second;
+    place.test_variant = variant;
+  }
+  // The hand-written file must be valid on its own, every variant too; the
+  // generated changes are checked again with the same rules.
   RIR_RETURN_IF_ERROR(ValidatePlace(place));
+  for (const auto& [name, changes] : place.test_variants) {
+    if (name == place.test_variant) continue;
+    Place other = place;
+    other.test = changes;
+    RIR_RETURN_IF_ERROR(
+        ValidatePlace(other).WithContext("test variant " + name));
+  }
   if (place.test.generate.enabled) {
     RIR_RETURN_IF_ERROR(GenerateTestChanges(&place));
     RIR_RETURN_IF_ERROR(ValidatePlace(place));
@@ -531,12 +576,12 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
   return place;
 }
 
-StatusOr<Place> LoadPlace(const std::string& path) {
+StatusOr<Place> LoadPlace(const std::string& path, const std::string& variant) {
   std::ifstream in(path);
   if (!in) return NotFoundError("cannot open place file " + path);
   std::stringstream text;
   text << in.rdbuf();
-  return ParsePlace(text.str(), path);
+  return ParsePlace(text.str(), path, variant);
 }
 
 static std::string PlacesDir() {

@@ -99,6 +99,7 @@ struct TestChanges {
     // Harder revisits (docs/places.md, "Difficulty"); all off by default.
     double lights_off_fraction = 0;  // of the place's lights, switched off
     int lamps = 0;                   // warm lamps switched on (2400-3200 K)
+    bool corner_lamps = false;       // a warm lamp in every room corner
     int swaps = 0;                   // pairs of small objects swapped
     double doors_opened_fraction = 0;  // of the doors, opened 60-100 deg
     // New look-alikes (same model and look as a movable object) beside
@@ -154,7 +155,11 @@ struct Place {
   double daylight = 0.0;   // training: light through each window (0: night)
   std::vector<PlaceObject> objects;
   ScanSettings scan;
-  TestChanges test;
+  TestChanges test;  // the test phase in use (the default or a variant's)
+  // Other test phases of the same place by name ("test_variants" in the
+  // file, e.g. `mild`); LoadPlace(path, name) puts one in `test`.
+  std::map<std::string, TestChanges> test_variants;
+  std::string test_variant;  // the name in `test`; "" = the default
   // Paper Table 1 targets, when the place stands for one of its places.
   std::map<std::string, double> reference;
 
@@ -166,9 +171,13 @@ struct Place {
 // Parses a place file (objects' sizes, supports and textures filled from
 // the catalogue) and validates it (ValidatePlace). Errors read
 // "FILE:LINE: what is wrong".
-StatusOr<Place> LoadPlace(const std::string& path);
+// With `variant` set, the test phase is that entry of `test_variants`
+// (an unknown name fails, listing the file's variants).
+StatusOr<Place> LoadPlace(const std::string& path,
+                          const std::string& variant = "");
 StatusOr<Place> ParsePlace(const std::string& yaml_text,
-                           const std::string& file_for_messages);
+                           const std::string& file_for_messages,
+                           const std::string& variant = "");
 
 // Checks a parsed place: known models, unique ids, supports exist, rooms
 // are simple polygons, every object lies inside a room, no two objects

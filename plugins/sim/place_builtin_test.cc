@@ -224,8 +224,14 @@ TEST_P(BenchmarkPlaceTest, TestChangesAsTheIssueLists) {
   EXPECT_LE(p.test.moved.size(), 0.25 * movable);
   EXPECT_GE(p.test.removed.size(), 0.03 * movable);
   EXPECT_LE(p.test.removed.size(), 0.08 * movable);
-  EXPECT_GE(p.test.added.size(), 0.05 * n);
-  EXPECT_LE(p.test.added.size(), 0.10 * n);
+  // Look-alikes (twin_of a training object) come on top of the new ones.
+  size_t lookalikes = 0;
+  for (const PlaceObject& o : p.test.added) lookalikes += !o.twin_of.empty();
+  const size_t unseen = p.test.added.size() - lookalikes;
+  EXPECT_GE(unseen, 0.05 * n);
+  EXPECT_LE(unseen, 0.10 * n);
+  EXPECT_EQ(lookalikes, static_cast<size_t>(std::lround(
+                            p.test.generate.lookalike_fraction * movable)));
   for (const auto& m : p.test.moved) {
     const PlaceObject* o = p.FindObject(m.id);
     ASSERT_NE(o, nullptr);
@@ -242,9 +248,19 @@ TEST_P(BenchmarkPlaceTest, TestChangesAsTheIssueLists) {
     EXPECT_TRUE(CategoryMovable(p.FindObject(id)->model)) << id;
     EXPECT_EQ(Find(l.test, id), nullptr) << id;
   }
-  // New objects: never in training, and a look no training object has.
+  // New objects: never in training, and a look no training object has
+  // (look-alikes: their original's look).
   for (const PlaceObject& o : p.test.added) {
     EXPECT_EQ(Find(l.train, o.id), nullptr) << o.id;
+    if (!o.twin_of.empty()) {
+      const PlacedObject* original = Find(l.train, o.twin_of);
+      const PlacedObject* placed = Find(l.test, o.id);
+      ASSERT_TRUE(original != nullptr && placed != nullptr) << o.id;
+      EXPECT_EQ(placed->spec.model, original->spec.model) << o.id;
+      EXPECT_EQ(placed->spec.textures[0].seed, original->spec.textures[0].seed)
+          << o.id;
+      continue;
+    }
     for (const PlacedObject& t : l.train) {
       if (t.spec.model != o.model) continue;
       EXPECT_FALSE(t.spec.textures[0].seed == o.textures[0].seed &&
@@ -332,6 +348,13 @@ TEST_P(BenchmarkPlaceTest, Summary) {
       l.place.test.added.size(), l.train_path.stops.size(),
       l.train_path.angle_step_deg, l.train_path.frames.size(),
       l.test_path.frames.size());
+  size_t lookalikes = 0;
+  for (const PlaceObject& o : l.place.test.added) lookalikes += !o.twin_of.empty();
+  std::printf(
+      "  test changes: %zu swapped pairs, %zu opened doors, %zu look-alikes, "
+      "%zu lights off, %zu lamps\n",
+      l.place.test.swapped.size(), l.place.test.opened.size(), lookalikes,
+      l.place.test.light_changes.size(), l.place.test.lamps.size());
   // Paper Table 1: train and test rig frames.
   const std::map<std::string, std::pair<double, double>> table1 = {
       {"kitchen", {432, 339}},

@@ -100,10 +100,17 @@ class Generator {
     }
     // The harder revisit: lights, swaps, doors, look-alikes.
     RIR_RETURN_IF_ERROR(SwitchLights());
-    for (int k = 0; k < g.swaps && next + 1 < candidates.size(); ++k) {
-      // Small things on supports only; a failed pair uses up its two.
-      TrySwap(candidates[next], candidates[next + 1]);
-      next += 2;
+    // Swaps: pairs among the untouched candidates, in their drawn order.
+    std::vector<bool> used(candidates.size(), false);
+    int swapped = 0;
+    for (size_t i = next; i < candidates.size() && swapped < g.swaps; ++i) {
+      for (size_t j = i + 1; j < candidates.size() && !used[i]; ++j) {
+        if (used[j] || !Swappable(candidates[i], candidates[j])) continue;
+        if (TrySwap(candidates[i], candidates[j])) {
+          used[i] = used[j] = true;
+          ++swapped;
+        }
+      }
     }
     OpenDoors(touched);
     const int want_lookalikes =
@@ -311,45 +318,80 @@ class Generator {
     for (size_t i = order.size(); i > 1; --i) {
       std::swap(order[i - 1], order[rng_.Index(i)]);
     }
-    const int off = static_cast<int>(std::lround(g.lights_off_fraction * lights));
+    const int off =
+        static_cast<int>(std::lround(g.lights_off_fraction * lights));
     for (int i = 0; i < off; ++i) {
-      t.light_changes.push_back({order[static_cast<size_t>(i)], 0.0,
-                                 std::nullopt, g.line});
+      t.light_changes.push_back(
+          {order[static_cast<size_t>(i)], 0.0, std::nullopt, g.line});
     }
+    // Floor lamps stand in corners, 0.5 m inside along the line to the
+    // room's centroid: `lamps` in drawn corners of drawn rooms, and with
+    // corner_lamps one in every corner, 1.4 m up, 0.8, 2700 K (the light
+    // then depends on the place, not on the seed).
+    auto add_lamp = [&](const Room& room, size_t corner_index, bool drawn) {
+      Vector2d centroid = Vector2d::Zero();
+      for (const auto& p : room.polygon_m) centroid += p;
+      centroid /= static_cast<double>(room.polygon_m.size());
+      const Vector2d& corner = room.polygon_m[corner_index];
+      const Vector2d xy = corner + 0.5 * (centroid - corner).normalized();
+      if (!InPolygon(room.polygon_m, xy)) return false;
+      Light lamp;
+      lamp.position_m = {xy.x(), xy.y(), drawn ? rng_.Uniform(1.2, 1.6) : 1.4};
+      lamp.intensity = drawn ? rng_.Uniform(0.6, 1.0) : 0.8;
+      lamp.color_temperature_k = drawn ? rng_.Uniform(2400, 3200) : 2700;
+      lamp.line = g.line;
+      t.lamps.push_back(lamp);
+      return true;
+    };
     for (int k = 0; k < g.lamps; ++k) {
       const Room& room = place_->rooms[rng_.Index(place_->rooms.size())];
-      Eigen::AlignedBox2d box;
-      for (const auto& p : room.polygon_m) box.extend(p);
       for (int tries = 0; tries < kTries; ++tries) {
-        const Vector2d xy(rng_.Uniform(box.min().x(), box.max().x()),
-                          rng_.Uniform(box.min().y(), box.max().y()));
-        if (!InPolygon(room.polygon_m, xy)) continue;
-        Light lamp;
-        lamp.position_m = {xy.x(), xy.y(), rng_.Uniform(1.2, 1.6)};
-        lamp.intensity = rng_.Uniform(0.6, 1.0);
-        lamp.color_temperature_k = rng_.Uniform(2400, 3200);
-        lamp.line = g.line;
-        t.lamps.push_back(lamp);
-        break;
+        if (add_lamp(room, rng_.Index(room.polygon_m.size()), true)) break;
+      }
+    }
+    if (g.corner_lamps) {
+      for (const Room& room : place_->rooms) {
+        for (size_t c = 0; c < room.polygon_m.size(); ++c) {
+          add_lamp(room, c, false);
+        }
       }
     }
     return Status::Ok();
   }
 
-  // Exchanges the places of `a` and `b` when both stand on supports and
-  // each fits where the other stood.
-  void TrySwap(const std::string& a, const std::string& b) {
+  // Small things on supports that can stand where the other stood: two of
+  // one model (same size: only their look tells them apart), or two of
+  // mug, bottle, can and box, at least 10 cm apart.
+  bool Swappable(const std::string& a, const std::string& b) const {
     const size_t ia = Find(a), ib = Find(b);
-    if (ia == cur_.size() || ib == cur_.size()) return;
-    const PlacedObject oa = cur_[ia], ob = cur_[ib];
-    if (oa.spec.pose.on.empty() || ob.spec.pose.on.empty()) return;
+    if (ia == cur_.size() || ib == cur_.size()) return false;
+    const PlaceObject& sa = cur_[ia].spec;
+    const PlaceObject& sb = cur_[ib].spec;
+    if (sa.pose.on.empty() || sb.pose.on.empty()) return false;
+    if ((sa.pose.xy_m - sb.pose.xy_m).norm() < 0.1) return false;
+    static const std::set<std::string> kSmall = {"mug", "bottle", "can", "box"};
+    return sa.model == sb.model ||
+           (kSmall.count(sa.model) && kSmall.count(sb.model));
+  }
+
+  // Exchanges the places of `a` and `b` when each fits where the other
+  // stood.
+  bool TrySwap(const std::string& a, const std::string& b) {
+    const PlacedObject oa = cur_[Find(a)], ob = cur_[Find(b)];
     const ObjectPose pa = oa.spec.pose, pb = ob.spec.pose;
-    if (!PutIfFits(oa, pb, false)) return;
+    // Out of the way first, so that neither collides with the other.
+    cur_[Find(a)].world_from_object.translation().z() = 1000.0;
     if (!PutIfFits(ob, pa, false)) {
-      PutIfFits(oa, pa, false);  // back where it was: it fitted there
-      return;
+      cur_[Find(a)] = oa;
+      return false;
+    }
+    if (!PutIfFits(oa, pb, false)) {
+      cur_[Find(b)] = ob;
+      cur_[Find(a)] = oa;
+      return false;
     }
     place_->test.swapped.push_back({a, b, place_->test.generate.line});
+    return true;
   }
 
   // Opens round(doors_opened_fraction x doors) doors by 60-100 deg, either
@@ -360,8 +402,8 @@ class Generator {
     for (const PlaceObject& o : place_->objects) {
       if (o.model == "door" && !touched.count(o.id)) doors.push_back(o.id);
     }
-    const int want = static_cast<int>(
-        std::lround(g.doors_opened_fraction * static_cast<double>(doors.size())));
+    const int want = static_cast<int>(std::lround(
+        g.doors_opened_fraction * static_cast<double>(doors.size())));
     int opened = 0;
     for (const std::string& id : doors) {
       if (opened >= want) break;
@@ -405,8 +447,15 @@ class Generator {
       ObjectPose to = o.spec.pose;
       const size_t removed = static_cast<size_t>(k);
       if (removed < t.removed.size() && tries < kTries / 2) {
+        // Only where it would have stood itself: on the floor, or on a
+        // support of the model its original stands on.
         const PlaceObject* gone = place_->FindObject(t.removed[removed]);
-        if (gone == nullptr) continue;
+        if (gone == nullptr || gone->pose.on.empty() != to.on.empty()) continue;
+        if (!to.on.empty()) {
+          const PlaceObject* a = place_->FindObject(gone->pose.on);
+          const PlaceObject* b = place_->FindObject(to.on);
+          if (a == nullptr || b == nullptr || a->model != b->model) continue;
+        }
         to = gone->pose;
       } else if (!to.on.empty()) {
         const size_t s0 = Find(to.on);

@@ -33,6 +33,7 @@ namespace {
 struct RenderPlaceOptions {
   // Built-in place name or place file (ResolvePlacePath).
   std::string place = "demo";
+  std::string variant;  // test_variants entry; "" = test_changes
   SimOptions sim;
   std::string resolution = "640x480";  // WIDTHxHEIGHT, into sim.rig
   bool noise = true;                   // false: SensorOptions::Ideal()
@@ -46,6 +47,9 @@ const ParamBinding<RenderPlaceOptions>& RenderPlaceParams() {
     p.Bind("place", &O::place,
            "built-in place (demo, kitchen, office, tea_area, meeting_place) "
            "or a place file");
+    p.Bind("variant", &O::variant,
+           "test phase: the place file's test_variants entry (e.g. mild); "
+           "empty: its test_changes");
     p.BindEnum("phase", Field(&O::sim, &SimOptions::phase),
                {{"train", Phase::kTrain}, {"test", Phase::kTest}},
                "scan to render");
@@ -92,7 +96,7 @@ class RenderPlace : public Node {
   Status Open(NodeContext& ctx) override {
     RenderPlaceOptions o = RenderPlaceParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(const std::string path, ResolvePlacePath(o.place));
-    RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path));
+    RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path, o.variant));
     SimOptions& opt = o.sim;
     RIR_RETURN_IF_ERROR(
         ParseResolution(o.resolution, &opt.rig.width, &opt.rig.height)

@@ -1,10 +1,9 @@
 // LayOut: supports, test-phase changes, world poses; and box overlap tests.
+#include <Eigen/Geometry>
 #include <cmath>
 #include <functional>
 #include <map>
 #include <set>
-
-#include <Eigen/Geometry>
 
 #include "plugins/sim/scene.h"
 
@@ -16,7 +15,8 @@ const char* PhaseName(Phase phase) {
 
 int StructureInstanceCount(const Place& place) {
   int n = 0;
-  for (const Room& r : place.rooms) n += 2 + static_cast<int>(r.polygon_m.size());
+  for (const Room& r : place.rooms)
+    n += 2 + static_cast<int>(r.polygon_m.size());
   return n;
 }
 
@@ -27,7 +27,8 @@ WorldBox PartBox(const PlacedObject& object, const Part& part) {
 bool BoxesOverlap(const WorldBox& a, const WorldBox& b, double tol) {
   const Eigen::Matrix3d ra = a.world_from_box.linear();
   const Eigen::Matrix3d rb = b.world_from_box.linear();
-  const Eigen::Vector3d d = b.world_from_box.translation() - a.world_from_box.translation();
+  const Eigen::Vector3d d =
+      b.world_from_box.translation() - a.world_from_box.translation();
   // Separating axis theorem for two oriented boxes: the face normals of
   // both boxes and the cross products of their edges.
   std::vector<Eigen::Vector3d> axes;
@@ -67,8 +68,7 @@ ObjectPose OpenedDoorPose(const PlaceObject& door, double angle_deg) {
   const double a = -angle_deg * M_PI / 180;
   const Eigen::Vector2d corner(-d / 2, -side * w / 2);
   const Eigen::Vector2d to_centre(d / 2, side * w / 2);
-  const Eigen::Vector2d local =
-      corner + Eigen::Rotation2Dd(a) * to_centre;
+  const Eigen::Vector2d local = corner + Eigen::Rotation2Dd(a) * to_centre;
   const double yaw = door.pose.yaw_deg * M_PI / 180;
   ObjectPose pose = door.pose;
   pose.xy_m = door.pose.xy_m + Eigen::Rotation2Dd(yaw) * local;
@@ -80,7 +80,8 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   const int base_id = StructureInstanceCount(place);
   std::vector<PlacedObject> out;
   std::map<std::string, size_t> index;
-  std::set<std::string> removed(place.test.removed.begin(), place.test.removed.end());
+  std::set<std::string> removed(place.test.removed.begin(),
+                                place.test.removed.end());
   std::map<std::string, const TestChanges::Move*> moved;
   for (const auto& m : place.test.moved) moved[m.id] = &m;
   // Swapped pairs and opened doors are moves too: each object of a pair
@@ -96,10 +97,12 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   }
   for (const auto& o : place.test.opened) {
     const PlaceObject* door = place.FindObject(o.id);
-    if (door != nullptr) changed_pose[o.id] = OpenedDoorPose(*door, o.angle_deg);
+    if (door != nullptr)
+      changed_pose[o.id] = OpenedDoorPose(*door, o.angle_deg);
   }
 
-  auto add = [&](const PlaceObject& spec, int32_t id, const std::string& status) {
+  auto add = [&](const PlaceObject& spec, int32_t id,
+                 const std::string& status) {
     PlacedObject o;
     o.spec = spec;
     o.instance_id = id;
@@ -159,12 +162,13 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
       const PlaceObject& sup = out[it->second].spec;
       const ModelInfo* info = FindModel(sup.model);
       if (info == nullptr || !info->is_support) {
-        return InvalidArgumentError(where + "object '" + s.id + "' stands on '" +
-                                    sup.id + "', a " + sup.model +
-                                    ", which cannot carry objects");
+        return InvalidArgumentError(where + "object '" + s.id +
+                                    "' stands on '" + sup.id + "', a " +
+                                    sup.model + ", which cannot carry objects");
       }
       RIR_RETURN_IF_ERROR(resolve(it->second));
-      z[i] = z[it->second] + SupportTopHeight(sup.model, sup.size_m, s.pose.level);
+      z[i] =
+          z[it->second] + SupportTopHeight(sup.model, sup.size_m, s.pose.level);
     } else {
       z[i] = DefaultWallHeight(s.model);
     }
@@ -174,24 +178,31 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   for (size_t i = 0; i < out.size(); ++i) {
     RIR_RETURN_IF_ERROR(resolve(i));
     PlacedObject& o = out[i];
-    o.world_from_object = Eigen::Translation3d(o.spec.pose.xy_m.x(),
-                                               o.spec.pose.xy_m.y(), z[i]) *
-                          Eigen::AngleAxisd(o.spec.pose.yaw_deg * M_PI / 180,
-                                            Eigen::Vector3d::UnitZ());
+    o.world_from_object =
+        Eigen::Translation3d(o.spec.pose.xy_m.x(), o.spec.pose.xy_m.y(), z[i]) *
+        Eigen::AngleAxisd(o.spec.pose.yaw_deg * M_PI / 180,
+                          Eigen::Vector3d::UnitZ());
     RIR_ASSIGN_OR_RETURN(o.parts, BuildModel(o.spec.model, o.spec.size_m));
   }
   // Twins take the look of their original.
   for (PlacedObject& o : out) {
     if (o.spec.twin_of.empty()) continue;
+    // A twin of a twin looks like the first of the chain.
     const PlaceObject* original = place.FindObject(o.spec.twin_of);
+    for (int depth = 0;
+         original != nullptr && !original->twin_of.empty() && depth < 16;
+         ++depth) {
+      original = place.FindObject(original->twin_of);
+    }
     if (original == nullptr) {
-      return InvalidArgumentError(place.file + ":" + std::to_string(o.spec.line) +
-                                  ": object '" + o.spec.id + "': twin_of '" +
-                                  o.spec.twin_of + "' is not an object");
+      return InvalidArgumentError(
+          place.file + ":" + std::to_string(o.spec.line) + ": object '" +
+          o.spec.id + "': twin_of '" + o.spec.twin_of + "' is not an object");
     }
     if (original->model != o.spec.model) {
-      return InvalidArgumentError(place.file + ":" + std::to_string(o.spec.line) +
-                                  ": object '" + o.spec.id + "' (" + o.spec.model +
+      return InvalidArgumentError(place.file + ":" +
+                                  std::to_string(o.spec.line) + ": object '" +
+                                  o.spec.id + "' (" + o.spec.model +
                                   ") cannot be a twin of a " + original->model);
     }
     o.spec.textures = original->textures;

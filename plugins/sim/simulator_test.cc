@@ -110,7 +110,10 @@ TEST(SimulatorTest, TestChangesAppliedAndNewObjectsNeverInTraining) {
     moved += info.status == "moved";
   }
   EXPECT_EQ(removed, static_cast<int>(place.test.removed.size()));
-  EXPECT_EQ(moved, static_cast<int>(place.test.moved.size()));
+  // Swapped pairs and opened doors have moved too.
+  EXPECT_EQ(moved, static_cast<int>(place.test.moved.size() +
+                                    2 * place.test.swapped.size() +
+                                    place.test.opened.size()));
   for (const auto& m : place.test.moved) {
     for (const PlacedObject& o : test->scene().objects) {
       if (o.spec.id == m.id) {

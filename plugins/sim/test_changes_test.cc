@@ -226,3 +226,39 @@ TEST(TestChangesTest, GeneratedKnobsAreDeterministicPerSeed) {
 
 }  // namespace
 }  // namespace rir::sim
+
+namespace rir::sim {
+namespace {
+
+TEST(TestChangesTest, VariantsSelectAnotherTestPhase) {
+  const std::string text = Room(
+      "  lights: [{index: 0, intensity: 0}]\n"
+      "  swapped: [[mug, can]]\n"
+      "test_variants:\n"
+      "  mild:\n"
+      "    removed: [book2]\n");
+  StatusOr<Place> hard = ParsePlace(text, "knobs.yaml");
+  StatusOr<Place> mild = ParsePlace(text, "knobs.yaml", "mild");
+  ASSERT_TRUE(hard.ok()) << hard.status();
+  ASSERT_TRUE(mild.ok()) << mild.status();
+  EXPECT_EQ(hard->test.swapped.size(), 1u);
+  EXPECT_TRUE(mild->test.swapped.empty());
+  EXPECT_TRUE(mild->test.light_changes.empty());
+  EXPECT_EQ(mild->test.removed, std::vector<std::string>{"book2"});
+  EXPECT_EQ(mild->test_variant, "mild");
+  StatusOr<Place> unknown = ParsePlace(text, "knobs.yaml", "hard");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().ToString().find("no test variant 'hard'"),
+            std::string::npos);
+  EXPECT_NE(unknown.status().ToString().find("mild"), std::string::npos);
+  // A variant is validated even when it is not the one in use.
+  StatusOr<Place> bad = ParsePlace(
+      Room(
+          "  removed: [book1]\ntest_variants:\n  mild:\n    removed: [nope]\n"),
+      "knobs.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().ToString().find("nope"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rir::sim

@@ -31,6 +31,13 @@ scan:
   test_step_m: 0.06
   test_waypoint_spacing_m: 0.6
 test_changes:
+  # The revisit in the evening (docs/places.md, "Harder test phases"):
+  # the ceiling lights off, a warm lamp in every corner, less ambient
+  # light; objects moved, removed, swapped, new and look-alike, drawn
+  # from the seed on top of the listed ones.
+  generate: {seed: 1101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
+             lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
+  ambient: 0.25
   moved:
     - {id: mug, pose: {xy_m: [0.45, 1.45], on: table}}
     - {id: chair2, pose: {xy_m: [1.3, 0.8], yaw_deg: 135}}
@@ -40,3 +47,15 @@ test_changes:
     - {id: new_can, model: can, pose: {xy_m: [0.85, 2.0], on: table}}
   light_gain: 0.85
   light_tint: [1.0, 0.95, 0.85]
+test_variants:
+  # The mild revisit: a few objects changed, the same lights.
+  mild:
+    moved:
+      - {id: mug, pose: {xy_m: [0.45, 1.45], on: table}}
+      - {id: chair2, pose: {xy_m: [1.3, 0.8], yaw_deg: 135}}
+    removed: [book2]
+    new:
+      - {id: new_box, model: box, size_m: [0.3, 0.35, 0.3], pose: {xy_m: [1.9, 1.9], yaw_deg: 20}}
+      - {id: new_can, model: can, pose: {xy_m: [0.85, 2.0], on: table}}
+    light_gain: 0.85
+    light_tint: [1.0, 0.95, 0.85]

@@ -62,6 +62,13 @@ scan:
   test_step_m: 0.0151
   test_waypoint_spacing_m: 0.8
 test_changes:
+  # The revisit in the evening (docs/places.md, "Harder test phases"):
+  # the ceiling lights off, a warm lamp in every corner, less ambient
+  # light; objects moved, removed, swapped, new and look-alike, drawn
+  # from the seed on top of the listed ones.
+  generate: {seed: 1201, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
+             lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
+  ambient: 0.25
   moved:
     - {id: mug1, pose: {xy_m: [1.42, 2.5], on: counter}}
     - {id: chair_b, pose: {xy_m: [1.45, 1.35], yaw_deg: 150}}
@@ -77,3 +84,21 @@ test_changes:
     - {id: new_laptop, model: laptop, pose: {xy_m: [0.6, 1.0], yaw_deg: 180, on: table}}
   light_gain: 0.85
   light_tint: [1.0, 0.95, 0.85]
+test_variants:
+  # The mild revisit: a few objects changed, the same lights.
+  mild:
+    moved:
+      - {id: mug1, pose: {xy_m: [1.42, 2.5], on: counter}}
+      - {id: chair_b, pose: {xy_m: [1.45, 1.35], yaw_deg: 150}}
+      - {id: bottle1, pose: {xy_m: [0.6, 0.75], on: table}}
+      # The backpack leaves the wall below the window: a surface unseen in
+      # training appears (the paper's Fig. 12 case).
+      - {id: backpack, pose: {xy_m: [2.05, 0.2], yaw_deg: 80}}
+    removed: [can1]
+    new:
+      # A new mug where the can was.
+      - {id: new_mug, model: mug, texture: {recipe: print, color: [0.9, 0.8, 0.1], seed: 999},
+         pose: {xy_m: [0.25, 1.1], on: table}}
+      - {id: new_laptop, model: laptop, pose: {xy_m: [0.6, 1.0], yaw_deg: 180, on: table}}
+    light_gain: 0.85
+    light_tint: [1.0, 0.95, 0.85]

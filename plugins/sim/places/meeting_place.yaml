@@ -137,7 +137,13 @@ scan:
   test_step_m: 0.0246
   test_waypoint_spacing_m: 1.0
 test_changes:
-  generate: {seed: 5101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07}
+  # The revisit in the evening (docs/places.md, "Harder test phases"):
+  # the ceiling lights off, a warm lamp in every corner, less ambient
+  # light; objects moved, removed, swapped, new and look-alike, drawn
+  # from the seed on top of the listed ones.
+  generate: {seed: 5101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
+             lights_off_fraction: 1, corner_lamps: true, swaps: 2, lookalike_fraction: 0.1}
+  ambient: 0.25
   moved:
     # The backpack leaves the sideboard: the doors it hid in training
     # appear (the paper's Fig. 12 case).
@@ -149,4 +155,19 @@ test_changes:
        pose: {xy_m: [3.5, 9.0], on: board_table_1}}
   light_gain: 0.85
   light_tint: [1.0, 0.95, 0.85]
+test_variants:
+  # The mild revisit: a few objects changed, the same lights.
+  mild:
+    generate: {seed: 5101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07}
+    moved:
+      # The backpack leaves the sideboard: the doors it hid in training
+      # appear (the paper's Fig. 12 case).
+      - {id: backpack, pose: {xy_m: [1.0, 7.0], yaw_deg: 30}}
+    removed: [board_mug_1]
+    new:
+      # A new bottle where the removed mug stood.
+      - {id: new_bottle, model: bottle, texture: {recipe: print, color: [0.1, 0.6, 0.9], seed: 5151},
+         pose: {xy_m: [3.5, 9.0], on: board_table_1}}
+    light_gain: 0.85
+    light_tint: [1.0, 0.95, 0.85]
 reference: {area_m2: 142.1, objects: 82, train_frames: 24059, test_frames: 7001}

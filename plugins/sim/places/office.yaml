@@ -87,6 +87,13 @@ scan:
   test_step_m: 0.031
   test_waypoint_spacing_m: 0.8
 test_changes:
+  # The revisit in the evening (docs/places.md, "Harder test phases"):
+  # the ceiling lights off, a warm lamp in every corner, less ambient
+  # light; objects moved, removed, swapped, new and look-alike, drawn
+  # from the seed on top of the listed ones.
+  generate: {seed: 1301, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
+             lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
+  ambient: 0.25
   moved:
     - {id: chair_1, pose: {xy_m: [1.2, 2.45], yaw_deg: 70}}
     - {id: chair_3, pose: {xy_m: [0.45, 1.75], yaw_deg: -30}}
@@ -108,4 +115,28 @@ test_changes:
        texture: {recipe: print, color: [0.55, 0.35, 0.2], seed: 4244}, pose: {xy_m: [2.3, 0.32], yaw_deg: 15}}
   light_gain: 0.85
   light_tint: [1.0, 0.95, 0.85]
+test_variants:
+  # The mild revisit: a few objects changed, the same lights.
+  mild:
+    moved:
+      - {id: chair_1, pose: {xy_m: [1.2, 2.45], yaw_deg: 70}}
+      - {id: chair_3, pose: {xy_m: [0.45, 1.75], yaw_deg: -30}}
+      - {id: mug_1, pose: {xy_m: [0.88, 0.8], on: table}}
+      - {id: laptop_2, pose: {xy_m: [1.3, 1.2], yaw_deg: 150, on: table}}
+      - {id: book_1, pose: {xy_m: [0.55, 3.1], yaw_deg: -80, on: desk_1}}
+      - {id: keyboard_2, pose: {xy_m: [2.6, 3.05], yaw_deg: -75, on: desk_2}}
+      # The backpack leaves the cabinet: the cabinet doors it hid in training
+      # appear (the paper's Fig. 12 case).
+      - {id: backpack, pose: {xy_m: [0.14, 2.85], yaw_deg: 0}}
+    removed: [can_1, book_5]
+    new:
+      # A new mug where the can stood.
+      - {id: new_mug, model: mug, texture: {recipe: print, color: [0.95, 0.8, 0.1], seed: 4242},
+         pose: {xy_m: [2.2, 3.05], on: desk_2}}
+      - {id: new_bottle, model: bottle, texture: {recipe: print, color: [0.1, 0.7, 0.4], seed: 4243},
+         pose: {xy_m: [1.55, 1.35], on: table}}
+      - {id: new_box, model: box, size_m: [0.35, 0.45, 0.3],
+         texture: {recipe: print, color: [0.55, 0.35, 0.2], seed: 4244}, pose: {xy_m: [2.3, 0.32], yaw_deg: 15}}
+    light_gain: 0.85
+    light_tint: [1.0, 0.95, 0.85]
 reference: {area_m2: 16.7, objects: 40, train_frames: 637, test_frames: 415}

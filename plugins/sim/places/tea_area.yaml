@@ -171,7 +171,13 @@ scan:
   test_step_m: 0.0215
   test_waypoint_spacing_m: 1.0
 test_changes:
-  generate: {seed: 4101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07}
+  # The revisit in the evening (docs/places.md, "Harder test phases"):
+  # the ceiling lights off, a warm lamp in every corner, less ambient
+  # light; objects moved, removed, swapped, new and look-alike, drawn
+  # from the seed on top of the listed ones.
+  generate: {seed: 4101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
+             lights_off_fraction: 1, corner_lamps: true, swaps: 8, lookalike_fraction: 0.1}
+  ambient: 0.25
   moved:
     # The backpack leaves the archive: the shelf's lower boards it hid in
     # training appear (the paper's Fig. 12 case).
@@ -183,4 +189,19 @@ test_changes:
        pose: {xy_m: [3.95, 3.5], on: cafe.table_1_1}}
   light_gain: 0.85
   light_tint: [1.0, 0.95, 0.85]
+test_variants:
+  # The mild revisit: a few objects changed, the same lights.
+  mild:
+    generate: {seed: 4101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07}
+    moved:
+      # The backpack leaves the archive: the shelf's lower boards it hid in
+      # training appear (the paper's Fig. 12 case).
+      - {id: backpack, pose: {xy_m: [12.45, 6.9], yaw_deg: 0}}
+    removed: [cafe.can_1_1]
+    new:
+      # A new mug where the removed can stood.
+      - {id: new_mug, model: mug, texture: {recipe: print, color: [0.95, 0.8, 0.1], seed: 4242},
+         pose: {xy_m: [3.95, 3.5], on: cafe.table_1_1}}
+    light_gain: 0.85
+    light_tint: [1.0, 0.95, 0.85]
 reference: {area_m2: 173.7, objects: 329, train_frames: 21407, test_frames: 6779}
