@@ -3,6 +3,7 @@
 // "Sensor model" has the numbers and what they mean).
 //
 //   sim_realism_bench [--data DIR] [--place kitchen] [--phase train]
+//                     [--variant NAME (a test_variants entry)]
 //                     [--stride 10] [--seed 1] [--threads 2] [--no-noise]
 //                     [--sim-dir RIG_SEQUENCE]
 //
@@ -34,7 +35,7 @@ namespace {
 constexpr size_t kMinPatches = 30;
 
 struct Args {
-  std::string data, place = "kitchen", phase = "train", sim_dir;
+  std::string data, place = "kitchen", phase = "train", variant, sim_dir;
   int stride = 10, threads = 2;
   uint32_t seed = 1;
   bool noise = true;
@@ -55,7 +56,7 @@ Status AddDataset(const std::string& path, RealismStats* stats) {
 
 Status AddSimulation(const Args& a, RealismStats* stats) {
   RIR_ASSIGN_OR_RETURN(const std::string path, ResolvePlacePath(a.place));
-  RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path));
+  RIR_ASSIGN_OR_RETURN(const Place place, LoadPlace(path, a.variant));
   SimOptions opt;
   opt.phase = a.phase == "test" ? Phase::kTest : Phase::kTrain;
   opt.seed = a.seed;
@@ -176,7 +177,7 @@ int main(int argc, char** argv) {
     const std::string f = argv[i];
     if (f == "--help" || f == "-h") {
       std::cout << "usage: sim_realism_bench [--data DIR] [--place P] [--phase "
-                   "train|test]\n"
+                   "train|test] [--variant NAME]\n"
                    "  [--stride K] [--seed N] [--threads N] [--no-noise] "
                    "[--sim-dir SEQ]\n"
                    "Prints SIFT, invalid-depth and planar-residual figures, "
@@ -197,6 +198,8 @@ int main(int argc, char** argv) {
       a.data = v;
     } else if (f == "--place") {
       a.place = v;
+    } else if (f == "--variant") {
+      a.variant = v;
     } else if (f == "--phase" && (v == "train" || v == "test")) {
       a.phase = v;
     } else if (f == "--sim-dir") {
