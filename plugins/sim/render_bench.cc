@@ -118,6 +118,42 @@ BENCHMARK(BM_RenderRigFrame)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// The same for the test phase (the evening revisit: its lamps, changed
+// objects and its own path), 2 threads; arg = 1 for the default test
+// changes, 0 for the mild variant.
+void BM_RenderTestRigFrame(benchmark::State& state) {
+  auto path = ResolvePlacePath("kitchen");
+  auto place = path.ok() ? LoadPlace(*path, state.range(0) ? "" : "mild")
+                         : StatusOr<Place>(path.status());
+  if (!place.ok()) {
+    state.SkipWithError(place.status().ToString().c_str());
+    return;
+  }
+  SimOptions opt;
+  opt.phase = Phase::kTest;
+  opt.threads = 2;
+  auto sim = Simulator::Create(*place, opt);
+  if (!sim.ok()) {
+    state.SkipWithError(sim.status().ToString().c_str());
+    return;
+  }
+  int64_t i = 0;
+  for (auto _ : state) {
+    auto frame = (*sim)->RenderFrame(Tick(**sim, i++));
+    if (!frame.ok()) {
+      state.SkipWithError(frame.status().ToString().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(frame->images[0].depth.data);
+  }
+  state.SetItemsProcessed(state.iterations() * 4);
+}
+BENCHMARK(BM_RenderTestRigFrame)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace rir::sim
 

@@ -37,7 +37,7 @@ test_changes:
   # from the seed on top of the listed ones.
   generate: {seed: 1101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
              lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
-  ambient: 0.25
+  ambient: 0.27
   moved:
     - {id: mug, pose: {xy_m: [0.45, 1.45], on: table}}
     - {id: chair2, pose: {xy_m: [1.3, 0.8], yaw_deg: 135}}

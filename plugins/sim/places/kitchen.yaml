@@ -68,7 +68,7 @@ test_changes:
   # from the seed on top of the listed ones.
   generate: {seed: 1201, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
              lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
-  ambient: 0.25
+  ambient: 0.38
   moved:
     - {id: mug1, pose: {xy_m: [1.42, 2.5], on: counter}}
     - {id: chair_b, pose: {xy_m: [1.45, 1.35], yaw_deg: 150}}

@@ -93,7 +93,7 @@ test_changes:
   # from the seed on top of the listed ones.
   generate: {seed: 1301, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
              lights_off_fraction: 1, corner_lamps: true, swaps: 1, lookalike_fraction: 0.1}
-  ambient: 0.25
+  ambient: 0.46
   moved:
     - {id: chair_1, pose: {xy_m: [1.2, 2.45], yaw_deg: 70}}
     - {id: chair_3, pose: {xy_m: [0.45, 1.75], yaw_deg: -30}}
