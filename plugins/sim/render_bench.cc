@@ -89,6 +89,21 @@ void BM_SensorModel(benchmark::State& state) {
 }
 BENCHMARK(BM_SensorModel)->Unit(benchmark::kMillisecond);
 
+// Renders rig frames of `sim` along its fixed tour while `state` runs;
+// items are camera images.
+void TimeRigFrames(benchmark::State& state, const Simulator& sim) {
+  int64_t i = 0;
+  for (auto _ : state) {
+    auto frame = sim.RenderFrame(Tick(sim, i++));
+    if (!frame.ok()) {
+      state.SkipWithError(frame.status().ToString().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(frame->images[0].depth.data);
+  }
+  state.SetItemsProcessed(state.iterations() * 4);
+}
+
 // Whole rig frames (4 camera images each) through Simulator::RenderFrame,
 // the path `rir sim` and sim/RenderPlace take; arg = threads (cameras of
 // a frame in parallel), noise on.
@@ -101,16 +116,7 @@ void BM_RenderRigFrame(benchmark::State& state) {
     state.SkipWithError(sim.status().ToString().c_str());
     return;
   }
-  int64_t i = 0;
-  for (auto _ : state) {
-    auto frame = (*sim)->RenderFrame(Tick(**sim, i++));
-    if (!frame.ok()) {
-      state.SkipWithError(frame.status().ToString().c_str());
-      return;
-    }
-    benchmark::DoNotOptimize(frame->images[0].depth.data);
-  }
-  state.SetItemsProcessed(state.iterations() * 4);
+  TimeRigFrames(state, **sim);
 }
 BENCHMARK(BM_RenderRigFrame)
     ->Arg(1)
@@ -137,16 +143,7 @@ void BM_RenderTestRigFrame(benchmark::State& state) {
     state.SkipWithError(sim.status().ToString().c_str());
     return;
   }
-  int64_t i = 0;
-  for (auto _ : state) {
-    auto frame = (*sim)->RenderFrame(Tick(**sim, i++));
-    if (!frame.ok()) {
-      state.SkipWithError(frame.status().ToString().c_str());
-      return;
-    }
-    benchmark::DoNotOptimize(frame->images[0].depth.data);
-  }
-  state.SetItemsProcessed(state.iterations() * 4);
+  TimeRigFrames(state, **sim);
 }
 BENCHMARK(BM_RenderTestRigFrame)
     ->Arg(0)
