@@ -54,9 +54,9 @@ fi
 
 echo
 echo "== recall / precision (paper §7 metric, percent) =="
-printf "%-36s %s\n" "demo place, propagated train labels" "$(cat "$OUT/train_result/summary.txt")"
-printf "%-36s %s\n" "demo test, NN pose (paper 63.95/68.56)" "$(cat "$OUT/baselines/nn_pose/summary.txt")"
-printf "%-36s %s\n" "demo test, bg+fgwarp (paper 70.15/97.61)" "$(cat "$OUT/baselines/bg_fgwarp/summary.txt")"
+printf "%-42s %s\n" "demo place, propagated train labels" "$(cat "$OUT/train_result/summary.txt")"
+printf "%-42s %s\n" "demo test, NN pose (paper 63.95/68.56)" "$(cat "$OUT/baselines/nn_pose/summary.txt")"
+printf "%-42s %s\n" "demo test, bg+fgwarp (paper 70.15/97.61)" "$(cat "$OUT/baselines/bg_fgwarp/summary.txt")"
 if [ -f "$OUT/apc/summary.txt" ]; then
-  printf "%-36s %s\n" "APC scene (real), 2 views labelled" "$(cat "$OUT/apc/summary.txt")"
+  printf "%-42s %s\n" "APC scene (real), 2 views labelled" "$(cat "$OUT/apc/summary.txt")"
 fi
