@@ -14,7 +14,8 @@ add_library(rir_fuzz_parsers STATIC
   ${CMAKE_SOURCE_DIR}/plugins/sim/place.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place_gen.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place_validate.cc
-  ${CMAKE_SOURCE_DIR}/plugins/sim/scene_layout.cc)
+  ${CMAKE_SOURCE_DIR}/plugins/sim/scene_layout.cc
+  ${CMAKE_SOURCE_DIR}/plugins/sim/scene_lights.cc)
 target_include_directories(rir_fuzz_parsers PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(rir_fuzz_parsers PUBLIC rir_runtime Eigen3::Eigen
                       opencv_core opencv_imgproc yaml-cpp)
