@@ -62,15 +62,16 @@
 #include <filesystem>
 #include <set>
 
+#include "engine/runtime/param_binding.h"
 #include "engine/vision/geometry/warp.h"
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
-#include "engine/runtime/param_binding.h"
-#include "plugins/annotation/annotation_nodes.h"
-#include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/label_lookup.h"
-#include "engine/vision/place/place_manifest.h"
+#include "engine/vision/labels/label_vote_params.h"
+#include "engine/vision/place/label_map_writer.h"
+#include "plugins/annotation/annotation_nodes.h"
 
 namespace rir::annotation {
 namespace {
@@ -88,17 +89,8 @@ struct PropagateLabelsOptions {
 const ParamBinding<PropagateLabelsOptions>& PropagateLabelsParams() {
   static const ParamBinding<PropagateLabelsOptions> b = [] {
     using O = PropagateLabelsOptions;
-    using L = LookupOptions;
     ParamBinding<O> p;
-    p.Bind("max_relative_depth_diff",
-           Field(&O::lookup, &L::max_relative_depth_diff),
-           "warped vs target depth agreement")
-        .Range(1e-4, 1.0);
-    p.Bind("max_color_diff", Field(&O::lookup, &L::max_color_diff),
-           "mean absolute BGR difference")
-        .Range(0.0, 255.0);
-    p.Bind("min_votes", &O::min_votes, "agreeing votes a label needs")
-        .Range(1, 100000);
+    BindLabelVoteParams(p, &O::lookup, &O::min_votes);
     p.Bind("include_annotated", &O::include_annotated,
            "also output the annotated images");
     p.Bind("max_source_distance_m", &O::max_source_distance_m,
@@ -125,8 +117,7 @@ class PropagateLabels : public Node {
   static constexpr SideOut<LabelMapSet> kPropagated{"PROPAGATED",
                                                     "a label map per image"};
   static constexpr SideOut<ArtifactList> kArtifacts{
-      "ARTIFACTS",
-      "with output_dir: labels/ and instances.yaml, once written"};
+      "ARTIFACTS", "with output_dir: labels/ and instances.yaml, once written"};
 
   static NodeContract Contract() {
     NodeContract c("annotation/PropagateLabels",
@@ -170,12 +161,12 @@ class PropagateLabels : public Node {
       source_images.push_back(*images.image);
     }
     ReportSkippedImages(ctx, "LABELS", skipped, views);
-    const std::string& dir = p.output_dir;
-    if (!dir.empty()) {
-      RIR_RETURN_IF_ERROR(RefuseRigSequence(dir, "output_dir"));
-      // The maps of a place are about to change: its old manifest no
-      // longer describes it (place_manifest.h).
-      RIR_RETURN_IF_ERROR(RemovePlaceManifest(dir));
+    std::optional<LabelMapWriter> writer;
+    if (!p.output_dir.empty()) {
+      RIR_ASSIGN_OR_RETURN(
+          writer,
+          LabelMapWriter::Open(p.output_dir, views.camera_names,
+                               "annotation/PropagateLabels", "output_dir"));
     }
     const double max_depth = p.lookup.max_relative_depth_diff;
     const int min_votes = p.min_votes;
@@ -191,7 +182,7 @@ class PropagateLabels : public Node {
       auto own = annotated->ids.find(target.key);
       if (own != annotated->ids.end()) {
         if (p.include_annotated) {
-          RIR_RETURN_IF_ERROR(Keep(target.key, own->second, dir, &out));
+          RIR_RETURN_IF_ERROR(Keep(target.key, own->second, writer, &out));
         }
         continue;
       }
@@ -224,58 +215,31 @@ class PropagateLabels : public Node {
       }
       cv::Mat result;
       labelled += MajorityVote(votes, min_votes, depth.size(), &result);
-      RIR_RETURN_IF_ERROR(Keep(target.key, result, dir, &out));
+      RIR_RETURN_IF_ERROR(Keep(target.key, result, writer, &out));
     }
     ctx.AddCounter("images", static_cast<double>(kept_));
     ctx.AddCounter("labelled_pixels", static_cast<double>(labelled));
     ArtifactList files;
-    if (!dir.empty()) {
-      RIR_RETURN_IF_ERROR(RemoveStale(dir, out.camera_names, ctx));
-      RIR_RETURN_IF_ERROR(
-          WriteInstanceTable(out.instances, dir + "/instances.yaml"));
-      files.items.push_back({"labels", dir + "/labels", true, kLabelsWhat,
-                             "annotation/PropagateLabels",
-                             static_cast<int64_t>(written_.size())});
-      files.items.push_back({"instances", dir + "/instances.yaml", false,
-                             kInstancesWhat, "annotation/PropagateLabels", -1});
+    if (writer) {
+      int64_t stale = 0;
+      RIR_ASSIGN_OR_RETURN(files, writer->Finish(out.instances, &stale));
+      ctx.AddCounter("stale_maps_removed", static_cast<double>(stale));
     }
     RIR_RETURN_IF_ERROR(ctx.Emit(kArtifacts, std::move(files)));
     return ctx.Emit(kPropagated, std::move(out));
   }
 
  private:
-  // Writes the map to `dir` when set (one file at a time, atomically), else
-  // keeps it in `out`.
-  Status Keep(const ImageKey& key, const cv::Mat& ids, const std::string& dir,
-              LabelMapSet* out) {
+  // Writes the map with `writer` when there is one, else keeps it in `out`.
+  Status Keep(const ImageKey& key, const cv::Mat& ids,
+              std::optional<LabelMapWriter>& writer, LabelMapSet* out) {
     ++kept_;
-    if (dir.empty()) {
-      out->ids[key] = ids;
-      return Status::Ok();
-    }
-    const std::string path =
-        dir + "/labels/" + ImageKeyName(key, out->camera_names) + ".png";
-    written_.insert(NormalPath(path));
-    return WriteLabelImage(path, ids);
-  }
-
-  // Label maps of an earlier run in DIR/labels/<camera>/ carry the ids of an
-  // earlier instance table, or are of frames this run has not labelled
-  // (another stride, unplaced frames): readers of the folder would mix them
-  // with this run's, so they go (only NNNNNN.png, place_manifest.h).
-  Status RemoveStale(const std::string& dir,
-                     const std::vector<std::string>& cameras,
-                     NodeContext& ctx) {
-    RIR_ASSIGN_OR_RETURN(
-        int64_t removed,
-        RemoveStaleNumbered(dir + "/labels", cameras, ".png", written_));
-    ctx.AddCounter("stale_maps_removed", static_cast<double>(removed));
+    if (writer) return writer->Write(key, ids);
+    out->ids[key] = ids;
     return Status::Ok();
   }
 
   int64_t kept_ = 0;
-  std::set<std::string> written_;
-
 };
 
 }  // namespace

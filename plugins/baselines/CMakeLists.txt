@@ -1,6 +1,7 @@
 # librir_baselines.so: the paper's nearest-view baselines (Table 2).
 rir_plugin(baselines SOURCES
   plugin.cc
+  baselines_nodes.cc
   training_set.cc
   nearest_pose.cc
   warp_labels.cc

@@ -7,6 +7,8 @@
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/frame_views.h"
+#include "engine/vision/place/label_map_writer.h"
 #include "plugins/baselines/training_set.h"
 
 namespace rir::baselines {
@@ -33,6 +35,25 @@ void BindTrainingParams(ParamBinding<O>& p, TrainingSetOptions O::*train) {
          "decoded training images kept (about 3.4 MB each at 640x480)")
       .Range(1, 100000);
 }
+
+// The ports every baseline declares: the test views (SEQUENCE, RIG,
+// TRAJECTORY?), the training side (TRAIN_*) and ARTIFACTS.
+void AddBaselinePorts(NodeContract& c);
+
+// What a baseline works on: the test views, the training set and the
+// writer of its label maps (output_dir, label_map_writer.h).
+struct BaselineRun {
+  FrameViews test;
+  std::unique_ptr<TrainingSet> train;
+  LabelMapWriter writer;
+};
+StatusOr<BaselineRun> OpenBaselineRun(NodeContext& ctx,
+                                      const TrainingSetOptions& train,
+                                      const std::string& output_dir,
+                                      const std::string& made_by);
+// Counters images, training_cache_misses and stale_maps_removed; writes
+// instances.yaml (the training instance table) and emits ARTIFACTS.
+Status FinishBaselineRun(NodeContext& ctx, BaselineRun& run);
 
 Status RegisterNearestPoseLabels(NodeRegistry& registry);   // nearest_pose.cc
 Status RegisterWarpTrainingLabels(NodeRegistry& registry);  // warp_labels.cc

@@ -56,21 +56,18 @@ class NearestPoseLabels : public Node {
     NodeContract c("baselines/NearestPoseLabels",
                    "NN pose: the label map of the most overlapping training "
                    "image, copied.");
-    AddViewPorts(c);
-    AddTrainingPorts(c);
-    c.Output(kBaselineArtifacts.Spec().Artifacts({"labels", "instances"}));
+    AddBaselinePorts(c);
     NearestPoseParams().AddTo(&c.params);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
     const NearestPoseOptions p = NearestPoseParams().Apply(ctx.params());
-    RIR_ASSIGN_OR_RETURN(FrameViews test, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(std::unique_ptr<TrainingSet> train,
-                         TrainingSet::Open(ctx, p.train));
-    RIR_ASSIGN_OR_RETURN(LabelWriter writer,
-                         LabelWriter::Open(p.output_dir, test.camera_names,
-                                           "baselines/NearestPoseLabels"));
+    RIR_ASSIGN_OR_RETURN(BaselineRun run,
+                         OpenBaselineRun(ctx, p.train, p.output_dir,
+                                         "baselines/NearestPoseLabels"));
+    const FrameViews& test = run.test;
+    TrainingSet* train = run.train.get();
     std::ostringstream table;
     table << "# test_image\ttraining_image\tshared_voxels\n";
     int64_t without = 0;
@@ -82,7 +79,7 @@ class NearestPoseLabels : public Node {
         ++without;
         cv::Mat none(view.camera->height, view.camera->width, CV_32SC1,
                      cv::Scalar(0));
-        RIR_RETURN_IF_ERROR(writer.Write(view.key, none));
+        RIR_RETURN_IF_ERROR(run.writer.Write(view.key, none));
         table << name << "\t-\t0\n";
         continue;
       }
@@ -97,20 +94,15 @@ class NearestPoseLabels : public Node {
             " is not of the size of test image " + name +
             ": NN pose copies label maps as they are");
       }
-      RIR_RETURN_IF_ERROR(writer.Write(view.key, image->labels));
+      RIR_RETURN_IF_ERROR(run.writer.Write(view.key, image->labels));
       table << name << "\t"
             << ImageKeyName(best.key, train->views().camera_names) << "\t"
             << overlap[0].shared_voxels << "\n";
     }
     RIR_RETURN_IF_ERROR(
         WriteFileAtomically(p.output_dir + "/nearest.tsv", table.str()));
-    ctx.AddCounter("images", static_cast<double>(test.views.size()));
     ctx.AddCounter("images_without_overlap", static_cast<double>(without));
-    ctx.AddCounter("training_cache_misses",
-                   static_cast<double>(train->cache_misses()));
-    RIR_ASSIGN_OR_RETURN(ArtifactList files,
-                         writer.Finish(train->instances(), ctx));
-    return ctx.Emit(kBaselineArtifacts, std::move(files));
+    return FinishBaselineRun(ctx, run);
   }
 };
 

@@ -1,11 +1,6 @@
 #include "plugins/baselines/training_set.h"
 
-#include <set>
-
 #include "engine/runtime/read_ahead.h"
-#include "engine/vision/io/image_io.h"
-#include "engine/vision/io/instance_io.h"
-#include "engine/vision/place/place_manifest.h"
 
 namespace rir::baselines {
 
@@ -24,9 +19,7 @@ StatusOr<std::unique_ptr<TrainingSet>> TrainingSet::Open(
   const FrameViews& views = set->views_;
   RIR_ASSIGN_OR_RETURN(set->labels_, OpenLabelsInput(ctx, TrainPorts::kLabels,
                                                      views.camera_names));
-  ViewLabels from = ViewLabels::kTruth;
   if (set->labels_) {
-    from = ViewLabels::kPlaceRequired;
     set->instances_ = set->labels_->instances();
   } else {
     if (!ctx.IsConnected(TrainPorts::kInstances)) {
@@ -44,15 +37,24 @@ StatusOr<std::unique_ptr<TrainingSet>> TrainingSet::Open(
                        KeyframeIndexBuilder::Create(options.index));
   set->labelled_.assign(views.views.size(), false);
   const PlaceLabels* labels = set->labels_ ? &*set->labels_ : nullptr;
+  // The index needs depth only: a place's label map is not read here (Has
+  // says whether there is one), the ground truth comes with the frame.
   ReadAhead<LabelledView> ahead(
       static_cast<int64_t>(views.views.size()), 2, [&](int64_t i) {
-        return LoadLabelledView(views, views.views[static_cast<size_t>(i)],
-                                labels, from);
+        const View& view = views.views[static_cast<size_t>(i)];
+        if (labels != nullptr && !labels->Has(view.key)) {
+          LabelledView none;
+          none.no_map = true;
+          return none;
+        }
+        return LoadLabelledView(
+            views, view, nullptr,
+            labels ? ViewLabels::kNone : ViewLabels::kTruth);
       });
   for (size_t i = 0; i < views.views.size(); ++i) {
     LabelledView loaded = ahead.Next();
     RIR_RETURN_IF_ERROR(loaded.status.WithContext("TRAIN_SEQUENCE"));
-    if (loaded.no_map || loaded.ids.empty()) continue;
+    if (loaded.no_map || (labels == nullptr && loaded.ids.empty())) continue;
     const View& view = views.views[i];
     RIR_RETURN_IF_ERROR(builder.Add(static_cast<int>(i), view.key.camera,
                                     *view.camera, view.world_from_camera,
@@ -79,9 +81,8 @@ std::vector<KeyframeOverlap> TrainingSet::Overlapping(
   return index_.Query(camera, world_from_camera, min_shared);
 }
 
-Status TrainingSet::Insert(int view_index, TrainingImage image) {
-  auto it = cache_.find(view_index);
-  if (it != cache_.end()) return Status::Ok();
+void TrainingSet::Insert(int view_index, TrainingImage image) {
+  if (cache_.count(view_index)) return;
   lru_.push_front(view_index);
   cache_[view_index] = {std::make_shared<const TrainingImage>(std::move(image)),
                         lru_.begin()};
@@ -89,7 +90,6 @@ Status TrainingSet::Insert(int view_index, TrainingImage image) {
     cache_.erase(lru_.back());
     lru_.pop_back();
   }
-  return Status::Ok();
 }
 
 StatusOr<std::shared_ptr<const TrainingImage>> TrainingSet::Get(
@@ -105,21 +105,21 @@ StatusOr<std::shared_ptr<const TrainingImage>> TrainingSet::Get(
     return it->second.first;
   }
   ++misses_;
-  // The requested view last, so that eviction never drops it.
+  // The frame's other views first and the requested one last, so that
+  // eviction never drops it.
   const int64_t frame = views_.views[static_cast<size_t>(view_index)].index;
-  std::vector<int> same_frame;
-  for (int j = view_index; j >= 0 && views_.views[j].index == frame; --j) {
-    same_frame.push_back(j);
-  }
-  for (size_t j = static_cast<size_t>(view_index) + 1;
+  size_t first = static_cast<size_t>(view_index);
+  while (first > 0 && views_.views[first - 1].index == frame) --first;
+  std::vector<int> order;
+  for (size_t j = first;
        j < views_.views.size() && views_.views[j].index == frame; ++j) {
-    same_frame.push_back(static_cast<int>(j));
+    if (static_cast<int>(j) != view_index) order.push_back(static_cast<int>(j));
   }
-  std::reverse(same_frame.begin(), same_frame.end());
+  order.push_back(view_index);
   const PlaceLabels* labels = labels_ ? &*labels_ : nullptr;
   const ViewLabels from =
       labels ? ViewLabels::kPlaceRequired : ViewLabels::kTruth;
-  for (int j : same_frame) {
+  for (int j : order) {
     if (!labelled_[static_cast<size_t>(j)] || cache_.count(j)) continue;
     LabelledView loaded =
         LoadLabelledView(views_, views_.views[j], labels, from);
@@ -128,48 +128,9 @@ StatusOr<std::shared_ptr<const TrainingImage>> TrainingSet::Get(
     image.depth_m = loaded.images.image->depth;
     image.color = loaded.images.image->color;
     image.labels = loaded.ids;
-    RIR_RETURN_IF_ERROR(Insert(j, std::move(image)));
+    Insert(j, std::move(image));
   }
   return cache_.at(view_index).first;
-}
-
-StatusOr<LabelWriter> LabelWriter::Open(const std::string& dir,
-                                        const std::vector<std::string>& cameras,
-                                        const std::string& made_by) {
-  if (dir.empty()) {
-    return InvalidArgumentError(
-        "param output_dir: required (the folder of "
-        "the predicted label maps)");
-  }
-  RIR_RETURN_IF_ERROR(RefuseRigSequence(dir, "output_dir"));
-  LabelWriter w;
-  w.dir_ = dir;
-  w.cameras_ = cameras;
-  w.made_by_ = made_by;
-  return w;
-}
-
-Status LabelWriter::Write(const ImageKey& key, const cv::Mat& ids) {
-  const std::string path =
-      dir_ + "/labels/" + ImageKeyName(key, cameras_) + ".png";
-  written_.push_back(NormalPath(path));
-  return WriteLabelImage(path, ids);
-}
-
-StatusOr<ArtifactList> LabelWriter::Finish(const InstanceTable& instances,
-                                           NodeContext& ctx) {
-  const std::set<std::string> written(written_.begin(), written_.end());
-  RIR_ASSIGN_OR_RETURN(
-      int64_t removed,
-      RemoveStaleNumbered(dir_ + "/labels", cameras_, ".png", written));
-  ctx.AddCounter("stale_maps_removed", static_cast<double>(removed));
-  RIR_RETURN_IF_ERROR(WriteInstanceTable(instances, dir_ + "/instances.yaml"));
-  ArtifactList files;
-  files.items.push_back({"labels", dir_ + "/labels", true, kLabelsWhat,
-                         made_by_, static_cast<int64_t>(written.size())});
-  files.items.push_back({"instances", dir_ + "/instances.yaml", false,
-                         kInstancesWhat, made_by_, -1});
-  return files;
 }
 
 }  // namespace rir::baselines

@@ -97,7 +97,7 @@ class TrainingSet {
 
  private:
   TrainingSet() = default;
-  Status Insert(int view_index, TrainingImage image);
+  void Insert(int view_index, TrainingImage image);
 
   FrameViews views_;
   std::optional<PlaceLabels> labels_;
@@ -111,27 +111,6 @@ class TrainingSet {
                                     std::list<int>::iterator>>
       cache_;
   int64_t misses_ = 0;
-};
-
-// Where a baseline writes its label maps: DIR/labels/<camera>/NNNNNN.png
-// (16-bit ids) and DIR/instances.yaml, the layout evaluation/LabelMetrics
-// reads (PREDICTED_FILES or predicted_dir). Refuses a rig sequence folder
-// (its labels/ are ground truth); maps of an earlier run there that this
-// run did not write are removed at Finish.
-class LabelWriter {
- public:
-  static StatusOr<LabelWriter> Open(const std::string& dir,
-                                    const std::vector<std::string>& cameras,
-                                    const std::string& made_by);
-  Status Write(const ImageKey& key, const cv::Mat& ids);
-  // Writes instances.yaml and returns the records (kinds labels, instances).
-  StatusOr<ArtifactList> Finish(const InstanceTable& instances,
-                                NodeContext& ctx);
-
- private:
-  std::string dir_, made_by_;
-  std::vector<std::string> cameras_;
-  std::vector<std::string> written_;
 };
 
 }  // namespace rir::baselines

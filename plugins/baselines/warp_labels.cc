@@ -25,6 +25,7 @@
 
 #include "engine/runtime/param_binding.h"
 #include "engine/vision/labels/label_lookup.h"
+#include "engine/vision/labels/label_vote_params.h"
 #include "plugins/baselines/baselines_nodes.h"
 #include "plugins/baselines/training_set.h"
 
@@ -43,7 +44,6 @@ struct WarpOptions {
 const ParamBinding<WarpOptions>& WarpParams() {
   static const ParamBinding<WarpOptions> b = [] {
     using O = WarpOptions;
-    using L = LookupOptions;
     ParamBinding<O> p;
     BindTrainingParams(p, &O::train);
     p.Bind("max_sources", &O::max_sources,
@@ -52,15 +52,7 @@ const ParamBinding<WarpOptions>& WarpParams() {
     p.Bind("min_shared_voxels", &O::min_shared_voxels,
            "overlap a training image needs to be warped")
         .Range(1, 1000000000);
-    p.Bind("max_relative_depth_diff",
-           Field(&O::lookup, &L::max_relative_depth_diff),
-           "warped vs test depth agreement")
-        .Range(1e-4, 1.0);
-    p.Bind("max_color_diff", Field(&O::lookup, &L::max_color_diff),
-           "mean absolute BGR difference")
-        .Range(0.0, 255.0);
-    p.Bind("min_votes", &O::min_votes, "agreeing votes a label needs")
-        .Range(1, 100000);
+    BindLabelVoteParams(p, &O::lookup, &O::min_votes);
     p.Bind("output_dir", &O::output_dir,
            "folder of labels/<camera>/NNNNNN.png and instances.yaml")
         .OutputFolder();
@@ -75,21 +67,18 @@ class WarpTrainingLabels : public Node {
     NodeContract c("baselines/WarpTrainingLabels",
                    "bg+fgwarp: overlapping training labels warped into the "
                    "test view, majority vote.");
-    AddViewPorts(c);
-    AddTrainingPorts(c);
-    c.Output(kBaselineArtifacts.Spec().Artifacts({"labels", "instances"}));
+    AddBaselinePorts(c);
     WarpParams().AddTo(&c.params);
     return c;
   }
 
   Status Process(NodeContext& ctx) override {
     const WarpOptions p = WarpParams().Apply(ctx.params());
-    RIR_ASSIGN_OR_RETURN(FrameViews test, CollectViews(ctx));
-    RIR_ASSIGN_OR_RETURN(std::unique_ptr<TrainingSet> train,
-                         TrainingSet::Open(ctx, p.train));
-    RIR_ASSIGN_OR_RETURN(LabelWriter writer,
-                         LabelWriter::Open(p.output_dir, test.camera_names,
-                                           "baselines/WarpTrainingLabels"));
+    RIR_ASSIGN_OR_RETURN(BaselineRun run,
+                         OpenBaselineRun(ctx, p.train, p.output_dir,
+                                         "baselines/WarpTrainingLabels"));
+    const FrameViews& test = run.test;
+    TrainingSet* train = run.train.get();
     int64_t labelled = 0, sources_used = 0;
     for (const View& view : test.views) {
       RIR_ASSIGN_OR_RETURN(ViewImages images, test.Load(view));
@@ -142,20 +131,15 @@ class WarpTrainingLabels : public Node {
       cv::Mat result;
       labelled +=
           MajorityVote(votes, p.min_votes, images.image->depth.size(), &result);
-      RIR_RETURN_IF_ERROR(writer.Write(view.key, result));
+      RIR_RETURN_IF_ERROR(run.writer.Write(view.key, result));
     }
-    ctx.AddCounter("images", static_cast<double>(test.views.size()));
     ctx.AddCounter("labelled_pixels", static_cast<double>(labelled));
     ctx.AddCounter("sources_per_image",
                    test.views.empty()
                        ? 0.0
                        : static_cast<double>(sources_used) /
                              static_cast<double>(test.views.size()));
-    ctx.AddCounter("training_cache_misses",
-                   static_cast<double>(train->cache_misses()));
-    RIR_ASSIGN_OR_RETURN(ArtifactList files,
-                         writer.Finish(train->instances(), ctx));
-    return ctx.Emit(kBaselineArtifacts, std::move(files));
+    return FinishBaselineRun(ctx, run);
   }
 };
 
