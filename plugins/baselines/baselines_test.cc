@@ -74,8 +74,10 @@ class BaselinesTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `type` with `params` and returns the predicted map of each test
-  // image.
-  std::vector<cv::Mat> Run(const std::string& type, const std::string& params) {
+  // image; with `place_labels`, the training labels are those records
+  // (TRAIN_LABELS) instead of the ground truth.
+  std::vector<cv::Mat> Run(const std::string& type, const std::string& params,
+                           const ArtifactList* place_labels = nullptr) {
     NodeRunner runner("type: " + type + "\nparams: {output_dir: \"" +
                       dir_.string() + "\", pixel_stride: 1, " + params + "}");
     EXPECT_TRUE(runner.status().ok()) << runner.status();
@@ -84,7 +86,11 @@ class BaselinesTest : public ::testing::Test {
     runner.SetSide("TRAIN_SEQUENCE",
                    InMemorySequencePacket(rig_, train_).value());
     runner.SetSide("TRAIN_RIG", Packet::Make(rig_));
-    runner.SetSide("TRAIN_INSTANCES", Packet::Make(truth_));
+    if (place_labels != nullptr) {
+      runner.SetSide("TRAIN_LABELS", Packet::Make(*place_labels));
+    } else {
+      runner.SetSide("TRAIN_INSTANCES", Packet::Make(truth_));
+    }
     const Status run = runner.Run();
     EXPECT_TRUE(run.ok()) << run;
     counters_ = runner.counters();
@@ -140,6 +146,24 @@ TEST_F(BaselinesTest, NearestPoseCopiesOneTrainingMapPerTestImage) {
       ReadInstanceTable((dir_ / "instances.yaml").string());
   ASSERT_TRUE(table.ok()) << table.status();
   EXPECT_TRUE(table->Find(kMovedBox) != nullptr);
+}
+
+TEST_F(BaselinesTest, PlaceLabelsLeaveOutImagesWithoutAMap) {
+  // A place whose label maps cover training images 0, 2, 3 and 4: test
+  // image 1 cannot copy training image 1, its nearest.
+  const ArtifactList labels = annotation::testing::WriteLabelFiles(
+      rig_, train_, {0, 2, 3, 4}, truth_, dir_ / "place");
+  const std::vector<cv::Mat> predicted =
+      Run("baselines/NearestPoseLabels", "voxel_size_m: 0.2", &labels);
+  ASSERT_EQ(predicted.size(), 3u);
+  EXPECT_EQ(counters_.at("training_images"), 5);
+  EXPECT_EQ(counters_.at("training_images_labelled"), 4);
+  EXPECT_TRUE(Equal(predicted[0], train_[0].labels[0]->ids));
+  EXPECT_FALSE(Equal(predicted[1], train_[1].labels[0]->ids));
+  int copies = 0;
+  for (int64_t t : {0, 2, 3, 4})
+    copies += Equal(predicted[1], train_[t].labels[0]->ids);
+  EXPECT_EQ(copies, 1);
 }
 
 TEST_F(BaselinesTest, WarpLabelsNoMovedObjectAtItsNewPlaceAndNothingNew) {
