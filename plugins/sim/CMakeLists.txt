@@ -20,7 +20,13 @@ endif()
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(test_src ${sim_tests})
   get_filename_component(test_name ${test_src} NAME_WE)
-  rir_test(sim_${test_name} SOURCES ${test_src} DEPS rir_sim_core LABELS sim)
+  set(extra_sources "")
+  if(test_name STREQUAL "test_changes_test")
+    # Its cameras use the annotation tests' LookAt.
+    set(extra_sources ${CMAKE_SOURCE_DIR}/plugins/annotation/test_scene.cc)
+  endif()
+  rir_test(sim_${test_name} SOURCES ${test_src} ${extra_sources}
+    DEPS rir_sim_core LABELS sim)
 endforeach()
 
 file(GLOB sim_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -544,6 +545,7 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
     return InvalidArgumentError(file + ":" + std::to_string(e.mark.line + 1) +
                                 ": YAML error: " + YamlErrorText(e));
   }
+  std::optional<TestChanges> default_changes;  // when a variant is in use
   if (!variant.empty()) {
     auto it = place.test_variants.find(variant);
     if (it == place.test_variants.end()) {
@@ -556,18 +558,26 @@ StatusOr<Place> ParsePlace(const std::string& yaml_text,
                                           : "the file has " + names) +
                            ")");
     }
+    default_changes = place.test;
     place.test = it->second;
     place.test_variant = variant;
   }
   // The hand-written file must be valid on its own, every variant too; the
   // generated changes are checked again with the same rules.
   RIR_RETURN_IF_ERROR(ValidatePlace(place));
+  // The test phases not in use are checked too (their own generated
+  // changes are drawn when one is chosen).
+  std::vector<std::pair<std::string, const TestChanges*>> others;
+  if (default_changes) others.push_back({"test_changes", &*default_changes});
   for (const auto& [name, changes] : place.test_variants) {
-    if (name == place.test_variant) continue;
+    if (name != place.test_variant) {
+      others.push_back({"test variant " + name, &changes});
+    }
+  }
+  for (const auto& [what, changes] : others) {
     Place other = place;
-    other.test = changes;
-    RIR_RETURN_IF_ERROR(
-        ValidatePlace(other).WithContext("test variant " + name));
+    other.test = *changes;
+    RIR_RETURN_IF_ERROR(ValidatePlace(other).WithContext(what));
   }
   if (place.test.generate.enabled) {
     RIR_RETURN_IF_ERROR(GenerateTestChanges(&place));

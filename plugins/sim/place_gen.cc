@@ -44,6 +44,13 @@ bool SensibleSupport(const std::string& model, const std::string& support) {
   return true;  // mugs, bottles, cans: any support
 }
 
+// Furniture people push rather than carry: nudged when moved, never given
+// a look-alike.
+bool HeavyFurniture(const std::string& model) {
+  return model == "sofa" || model == "table" || model == "desk" ||
+         model == "coffee_table";
+}
+
 constexpr int kTries = 60;             // placements tried per change
 constexpr double kDoorKeepOutM = 0.9;  // floor moves keep doors passable
 
@@ -99,7 +106,7 @@ class Generator {
       TryAdd();
     }
     // The harder revisit: lights, swaps, doors, look-alikes.
-    RIR_RETURN_IF_ERROR(SwitchLights());
+    SwitchLights();
     // Swaps: pairs among the untouched candidates, in their drawn order.
     std::vector<bool> used(candidates.size(), false);
     int swapped = 0;
@@ -229,9 +236,7 @@ class Generator {
           continue;
       } else {
         // Heavy furniture is nudged; chairs, bins and bags wander more.
-        const bool heavy = o.spec.model == "sofa" || o.spec.model == "table" ||
-                           o.spec.model == "desk" ||
-                           o.spec.model == "coffee_table";
+        const bool heavy = HeavyFurniture(o.spec.model);
         const double a = rng_.Uniform(0, 2 * M_PI);
         const double d =
             heavy ? rng_.Uniform(0.15, 0.3) : rng_.Uniform(0.15, 0.6);
@@ -305,14 +310,10 @@ class Generator {
 
   // Switches off round(lights_off_fraction x lights) of the place's lights
   // and turns on `lamps` warm lamps at 1.2-1.6 m in random rooms.
-  Status SwitchLights() {
+  void SwitchLights() {
     TestChanges& t = place_->test;
     const TestChanges::Generate& g = t.generate;
-    RIR_ASSIGN_OR_RETURN(std::vector<SceneLight> train,
-                         PhaseLights(*place_, Phase::kTrain, cur_));
-    const int lights = place_->lights.empty()
-                           ? static_cast<int>(place_->rooms.size())
-                           : static_cast<int>(place_->lights.size());
+    const int lights = static_cast<int>(PlaceLights(*place_).size());
     std::vector<int> order(static_cast<size_t>(lights));
     for (int i = 0; i < lights; ++i) order[static_cast<size_t>(i)] = i;
     for (size_t i = order.size(); i > 1; --i) {
@@ -356,7 +357,6 @@ class Generator {
         }
       }
     }
-    return Status::Ok();
   }
 
   // Small things on supports that can stand where the other stood: two of
@@ -428,10 +428,7 @@ class Generator {
     for (size_t i = 0; i < cur_.size(); ++i) {
       const PlacedObject& o = cur_[i];
       if (o.status == "new" || !CategoryMovable(o.spec.model)) continue;
-      if (o.spec.model == "sofa" || o.spec.model == "table" ||
-          o.spec.model == "desk" || o.spec.model == "coffee_table") {
-        continue;
-      }
+      if (HeavyFurniture(o.spec.model)) continue;
       originals.push_back(i);
     }
     if (originals.empty()) return;

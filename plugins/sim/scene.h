@@ -79,8 +79,12 @@ struct SceneLight {
 // white balance is set for) with the same luminance; (1, 1, 1) for 0.
 Eigen::Vector3d LightColorRgb(double kelvin);
 
-// The lights of `place` in `phase`: its `lights` (or one per room below the
-// ceiling's centre when it lists none), with the test phase's changes
+// The place's own lights: its `lights`, or one per room 0.2 m below the
+// ceiling at the room's centroid when it lists none (what test_changes'
+// light indices refer to).
+std::vector<Light> PlaceLights(const Place& place);
+
+// The lights of `place` in `phase`: PlaceLights, with the test phase's changes
 // (switched off, dimmed, recoloured, lamps added), plus daylight through
 // every window of `objects` when the phase has any (a 6500 K light 0.6 m
 // inside the window's centre). Errors name the line of a light change whose

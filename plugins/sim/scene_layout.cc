@@ -82,23 +82,21 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
   std::map<std::string, size_t> index;
   std::set<std::string> removed(place.test.removed.begin(),
                                 place.test.removed.end());
-  std::map<std::string, const TestChanges::Move*> moved;
-  for (const auto& m : place.test.moved) moved[m.id] = &m;
-  // Swapped pairs and opened doors are moves too: each object of a pair
-  // takes the other's training pose.
-  std::map<std::string, ObjectPose> changed_pose;
+  // Where each moved object stands in the test phase: the listed moves,
+  // swapped pairs (each takes the other's training pose) and opened doors.
+  std::map<std::string, ObjectPose> test_pose;
+  for (const auto& m : place.test.moved) test_pose[m.id] = m.pose;
   for (const auto& w : place.test.swapped) {
     const PlaceObject* a = place.FindObject(w.a);
     const PlaceObject* b = place.FindObject(w.b);
     if (a != nullptr && b != nullptr) {
-      changed_pose[w.a] = b->pose;
-      changed_pose[w.b] = a->pose;
+      test_pose[w.a] = b->pose;
+      test_pose[w.b] = a->pose;
     }
   }
   for (const auto& o : place.test.opened) {
     const PlaceObject* door = place.FindObject(o.id);
-    if (door != nullptr)
-      changed_pose[o.id] = OpenedDoorPose(*door, o.angle_deg);
+    if (door != nullptr) test_pose[o.id] = OpenedDoorPose(*door, o.angle_deg);
   }
 
   auto add = [&](const PlaceObject& spec, int32_t id,
@@ -116,17 +114,12 @@ StatusOr<std::vector<PlacedObject>> LayOut(const Place& place, Phase phase) {
     if (phase == Phase::kTrain) {
       add(spec, id, "");
     } else if (!removed.count(spec.id)) {
-      auto it = moved.find(spec.id);
-      auto changed = changed_pose.find(spec.id);
-      if (changed != changed_pose.end()) {
-        PlaceObject copy = spec;
-        copy.pose = changed->second;
-        add(copy, id, "moved");
-      } else if (it == moved.end()) {
+      auto it = test_pose.find(spec.id);
+      if (it == test_pose.end()) {
         add(spec, id, "static");
       } else {
         PlaceObject copy = spec;
-        copy.pose = it->second->pose;
+        copy.pose = it->second;
         add(copy, id, "moved");
       }
     }

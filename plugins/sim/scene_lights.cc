@@ -41,20 +41,23 @@ Eigen::Vector3d LightColorRgb(double kelvin) {
   return rgb / Luminance(rgb);
 }
 
+std::vector<Light> PlaceLights(const Place& place) {
+  if (!place.lights.empty()) return place.lights;
+  std::vector<Light> lights;
+  for (const Room& r : place.rooms) {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& p : r.polygon_m) c += p;
+    c /= static_cast<double>(r.polygon_m.size());
+    Light l;
+    l.position_m = Eigen::Vector3d(c.x(), c.y(), r.wall_height_m - 0.2);
+    lights.push_back(l);
+  }
+  return lights;
+}
+
 StatusOr<std::vector<SceneLight>> PhaseLights(
     const Place& place, Phase phase, const std::vector<PlacedObject>& objects) {
-  std::vector<Light> lights = place.lights;
-  if (lights.empty()) {
-    // One light per room at its centroid below the ceiling.
-    for (const Room& r : place.rooms) {
-      Eigen::Vector2d c = Eigen::Vector2d::Zero();
-      for (const auto& p : r.polygon_m) c += p;
-      c /= static_cast<double>(r.polygon_m.size());
-      Light l;
-      l.position_m = Eigen::Vector3d(c.x(), c.y(), r.wall_height_m - 0.2);
-      lights.push_back(l);
-    }
-  }
+  std::vector<Light> lights = PlaceLights(place);
   double daylight = place.daylight;
   if (phase == Phase::kTest) {
     for (const TestChanges::LightChange& c : place.test.light_changes) {

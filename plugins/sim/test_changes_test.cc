@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "plugins/annotation/test_scene.h"
 #include "plugins/sim/place.h"
 #include "plugins/sim/rasterizer.h"
 #include "plugins/sim/scene.h"
@@ -48,20 +49,7 @@ Camera SmallCamera() {
   return c;
 }
 
-// Optical frame (z forward, x right, y down) at `eye` looking at `target`.
-Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d r;
-  r << x, y, z;
-  Rigid3d pose;
-  pose.rotation = Eigen::Quaterniond(r);
-  pose.translation = eye;
-  return pose;
-}
+using annotation::testing::LookAt;
 
 RenderOutput RenderPhase(const Place& place, Phase phase, const Rigid3d& pose) {
   StatusOr<Scene> scene = BuildScene(place, phase);
@@ -258,6 +246,15 @@ TEST(TestChangesTest, VariantsSelectAnotherTestPhase) {
       "knobs.yaml");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().ToString().find("nope"), std::string::npos);
+  // So is the default test phase when a variant is in use.
+  StatusOr<Place> bad_default = ParsePlace(
+      Room(
+          "  removed: [nope]\ntest_variants:\n  mild:\n    removed: [book1]\n"),
+      "knobs.yaml", "mild");
+  ASSERT_FALSE(bad_default.ok());
+  EXPECT_NE(bad_default.status().ToString().find("test_changes"),
+            std::string::npos);
+  EXPECT_NE(bad_default.status().ToString().find("nope"), std::string::npos);
 }
 
 }  // namespace
