@@ -3,7 +3,6 @@
 file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER sim_sources EXCLUDE REGEX "_(test|bench)\\.cc$")
 list(FILTER sim_sources EXCLUDE REGEX "/plugin\\.cc$")
-list(FILTER sim_sources EXCLUDE REGEX "/test_shares\\.cc$")
 add_library(rir_sim_core STATIC ${sim_sources})
 target_link_libraries(rir_sim_core PUBLIC rir_vision rir_runtime Eigen3::Eigen
                       ${OpenCV_LIBS} yaml-cpp Threads::Threads)
@@ -34,7 +33,3 @@ foreach(bench_src ${sim_benches})
   get_filename_component(bench_name ${bench_src} NAME_WE)
   rir_benchmark(sim_${bench_name} SOURCES ${bench_src} DEPS rir_sim_core)
 endforeach()
-
-# Shares of labelled test pixels by kind (static, moved, new, relit).
-add_executable(sim_test_shares test_shares.cc)
-target_link_libraries(sim_test_shares PRIVATE rir_sim_core)

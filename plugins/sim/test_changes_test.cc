@@ -12,6 +12,7 @@
 #include "plugins/sim/place.h"
 #include "plugins/sim/rasterizer.h"
 #include "plugins/sim/scene.h"
+#include "plugins/sim/test_shares.h"
 
 namespace rir::sim {
 namespace {
@@ -255,6 +256,43 @@ TEST(TestChangesTest, VariantsSelectAnotherTestPhase) {
   EXPECT_NE(bad_default.status().ToString().find("test_changes"),
             std::string::npos);
   EXPECT_NE(bad_default.status().ToString().find("nope"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rir::sim
+
+namespace rir::sim {
+namespace {
+
+// The shares on the knobs room: the same lights give no relit pixel, every
+// light off but a warm lamp relights most static pixels; moved objects
+// count as moved whatever the light.
+TEST(TestChangesTest, SharesCountRelitStaticPixels) {
+  SimOptions opt;
+  opt.stride = 15;
+  opt.threads = 1;
+  opt.rig.width = 80;
+  opt.rig.height = 60;
+  const Place same = Parse("  swapped: [[mug, can]]\n");
+  const Place night = Parse(
+      "  swapped: [[mug, can]]\n"
+      "  ambient: 0.1\n"
+      "  lights: [{index: 0, intensity: 0}, {index: 1, intensity: 0}]\n"
+      "  lamps: [{position_m: [0.4, 0.4, 1.4], intensity: 1.0, "
+      "color_temperature_k: 2700}]\n");
+  StatusOr<PixelShares> a = MeasureTestShares(same, opt, 40);
+  StatusOr<PixelShares> b = MeasureTestShares(night, opt, 40);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_GT(a->frames, 0);
+  EXPECT_EQ(a->frames, b->frames);
+  EXPECT_EQ(a->relit, 0);
+  EXPECT_GT(a->static_unmovable, 0);
+  EXPECT_GT(b->relit, b->total() / 4) << SharesRow("night", *b);
+  // Same geometry and path: the same pixels, split differently.
+  EXPECT_EQ(a->total(), b->total());
+  EXPECT_EQ(a->moved, b->moved);
+  EXPECT_EQ(SharesRow("x", PixelShares()).rfind("| x | 0.0 |", 0), 0u);
 }
 
 }  // namespace
