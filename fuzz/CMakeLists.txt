@@ -12,6 +12,7 @@ add_library(rir_fuzz_parsers STATIC
   ${CMAKE_SOURCE_DIR}/engine/vision/types.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/catalogue.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place.cc
+  ${CMAKE_SOURCE_DIR}/plugins/sim/place_files.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place_gen.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/place_validate.cc
   ${CMAKE_SOURCE_DIR}/plugins/sim/scene_layout.cc

@@ -86,8 +86,9 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
 // The vote of several transfers into one target: per pixel, the label
 // given by most of `votes` (CV_32SC1 maps of one size, 0 = no vote); a tie
 // between two labels, or a winner with fewer than `min_votes` votes, leaves
-// 0 (precision before recall). `out` is CV_32SC1 of the votes' size (or
-// all 0 of `size` when there are no votes). Returns the labelled pixels.
+// 0 (precision before recall). Every vote map must be of `size`; `out`
+// becomes CV_32SC1 of `size` (all 0 without votes). Returns the labelled
+// pixels.
 int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
                      cv::Size size, cv::Mat* out);
 
