@@ -65,7 +65,8 @@ int Rig::FindCamera(const std::string& name) const {
   return -1;
 }
 
-std::optional<Rigid3d> Trajectory::Interpolate(double t, double max_gap_s) const {
+std::optional<Rigid3d> Trajectory::Interpolate(double t, double max_gap_s,
+                                               double max_turn_deg) const {
   if (entries.empty()) return std::nullopt;
   if (t < entries.front().timestamp_s || t > entries.back().timestamp_s) {
     return std::nullopt;
@@ -77,6 +78,10 @@ std::optional<Rigid3d> Trajectory::Interpolate(double t, double max_gap_s) const
   const Entry& hi = *it;
   const Entry& lo = *(it - 1);
   if (t - lo.timestamp_s > max_gap_s && hi.timestamp_s - t > max_gap_s) {
+    return std::nullopt;
+  }
+  if (max_turn_deg < 180.0 &&
+      RotationDistanceDeg(lo.pose, hi.pose) > max_turn_deg) {
     return std::nullopt;
   }
   const double a = (t - lo.timestamp_s) / (hi.timestamp_s - lo.timestamp_s);

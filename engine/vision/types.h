@@ -102,9 +102,12 @@ struct Trajectory {
   std::vector<Entry> entries;  // timestamps strictly increasing
 
   // Linear translation + slerp rotation between neighbours; nullopt outside
-  // [first, last] or further than `max_gap_s` from both neighbours.
-  std::optional<Rigid3d> Interpolate(double timestamp_s,
-                                     double max_gap_s = 1e9) const;
+  // [first, last], further than `max_gap_s` from both neighbours, or
+  // between neighbours whose rotations differ by more than `max_turn_deg`
+  // (a turn that fast is not sampled densely enough to interpolate: slerp
+  // across a 180-degree turn on the spot gives either way round).
+  std::optional<Rigid3d> Interpolate(double timestamp_s, double max_gap_s = 1e9,
+                                     double max_turn_deg = 180.0) const;
 };
 
 struct InstanceInfo {

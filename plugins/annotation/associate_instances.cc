@@ -160,6 +160,7 @@ class AssociateInstances : public Node {
     c.Output(kAssociation).Output(kLabels);
     AssociateParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
+    c.version = 2;  // 2: no pose interpolated across a fast turn
     return c;
   }
 

@@ -149,6 +149,7 @@ class SelectViews : public Node {
     c.Output(kArtifacts.Spec().Artifacts({"top_view"}));
     SelectViewsParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
+    c.version = 2;  // 2: no pose interpolated across a fast turn
     return c;
   }
 

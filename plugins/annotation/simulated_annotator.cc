@@ -127,6 +127,7 @@ class SimulatedAnnotator : public Node {
     c.Input(kTruth).Input(kSelection).Output(kAnnotations);
     SimulatedAnnotatorParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
+    c.version = 2;  // 2: no pose interpolated across a fast turn
     return c;
   }
 

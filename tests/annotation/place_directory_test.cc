@@ -109,7 +109,9 @@ TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
         "local_to_global", "sfm", "top_view", "keyframes", "background",
         "background_labels", "objects", "cloud"}});
   EXPECT_TRUE(problems.empty()) << Joined(problems);
-  // Every training image of the 4-camera rig has a propagated label map.
+  // Every training image of the 4-camera rig that SfM placed has a
+  // propagated label map (frames between two poses a fast turn apart are
+  // unplaced, kMaxTrajectoryTurnDeg; label_metrics.json counts them).
   int64_t maps = 0;
   for (const auto& f : fs::recursive_directory_iterator(place / "labels")) {
     maps += f.is_regular_file();
@@ -119,7 +121,11 @@ TEST_F(PlaceDirectoryTest, TrainGraphWritesAValidPlace) {
   for (std::string line; std::getline(in, line);) {
     frames += !line.empty() && line[0] != '#';
   }
-  EXPECT_EQ(maps, 4 * frames);
+  const nlohmann::json metrics =
+      nlohmann::json::parse(FileText(place / "label_metrics.json"));
+  const int64_t unplaced = metrics["unplaced"]["frames"].get<int64_t>();
+  EXPECT_LE(unplaced, frames / 5);
+  EXPECT_EQ(maps, 4 * (frames - unplaced));
   // The web annotator's export finds the frames through place.yaml.
   const std::string bundle = (root_ / "bundle").string();
   const std::string cmd = std::string(RIR_ANNOT_BINARY) + " annotate export " +

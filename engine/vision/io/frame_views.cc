@@ -161,7 +161,8 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx, const ViewPortSet& ports) {
     std::optional<Rigid3d> world_from_base;
     if (trajectory != nullptr) {
       world_from_base =
-          trajectory->Interpolate(seq.timestamp_s(i), kMaxTrajectoryGapS);
+          trajectory->Interpolate(seq.timestamp_s(i), kMaxTrajectoryGapS,
+                                   kMaxTrajectoryTurnDeg);
       if (!world_from_base) {
         // Not reconstructed: the trajectory's pose, not the ground truth,
         // is what the run uses, so the frame has none.

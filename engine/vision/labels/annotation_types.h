@@ -27,9 +27,15 @@ namespace rir {
 // seconds from the nearer neighbour (Trajectory::Interpolate's max_gap_s);
 // otherwise it is unplaced. SfM leaves
 // frames it cannot place out of its trajectory; a pose made up from distant
-// neighbours would warp labels wrongly. The annotation nodes, ReadSfm and
+// neighbours would warp labels wrongly. Nor is it interpolated between
+// neighbours that differ by more than kMaxTrajectoryTurnDeg in rotation: a
+// rig turning on the spot (the simulator's scans turn 90 degrees a frame)
+// is not sampled densely enough, and slerp across such a turn makes up a
+// heading the rig never had. 30 degrees is ten frames of a 90 deg/s turn at
+// 30 fps. The annotation nodes, ReadSfm, the place model and
 // evaluation/LabelMetrics share this rule.
 inline constexpr double kMaxTrajectoryGapS = 0.2;
+inline constexpr double kMaxTrajectoryTurnDeg = 30.0;
 
 struct ImageKey {
   int64_t tick = 0;

@@ -93,37 +93,24 @@ bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
   return true;
 }
 
-}  // namespace
-
-StatusOr<int64_t> LookUpLabels(const LookupView& source,
-                               const LookupView& target,
-                               const LookupOptions& options, cv::Mat* out) {
-  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
-  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
-  if (!(options.max_relative_depth_diff > 0.0)) {
-    return InvalidArgumentError("max_relative_depth_diff must be > 0");
-  }
+// Calls fn(v, u, row, col) for every target pixel (v, u) whose 3D point the
+// source sees at its pixel (row, col) (the geometric part of the header's
+// contract: depth range, image bounds, depth agreement).
+template <typename Fn>
+void ForEachSeenPixel(const LookupView& source, const LookupView& target,
+                      double rel, Fn&& fn) {
   const Camera& s = *source.camera;
   const Camera& t = *target.camera;
-  out->create(target.depth_m.size(), CV_32SC1);
-  out->setTo(0);
   // source_from_target, applied to X_t = d * ray(u, v): d * (R ray) + tr,
   // with R ray = R.col(0) x(u) + R.col(1) y(v) + R.col(2).
   const Rigid3d source_from_target =
       source.world_from_camera.Inverse() * target.world_from_camera;
   const Eigen::Matrix3d r = source_from_target.rotation.toRotationMatrix();
   const Eigen::Vector3d tr = source_from_target.translation;
-  const bool colors = !source.color.empty() && !target.color.empty();
-  const int max_color_sum =
-      static_cast<int>(std::floor(3.0 * options.max_color_diff));
-  const double rel = options.max_relative_depth_diff;
   // Projections outside [-0.5, size - 0.5) have no nearest pixel.
   const double u_max = s.width - 0.5, v_max = s.height - 0.5;
-  int64_t labelled = 0;
   for (int v = 0; v < target.depth_m.rows; ++v) {
     const float* d_row = target.depth_m.ptr<float>(v);
-    const cv::Vec3b* c_row = colors ? target.color.ptr<cv::Vec3b>(v) : nullptr;
-    int32_t* o_row = out->ptr<int32_t>(v);
     const Eigen::Vector3d row_ray = r.col(1) * ((v - t.cy) / t.fy) + r.col(2);
     for (int u = 0; u < target.depth_m.cols; ++u) {
       const double d = d_row[u];
@@ -143,20 +130,76 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
       // (office, GT poses: up to 14 % of a book's id on the shelf).
       const double tol = rel * std::min(z, d);
       if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) continue;
-      const int32_t label = source.labels.ptr<int32_t>(row)[col];
-      if (label == 0) continue;
-      if (colors) {
-        const cv::Vec3b& a = c_row[u];
-        const cv::Vec3b& b = source.color.ptr<cv::Vec3b>(row)[col];
-        const int diff = std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) +
-                         std::abs(a[2] - b[2]);
-        if (diff > max_color_sum) continue;
-      }
-      o_row[u] = label;
-      ++labelled;
+      fn(v, u, row, col);
     }
   }
+}
+
+}  // namespace
+
+StatusOr<int64_t> LookUpLabels(const LookupView& source,
+                               const LookupView& target,
+                               const LookupOptions& options, cv::Mat* out) {
+  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
+  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
+  if (!(options.max_relative_depth_diff > 0.0)) {
+    return InvalidArgumentError("max_relative_depth_diff must be > 0");
+  }
+  out->create(target.depth_m.size(), CV_32SC1);
+  out->setTo(0);
+  const bool colors = !source.color.empty() && !target.color.empty();
+  const int max_color_sum =
+      static_cast<int>(std::floor(3.0 * options.max_color_diff));
+  int64_t labelled = 0;
+  ForEachSeenPixel(
+      source, target, options.max_relative_depth_diff,
+      [&](int v, int u, int row, int col) {
+        const int32_t label = source.labels.ptr<int32_t>(row)[col];
+        if (label == 0) return;
+        if (colors) {
+          const cv::Vec3b& a = target.color.ptr<cv::Vec3b>(v)[u];
+          const cv::Vec3b& b = source.color.ptr<cv::Vec3b>(row)[col];
+          const int diff = std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) +
+                           std::abs(a[2] - b[2]);
+          if (diff > max_color_sum) return;
+        }
+        out->ptr<int32_t>(v)[u] = label;
+        ++labelled;
+      });
   return labelled;
+}
+
+StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
+                                     const LookupView& target,
+                                     double max_relative_depth_diff,
+                                     SourcePixels* out) {
+  RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
+  RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
+  if (source.color.empty()) {
+    return InvalidArgumentError("source view of camera " +
+                                source.camera->name + " has no colour");
+  }
+  if (!(max_relative_depth_diff > 0.0)) {
+    return InvalidArgumentError("max_relative_depth_diff must be > 0");
+  }
+  const cv::Size size = target.depth_m.size();
+  out->seen.create(size, CV_8UC1);
+  out->seen.setTo(0);
+  out->labels.create(size, CV_32SC1);
+  out->labels.setTo(0);
+  out->color.create(size, CV_8UC3);
+  out->color.setTo(cv::Scalar::all(0));
+  int64_t seen = 0;
+  ForEachSeenPixel(source, target, max_relative_depth_diff,
+                   [&](int v, int u, int row, int col) {
+                     out->seen.ptr<uint8_t>(v)[u] = 1;
+                     out->labels.ptr<int32_t>(v)[u] =
+                         source.labels.ptr<int32_t>(row)[col];
+                     out->color.ptr<cv::Vec3b>(v)[u] =
+                         source.color.ptr<cv::Vec3b>(row)[col];
+                     ++seen;
+                   });
+  return seen;
 }
 
 StatusOr<int64_t> SplatLabels(const LookupView& source,

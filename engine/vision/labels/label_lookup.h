@@ -70,6 +70,21 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupView& target,
                                const LookupOptions& options, cv::Mat* out);
 
+// The geometric part alone: per target pixel whose 3D point the source
+// sees (the depth conditions above, no colour test), the source pixel m's
+// label (possibly 0) and colour, for callers that test colour their own way
+// (test-time background subtraction corrects the lighting first).
+// `seen` (CV_8UC1, 1 = seen), `labels` (CV_32SC1) and `color` (CV_8UC3,
+// the source's BGR at m) get the target's size; unseen pixels are 0. The
+// source must have colour and labels. Returns the seen pixels.
+struct SourcePixels {
+  cv::Mat seen, labels, color;
+};
+StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
+                                     const LookupView& target,
+                                     double max_relative_depth_diff,
+                                     SourcePixels* out);
+
 // The forward splat, kept for the ablation (`transfer: splat`) and as the
 // benchmark's baseline: the source's depth, colour and labels forward-warped
 // into the target (WarpView, default WarpOptions), then, per target pixel

@@ -1,0 +1,148 @@
+// recognition/LabelFrames — every localised test frame labelled (paper
+// §5.1-5.2, pipeline/label_frame.h): keyframe warps for the background and
+// the movable objects that stayed, object recognition against the library
+// for the rest, one vote per pixel.
+//
+// Inputs:  LOCALIZED (stream, rir.recognition.LocalizedFrame).
+// Outputs: RESULTS (stream, rir.recognition.TestFrameResult).
+// Params:  place (as recognition/Localize's), the thresholds of
+//          label_frame.h. Parallel: frames are independent once localised.
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/param_binding.h"
+#include "engine/runtime/ports.h"
+#include "plugins/recognition/recognition_nodes.h"
+
+namespace rir::recognition {
+namespace {
+
+struct LabelNodeOptions {
+  std::string place;
+  LabelFrameOptions label;
+};
+
+const ParamBinding<LabelNodeOptions>& Params() {
+  static const ParamBinding<LabelNodeOptions> b = [] {
+    using O = LabelNodeOptions;
+    using L = LabelFrameOptions;
+    ParamBinding<O> p;
+    p.Bind("place", &O::place, "the place directory (place.yaml)")
+        .Path()
+        .Required();
+    p.Bind("max_keyframes", Field(&O::label, &L::max_keyframes),
+           "keyframe images warped per test camera")
+        .Range(1, 1000);
+    p.Bind("max_relative_depth_diff",
+           Field(&O::label, &L::max_relative_depth_diff),
+           "warp: largest depth difference, relative to the nearer depth")
+        .Range(0.001, 1.0);
+    p.Bind("max_color_diff", Field(&O::label, &L::max_color_diff),
+           "warp: largest mean absolute BGR difference")
+        .Range(0.0, 255.0);
+    p.Bind("correct_lighting", Field(&O::label, &L::correct_lighting),
+           "warp: match the keyframe's colours to the test light first");
+    p.Bind("lighting_window", Field(&O::label, &L::lighting_window),
+           "warp: gain window, fraction of the image width")
+        .Range(0.01, 1.0);
+    p.Bind("recognize_objects", Field(&O::label, &L::recognize_objects),
+           "match the rest against the object library");
+    p.Bind("min_object_inliers", Field(&O::label, &L::min_object_inliers),
+           "RANSAC inliers an object match needs")
+        .Range(3, 10000);
+    p.Bind("object_votes", Field(&O::label, &L::object_votes),
+           "votes of a recognised object's mask pixel")
+        .Range(1, 1000);
+    p.Bind("box_margin_m", Field(&O::label, &L::box_margin_m),
+           "growth of an object's box for its mask")
+        .Range(0.0, 0.5)
+        .Units("m");
+    return p;
+  }();
+  return b;
+}
+
+class LabelFrames : public Node {
+ public:
+  static constexpr StreamIn<LocalizedFrame> kLocalized{
+      "LOCALIZED", "localised test frames (recognition/Localize)"};
+  static constexpr StreamOut<TestFrameResult> kResults{
+      "RESULTS", "labels, recognised objects and stage times per frame"};
+
+  static NodeContract Contract() {
+    NodeContract c("recognition/LabelFrames",
+                   "Background subtraction, objects that stayed and object "
+                   "recognition, one vote per pixel (paper 5.1-5.2).");
+    c.Input(kLocalized).Output(kResults);
+    Params().AddTo(&c.params);
+    c.concurrency = Concurrency::kParallel;
+    return c;
+  }
+
+  Status Open(NodeContext& ctx) override {
+    o_ = Params().Apply(ctx.params());
+    StatusOr<std::shared_ptr<const TestPlace>> place = SharedTestPlace(o_.place);
+    if (!place.ok()) return place.status().WithContext("param place");
+    place_ = *place;
+    return Status::Ok();
+  }
+
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const LocalizedFrame* in, ctx.Input(kLocalized));
+    RIR_ASSIGN_OR_RETURN(
+        FrameLabelling l,
+        LabelFrame(*place_, in->frame.images, in->features,
+                   in->localization.world_from_base, o_.label));
+    TestFrameResult r;
+    r.tick = in->frame.tick;
+    r.timestamp_s = in->frame.timestamp_s;
+    r.predicted = in->predicted;
+    r.localization = in->localization;
+    if (!in->frame.world_from_camera.empty() && in->frame.world_from_camera[0]) {
+      r.truth_world_from_camera0 = in->frame.world_from_camera[0];
+    }
+    r.truth_from_place = in->truth_from_place;
+    r.base_from_camera0 = place_->keyframes.rig.cameras[0].base_from_camera;
+    for (const cv::Mat& ids : l.labels) {
+      double lo = 0, hi = 0;
+      cv::minMaxLoc(ids, &lo, &hi);
+      if (hi > 65535) {
+        return OutOfRangeError("tick " + std::to_string(r.tick) +
+                               ": instance id " + std::to_string(hi) +
+                               " does not fit a 16-bit label PNG");
+      }
+      cv::Mat stored;
+      ids.convertTo(stored, CV_16U);
+      std::vector<uint8_t> png;
+      if (!cv::imencode(".png", stored, png)) {
+        return InternalError("tick " + std::to_string(r.tick) +
+                             ": PNG encoding of a label map failed");
+      }
+      r.label_png.push_back(std::move(png));
+    }
+    r.objects = std::move(l.objects);
+    r.background_pixels = l.background_pixels;
+    r.stayed_pixels = l.stayed_pixels;
+    r.object_pixels = l.object_pixels;
+    r.unlabelled_pixels = l.unlabelled_pixels;
+    r.features_s = in->features_s;
+    r.localize_s = in->localize_s;
+    r.warp_s = l.warp_s;
+    r.objects_s = l.objects_s;
+    ctx.AddCounter("objects_recognized", static_cast<double>(r.objects.size()));
+    return ctx.Emit(kResults, std::move(r));
+  }
+
+ private:
+  LabelNodeOptions o_;
+  std::shared_ptr<const TestPlace> place_;
+};
+
+}  // namespace
+
+Status RegisterLabelFrames(NodeRegistry& registry) {
+  return registry.Register<LabelFrames>();
+}
+
+}  // namespace rir::recognition

@@ -1,0 +1,243 @@
+// recognition/Localize — the refined base pose of every test rig frame
+// (paper §5.1, pipeline/localize.h), each frame starting from the previous
+// frame's refined pose (spatial continuity).
+//
+// Inputs:  FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig: the test
+//          sequence's rig; it must have the place's cameras and sizes).
+// Outputs: LOCALIZED (stream, rir.recognition.LocalizedFrame).
+// Params:  place (the place directory); initial_pose: truth (the first
+//          frame's ground truth, mapped into the place's world by
+//          PlaceFromTruth) or given (initial_x_m, initial_y_m,
+//          initial_yaw_deg in the place's world); perturb_m / perturb_deg
+//          added to the first pose (x and yaw; for tests and robustness
+//          runs); the localisation thresholds (localize.h).
+// The prediction is the previous pose moved by the last step between two
+// trusted frames (constant velocity). A flagged frame keeps its prediction
+// as its pose; the next frame starts from it without a step. Relocalisation without a prior (vocabulary retrieval) is
+// not built: a run needs a first pose.
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/core/utility.hpp>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/param_binding.h"
+#include "engine/runtime/ports.h"
+#include "plugins/recognition/pipeline/planar_pose.h"
+#include "plugins/recognition/recognition_nodes.h"
+
+namespace rir::recognition {
+namespace {
+
+enum class InitialPose { kTruth, kGiven };
+
+struct LocalizeNodeOptions {
+  std::string place;
+  InitialPose initial_pose = InitialPose::kTruth;
+  double initial_x_m = 0, initial_y_m = 0, initial_yaw_deg = 0;
+  double perturb_m = 0, perturb_deg = 0;
+  LocalizeOptions localize;
+};
+
+const ParamBinding<LocalizeNodeOptions>& Params() {
+  static const ParamBinding<LocalizeNodeOptions> b = [] {
+    using O = LocalizeNodeOptions;
+    using L = LocalizeOptions;
+    ParamBinding<O> p;
+    p.Bind("place", &O::place, "the place directory (place.yaml)")
+        .Path()
+        .Required();
+    p.BindEnum("initial_pose", &O::initial_pose,
+               {{"truth", InitialPose::kTruth}, {"given", InitialPose::kGiven}},
+               "first frame's pose: its ground truth, or initial_x_m/y_m/yaw_deg");
+    p.Bind("initial_x_m", &O::initial_x_m, "given first pose: x").Units("m");
+    p.Bind("initial_y_m", &O::initial_y_m, "given first pose: y").Units("m");
+    p.Bind("initial_yaw_deg", &O::initial_yaw_deg, "given first pose: yaw")
+        .Units("deg");
+    p.Bind("perturb_m", &O::perturb_m, "added to the first pose's x")
+        .Range(-5, 5)
+        .Units("m");
+    p.Bind("perturb_deg", &O::perturb_deg, "added to the first pose's yaw")
+        .Range(-180, 180)
+        .Units("deg");
+    p.Bind("max_keyframes", Field(&O::localize, &L::max_keyframes),
+           "keyframe images matched per test camera")
+        .Range(1, 100);
+    p.Bind("unmovable_only", Field(&O::localize, &L::unmovable_only),
+           "match keypoints on unmovable structure only (else on every "
+           "labelled pixel)");
+    p.Bind("agree_depth_m", Field(&O::localize, &L::agree_depth_m),
+           "depth agreement of the areas matched")
+        .Range(0.005, 2.0)
+        .Units("m");
+    p.Bind("min_area_px", Field(&O::localize, &L::min_area_px),
+           "smallest agreeing area, at 640x480")
+        .Range(1, 1000000);
+    p.Bind("search_radius_m", Field(&O::localize, &L::search_radius_m),
+           "largest distance of a match from its predicted place")
+        .Range(0.01, 10.0)
+        .Units("m");
+    p.Bind("min_inliers", Field(&O::localize, &L::min_inliers),
+           "inliers a trusted pose needs")
+        .Range(3, 100000);
+    p.Bind("max_rmse_m", Field(&O::localize, &L::max_rmse_m),
+           "inlier RMS a trusted pose may have")
+        .Range(0.001, 1.0)
+        .Units("m");
+    return p;
+  }();
+  return b;
+}
+
+Rigid3d PlanarPart(const Rigid3d& pose, double height_m) {
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
+                     YawOf(pose), Eigen::Vector3d::UnitZ())),
+                 Eigen::Vector3d(pose.translation.x(), pose.translation.y(),
+                                 height_m));
+}
+
+class Localize : public Node {
+ public:
+  static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "test rig frames"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig of the test frames"};
+  static constexpr StreamOut<LocalizedFrame> kLocalized{
+      "LOCALIZED", "the frames with their refined pose"};
+
+  static NodeContract Contract() {
+    NodeContract c("recognition/Localize",
+                   "Refined base pose of each test frame against the place's "
+                   "keyframes (paper 5.1).");
+    c.Input(kFrames).Input(kRig).Output(kLocalized);
+    Params().AddTo(&c.params);
+    c.concurrency = Concurrency::kSerial;
+    return c;
+  }
+
+  Localize() { KeepImageBuffersInHeap(); }
+
+  Status Open(NodeContext& ctx) override {
+    o_ = Params().Apply(ctx.params());
+    StatusOr<std::shared_ptr<const TestPlace>> place = SharedTestPlace(o_.place);
+    if (!place.ok()) return place.status().WithContext("param place");
+    place_ = *place;
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    RIR_RETURN_IF_ERROR(CheckRigMatchesPlace(*rig, *place_, "input RIG"));
+    StatusOr<Rigid3d> alignment = PlaceFromTruth(*place_);
+    if (alignment.ok()) {
+      place_from_truth_ = *alignment;
+    } else if (o_.initial_pose == InitialPose::kTruth) {
+      return alignment.status().WithContext("param initial_pose: truth");
+    }
+    return Status::Ok();
+  }
+
+  Status Process(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
+    if (!previous_) {
+      RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
+      const double yaw = YawOf(first) + o_.perturb_deg * M_PI / 180.0;
+      previous_ = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
+                              yaw, Eigen::Vector3d::UnitZ())),
+                          first.translation + Eigen::Vector3d(o_.perturb_m, 0, 0));
+    }
+    LocalizedFrame out;
+    out.frame = *frame;
+    // Constant velocity: the last trusted step again (the rig moves
+    // smoothly between frames; without two trusted frames, no step).
+    out.predicted = step_ ? PlanarPart(*previous_ * *step_, place_->base_height_m)
+                          : *previous_;
+    out.truth_from_place = place_from_truth_
+                               ? std::optional<Rigid3d>(place_from_truth_->Inverse())
+                               : std::nullopt;
+    auto t0 = std::chrono::steady_clock::now();
+    const Rig& rig = place_->keyframes.rig;
+    out.features.resize(rig.cameras.size());
+    std::vector<Status> errors(rig.cameras.size());
+    if (frame->images.size() != rig.cameras.size()) {
+      return InvalidArgumentError(
+          "tick " + std::to_string(frame->tick) + ": " +
+          std::to_string(frame->images.size()) + " images for the place's " +
+          std::to_string(rig.cameras.size()) + " cameras");
+    }
+    cv::parallel_for_(cv::Range(0, static_cast<int>(rig.cameras.size())),
+                      [&](const cv::Range& r) {
+                        for (int c = r.start; c < r.end; ++c) {
+                          StatusOr<LiftedFeatures> f = ExtractLiftedSift(
+                              rig.cameras[c], frame->images[c].color,
+                              frame->images[c].depth, TestPlaceOptions{}.sift);
+                          if (f.ok()) {
+                            out.features[c] = std::move(*f);
+                          } else {
+                            errors[c] = f.status();
+                          }
+                        }
+                      });
+    for (size_t c = 0; c < errors.size(); ++c) {
+      if (!errors[c].ok()) {
+        return errors[c].WithContext("tick " + std::to_string(frame->tick) +
+                                     " camera " + rig.cameras[c].name);
+      }
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    RIR_ASSIGN_OR_RETURN(
+        out.localization,
+        LocalizeFrame(*place_, frame->images, out.features, out.predicted,
+                      o_.localize));
+    auto t2 = std::chrono::steady_clock::now();
+    out.features_s = std::chrono::duration<double>(t1 - t0).count();
+    out.localize_s = std::chrono::duration<double>(t2 - t1).count();
+    if (!out.localization.flagged && previous_trusted_) {
+      step_ = previous_->Inverse() * out.localization.world_from_base;
+    } else {
+      step_.reset();
+    }
+    previous_trusted_ = !out.localization.flagged;
+    previous_ = out.localization.world_from_base;
+    ctx.AddCounter("frames", 1);
+    ctx.AddCounter("flagged", out.localization.flagged ? 1 : 0);
+    ctx.AddCounter("inliers", out.localization.inliers);
+    return ctx.Emit(kLocalized, std::move(out));
+  }
+
+ private:
+  StatusOr<Rigid3d> FirstPose(const RigFrame& frame) const {
+    if (o_.initial_pose == InitialPose::kGiven) {
+      return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
+                         o_.initial_yaw_deg * M_PI / 180.0,
+                         Eigen::Vector3d::UnitZ())),
+                     Eigen::Vector3d(o_.initial_x_m, o_.initial_y_m,
+                                     place_->base_height_m));
+    }
+    // Camera 0's true pose into the place's world, then the base by the
+    // place's calibrated rig (gauge-free: SfM fixes camera 0's mounting).
+    std::optional<Rigid3d> cam0;
+    if (!frame.world_from_camera.empty() && frame.world_from_camera[0]) {
+      cam0 = frame.world_from_camera[0];
+    }
+    if (!cam0) {
+      return FailedPreconditionError(
+          "param initial_pose: truth, but tick " + std::to_string(frame.tick) +
+          " has no ground-truth pose (give initial_pose: given and "
+          "initial_x_m/initial_y_m/initial_yaw_deg)");
+    }
+    const Rigid3d base =
+        *place_from_truth_ * *cam0 *
+        place_->keyframes.rig.cameras[0].base_from_camera.Inverse();
+    return PlanarPart(base, place_->base_height_m);
+  }
+
+  LocalizeNodeOptions o_;
+  std::shared_ptr<const TestPlace> place_;
+  std::optional<Rigid3d> place_from_truth_;
+  std::optional<Rigid3d> previous_;
+  std::optional<Rigid3d> step_;  // previous_from_current of the last step
+  bool previous_trusted_ = false;
+};
+
+}  // namespace
+
+Status RegisterLocalize(NodeRegistry& registry) {
+  return registry.Register<Localize>();
+}
+
+}  // namespace rir::recognition

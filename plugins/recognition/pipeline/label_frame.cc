@@ -1,0 +1,374 @@
+#include "plugins/recognition/pipeline/label_frame.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/vision/labels/label_lookup.h"
+
+namespace rir::recognition {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+// Weighted per-pixel vote over label maps (0 = no vote); the label with
+// the largest weight sum wins, a tie or a sum below min_votes leaves 0.
+cv::Mat WeightedVote(const std::vector<cv::Mat>& maps,
+                     const std::vector<int>& weights, int min_votes,
+                     cv::Size size) {
+  cv::Mat out = cv::Mat::zeros(size, CV_32SC1);
+  std::vector<std::pair<int32_t, int>> tally;
+  for (int v = 0; v < size.height; ++v) {
+    int32_t* o = out.ptr<int32_t>(v);
+    for (int u = 0; u < size.width; ++u) {
+      tally.clear();
+      for (size_t m = 0; m < maps.size(); ++m) {
+        const int32_t id = maps[m].ptr<int32_t>(v)[u];
+        if (id == 0) continue;
+        auto it = std::find_if(tally.begin(), tally.end(),
+                               [id](const auto& t) { return t.first == id; });
+        if (it == tally.end()) {
+          tally.emplace_back(id, weights[m]);
+        } else {
+          it->second += weights[m];
+        }
+      }
+      int best = 0, second = 0;
+      int32_t label = 0;
+      for (const auto& [id, w] : tally) {
+        if (w > best) {
+          second = best, best = w, label = id;
+        } else if (w > second) {
+          second = w;
+        }
+      }
+      if (best >= min_votes && best > second) o[u] = label;
+    }
+  }
+  return out;
+}
+
+// Keyframe labels of one test view that pass depth and colour (item 1).
+StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
+                                             const Camera& cam,
+                                             const Rigid3d& world_from_camera,
+                                             const RgbdImage& image,
+                                             const LabelFrameOptions& o) {
+  std::vector<KeyframeOverlap> overlap =
+      place.index.Query(cam, world_from_camera);
+  if (static_cast<int>(overlap.size()) > o.max_keyframes) {
+    overlap.resize(static_cast<size_t>(o.max_keyframes));
+  }
+  const int window = std::max(
+      3, static_cast<int>(std::lround(o.lighting_window * cam.width)) | 1);
+  const int max_sum = static_cast<int>(std::floor(3.0 * o.max_color_diff));
+  std::vector<cv::Mat> votes;
+  const LookupView to{&cam, world_from_camera, image.depth, image.color,
+                      cv::Mat()};
+  for (const KeyframeOverlap& kf : overlap) {
+    const Keyframe& frame =
+        place.keyframes.frames[static_cast<size_t>(kf.frame)];
+    const cv::Mat& labels = frame.labels[static_cast<size_t>(kf.camera)];
+    if (labels.empty()) continue;
+    const RgbdImage& ki = frame.images[static_cast<size_t>(kf.camera)];
+    const LookupView from{
+        &place.keyframes.rig.cameras[static_cast<size_t>(kf.camera)],
+        place.keyframes.WorldFromCamera(static_cast<size_t>(kf.frame),
+                                        static_cast<size_t>(kf.camera)),
+        ki.depth, ki.color, labels};
+    SourcePixels px;
+    RIR_ASSIGN_OR_RETURN(
+        int64_t seen,
+        LookUpSourcePixels(from, to, o.max_relative_depth_diff, &px));
+    if (seen == 0) continue;
+    const cv::Mat source_color =
+        o.correct_lighting
+            ? CorrectLighting(image.color, px.color, px.seen, window)
+            : px.color;
+    cv::Mat vote = cv::Mat::zeros(image.depth.size(), CV_32SC1);
+    for (int v = 0; v < vote.rows; ++v) {
+      const uint8_t* s = px.seen.ptr<uint8_t>(v);
+      const int32_t* l = px.labels.ptr<int32_t>(v);
+      const cv::Vec3b* a = image.color.ptr<cv::Vec3b>(v);
+      const cv::Vec3b* b = source_color.ptr<cv::Vec3b>(v);
+      int32_t* out = vote.ptr<int32_t>(v);
+      for (int u = 0; u < vote.cols; ++u) {
+        if (!s[u] || l[u] == 0) continue;
+        const int diff = std::abs(a[u][0] - b[u][0]) +
+                         std::abs(a[u][1] - b[u][1]) +
+                         std::abs(a[u][2] - b[u][2]);
+        if (diff <= max_sum) out[u] = l[u];
+      }
+    }
+    votes.push_back(std::move(vote));
+  }
+  return votes;
+}
+
+struct ObjectCandidate {
+  RecognizedObject object;
+  int object_index = 0;
+};
+
+// Item 2 on one camera's unlabelled keypoints.
+std::vector<ObjectCandidate> MatchObjects(const TestPlace& place,
+                                          const LiftedFeatures& f,
+                                          const cv::Mat& labelled,
+                                          const Rigid3d& world_from_camera,
+                                          int camera,
+                                          const LabelFrameOptions& o) {
+  std::vector<ObjectCandidate> out;
+  if (place.object_index == nullptr || place.object_index->size() < 2) {
+    return out;
+  }
+  std::vector<int> rows;
+  for (size_t i = 0; i < f.keypoints.size(); ++i) {
+    const cv::Point p(cvRound(f.keypoints[i].pt.x),
+                      cvRound(f.keypoints[i].pt.y));
+    if (p.x < 0 || p.y < 0 || p.x >= labelled.cols || p.y >= labelled.rows) {
+      continue;
+    }
+    if (labelled.at<int32_t>(p) == 0) rows.push_back(static_cast<int>(i));
+  }
+  if (rows.size() < static_cast<size_t>(o.min_object_inliers)) return out;
+  cv::Mat query(static_cast<int>(rows.size()), f.descriptors.cols,
+                f.descriptors.type());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    f.descriptors.row(rows[k]).copyTo(query.row(static_cast<int>(k)));
+  }
+  StatusOr<std::vector<std::vector<ObjectDescriptorIndex::Match>>> knn =
+      place.object_index->Query(query, 2);
+  if (!knn.ok()) return out;
+  // (object, cluster) -> correspondences world point now <-> cluster point.
+  std::map<std::pair<int, int>,
+           std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>>
+      groups;
+  for (size_t k = 0; k < knn->size(); ++k) {
+    const auto& m = (*knn)[k];
+    if (m.size() < 2 || !(m[0].distance < o.object_ratio * m[1].distance)) {
+      continue;
+    }
+    const ObjectDescriptorIndex::Entry& e = m[0].entry;
+    const ObjectCluster& cl =
+        place.library.objects[static_cast<size_t>(e.object)]
+            .clusters[static_cast<size_t>(e.cluster)];
+    auto& g = groups[{e.object, e.cluster}];
+    g.first.push_back(world_from_camera *
+                      f.points_camera[static_cast<size_t>(rows[k])]);
+    g.second.push_back(cl.points[static_cast<size_t>(e.point)].cast<double>());
+  }
+  PairwiseOptions pw;
+  pw.ransac.max_error = o.object_max_error_m;
+  pw.min_inliers = o.min_object_inliers;
+  pw.min_inlier_ratio = 0.3;
+  pw.max_rmse_m = o.object_max_error_m;
+  pw.min_spread_m = 0.02;
+  std::map<int, ObjectCandidate> best;  // per object
+  for (const auto& [key, g] : groups) {
+    if (g.first.size() < static_cast<size_t>(o.min_object_inliers)) continue;
+    const PairwiseAlignment a = AlignCorrespondences(g.first, g.second, pw);
+    if (!a.success) continue;
+    const ObjectModel& model =
+        place.library.objects[static_cast<size_t>(key.first)];
+    const ObjectCluster& cl = model.clusters[static_cast<size_t>(key.second)];
+    // a_from_b = world_now_from_cluster; motion = now_from_training.
+    const Rigid3d motion = a.a_from_b * cl.world_from_cluster.Inverse();
+    ObjectCandidate c;
+    c.object_index = key.first;
+    c.object.id = model.id;
+    c.object.category = model.category;
+    c.object.camera = camera;
+    c.object.cluster = key.second;
+    c.object.matches = static_cast<int>(g.first.size());
+    c.object.inliers = a.num_inliers();
+    c.object.rmse_m = a.rmse_m;
+    c.object.world_from_object = motion * model.box.world_from_object;
+    c.object.moved_m = (c.object.world_from_object.translation -
+                        model.box.world_from_object.translation)
+                           .norm();
+    auto it = best.find(key.first);
+    if (it == best.end() || c.object.inliers > it->second.object.inliers) {
+      best[key.first] = c;
+    }
+  }
+  for (auto& [id, c] : best) out.push_back(std::move(c));
+  return out;
+}
+
+// Twins matched to the same place: keep the one that moved least.
+void ResolveLookAlikes(const TestPlace& place,
+                       std::vector<ObjectCandidate>* objects) {
+  std::vector<bool> drop(objects->size(), false);
+  for (size_t i = 0; i < objects->size(); ++i) {
+    for (size_t j = i + 1; j < objects->size(); ++j) {
+      const RecognizedObject& a = (*objects)[i].object;
+      const RecognizedObject& b = (*objects)[j].object;
+      const ObjectModel& ma =
+          place.library.objects[static_cast<size_t>((*objects)[i].object_index)];
+      if (!std::binary_search(ma.look_alikes.begin(), ma.look_alikes.end(),
+                              b.id)) {
+        continue;
+      }
+      const double apart = (a.world_from_object.translation -
+                            b.world_from_object.translation)
+                               .norm();
+      if (apart > 0.5 * ma.box.size_m.maxCoeff()) continue;  // both present
+      (a.moved_m <= b.moved_m ? drop[j] : drop[i]) = true;
+    }
+  }
+  std::vector<ObjectCandidate> kept;
+  for (size_t i = 0; i < objects->size(); ++i) {
+    if (!drop[i]) kept.push_back(std::move((*objects)[i]));
+  }
+  *objects = std::move(kept);
+}
+
+// Pixels of the view whose measured point lies in the object's posed box.
+cv::Mat ObjectMask(const ObjectModel& model, const RecognizedObject& object,
+                   const Camera& cam, const Rigid3d& world_from_camera,
+                   const cv::Mat& depth, double margin_m, int64_t* count) {
+  cv::Mat out = cv::Mat::zeros(depth.size(), CV_32SC1);
+  const Rigid3d object_from_camera =
+      object.world_from_object.Inverse() * world_from_camera;
+  const Eigen::Matrix3d r = object_from_camera.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = object_from_camera.translation;
+  const Eigen::Vector3d half =
+      model.box.size_m / 2.0 + Eigen::Vector3d::Constant(margin_m);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* d = depth.ptr<float>(v);
+    int32_t* o = out.ptr<int32_t>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
+      const Eigen::Vector3d p =
+          r * Eigen::Vector3d(d[u] * (u - cam.cx) / cam.fx,
+                              d[u] * (v - cam.cy) / cam.fy, d[u]) +
+          t;
+      if ((p.cwiseAbs().array() <= half.array()).all()) {
+        o[u] = object.id;
+        ++*count;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+cv::Mat CorrectLighting(const cv::Mat& target_color,
+                        const cv::Mat& source_color, const cv::Mat& seen,
+                        int window_px) {
+  cv::Mat mask_f, tgt_f, src_f;
+  seen.convertTo(mask_f, CV_32F);
+  target_color.convertTo(tgt_f, CV_32FC3);
+  source_color.convertTo(src_f, CV_32FC3);
+  cv::Mat mask3;
+  cv::merge(std::vector<cv::Mat>{mask_f, mask_f, mask_f}, mask3);
+  tgt_f = tgt_f.mul(mask3);
+  src_f = src_f.mul(mask3);
+  const cv::Size k(window_px, window_px);
+  cv::Mat sum_t, sum_s;
+  cv::boxFilter(tgt_f, sum_t, -1, k, cv::Point(-1, -1), false);
+  cv::boxFilter(src_f, sum_s, -1, k, cv::Point(-1, -1), false);
+  // +8 per window: a dark window (a few grey levels) keeps gain near 1.
+  cv::Mat gain = (sum_t + cv::Scalar::all(8.0)) / (sum_s + cv::Scalar::all(8.0));
+  cv::Mat corrected;
+  cv::multiply(src_f, gain, corrected);
+  cv::Mat out;
+  corrected.convertTo(out, CV_8UC3);  // saturates
+  return out;
+}
+
+StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
+                                    const std::vector<RgbdImage>& images,
+                                    const std::vector<LiftedFeatures>& features,
+                                    const Rigid3d& world_from_base,
+                                    const LabelFrameOptions& o) {
+  const Rig& rig = place.keyframes.rig;
+  if (images.size() != rig.cameras.size() ||
+      features.size() != rig.cameras.size()) {
+    return InvalidArgumentError("frame does not fit the place's rig");
+  }
+  FrameLabelling out;
+  const size_t n = rig.cameras.size();
+  std::vector<std::vector<cv::Mat>> votes(n);
+  std::vector<cv::Mat> warped(n);
+  auto start = std::chrono::steady_clock::now();
+  for (size_t c = 0; c < n; ++c) {
+    const Camera& cam = rig.cameras[c];
+    RIR_ASSIGN_OR_RETURN(
+        votes[c], WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
+                                images[c], o));
+    warped[c] = WeightedVote(votes[c], std::vector<int>(votes[c].size(), 1),
+                             o.min_votes, images[c].depth.size());
+  }
+  out.warp_s = Seconds(start);
+  start = std::chrono::steady_clock::now();
+  std::vector<ObjectCandidate> objects;
+  if (o.recognize_objects) {
+    for (size_t c = 0; c < n; ++c) {
+      std::vector<ObjectCandidate> found = MatchObjects(
+          place, features[c], warped[c],
+          world_from_base * rig.cameras[c].base_from_camera,
+          static_cast<int>(c), o);
+      for (ObjectCandidate& f : found) {
+        auto same = std::find_if(objects.begin(), objects.end(),
+                                 [&](const ObjectCandidate& x) {
+                                   return x.object.id == f.object.id;
+                                 });
+        if (same == objects.end()) {
+          objects.push_back(std::move(f));
+        } else if (f.object.inliers > same->object.inliers) {
+          *same = std::move(f);
+        }
+      }
+    }
+    ResolveLookAlikes(place, &objects);
+  }
+  out.labels.resize(n);
+  for (size_t c = 0; c < n; ++c) {
+    const Camera& cam = rig.cameras[c];
+    std::vector<cv::Mat> maps = votes[c];
+    std::vector<int> weights(maps.size(), 1);
+    for (ObjectCandidate& obj : objects) {
+      int64_t count = 0;
+      cv::Mat mask = ObjectMask(
+          place.library.objects[static_cast<size_t>(obj.object_index)],
+          obj.object, cam, world_from_base * cam.base_from_camera,
+          images[c].depth, o.box_margin_m, &count);
+      if (count == 0) continue;
+      obj.object.mask_pixels += count;
+      maps.push_back(std::move(mask));
+      weights.push_back(o.object_votes);
+    }
+    out.labels[c] =
+        objects.empty() ? warped[c]
+                        : WeightedVote(maps, weights, o.min_votes,
+                                       images[c].depth.size());
+    const cv::Mat& l = out.labels[c];
+    for (int v = 0; v < l.rows; ++v) {
+      const int32_t* id = l.ptr<int32_t>(v);
+      const int32_t* w = warped[c].ptr<int32_t>(v);
+      const float* d = images[c].depth.ptr<float>(v);
+      for (int u = 0; u < l.cols; ++u) {
+        if (id[u] == 0) {
+          if (d[u] > 0.0f) ++out.unlabelled_pixels;
+        } else if (w[u] == id[u]) {
+          (place.IsUnmovable(id[u]) ? out.background_pixels
+                                    : out.stayed_pixels)++;
+        } else {
+          ++out.object_pixels;
+        }
+      }
+    }
+  }
+  for (ObjectCandidate& obj : objects) out.objects.push_back(obj.object);
+  out.objects_s = Seconds(start);
+  return out;
+}
+
+}  // namespace rir::recognition

@@ -1,0 +1,95 @@
+#pragma once
+// Labelling one localised rig frame (paper §5.1-5.2): every test pixel
+// gets the instance id of the place that most evidence gives it, or 0.
+//
+// Evidence, accumulated as votes per pixel (the paper's rule: the label
+// with the most votes wins; a tie leaves 0):
+//  1. Keyframe warps (background subtraction and movable objects that
+//     stayed): the `max_keyframes` keyframe images most overlapping each
+//     test view are looked up at the test pixels' 3D points
+//     (LookUpSourcePixels: the point must be where the keyframe saw a
+//     surface, within max_relative_depth_diff), and the keyframe's label
+//     votes when the colours agree within max_color_diff. With
+//     correct_lighting, the keyframe colour is first multiplied per channel
+//     by the local gain between the two images (ratio of their box-filtered
+//     colour sums over the pixels both see, `lighting_window` wide): lamps,
+//     daylight, exposure and white balance change the light smoothly and
+//     multiplicatively, while an object that is not the keyframe's changes
+//     the colour locally. A moved object's new place and a new object in
+//     front of known surfaces fail the depth test; the surface behind a
+//     moved object's old place, seen now, fails it too (the keyframe saw
+//     the object there).
+//  2. Object recognition (§5.2): the lifted SIFT keypoints of the pixels
+//     item 1 left unlabelled are matched (k = 2, ratio test) against the
+//     object library's index; per object cluster with at least
+//     min_object_inliers matches, 3-point RANSAC (AlignCorrespondences)
+//     gives world_from_cluster now, hence the object's motion since
+//     training and its posed box. Look-alike objects (twins) matched to
+//     the same place are told apart by position: the one that moved least
+//     since training keeps the match. The object's mask is every pixel
+//     whose measured 3D point lies inside its posed box (grown by
+//     box_margin_m): the model's projection checked against the measured
+//     depth. A mask pixel gets object_votes votes for the object.
+// Then the per-pixel decision.
+
+#include <string>
+#include <vector>
+
+#include "engine/vision/features/pairwise_alignment.h"
+#include "engine/vision/features/sift.h"
+#include "plugins/recognition/pipeline/test_place.h"
+
+namespace rir::recognition {
+
+struct LabelFrameOptions {
+  int max_keyframes = 8;  // keyframe images warped per test camera
+  double max_relative_depth_diff = 0.03;  // as PropagateLabels
+  double max_color_diff = 40.0;           // mean abs BGR, as PropagateLabels
+  bool correct_lighting = true;
+  // Gain window, as a fraction of the image width (0.1: 64 px at 640).
+  double lighting_window = 0.1;
+  int min_votes = 1;
+  bool recognize_objects = true;
+  double object_ratio = 0.8;    // Lowe's ratio against the library
+  int min_object_inliers = 12;  // = the library's min_cluster_points
+  double object_max_error_m = 0.015;  // RANSAC inlier distance
+  double box_margin_m = 0.01;
+  int object_votes = 4;  // votes a recognised object's mask pixel gets
+};
+
+struct RecognizedObject {
+  int32_t id = 0;
+  std::string category;
+  int camera = 0;       // rig camera whose keypoints matched
+  int cluster = 0;      // index into the object's clusters
+  int matches = 0, inliers = 0;
+  double rmse_m = 0;
+  Rigid3d world_from_object;  // posed box frame (object frame) now
+  double moved_m = 0;         // box centre now vs at training
+  int64_t mask_pixels = 0;    // over all cameras
+};
+
+struct FrameLabelling {
+  std::vector<cv::Mat> labels;  // per camera, CV_32SC1 instance ids
+  std::vector<RecognizedObject> objects;
+  int64_t background_pixels = 0;  // labelled unmovable by the warp
+  int64_t stayed_pixels = 0;      // labelled movable by the warp
+  int64_t object_pixels = 0;      // labelled by a recognised object
+  int64_t unlabelled_pixels = 0;  // valid depth, no label
+  double warp_s = 0, objects_s = 0;  // stage times (wall)
+};
+
+StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
+                                    const std::vector<RgbdImage>& images,
+                                    const std::vector<LiftedFeatures>& features,
+                                    const Rigid3d& world_from_base,
+                                    const LabelFrameOptions& options);
+
+// Multiplies `source_color` per channel by the local gain that maps it to
+// `target_color` over the pixels `seen` (box sums of `window_px`); pixels
+// with nothing seen in their window keep gain 1. CV_8UC3 in and out.
+cv::Mat CorrectLighting(const cv::Mat& target_color,
+                        const cv::Mat& source_color, const cv::Mat& seen,
+                        int window_px);
+
+}  // namespace rir::recognition

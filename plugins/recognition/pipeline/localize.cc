@@ -1,0 +1,212 @@
+#include "plugins/recognition/pipeline/localize.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "plugins/recognition/pipeline/planar_pose.h"
+
+namespace rir::recognition {
+namespace {
+
+// 1 where a keyframe image sees the test pixel's predicted 3D point on
+// unmovable structure within agree_depth_m.
+void MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
+                   const Camera& cam, const Rigid3d& world_from_camera,
+                   const cv::Mat& depth, double agree_depth_m,
+                   bool unmovable_only, cv::Mat* mask) {
+  const Keyframe& frame = place.keyframes.frames[static_cast<size_t>(kf.frame)];
+  const cv::Mat& labels = frame.labels[static_cast<size_t>(kf.camera)];
+  if (labels.empty()) return;
+  const Camera& kcam = place.keyframes.rig.cameras[static_cast<size_t>(kf.camera)];
+  const cv::Mat& kdepth = frame.images[static_cast<size_t>(kf.camera)].depth;
+  const Rigid3d kf_from_test =
+      place.keyframes
+          .WorldFromCamera(static_cast<size_t>(kf.frame),
+                           static_cast<size_t>(kf.camera))
+          .Inverse() *
+      world_from_camera;
+  const Eigen::Matrix3d r = kf_from_test.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = kf_from_test.translation;
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* d_row = depth.ptr<float>(v);
+    uint8_t* m_row = mask->ptr<uint8_t>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      const double d = d_row[u];
+      if (m_row[u] || !(d > 0.0) || !std::isfinite(d)) continue;
+      const Eigen::Vector3d p =
+          r * Eigen::Vector3d(d * (u - cam.cx) / cam.fx,
+                              d * (v - cam.cy) / cam.fy, d) +
+          t;
+      if (p.z() <= 0.05) continue;
+      const int uk = cvRound(kcam.fx * p.x() / p.z() + kcam.cx);
+      const int vk = cvRound(kcam.fy * p.y() / p.z() + kcam.cy);
+      if (uk < 0 || vk < 0 || uk >= kdepth.cols || vk >= kdepth.rows) continue;
+      const float dk = kdepth.ptr<float>(vk)[uk];
+      if (!(dk > 0.0f) || std::abs(dk - p.z()) > agree_depth_m) continue;
+      const int32_t id = labels.ptr<int32_t>(vk)[uk];
+      if (id == 0 || (unmovable_only && !place.IsUnmovable(id))) continue;
+      m_row[u] = 1;
+    }
+  }
+}
+
+// Drops connected areas of `mask` smaller than min_area pixels.
+void DropSmallAreas(int min_area, cv::Mat* mask) {
+  cv::Mat ids, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(*mask, ids, stats, centroids,
+                                                 8, CV_32S);
+  std::vector<uint8_t> keep(static_cast<size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    keep[static_cast<size_t>(i)] =
+        stats.at<int>(i, cv::CC_STAT_AREA) >= min_area ? 1 : 0;
+  }
+  for (int v = 0; v < mask->rows; ++v) {
+    const int32_t* id = ids.ptr<int32_t>(v);
+    uint8_t* m = mask->ptr<uint8_t>(v);
+    for (int u = 0; u < mask->cols; ++u) m[u] = keep[static_cast<size_t>(id[u])];
+  }
+}
+
+}  // namespace
+
+StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
+    const Rig& rig, const std::vector<RgbdImage>& images,
+    const SiftOptions& sift) {
+  if (images.size() != rig.cameras.size()) {
+    return InvalidArgumentError("frame has " + std::to_string(images.size()) +
+                                " images for a rig of " +
+                                std::to_string(rig.cameras.size()) + " cameras");
+  }
+  std::vector<LiftedFeatures> out(images.size());
+  for (size_t c = 0; c < images.size(); ++c) {
+    StatusOr<LiftedFeatures> f =
+        ExtractLiftedSift(rig.cameras[c], images[c].color, images[c].depth, sift);
+    if (!f.ok()) return f.status().WithContext("camera " + rig.cameras[c].name);
+    out[c] = std::move(*f);
+  }
+  return out;
+}
+
+StatusOr<LocalizeResult> LocalizeFrame(
+    const TestPlace& place, const std::vector<RgbdImage>& images,
+    const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
+    const LocalizeOptions& options) {
+  const Rig& rig = place.keyframes.rig;
+  if (images.size() != rig.cameras.size() ||
+      features.size() != rig.cameras.size()) {
+    return InvalidArgumentError("frame does not fit the place's rig of " +
+                                std::to_string(rig.cameras.size()) +
+                                " cameras");
+  }
+  LocalizeResult out;
+  out.world_from_base = predicted;
+  out.inliers_per_camera.assign(rig.cameras.size(), 0);
+  std::vector<Eigen::Vector3d> base_points, world_points;
+  std::vector<int> point_camera;
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    const Camera& cam = rig.cameras[c];
+    const cv::Mat& depth = images[c].depth;
+    if (depth.size() != cv::Size(cam.width, cam.height)) {
+      return InvalidArgumentError("camera " + cam.name + ": image is " +
+                                  std::to_string(depth.cols) + "x" +
+                                  std::to_string(depth.rows) + ", rig says " +
+                                  std::to_string(cam.width) + "x" +
+                                  std::to_string(cam.height));
+    }
+    const Rigid3d world_from_camera = predicted * cam.base_from_camera;
+    std::vector<KeyframeOverlap> overlap =
+        place.index.Query(cam, world_from_camera);
+    if (static_cast<int>(overlap.size()) > options.max_keyframes) {
+      overlap.resize(static_cast<size_t>(options.max_keyframes));
+    }
+    cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8UC1);
+    for (const KeyframeOverlap& kf : overlap) {
+      MarkAgreement(place, kf, cam, world_from_camera, depth,
+                    options.agree_depth_m, options.unmovable_only, &mask);
+    }
+    const double scale = static_cast<double>(cam.width) * cam.height /
+                         (640.0 * 480.0);
+    DropSmallAreas(std::max(1, static_cast<int>(options.min_area_px * scale)),
+                   &mask);
+    const LiftedFeatures& f = features[c];
+    std::vector<int> candidates;
+    for (size_t i = 0; i < f.keypoints.size(); ++i) {
+      const cv::Point p(cvRound(f.keypoints[i].pt.x),
+                        cvRound(f.keypoints[i].pt.y));
+      if (p.x >= 0 && p.y >= 0 && p.x < mask.cols && p.y < mask.rows &&
+          mask.at<uint8_t>(p)) {
+        candidates.push_back(static_cast<int>(i));
+      }
+    }
+    out.keypoints += static_cast<int>(candidates.size());
+    if (candidates.empty()) continue;
+    cv::Mat query(static_cast<int>(candidates.size()), f.descriptors.cols,
+                  f.descriptors.type());
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      f.descriptors.row(candidates[k]).copyTo(query.row(static_cast<int>(k)));
+    }
+    for (const KeyframeOverlap& kf : overlap) {
+      const KeyframeFeatures& ref = place.Features(kf.frame, kf.camera);
+      if (ref.descriptors.rows == 0) continue;
+      RIR_ASSIGN_OR_RETURN(std::vector<cv::DMatch> matches,
+                           MatchDescriptors(query, ref.descriptors, options.match));
+      for (const cv::DMatch& m : matches) {
+        if (options.unmovable_only &&
+            !ref.unmovable[static_cast<size_t>(m.trainIdx)]) {
+          continue;
+        }
+        const Eigen::Vector3d& p_cam =
+            f.points_camera[static_cast<size_t>(candidates[static_cast<size_t>(m.queryIdx)])];
+        const Eigen::Vector3d& w = ref.points_world[static_cast<size_t>(m.trainIdx)];
+        if ((world_from_camera * p_cam - w).norm() > options.search_radius_m) {
+          continue;
+        }
+        base_points.push_back(cam.base_from_camera * p_cam);
+        world_points.push_back(w);
+        point_camera.push_back(static_cast<int>(c));
+      }
+    }
+  }
+  out.matches = static_cast<int>(base_points.size());
+  if (out.matches < options.min_inliers) {
+    out.failure = std::to_string(out.matches) + " guided matches < min_inliers " +
+                  std::to_string(options.min_inliers);
+    return out;
+  }
+  const PlanarRansacResult fit = EstimatePlanarPoseRansac(
+      base_points, world_points, place.base_height_m, options.ransac);
+  out.inliers = fit.num_inliers;
+  out.rmse_m = fit.rmse_m;
+  out.confidence = out.matches > 0 ? static_cast<double>(fit.num_inliers) /
+                                         out.matches
+                                   : 0.0;
+  for (size_t i = 0; i < fit.inlier_mask.size(); ++i) {
+    if (fit.inlier_mask[i]) ++out.inliers_per_camera[static_cast<size_t>(point_camera[i])];
+  }
+  if (!fit.success || fit.num_inliers < options.min_inliers) {
+    out.failure = std::to_string(fit.num_inliers) + " inliers < min_inliers " +
+                  std::to_string(options.min_inliers);
+    return out;
+  }
+  out.correction_m = (fit.world_from_base.translation - predicted.translation).norm();
+  out.correction_deg = RotationDistanceDeg(fit.world_from_base, predicted);
+  if (fit.rmse_m > options.max_rmse_m) {
+    out.failure = "inlier RMS " + std::to_string(fit.rmse_m) + " m > max_rmse_m";
+    return out;
+  }
+  if (out.correction_m > options.max_correction_m ||
+      out.correction_deg > options.max_correction_deg) {
+    out.failure = "correction " + std::to_string(out.correction_m) + " m / " +
+                  std::to_string(out.correction_deg) +
+                  " deg exceeds max_correction";
+    return out;
+  }
+  out.world_from_base = fit.world_from_base;
+  out.flagged = false;
+  return out;
+}
+
+}  // namespace rir::recognition

@@ -1,0 +1,90 @@
+#pragma once
+// Test-time localisation (paper §5.1): refine a predicted base pose of a
+// rig frame against the place's keyframes.
+//
+// Per camera of the rig, from the predicted pose:
+//  1. the keyframe images overlapping the view (KeyframeIndex), the
+//     `max_keyframes` most overlapping;
+//  2. the areas of the test image that agree with them: pixels whose 3D
+//     point (predicted pose) a keyframe sees on unmovable structure
+//     (unmovable_only; else on any labelled pixel) within
+//     `agree_depth_m` in depth; connected areas smaller than `min_area_px`
+//     (at 640x480, scaled with the image area) are dropped. A new or moved
+//     object in front of the structure is not part of them;
+//  3. the test image's lifted SIFT keypoints inside those areas, matched
+//     (ratio test, mutual check: pairwise_alignment.h's matcher) with the
+//     keyframe's keypoints on unmovable structure; a match whose two world
+//     points (predicted pose) lie further apart than `search_radius_m`
+//     cannot be the prediction's neighbour and is dropped (guided matching:
+//     spatial continuity bounds the prediction's error).
+// Then one planar RANSAC (planar_pose.h: x, y, yaw at the place's base
+// height, as training) over the correspondences of all cameras, refined
+// on the inliers. The result is flagged, and the prediction kept, when it
+// has fewer than `min_inliers` inliers, an inlier RMS above `max_rmse_m`,
+// or a correction larger than `max_correction_m` / `max_correction_deg`.
+
+#include <string>
+#include <vector>
+
+#include "engine/vision/features/sift.h"
+#include "engine/vision/geometry/ransac.h"
+#include "plugins/recognition/pipeline/test_place.h"
+
+namespace rir::recognition {
+
+struct LocalizeOptions {
+  int max_keyframes = 3;        // keyframe images matched per test camera
+  // References: keypoints on unmovable structure only (the paper), or on
+  // every labelled pixel. Off by default: on the demo place the unmovable
+  // structure (floor, walls) in view is mostly plain, and the paper's
+  // restriction left about 20 candidate keypoints per rig frame and no
+  // trusted pose; objects that stayed carry most of the texture, and the
+  // depth agreement and RANSAC reject the ones that moved.
+  bool unmovable_only = false;
+  double agree_depth_m = 0.1;   // the paper's depth agreement
+  int min_area_px = 50;         // the paper's area, at 640x480
+  double search_radius_m = 0.3;
+  MatchOptions match;
+  RansacOptions ransac = DefaultRansac();
+  int min_inliers = 20;
+  double max_rmse_m = 0.02;
+  double max_correction_m = 0.5;
+  double max_correction_deg = 20.0;
+  static RansacOptions DefaultRansac() {
+    RansacOptions r;
+    r.max_error = 0.03;  // as pairwise alignment: Kinect-class depth noise
+    r.min_inlier_ratio = 0.05;
+    r.max_num_trials = 2000;
+    return r;
+  }
+};
+
+struct LocalizeResult {
+  bool flagged = true;        // the pose is not to be trusted
+  std::string failure;        // why flagged ("12 inliers < 20"), else ""
+  Rigid3d world_from_base;    // refined (flagged: the prediction)
+  int keypoints = 0;          // test keypoints inside agreeing areas
+  int matches = 0;            // guided matches over all cameras
+  int inliers = 0;
+  double rmse_m = 0;
+  // Inliers / matches: how much of the evidence agrees with the pose.
+  double confidence = 0;
+  double correction_m = 0, correction_deg = 0;  // refined vs predicted
+  std::vector<int> inliers_per_camera;
+};
+
+// Lifted SIFT of every camera image of a frame (the test images' features,
+// shared by localisation and object recognition).
+StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
+    const Rig& rig, const std::vector<RgbdImage>& images,
+    const SiftOptions& sift);
+
+// Localises the frame whose images are `images` (rig order, the place's
+// rig) with features `features` from `predicted`. Errors only for inputs
+// that do not fit the rig.
+StatusOr<LocalizeResult> LocalizeFrame(
+    const TestPlace& place, const std::vector<RgbdImage>& images,
+    const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
+    const LocalizeOptions& options);
+
+}  // namespace rir::recognition

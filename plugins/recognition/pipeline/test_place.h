@@ -1,0 +1,90 @@
+#pragma once
+// What a test run reads of a place directory (design §6, paper §5): the
+// calibrated rig, the instance table, the keyframes with their overlap
+// index and, per keyframe image, its lifted SIFT keypoints on unmovable
+// structure (localisation's references, lifted to world once), and the
+// object library with its descriptor index. Built once per run and shared,
+// read-only, by the recognition nodes.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/runtime/status.h"
+#include "engine/vision/features/sift.h"
+#include "engine/vision/place/keyframe_index.h"
+#include "engine/vision/place/keyframes.h"
+#include "engine/vision/place/object_library.h"
+#include "engine/vision/types.h"
+
+namespace rir::recognition {
+
+// Keypoints of one keyframe image on labelled pixels, in world
+// coordinates, and whether each lies on unmovable structure (an instance
+// whose `movable` is false).
+struct KeyframeFeatures {
+  int frame = 0, camera = 0;
+  cv::Mat descriptors;                        // N x 128, CV_8U
+  std::vector<Eigen::Vector3d> points_world;  // N
+  std::vector<uint8_t> unmovable;             // N
+};
+
+struct TestPlaceOptions {
+  // For the keyframes' keypoints and the test images': contrast 0.02 (half
+  // Lowe's) because a test visit may be darker than training (an evening
+  // under lamps halves the image contrast, and SIFT's threshold is
+  // absolute), 2000 keypoints.
+  SiftOptions sift = DefaultSift();
+  static SiftOptions DefaultSift() {
+    SiftOptions s;
+    s.contrast_threshold = 0.02;
+    s.max_features = 2000;
+    return s;
+  }
+  KeyframeIndexOptions index;
+  bool load_objects = true;  // the object library (MatchObjects needs it)
+};
+
+struct TestPlace {
+  std::string dir;
+  std::string manifest_made_by;  // place.yaml's made_by
+  Rig rig;                       // calibrated_rig.yaml
+  InstanceTable instances;       // instances.yaml
+  KeyframeSet keyframes;
+  KeyframeIndex index;
+  // Per keyframe image (frame-major, camera-minor), see KeyframeFeatures.
+  std::vector<KeyframeFeatures> features;
+  ObjectLibrary library;  // empty without load_objects
+  std::unique_ptr<ObjectDescriptorIndex> object_index;
+  double base_height_m = 0.0;  // the keyframes' base z (planar training)
+
+  const KeyframeFeatures& Features(int frame, int camera) const {
+    return features[static_cast<size_t>(frame) * rig.cameras.size() +
+                    static_cast<size_t>(camera)];
+  }
+  bool IsUnmovable(int32_t id) const;
+};
+
+// Reads PLACE/place.yaml and what it lists. Errors name the file: a place
+// without place.yaml, of another format version, or missing keyframes/
+// objects (graphs/build_place_model.yaml makes them); keyframes whose rig
+// differs from the calibrated rig.
+StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
+    const std::string& dir, const TestPlaceOptions& options);
+
+// The test sequence's rig must be the place's (same camera names and image
+// sizes, in order): errors name `what` and the first difference.
+Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
+                            const std::string& what);
+
+// The rigid transform from the ground-truth world of the place's training
+// sequence (place.yaml's `sequence`: groundtruth.txt, and
+// rig_groundtruth.yaml when the rig was perturbed, else rig.yaml) to the
+// place's world (SfM's gauge): least squares over the keyframes' camera-0
+// poses (centre and points 1 m along two axes of each). Identity up to
+// noise for a place trained on ground-truth poses. Used to start a test
+// run from a sequence's ground truth and to score localisation. Errors
+// name place.yaml or the training sequence's files.
+StatusOr<Rigid3d> PlaceFromTruth(const TestPlace& place);
+
+}  // namespace rir::recognition

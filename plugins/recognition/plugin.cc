@@ -1,0 +1,42 @@
+// Entry points of librir_recognition.so (see engine/runtime/plugin_abi.h).
+
+#include <map>
+#include <mutex>
+
+#include "engine/runtime/plugin_abi.h"
+#include "engine/vision/io/vision_types_io.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "plugins/recognition/recognition_nodes.h"
+
+namespace rir::recognition {
+
+StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
+    const std::string& dir) {
+  static std::mutex mu;
+  static std::map<std::string, std::weak_ptr<const TestPlace>> loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  if (std::shared_ptr<const TestPlace> p = loaded[dir].lock()) return p;
+  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const TestPlace> p,
+                       LoadTestPlace(dir, TestPlaceOptions{}));
+  loaded[dir] = p;
+  return p;
+}
+
+}  // namespace rir::recognition
+
+RIR_PLUGIN(
+    "recognition: the testing phase (localisation, background subtraction, "
+    "object recognition)") {
+  RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
+  RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
+  RIR_RETURN_IF_ERROR(registry.types().Register(
+      {rir::TypeKey<rir::recognition::LocalizedFrame>(),
+       "a test rig frame with its refined pose", nullptr, nullptr}));
+  RIR_RETURN_IF_ERROR(registry.types().Register(
+      {rir::TypeKey<rir::recognition::TestFrameResult>(),
+       "a labelled test frame", nullptr, nullptr}));
+  RIR_RETURN_IF_ERROR(rir::recognition::RegisterLocalize(registry));
+  RIR_RETURN_IF_ERROR(rir::recognition::RegisterLabelFrames(registry));
+  RIR_RETURN_IF_ERROR(rir::recognition::RegisterWriteTestRun(registry));
+  return rir::Status::Ok();
+}

@@ -1,0 +1,220 @@
+// recognition/WriteTestRun — the outputs of a test run (collector):
+//   OUTPUT/labels/<camera>/NNNNNN.png  uint16 ids of the place's instance
+//                                      table, 0 = no label
+//   OUTPUT/instances.yaml              the place's instance table
+//   OUTPUT/trajectory.txt              refined world_from_base (TUM), the
+//                                      place's world
+//   OUTPUT/frames.jsonl                per frame: localisation (inliers,
+//                                      confidence, flag and why, error
+//                                      against ground truth when known),
+//                                      recognised objects with their 6D
+//                                      pose and evidence, pixel counts,
+//                                      stage times
+//   OUTPUT/test_report.json            the run's totals: localisation error
+//                                      (median, worst), flagged frames,
+//                                      median seconds per stage per frame
+// ARTIFACTS are the records of labels/ and instances.yaml (for
+// evaluation/LabelMetrics' PREDICTED_FILES); SUMMARY is one line of the
+// localisation figures.
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "engine/runtime/node.h"
+#include "engine/runtime/ports.h"
+#include "engine/runtime/report.h"
+#include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/trajectory_io.h"
+#include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/place/label_map_writer.h"
+#include "plugins/recognition/recognition_nodes.h"
+
+namespace rir::recognition {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+nlohmann::json PoseJson(const Rigid3d& p) {
+  return {{"t", {p.translation.x(), p.translation.y(), p.translation.z()}},
+          {"q_xyzw",
+           {p.rotation.x(), p.rotation.y(), p.rotation.z(), p.rotation.w()}}};
+}
+
+class WriteTestRun : public Node {
+ public:
+  static constexpr CollectIn<TestFrameResult> kResults{
+      "RESULTS", "labelled test frames (recognition/LabelFrames)"};
+  static constexpr SideIn<Rig> kRig{"RIG", "the rig of the test frames"};
+  static constexpr SideOut<ArtifactList> kArtifacts{
+      "ARTIFACTS",
+      "records of OUTPUT/labels and OUTPUT/instances.yaml "
+      "(evaluation/LabelMetrics' PREDICTED_FILES)"};
+  static constexpr SideOut<std::string> kSummary{
+      "SUMMARY", "one line: frames, flagged, localisation error"};
+
+  static NodeContract Contract() {
+    NodeContract c("recognition/WriteTestRun",
+                   "Writes a test run's labels, trajectory, per-frame "
+                   "records and report.");
+    c.Input(kResults).Input(kRig);
+    c.Output(kArtifacts.Spec().Artifacts({"labels", "instances"}));
+    c.Output(kSummary);
+    c.params.Path("place", "", "the place directory (its instance table)")
+        .Required();
+    c.params.Path("output_dir", "", "folder of the test run's outputs")
+        .Required()
+        .OutputFolder();
+    return c;
+  }
+
+  Status Process(NodeContext& ctx) override {
+    const std::string dir = ctx.params().GetString("output_dir");
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    RIR_ASSIGN_OR_RETURN(std::vector<const TestFrameResult*> results,
+                         ctx.Input(kResults));
+    StatusOr<std::shared_ptr<const TestPlace>> place =
+        SharedTestPlace(ctx.params().GetString("place"));
+    if (!place.ok()) return place.status().WithContext("param place");
+    std::vector<std::string> cameras;
+    for (const Camera& c : rig->cameras) cameras.push_back(c.name);
+    RIR_ASSIGN_OR_RETURN(
+        LabelMapWriter writer,
+        LabelMapWriter::Open(dir, cameras, "recognition/WriteTestRun",
+                             "output_dir"));
+    Trajectory trajectory;
+    std::ostringstream lines;
+    std::vector<double> err_m, err_deg, features_s, localize_s, warp_s,
+        objects_s, total_s;
+    int flagged = 0, beyond_5cm_unflagged = 0;
+    for (const TestFrameResult* r : results) {
+      for (size_t c = 0; c < r->label_png.size(); ++c) {
+        cv::Mat stored = cv::imdecode(r->label_png[c], cv::IMREAD_UNCHANGED);
+        if (stored.empty()) {
+          return InternalError("tick " + std::to_string(r->tick) +
+                               ": a label map does not decode");
+        }
+        cv::Mat ids;
+        stored.convertTo(ids, CV_32S);
+        RIR_RETURN_IF_ERROR(
+            writer.Write(ImageKey{r->tick, static_cast<int>(c)}, ids));
+      }
+      const LocalizeResult& loc = r->localization;
+      trajectory.entries.push_back({r->timestamp_s, loc.world_from_base});
+      flagged += loc.flagged ? 1 : 0;
+      nlohmann::json j = {
+          {"tick", r->tick},
+          {"timestamp_s", r->timestamp_s},
+          {"flagged", loc.flagged},
+          {"failure", loc.failure},
+          {"keypoints", loc.keypoints},
+          {"matches", loc.matches},
+          {"inliers", loc.inliers},
+          {"inliers_per_camera", loc.inliers_per_camera},
+          {"rmse_m", loc.rmse_m},
+          {"confidence", loc.confidence},
+          {"correction_m", loc.correction_m},
+          {"correction_deg", loc.correction_deg},
+          {"world_from_base", PoseJson(loc.world_from_base)},
+          {"pixels",
+           {{"background", r->background_pixels},
+            {"stayed", r->stayed_pixels},
+            {"objects", r->object_pixels},
+            {"unlabelled", r->unlabelled_pixels}}},
+          {"seconds",
+           {{"features", r->features_s},
+            {"localize", r->localize_s},
+            {"warp", r->warp_s},
+            {"objects", r->objects_s}}}};
+      if (r->truth_world_from_camera0 && r->truth_from_place) {
+        // Camera 0 is gauge-free (SfM fixes its mounting): compare its pose.
+        const Rigid3d est =
+            *r->truth_from_place * loc.world_from_base * r->base_from_camera0;
+        const double e_m =
+            (est.translation - r->truth_world_from_camera0->translation).norm();
+        const double e_deg = RotationDistanceDeg(est, *r->truth_world_from_camera0);
+        j["error_m"] = e_m;
+        j["error_deg"] = e_deg;
+        err_m.push_back(e_m);
+        err_deg.push_back(e_deg);
+        if (!loc.flagged && e_m > 0.05) ++beyond_5cm_unflagged;
+      }
+      nlohmann::json objects = nlohmann::json::array();
+      for (const RecognizedObject& o : r->objects) {
+        objects.push_back({{"id", o.id},
+                           {"category", o.category},
+                           {"camera", o.camera},
+                           {"cluster", o.cluster},
+                           {"matches", o.matches},
+                           {"inliers", o.inliers},
+                           {"rmse_m", o.rmse_m},
+                           {"moved_m", o.moved_m},
+                           {"mask_pixels", o.mask_pixels},
+                           {"world_from_object", PoseJson(o.world_from_object)}});
+      }
+      j["objects"] = std::move(objects);
+      lines << j.dump() << "\n";
+      features_s.push_back(r->features_s);
+      localize_s.push_back(r->localize_s);
+      warp_s.push_back(r->warp_s);
+      objects_s.push_back(r->objects_s);
+      total_s.push_back(r->features_s + r->localize_s + r->warp_s + r->objects_s);
+    }
+    RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/frames.jsonl", lines.str()));
+    RIR_RETURN_IF_ERROR(WriteTumTrajectory(
+        trajectory, dir + "/trajectory.txt",
+        "refined world_from_base of the test frames (recognition/Localize), "
+        "the place's world"));
+    nlohmann::json report = {
+        {"frames", results.size()},
+        {"flagged", flagged},
+        {"median_seconds_per_frame",
+         {{"features", Median(features_s)},
+          {"localize", Median(localize_s)},
+          {"warp", Median(warp_s)},
+          {"objects", Median(objects_s)},
+          {"total", Median(total_s)}}}};
+    std::ostringstream summary;
+    summary << results.size() << " frames, " << flagged << " flagged";
+    if (!err_m.empty()) {
+      const double worst = *std::max_element(err_m.begin(), err_m.end());
+      report["localization_error"] = {
+          {"frames", err_m.size()},
+          {"median_m", Median(err_m)},
+          {"median_deg", Median(err_deg)},
+          {"worst_m", worst},
+          {"worst_deg", *std::max_element(err_deg.begin(), err_deg.end())},
+          {"unflagged_beyond_5cm", beyond_5cm_unflagged}};
+      summary.setf(std::ios::fixed);
+      summary.precision(2);
+      summary << ", error median " << 100 * Median(err_m) << " cm / "
+              << Median(err_deg) << " deg, worst " << 100 * worst << " cm";
+    }
+    summary.setf(std::ios::fixed);
+    summary.precision(3);
+    summary << ", " << Median(total_s) << " s/frame";
+    RIR_RETURN_IF_ERROR(
+        WriteFileAtomically(dir + "/test_report.json", report.dump(2) + "\n"));
+    int64_t stale = 0;
+    RIR_ASSIGN_OR_RETURN(ArtifactList files,
+                         writer.Finish((*place)->instances, &stale));
+    ctx.AddCounter("images", static_cast<double>(writer.written()));
+    RIR_RETURN_IF_ERROR(ctx.Emit(kArtifacts, std::move(files)));
+    return ctx.Emit(kSummary, summary.str());
+  }
+};
+
+}  // namespace
+
+Status RegisterWriteTestRun(NodeRegistry& registry) {
+  return registry.Register<WriteTestRun>();
+}
+
+}  // namespace rir::recognition
