@@ -89,6 +89,13 @@ std::optional<Rigid3d> Trajectory::Interpolate(double t, double max_gap_s,
                  (1 - a) * lo.pose.translation + a * hi.pose.translation);
 }
 
+bool Trajectory::HasEntryAt(double t, double tolerance_s) const {
+  auto it = std::lower_bound(
+      entries.begin(), entries.end(), t - tolerance_s,
+      [](const Entry& e, double value) { return e.timestamp_s < value; });
+  return it != entries.end() && it->timestamp_s <= t + tolerance_s;
+}
+
 const InstanceInfo* InstanceTable::Find(int32_t id) const {
   auto it = instances.find(id);
   return it == instances.end() ? nullptr : &it->second;

@@ -108,6 +108,9 @@ struct Trajectory {
   // across a 180-degree turn on the spot gives either way round).
   std::optional<Rigid3d> Interpolate(double timestamp_s, double max_gap_s = 1e9,
                                      double max_turn_deg = 180.0) const;
+  // Whether an entry lies within `tolerance_s` of `timestamp_s` (a pose of
+  // its own, not interpolated).
+  bool HasEntryAt(double timestamp_s, double tolerance_s = 1e-6) const;
 };
 
 struct InstanceInfo {

@@ -138,6 +138,73 @@ TEST(LabelLookupTest, OccludedPointsGetNoLabel) {
   EXPECT_GT(Score(out, dst).wrong, 500);
 }
 
+// LookUpSourcePixels is LookUpLabels' geometry without the colour test:
+// where LookUpLabels (no colour) gives a label, the source pixels give the
+// same one, and they see no pixel LookUpLabels' depth test rejects.
+TEST(LabelLookupTest, SourcePixelsAreTheLookupWithoutColour) {
+  const Rig rig = TestRig();
+  const RigFrame src =
+      RenderFrame(kRoom, rig, LookAt({0, 0, 1.0}, {5, 0, 0.6}), 0);
+  const RigFrame dst =
+      RenderFrame(kRoom, rig, LookAt({0.5, 1.5, 1.0}, {5, -0.5, 0.6}), 1);
+  LookupView to = ViewOf(dst, rig, false);
+  to.color = cv::Mat();
+  cv::Mat out;
+  ASSERT_TRUE(LookUpLabels(ViewOf(src, rig, true), to, {}, &out).ok());
+  SourcePixels px;
+  StatusOr<int64_t> seen = LookUpSourcePixels(
+      ViewOf(src, rig, true), to, DepthTolerance{0.03, 0.0}, &px);
+  ASSERT_TRUE(seen.ok());
+  int64_t labelled = 0, differ = 0, seen_count = 0;
+  for (int r = 0; r < out.rows; ++r) {
+    for (int c = 0; c < out.cols; ++c) {
+      const bool s = px.seen.at<uint8_t>(r, c) != 0;
+      seen_count += s;
+      const int32_t a = out.at<int32_t>(r, c);
+      const int32_t b = s ? px.labels.at<int32_t>(r, c) : 0;
+      labelled += a != 0;
+      differ += a != b;
+    }
+  }
+  EXPECT_EQ(seen_count, *seen);
+  EXPECT_GT(labelled, 5000);
+  EXPECT_EQ(differ, 0);
+  // The tolerance is the larger of the two: adding 0.1 m admits more
+  // (near pixels, where 3 % is under 0.1 m), and still not the occluded
+  // points behind the pillar (far more than 0.1 m behind it).
+  SourcePixels loose;
+  seen = LookUpSourcePixels(ViewOf(src, rig, true), to,
+                            DepthTolerance{0.03, 0.1}, &loose);
+  ASSERT_TRUE(seen.ok());
+  EXPECT_GT(*seen, seen_count);
+  int64_t wrong = 0;
+  const cv::Mat& truth = dst.labels[0]->ids;
+  for (int r = 0; r < truth.rows; ++r) {
+    for (int c = 0; c < truth.cols; ++c) {
+      const int32_t l = loose.labels.at<int32_t>(r, c);
+      wrong += loose.seen.at<uint8_t>(r, c) && l != 0 && l != truth.at<int32_t>(r, c);
+    }
+  }
+  EXPECT_LE(wrong, *seen / 100);
+  EXPECT_FALSE(LookUpSourcePixels(ViewOf(src, rig, true), to,
+                                  DepthTolerance{0.0, 0.0}, &loose)
+                   .ok());
+}
+
+// Weights count as that many votes; a tie still leaves 0.
+TEST(LabelLookupTest, WeightedVoteCountsWeights) {
+  const cv::Size size(2, 1);
+  const cv::Mat a(size, CV_32SC1, cv::Scalar(7));
+  const cv::Mat b(size, CV_32SC1, cv::Scalar(9));
+  cv::Mat out;
+  EXPECT_EQ(MajorityVote({a, a, b}, 1, size, &out), 2);
+  EXPECT_EQ(out.at<int32_t>(0, 0), 7);
+  EXPECT_EQ(MajorityVote({a, a, b}, {1, 1, 3}, 1, size, &out), 2);
+  EXPECT_EQ(out.at<int32_t>(0, 1), 9);
+  EXPECT_EQ(MajorityVote({a, b}, {2, 2}, 1, size, &out), 0);
+  EXPECT_EQ(MajorityVote({a, b}, {1, 3}, 4, size, &out), 0);  // 3 < 4
+}
+
 TEST(LabelLookupTest, ColourDisagreementBlocksAndNoColourSkipsTheTest) {
   const Rig rig = TestRig();
   const RigFrame src =

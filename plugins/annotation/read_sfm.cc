@@ -89,8 +89,7 @@ Status CheckPosesAgainst(const Trajectory& trajectory,
   size_t next = 0;    // both sequences are in increasing time
   for (int64_t i = 0; i < frames.size(); ++i) {
     const double t = frames.timestamp_s(i);
-    if (!trajectory.Interpolate(t, kMaxTrajectoryGapS,
-                                   kMaxTrajectoryTurnDeg)) {
+    if (!PlacedPose(trajectory, t)) {
       if (++unplaced <= 5) {
         named += std::string(unplaced > 1 ? ", " : "") +
                  std::to_string(frames.tick(i)) + " (t = " + std::to_string(t) +

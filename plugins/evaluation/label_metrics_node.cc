@@ -258,8 +258,7 @@ void AddUnplaced(const Trajectory& trajectory, const TruthSource& source,
   std::set<ImageKey> predicted;
   for (const Item& item : *items) predicted.insert(item.key);
   for (const auto& [tick, stamp_s] : source.Ticks()) {
-    if (trajectory.Interpolate(stamp_s, kMaxTrajectoryGapS,
-                                   kMaxTrajectoryTurnDeg)) continue;
+    if (PlacedPose(trajectory, stamp_s)) continue;
     unplaced->ticks.push_back(tick);
     for (size_t c = 0; c < num_cameras; ++c) {
       const ImageKey key{tick, static_cast<int>(c)};

@@ -29,7 +29,6 @@
 //     params: {dir: "${output}/keyframes"}
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <optional>
 
@@ -108,37 +107,20 @@ class SelectKeyframes : public Node {
     return c;
   }
 
-  // Keyframes are what testing localises against: a frame the trajectory
-  // has no pose of its own for (FrameViews interpolates across gaps up to
-  // kMaxTrajectoryGapS) may be off by a whole turn when the rig turned on
-  // the spot, so only frames with their own trajectory pose are candidates.
-  static Status KeepOwnPoses(NodeContext& ctx, FrameViews* views) {
-    if (!ctx.IsConnected(kViewPorts.trajectory.name())) return Status::Ok();
-    RIR_ASSIGN_OR_RETURN(const Trajectory* trajectory,
-                         ctx.Input(kViewPorts.trajectory));
-    std::vector<double> stamps;
-    for (const Trajectory::Entry& e : trajectory->entries) {
-      stamps.push_back(e.timestamp_s);
-    }
-    auto own = [&](double t) {
-      auto it = std::lower_bound(stamps.begin(), stamps.end(), t - 1e-6);
-      return it != stamps.end() && std::abs(*it - t) <= 1e-6;
-    };
-    std::vector<View> kept;
-    for (const View& v : views->views) {
-      if (own(views->sequence->timestamp_s(v.index))) kept.push_back(v);
-    }
-    ctx.AddCounter("interpolated_views_left_out",
-                   static_cast<double>(views->views.size() - kept.size()));
-    views->views = std::move(kept);
-    return Status::Ok();
-  }
-
   Status Process(NodeContext& ctx) override {
     const SelectKeyframesOptions p =
         SelectKeyframesParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
-    RIR_RETURN_IF_ERROR(KeepOwnPoses(ctx, &views));
+    // Keyframes are what testing localises against: a frame whose pose
+    // is interpolated across a gap may be off by a whole turn when the rig
+    // turned on the spot, so only frames with their own pose are
+    // candidates.
+    const size_t before = views.views.size();
+    views.views.erase(std::remove_if(views.views.begin(), views.views.end(),
+                                     [](const View& v) { return v.interpolated; }),
+                      views.views.end());
+    ctx.AddCounter("interpolated_views_left_out",
+                   static_cast<double>(before - views.views.size()));
     RIR_ASSIGN_OR_RETURN(std::optional<PlaceLabels> labels,
                          OpenLabelsInput(ctx, kLabels, views.camera_names));
     namespace fs = std::filesystem;

@@ -8,11 +8,10 @@
 // Params:  place (as recognition/Localize's), the thresholds of
 //          label_frame.h. Parallel: frames are independent once localised.
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "engine/runtime/node.h"
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
+#include "engine/vision/io/image_io.h"
 #include "plugins/recognition/recognition_nodes.h"
 
 namespace rir::recognition {
@@ -102,23 +101,11 @@ class LabelFrames : public Node {
     if (!in->frame.world_from_camera.empty() && in->frame.world_from_camera[0]) {
       r.truth_world_from_camera0 = in->frame.world_from_camera[0];
     }
-    r.truth_from_place = in->truth_from_place;
-    r.base_from_camera0 = place_->keyframes.rig.cameras[0].base_from_camera;
-    for (const cv::Mat& ids : l.labels) {
-      double lo = 0, hi = 0;
-      cv::minMaxLoc(ids, &lo, &hi);
-      if (hi > 65535) {
-        return OutOfRangeError("tick " + std::to_string(r.tick) +
-                               ": instance id " + std::to_string(hi) +
-                               " does not fit a 16-bit label PNG");
-      }
-      cv::Mat stored;
-      ids.convertTo(stored, CV_16U);
-      std::vector<uint8_t> png;
-      if (!cv::imencode(".png", stored, png)) {
-        return InternalError("tick " + std::to_string(r.tick) +
-                             ": PNG encoding of a label map failed");
-      }
+    for (size_t c = 0; c < l.labels.size(); ++c) {
+      RIR_ASSIGN_OR_RETURN(
+          std::string png,
+          EncodeLabelPng(l.labels[c], "tick " + std::to_string(r.tick) +
+                                          " camera " + std::to_string(c)));
       r.label_png.push_back(std::move(png));
     }
     r.objects = std::move(l.objects);

@@ -18,7 +18,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <opencv2/core/utility.hpp>
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/param_binding.h"
@@ -89,13 +88,6 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
   return b;
 }
 
-Rigid3d PlanarPart(const Rigid3d& pose, double height_m) {
-  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
-                     YawOf(pose), Eigen::Vector3d::UnitZ())),
-                 Eigen::Vector3d(pose.translation.x(), pose.translation.y(),
-                                 height_m));
-}
-
 class Localize : public Node {
  public:
   static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "test rig frames"};
@@ -122,11 +114,9 @@ class Localize : public Node {
     place_ = *place;
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     RIR_RETURN_IF_ERROR(CheckRigMatchesPlace(*rig, *place_, "input RIG"));
-    StatusOr<Rigid3d> alignment = PlaceFromTruth(*place_);
-    if (alignment.ok()) {
-      place_from_truth_ = *alignment;
-    } else if (o_.initial_pose == InitialPose::kTruth) {
-      return alignment.status().WithContext("param initial_pose: truth");
+    if (o_.initial_pose == InitialPose::kTruth && !place_->place_from_truth.ok()) {
+      return place_->place_from_truth.status().WithContext(
+          "param initial_pose: truth");
     }
     return Status::Ok();
   }
@@ -135,10 +125,10 @@ class Localize : public Node {
     RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
     if (!previous_) {
       RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
-      const double yaw = YawOf(first) + o_.perturb_deg * M_PI / 180.0;
-      previous_ = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
-                              yaw, Eigen::Vector3d::UnitZ())),
-                          first.translation + Eigen::Vector3d(o_.perturb_m, 0, 0));
+      previous_ = PlanarPose(first.translation.x() + o_.perturb_m,
+                             first.translation.y(),
+                             YawOf(first) + o_.perturb_deg * M_PI / 180.0,
+                             place_->base_height_m);
     }
     LocalizedFrame out;
     out.frame = *frame;
@@ -146,38 +136,15 @@ class Localize : public Node {
     // smoothly between frames; without two trusted frames, no step).
     out.predicted = step_ ? PlanarPart(*previous_ * *step_, place_->base_height_m)
                           : *previous_;
-    out.truth_from_place = place_from_truth_
-                               ? std::optional<Rigid3d>(place_from_truth_->Inverse())
-                               : std::nullopt;
     auto t0 = std::chrono::steady_clock::now();
     const Rig& rig = place_->keyframes.rig;
-    out.features.resize(rig.cameras.size());
-    std::vector<Status> errors(rig.cameras.size());
-    if (frame->images.size() != rig.cameras.size()) {
-      return InvalidArgumentError(
-          "tick " + std::to_string(frame->tick) + ": " +
-          std::to_string(frame->images.size()) + " images for the place's " +
-          std::to_string(rig.cameras.size()) + " cameras");
+    StatusOr<std::vector<LiftedFeatures>> features =
+        ExtractFrameFeatures(rig, frame->images, place_->sift);
+    if (!features.ok()) {
+      return features.status().WithContext("tick " +
+                                           std::to_string(frame->tick));
     }
-    cv::parallel_for_(cv::Range(0, static_cast<int>(rig.cameras.size())),
-                      [&](const cv::Range& r) {
-                        for (int c = r.start; c < r.end; ++c) {
-                          StatusOr<LiftedFeatures> f = ExtractLiftedSift(
-                              rig.cameras[c], frame->images[c].color,
-                              frame->images[c].depth, TestPlaceOptions{}.sift);
-                          if (f.ok()) {
-                            out.features[c] = std::move(*f);
-                          } else {
-                            errors[c] = f.status();
-                          }
-                        }
-                      });
-    for (size_t c = 0; c < errors.size(); ++c) {
-      if (!errors[c].ok()) {
-        return errors[c].WithContext("tick " + std::to_string(frame->tick) +
-                                     " camera " + rig.cameras[c].name);
-      }
-    }
+    out.features = std::move(*features);
     auto t1 = std::chrono::steady_clock::now();
     RIR_ASSIGN_OR_RETURN(
         out.localization,
@@ -202,11 +169,9 @@ class Localize : public Node {
  private:
   StatusOr<Rigid3d> FirstPose(const RigFrame& frame) const {
     if (o_.initial_pose == InitialPose::kGiven) {
-      return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(
-                         o_.initial_yaw_deg * M_PI / 180.0,
-                         Eigen::Vector3d::UnitZ())),
-                     Eigen::Vector3d(o_.initial_x_m, o_.initial_y_m,
-                                     place_->base_height_m));
+      return PlanarPose(o_.initial_x_m, o_.initial_y_m,
+                        o_.initial_yaw_deg * M_PI / 180.0,
+                        place_->base_height_m);
     }
     // Camera 0's true pose into the place's world, then the base by the
     // place's calibrated rig (gauge-free: SfM fixes camera 0's mounting).
@@ -221,14 +186,13 @@ class Localize : public Node {
           "initial_x_m/initial_y_m/initial_yaw_deg)");
     }
     const Rigid3d base =
-        *place_from_truth_ * *cam0 *
+        *place_->place_from_truth * *cam0 *
         place_->keyframes.rig.cameras[0].base_from_camera.Inverse();
     return PlanarPart(base, place_->base_height_m);
   }
 
   LocalizeNodeOptions o_;
   std::shared_ptr<const TestPlace> place_;
-  std::optional<Rigid3d> place_from_truth_;
   std::optional<Rigid3d> previous_;
   std::optional<Rigid3d> step_;  // previous_from_current of the last step
   bool previous_trusted_ = false;

@@ -28,22 +28,19 @@ struct LocalizedFrame {
   std::vector<LiftedFeatures> features;  // per camera
   Rigid3d predicted;                     // the pose localisation started from
   LocalizeResult localization;
-  // truth_from_place, when the place's ground-truth frame is known.
-  std::optional<Rigid3d> truth_from_place;
   double features_s = 0, localize_s = 0;  // stage times (wall)
 };
 
-// One labelled test frame; the label maps as 16-bit PNG bytes (what
-// WriteTestRun writes), so a whole sequence's results stay small.
+// One labelled test frame; the label maps as the 16-bit PNG bytes
+// WriteTestRun writes (EncodeLabelPng, on LabelFrames' worker threads), so
+// a whole sequence's results stay small.
 struct TestFrameResult {
   int64_t tick = 0;
   double timestamp_s = 0;
   Rigid3d predicted;
   LocalizeResult localization;
   std::optional<Rigid3d> truth_world_from_camera0;  // ground truth
-  std::optional<Rigid3d> truth_from_place;
-  Rigid3d base_from_camera0;  // the place's calibrated rig
-  std::vector<std::vector<uint8_t>> label_png;  // per camera
+  std::vector<std::string> label_png;               // per camera
   std::vector<RecognizedObject> objects;
   int64_t background_pixels = 0, stayed_pixels = 0, object_pixels = 0,
           unlabelled_pixels = 0;

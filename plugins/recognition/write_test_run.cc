@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "engine/runtime/node.h"
@@ -83,6 +82,14 @@ class WriteTestRun : public Node {
     StatusOr<std::shared_ptr<const TestPlace>> place =
         SharedTestPlace(ctx.params().GetString("place"));
     if (!place.ok()) return place.status().WithContext("param place");
+    // Localisation error against ground truth, when the place's
+    // ground-truth frame is known (TestPlace::place_from_truth).
+    std::optional<Rigid3d> truth_from_place;
+    if ((*place)->place_from_truth.ok()) {
+      truth_from_place = (*place)->place_from_truth->Inverse();
+    }
+    const Rigid3d& base_from_camera0 =
+        (*place)->keyframes.rig.cameras[0].base_from_camera;
     std::vector<std::string> cameras;
     for (const Camera& c : rig->cameras) cameras.push_back(c.name);
     RIR_ASSIGN_OR_RETURN(
@@ -96,15 +103,8 @@ class WriteTestRun : public Node {
     int flagged = 0, beyond_5cm_unflagged = 0;
     for (const TestFrameResult* r : results) {
       for (size_t c = 0; c < r->label_png.size(); ++c) {
-        cv::Mat stored = cv::imdecode(r->label_png[c], cv::IMREAD_UNCHANGED);
-        if (stored.empty()) {
-          return InternalError("tick " + std::to_string(r->tick) +
-                               ": a label map does not decode");
-        }
-        cv::Mat ids;
-        stored.convertTo(ids, CV_32S);
-        RIR_RETURN_IF_ERROR(
-            writer.Write(ImageKey{r->tick, static_cast<int>(c)}, ids));
+        RIR_RETURN_IF_ERROR(writer.WriteEncoded(
+            ImageKey{r->tick, static_cast<int>(c)}, r->label_png[c]));
       }
       const LocalizeResult& loc = r->localization;
       trajectory.entries.push_back({r->timestamp_s, loc.world_from_base});
@@ -133,10 +133,10 @@ class WriteTestRun : public Node {
             {"localize", r->localize_s},
             {"warp", r->warp_s},
             {"objects", r->objects_s}}}};
-      if (r->truth_world_from_camera0 && r->truth_from_place) {
+      if (r->truth_world_from_camera0 && truth_from_place) {
         // Camera 0 is gauge-free (SfM fixes its mounting): compare its pose.
-        const Rigid3d est =
-            *r->truth_from_place * loc.world_from_base * r->base_from_camera0;
+        const Rigid3d est = *truth_from_place * loc.world_from_base *
+                            base_from_camera0;
         const double e_m =
             (est.translation - r->truth_world_from_camera0->translation).norm();
         const double e_deg = RotationDistanceDeg(est, *r->truth_world_from_camera0);

@@ -159,10 +159,10 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx, const ViewPortSet& ports) {
     const int64_t tick = seq.tick(i);
     ++out.num_frames;
     std::optional<Rigid3d> world_from_base;
+    bool interpolated = false;
     if (trajectory != nullptr) {
-      world_from_base =
-          trajectory->Interpolate(seq.timestamp_s(i), kMaxTrajectoryGapS,
-                                   kMaxTrajectoryTurnDeg);
+      world_from_base = PlacedPose(*trajectory, seq.timestamp_s(i));
+      interpolated = !trajectory->HasEntryAt(seq.timestamp_s(i));
       if (!world_from_base) {
         // Not reconstructed: the trajectory's pose, not the ground truth,
         // is what the run uses, so the frame has none.
@@ -175,6 +175,7 @@ StatusOr<FrameViews> CollectViews(NodeContext& ctx, const ViewPortSet& ports) {
       view.key = ImageKey{tick, static_cast<int>(c)};
       view.camera = &out.rig.cameras[c];
       view.index = i;
+      view.interpolated = interpolated;
       // Ground truth without images: the sequence's pose of the camera
       // (the true rig's, e.g. the simulator's perturbed rig).
       std::optional<Rigid3d> pose =

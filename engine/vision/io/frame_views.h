@@ -37,6 +37,9 @@ struct View {
   const Camera* camera = nullptr;  // owned by FrameViews::rig
   Rigid3d world_from_camera;
   int64_t index = 0;  // frame index into FrameViews::sequence
+  // The pose is interpolated between two trajectory poses (the frame has
+  // none of its own); false for ground-truth poses.
+  bool interpolated = false;
 };
 
 // The images of one view, kept alive by `frame`.

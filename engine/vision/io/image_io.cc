@@ -259,22 +259,33 @@ Status WriteDepthImage(const std::string& path, const cv::Mat& depth_m,
   return WriteImageAtomically(path, stored);
 }
 
-Status WriteLabelImage(const std::string& path, const cv::Mat& ids) {
+StatusOr<std::string> EncodeLabelPng(const cv::Mat& ids,
+                                     const std::string& what) {
   if (ids.type() != CV_32SC1) {
-    return InvalidArgumentError(path + ": labels to write are " +
+    return InvalidArgumentError(what + ": labels to write are " +
                                 Describe(ids) + ", expected 32-bit integer");
   }
   double min_id = 0, max_id = 0;
   cv::minMaxLoc(ids, &min_id, &max_id);
   if (min_id < 0 || max_id > 65535) {
-    return OutOfRangeError(path + ": instance ids range " +
+    return OutOfRangeError(what + ": instance ids range " +
                            std::to_string(static_cast<int64_t>(min_id)) + ".." +
                            std::to_string(static_cast<int64_t>(max_id)) +
                            " do not fit a 16-bit label PNG (0..65535)");
   }
   cv::Mat stored;
   ids.convertTo(stored, CV_16U);
-  return WriteImageAtomically(path, stored);
+  std::vector<uchar> bytes;
+  // Level 1, as WriteImageAtomically: fast, and label maps compress well.
+  if (!cv::imencode(".png", stored, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+    return InvalidArgumentError(what + ": cannot encode " + Describe(stored));
+  }
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+Status WriteLabelImage(const std::string& path, const cv::Mat& ids) {
+  RIR_ASSIGN_OR_RETURN(std::string png, EncodeLabelPng(ids, path));
+  return WriteFileAtomically(path, png);
 }
 
 }  // namespace rir

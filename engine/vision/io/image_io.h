@@ -75,6 +75,11 @@ Status WriteDepthImage(const std::string& path, const cv::Mat& depth_m,
 
 // Writes CV_32SC1 ids as 16-bit PNG; ids outside [0, 65535] are kOutOfRange.
 Status WriteLabelImage(const std::string& path, const cv::Mat& ids);
+// The bytes WriteLabelImage writes, for encoding on worker threads and
+// writing later (LabelMapWriter::WriteEncoded); `what` names the image in
+// errors.
+StatusOr<std::string> EncodeLabelPng(const cv::Mat& ids,
+                                     const std::string& what);
 
 // Encodes `image` by the extension of `path` and writes it atomically.
 Status WriteImageAtomically(const std::string& path, const cv::Mat& image);

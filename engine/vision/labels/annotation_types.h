@@ -36,6 +36,13 @@ namespace rir {
 // evaluation/LabelMetrics share this rule.
 inline constexpr double kMaxTrajectoryGapS = 0.2;
 inline constexpr double kMaxTrajectoryTurnDeg = 30.0;
+// The pose of a frame at `timestamp_s` under this rule, or nullopt
+// (unplaced).
+inline std::optional<Rigid3d> PlacedPose(const Trajectory& trajectory,
+                                         double timestamp_s) {
+  return trajectory.Interpolate(timestamp_s, kMaxTrajectoryGapS,
+                                kMaxTrajectoryTurnDeg);
+}
 
 struct ImageKey {
   int64_t tick = 0;

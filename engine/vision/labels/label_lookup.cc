@@ -98,7 +98,7 @@ bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
 // contract: depth range, image bounds, depth agreement).
 template <typename Fn>
 void ForEachSeenPixel(const LookupView& source, const LookupView& target,
-                      double rel, Fn&& fn) {
+                      const DepthTolerance& tolerance, Fn&& fn) {
   const Camera& s = *source.camera;
   const Camera& t = *target.camera;
   // source_from_target, applied to X_t = d * ray(u, v): d * (R ray) + tr,
@@ -128,7 +128,8 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
       // is 12 cm) would otherwise let a book standing 10 cm in front of a
       // shelf's side, which a near target sees at 0.6 m, vote "book" on it
       // (office, GT poses: up to 14 % of a book's id on the shelf).
-      const double tol = rel * std::min(z, d);
+      const double tol = std::max(tolerance.relative * std::min(z, d),
+                                  tolerance.absolute_m);
       if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) continue;
       fn(v, u, row, col);
     }
@@ -152,7 +153,7 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
       static_cast<int>(std::floor(3.0 * options.max_color_diff));
   int64_t labelled = 0;
   ForEachSeenPixel(
-      source, target, options.max_relative_depth_diff,
+      source, target, DepthTolerance{options.max_relative_depth_diff, 0.0},
       [&](int v, int u, int row, int col) {
         const int32_t label = source.labels.ptr<int32_t>(row)[col];
         if (label == 0) return;
@@ -171,7 +172,7 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
 
 StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
                                      const LookupView& target,
-                                     double max_relative_depth_diff,
+                                     const DepthTolerance& tolerance,
                                      SourcePixels* out) {
   RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
   RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
@@ -179,8 +180,10 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
     return InvalidArgumentError("source view of camera " +
                                 source.camera->name + " has no colour");
   }
-  if (!(max_relative_depth_diff > 0.0)) {
-    return InvalidArgumentError("max_relative_depth_diff must be > 0");
+  if (!(tolerance.relative >= 0.0) || !(tolerance.absolute_m >= 0.0) ||
+      !(tolerance.relative > 0.0 || tolerance.absolute_m > 0.0)) {
+    return InvalidArgumentError(
+        "depth tolerance: relative and absolute_m must be >= 0, one > 0");
   }
   const cv::Size size = target.depth_m.size();
   out->seen.create(size, CV_8UC1);
@@ -190,7 +193,7 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
   out->color.create(size, CV_8UC3);
   out->color.setTo(cv::Scalar::all(0));
   int64_t seen = 0;
-  ForEachSeenPixel(source, target, max_relative_depth_diff,
+  ForEachSeenPixel(source, target, tolerance,
                    [&](int v, int u, int row, int col) {
                      out->seen.ptr<uint8_t>(v)[u] = 1;
                      out->labels.ptr<int32_t>(v)[u] =
@@ -242,35 +245,21 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
   return labelled;
 }
 
-namespace {
-
-// The label with the most votes among labels[0..n), or 0 on a tie or when
-// the winner has fewer than min_votes. n is one vote per source at most,
-// so quadratic counting is fine.
-int32_t Majority(const int32_t* labels, int n, int min_votes) {
-  int best_count = 0;
-  int32_t best = 0;
-  bool tie = false;
-  for (int i = 0; i < n; ++i) {
-    int count = 0;
-    for (int j = 0; j < n; ++j) count += labels[j] == labels[i];
-    if (count > best_count) {
-      best_count = count, best = labels[i], tie = false;
-    } else if (count == best_count && labels[i] != best) {
-      tie = true;
-    }
-  }
-  return tie || best_count < min_votes ? 0 : best;
+int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
+                     cv::Size size, cv::Mat* out) {
+  return MajorityVote(votes, {}, min_votes, size, out);
 }
 
-}  // namespace
-
-int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
+int64_t MajorityVote(const std::vector<cv::Mat>& votes,
+                     const std::vector<int>& weights, int min_votes,
                      cv::Size size, cv::Mat* out) {
   out->create(size, CV_32SC1);
   out->setTo(cv::Scalar(0));
   std::vector<const int32_t*> rows(votes.size());
-  std::vector<int32_t> here(votes.size());
+  // (label, weight sum) of one pixel; one entry per source at most, so a
+  // linear search is fine.
+  std::vector<std::pair<int32_t, int>> tally;
+  tally.reserve(votes.size());
   int64_t labelled = 0;
   for (int r = 0; r < size.height; ++r) {
     for (size_t k = 0; k < votes.size(); ++k) {
@@ -278,13 +267,32 @@ int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
     }
     int32_t* res = out->ptr<int32_t>(r);
     for (int c = 0; c < size.width; ++c) {
-      int n = 0;
-      for (const int32_t* row : rows) {
-        if (row[c] != 0) here[static_cast<size_t>(n++)] = row[c];
+      tally.clear();
+      for (size_t k = 0; k < rows.size(); ++k) {
+        const int32_t id = rows[k][c];
+        if (id == 0) continue;
+        const int w = weights.empty() ? 1 : weights[k];
+        auto it = std::find_if(tally.begin(), tally.end(),
+                               [id](const auto& t) { return t.first == id; });
+        if (it == tally.end()) {
+          tally.emplace_back(id, w);
+        } else {
+          it->second += w;
+        }
       }
-      if (n < min_votes || n == 0) continue;
-      res[c] = Majority(here.data(), n, min_votes);
-      labelled += res[c] != 0;
+      int best = 0, second = 0;
+      int32_t label = 0;
+      for (const auto& [id, w] : tally) {
+        if (w > best) {
+          second = best, best = w, label = id;
+        } else if (w > second) {
+          second = w;
+        }
+      }
+      if (best >= min_votes && best > second) {
+        res[c] = label;
+        ++labelled;
+      }
     }
   }
   return labelled;

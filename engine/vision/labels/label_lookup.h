@@ -71,18 +71,25 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupOptions& options, cv::Mat* out);
 
 // The geometric part alone: per target pixel whose 3D point the source
-// sees (the depth conditions above, no colour test), the source pixel m's
+// sees (the depth conditions above with the tolerance |ds - z| <=
+// max(relative * min(z, d), absolute_m); no colour test), the source pixel m's
 // label (possibly 0) and colour, for callers that test colour their own way
 // (test-time background subtraction corrects the lighting first).
 // `seen` (CV_8UC1, 1 = seen), `labels` (CV_32SC1) and `color` (CV_8UC3,
 // the source's BGR at m) get the target's size; unseen pixels are 0. The
 // source must have colour and labels. Returns the seen pixels.
+// LookUpLabels' test is {max_relative_depth_diff, 0}; test-time
+// localisation's is the paper's {0, 0.1 m}.
+struct DepthTolerance {
+  double relative = 0.03;   // >= 0
+  double absolute_m = 0.0;  // >= 0; one of the two > 0
+};
 struct SourcePixels {
   cv::Mat seen, labels, color;
 };
 StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
                                      const LookupView& target,
-                                     double max_relative_depth_diff,
+                                     const DepthTolerance& tolerance,
                                      SourcePixels* out);
 
 // The forward splat, kept for the ablation (`transfer: splat`) and as the
@@ -105,6 +112,13 @@ StatusOr<int64_t> SplatLabels(const LookupView& source,
 // becomes CV_32SC1 of `size` (all 0 without votes). Returns the labelled
 // pixels.
 int64_t MajorityVote(const std::vector<cv::Mat>& votes, int min_votes,
+                     cv::Size size, cv::Mat* out);
+// The same with a weight per vote map (weights.size() == votes.size(), each
+// >= 1; empty: all 1): a label's votes are the sum of the weights of the
+// maps giving it, the rest as above (test-time recognition gives an object
+// match's mask more weight than one keyframe's warp).
+int64_t MajorityVote(const std::vector<cv::Mat>& votes,
+                     const std::vector<int>& weights, int min_votes,
                      cv::Size size, cv::Mat* out);
 
 }  // namespace rir

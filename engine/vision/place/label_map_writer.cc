@@ -1,5 +1,6 @@
 #include "engine/vision/place/label_map_writer.h"
 
+#include "engine/runtime/report.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/place/place_manifest.h"
@@ -23,11 +24,20 @@ StatusOr<LabelMapWriter> LabelMapWriter::Open(const std::string& dir,
   return w;
 }
 
+std::string LabelMapWriter::PathOf(const ImageKey& key) const {
+  return dir_ + "/labels/" + ImageKeyName(key, cameras_) + ".png";
+}
+
 Status LabelMapWriter::Write(const ImageKey& key, const cv::Mat& ids) {
-  const std::string path =
-      dir_ + "/labels/" + ImageKeyName(key, cameras_) + ".png";
+  RIR_ASSIGN_OR_RETURN(std::string png, EncodeLabelPng(ids, PathOf(key)));
+  return WriteEncoded(key, png);
+}
+
+Status LabelMapWriter::WriteEncoded(const ImageKey& key,
+                                    const std::string& png) {
+  const std::string path = PathOf(key);
   written_.insert(NormalPath(path));
-  return WriteLabelImage(path, ids);
+  return WriteFileAtomically(path, png);
 }
 
 StatusOr<ArtifactList> LabelMapWriter::Finish(const InstanceTable& instances,

@@ -38,12 +38,15 @@ class LabelMapWriter {
                                        std::string made_by,
                                        const std::string& param);
   Status Write(const ImageKey& key, const cv::Mat& ids);
+  // The same with the map already encoded (EncodeLabelPng, image_io.h).
+  Status WriteEncoded(const ImageKey& key, const std::string& png);
   int64_t written() const { return static_cast<int64_t>(written_.size()); }
   // `stale_removed` gets the number of earlier maps removed.
   StatusOr<ArtifactList> Finish(const InstanceTable& instances,
                                 int64_t* stale_removed);
 
  private:
+  std::string PathOf(const ImageKey& key) const;
   std::string dir_, made_by_;
   std::vector<std::string> cameras_;
   std::set<std::string> written_;  // lexically normal paths

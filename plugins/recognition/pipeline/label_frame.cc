@@ -16,43 +16,6 @@ double Seconds(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
-// Weighted per-pixel vote over label maps (0 = no vote); the label with
-// the largest weight sum wins, a tie or a sum below min_votes leaves 0.
-cv::Mat WeightedVote(const std::vector<cv::Mat>& maps,
-                     const std::vector<int>& weights, int min_votes,
-                     cv::Size size) {
-  cv::Mat out = cv::Mat::zeros(size, CV_32SC1);
-  std::vector<std::pair<int32_t, int>> tally;
-  for (int v = 0; v < size.height; ++v) {
-    int32_t* o = out.ptr<int32_t>(v);
-    for (int u = 0; u < size.width; ++u) {
-      tally.clear();
-      for (size_t m = 0; m < maps.size(); ++m) {
-        const int32_t id = maps[m].ptr<int32_t>(v)[u];
-        if (id == 0) continue;
-        auto it = std::find_if(tally.begin(), tally.end(),
-                               [id](const auto& t) { return t.first == id; });
-        if (it == tally.end()) {
-          tally.emplace_back(id, weights[m]);
-        } else {
-          it->second += weights[m];
-        }
-      }
-      int best = 0, second = 0;
-      int32_t label = 0;
-      for (const auto& [id, w] : tally) {
-        if (w > best) {
-          second = best, best = w, label = id;
-        } else if (w > second) {
-          second = w;
-        }
-      }
-      if (best >= min_votes && best > second) o[u] = label;
-    }
-  }
-  return out;
-}
-
 // Keyframe labels of one test view that pass depth and colour (item 1).
 StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
                                              const Camera& cam,
@@ -71,20 +34,13 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
   const LookupView to{&cam, world_from_camera, image.depth, image.color,
                       cv::Mat()};
   for (const KeyframeOverlap& kf : overlap) {
-    const Keyframe& frame =
-        place.keyframes.frames[static_cast<size_t>(kf.frame)];
-    const cv::Mat& labels = frame.labels[static_cast<size_t>(kf.camera)];
-    if (labels.empty()) continue;
-    const RgbdImage& ki = frame.images[static_cast<size_t>(kf.camera)];
-    const LookupView from{
-        &place.keyframes.rig.cameras[static_cast<size_t>(kf.camera)],
-        place.keyframes.WorldFromCamera(static_cast<size_t>(kf.frame),
-                                        static_cast<size_t>(kf.camera)),
-        ki.depth, ki.color, labels};
+    const LookupView from = place.KeyframeView(kf.frame, kf.camera);
+    if (from.labels.empty()) continue;
     SourcePixels px;
     RIR_ASSIGN_OR_RETURN(
         int64_t seen,
-        LookUpSourcePixels(from, to, o.max_relative_depth_diff, &px));
+        LookUpSourcePixels(
+            from, to, DepthTolerance{o.max_relative_depth_diff, 0.0}, &px));
     if (seen == 0) continue;
     const cv::Mat source_color =
         o.correct_lighting
@@ -274,7 +230,8 @@ cv::Mat CorrectLighting(const cv::Mat& target_color,
   cv::Mat sum_t, sum_s;
   cv::boxFilter(tgt_f, sum_t, -1, k, cv::Point(-1, -1), false);
   cv::boxFilter(src_f, sum_s, -1, k, cv::Point(-1, -1), false);
-  // +8 per window: a dark window (a few grey levels) keeps gain near 1.
+  // +8 in both sums: a window with only a few dark pixels seen by both
+  // keeps a gain near 1 instead of a ratio of noise.
   cv::Mat gain = (sum_t + cv::Scalar::all(8.0)) / (sum_s + cv::Scalar::all(8.0));
   cv::Mat corrected;
   cv::multiply(src_f, gain, corrected);
@@ -303,8 +260,7 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
     RIR_ASSIGN_OR_RETURN(
         votes[c], WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
                                 images[c], o));
-    warped[c] = WeightedVote(votes[c], std::vector<int>(votes[c].size(), 1),
-                             o.min_votes, images[c].depth.size());
+    MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
   }
   out.warp_s = Seconds(start);
   start = std::chrono::steady_clock::now();
@@ -345,10 +301,12 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
       maps.push_back(std::move(mask));
       weights.push_back(o.object_votes);
     }
-    out.labels[c] =
-        objects.empty() ? warped[c]
-                        : WeightedVote(maps, weights, o.min_votes,
-                                       images[c].depth.size());
+    if (maps.size() == votes[c].size()) {
+      out.labels[c] = warped[c];  // no object in view: the warp's vote
+    } else {
+      MajorityVote(maps, weights, o.min_votes, images[c].depth.size(),
+                   &out.labels[c]);
+    }
     const cv::Mat& l = out.labels[c];
     for (int v = 0; v < l.rows; ++v) {
       const int32_t* id = l.ptr<int32_t>(v);

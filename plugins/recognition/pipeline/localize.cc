@@ -1,56 +1,40 @@
 #include "plugins/recognition/pipeline/localize.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/vision/labels/label_lookup.h"
 #include "plugins/recognition/pipeline/planar_pose.h"
 
 namespace rir::recognition {
 namespace {
 
-// 1 where a keyframe image sees the test pixel's predicted 3D point on
-// unmovable structure within agree_depth_m.
-void MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
-                   const Camera& cam, const Rigid3d& world_from_camera,
-                   const cv::Mat& depth, double agree_depth_m,
-                   bool unmovable_only, cv::Mat* mask) {
-  const Keyframe& frame = place.keyframes.frames[static_cast<size_t>(kf.frame)];
-  const cv::Mat& labels = frame.labels[static_cast<size_t>(kf.camera)];
-  if (labels.empty()) return;
-  const Camera& kcam = place.keyframes.rig.cameras[static_cast<size_t>(kf.camera)];
-  const cv::Mat& kdepth = frame.images[static_cast<size_t>(kf.camera)].depth;
-  const Rigid3d kf_from_test =
-      place.keyframes
-          .WorldFromCamera(static_cast<size_t>(kf.frame),
-                           static_cast<size_t>(kf.camera))
-          .Inverse() *
-      world_from_camera;
-  const Eigen::Matrix3d r = kf_from_test.rotation.toRotationMatrix();
-  const Eigen::Vector3d t = kf_from_test.translation;
-  for (int v = 0; v < depth.rows; ++v) {
-    const float* d_row = depth.ptr<float>(v);
-    uint8_t* m_row = mask->ptr<uint8_t>(v);
-    for (int u = 0; u < depth.cols; ++u) {
-      const double d = d_row[u];
-      if (m_row[u] || !(d > 0.0) || !std::isfinite(d)) continue;
-      const Eigen::Vector3d p =
-          r * Eigen::Vector3d(d * (u - cam.cx) / cam.fx,
-                              d * (v - cam.cy) / cam.fy, d) +
-          t;
-      if (p.z() <= 0.05) continue;
-      const int uk = cvRound(kcam.fx * p.x() / p.z() + kcam.cx);
-      const int vk = cvRound(kcam.fy * p.y() / p.z() + kcam.cy);
-      if (uk < 0 || vk < 0 || uk >= kdepth.cols || vk >= kdepth.rows) continue;
-      const float dk = kdepth.ptr<float>(vk)[uk];
-      if (!(dk > 0.0f) || std::abs(dk - p.z()) > agree_depth_m) continue;
-      const int32_t id = labels.ptr<int32_t>(vk)[uk];
-      if (id == 0 || (unmovable_only && !place.IsUnmovable(id))) continue;
-      m_row[u] = 1;
+// Sets the pixels of the test view whose 3D point a keyframe image sees on
+// a labelled pixel (unmovable_only: on unmovable structure) within
+// agree_depth_m: the lookup of label_lookup.h with an absolute tolerance.
+Status MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
+                     const LookupView& test, double agree_depth_m,
+                     bool unmovable_only, cv::Mat* mask) {
+  const LookupView from = place.KeyframeView(kf.frame, kf.camera);
+  if (from.labels.empty()) return Status::Ok();
+  SourcePixels px;
+  RIR_ASSIGN_OR_RETURN(
+      int64_t seen,
+      LookUpSourcePixels(from, test, DepthTolerance{0.0, agree_depth_m}, &px));
+  if (seen == 0) return Status::Ok();
+  for (int v = 0; v < mask->rows; ++v) {
+    const uint8_t* s = px.seen.ptr<uint8_t>(v);
+    const int32_t* id = px.labels.ptr<int32_t>(v);
+    uint8_t* m = mask->ptr<uint8_t>(v);
+    for (int u = 0; u < mask->cols; ++u) {
+      if (s[u] && id[u] != 0 && (!unmovable_only || place.IsUnmovable(id[u]))) {
+        m[u] = 1;
+      }
     }
   }
+  return Status::Ok();
 }
 
 // Drops connected areas of `mask` smaller than min_area pixels.
@@ -81,11 +65,25 @@ StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
                                 std::to_string(rig.cameras.size()) + " cameras");
   }
   std::vector<LiftedFeatures> out(images.size());
-  for (size_t c = 0; c < images.size(); ++c) {
-    StatusOr<LiftedFeatures> f =
-        ExtractLiftedSift(rig.cameras[c], images[c].color, images[c].depth, sift);
-    if (!f.ok()) return f.status().WithContext("camera " + rig.cameras[c].name);
-    out[c] = std::move(*f);
+  std::vector<Status> errors(images.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(images.size())),
+                    [&](const cv::Range& r) {
+                      for (int c = r.start; c < r.end; ++c) {
+                        const size_t i = static_cast<size_t>(c);
+                        StatusOr<LiftedFeatures> f = ExtractLiftedSift(
+                            rig.cameras[i], images[i].color, images[i].depth,
+                            sift);
+                        if (f.ok()) {
+                          out[i] = std::move(*f);
+                        } else {
+                          errors[i] = f.status();
+                        }
+                      }
+                    });
+  for (size_t c = 0; c < errors.size(); ++c) {
+    if (!errors[c].ok()) {
+      return errors[c].WithContext("camera " + rig.cameras[c].name);
+    }
   }
   return out;
 }
@@ -123,9 +121,11 @@ StatusOr<LocalizeResult> LocalizeFrame(
       overlap.resize(static_cast<size_t>(options.max_keyframes));
     }
     cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8UC1);
+    const LookupView test{&cam, world_from_camera, depth, cv::Mat(), cv::Mat()};
     for (const KeyframeOverlap& kf : overlap) {
-      MarkAgreement(place, kf, cam, world_from_camera, depth,
-                    options.agree_depth_m, options.unmovable_only, &mask);
+      RIR_RETURN_IF_ERROR(MarkAgreement(place, kf, test, options.agree_depth_m,
+                                        options.unmovable_only, &mask)
+                              .WithContext("camera " + cam.name));
     }
     const double scale = static_cast<double>(cam.width) * cam.height /
                          (640.0 * 480.0);

@@ -6,14 +6,14 @@
 //  1. the keyframe images overlapping the view (KeyframeIndex), the
 //     `max_keyframes` most overlapping;
 //  2. the areas of the test image that agree with them: pixels whose 3D
-//     point (predicted pose) a keyframe sees on unmovable structure
-//     (unmovable_only; else on any labelled pixel) within
-//     `agree_depth_m` in depth; connected areas smaller than `min_area_px`
+//     point (predicted pose) a keyframe sees on a labelled pixel
+//     (unmovable_only: on unmovable structure) within `agree_depth_m` in
+//     depth (LookUpSourcePixels, label_lookup.h); connected areas smaller than `min_area_px`
 //     (at 640x480, scaled with the image area) are dropped. A new or moved
 //     object in front of the structure is not part of them;
 //  3. the test image's lifted SIFT keypoints inside those areas, matched
 //     (ratio test, mutual check: pairwise_alignment.h's matcher) with the
-//     keyframe's keypoints on unmovable structure; a match whose two world
+//     keyframe's keypoints of the same kind; a match whose two world
 //     points (predicted pose) lie further apart than `search_radius_m`
 //     cannot be the prediction's neighbour and is dropped (guided matching:
 //     spatial continuity bounds the prediction's error).
@@ -73,8 +73,9 @@ struct LocalizeResult {
   std::vector<int> inliers_per_camera;
 };
 
-// Lifted SIFT of every camera image of a frame (the test images' features,
-// shared by localisation and object recognition).
+// Lifted SIFT of every camera image of a frame, the cameras in parallel
+// (the test images' features, shared by localisation and object
+// recognition; `sift` should be the place's, TestPlace::sift).
 StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
     const Rig& rig, const std::vector<RgbdImage>& images,
     const SiftOptions& sift);

@@ -3,15 +3,16 @@
 #include <cmath>
 
 namespace rir::recognition {
-namespace {
-
-Rigid3d FromYaw(double yaw_rad, double x_m, double y_m, double z_m) {
+Rigid3d PlanarPose(double x_m, double y_m, double yaw_rad, double height_m) {
   return Rigid3d(
       Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ())),
-      Eigen::Vector3d(x_m, y_m, z_m));
+      Eigen::Vector3d(x_m, y_m, height_m));
 }
 
-}  // namespace
+Rigid3d PlanarPart(const Rigid3d& pose, double height_m) {
+  return PlanarPose(pose.translation.x(), pose.translation.y(), YawOf(pose),
+                    height_m);
+}
 
 bool FitPlanarPose(const std::vector<Eigen::Vector3d>& base_points,
                    const std::vector<Eigen::Vector3d>& world_points,
@@ -39,7 +40,7 @@ bool FitPlanarPose(const std::vector<Eigen::Vector3d>& base_points,
   const Eigen::Rotation2Dd r(yaw);
   const Eigen::Vector2d t = mw - r * mb;
   // The base height is fixed; a world point's z is base z + height.
-  *world_from_base = FromYaw(yaw, t.x(), t.y(), height_m);
+  *world_from_base = PlanarPose(t.x(), t.y(), yaw, height_m);
   return true;
 }
 

@@ -60,4 +60,9 @@ PlanarRansacResult EstimatePlanarPoseRansac(
 // x axis projected on the ground plane).
 double YawOf(const Rigid3d& pose);
 
+// The planar pose at (x, y, height_m) with yaw `yaw_rad` about z.
+Rigid3d PlanarPose(double x_m, double y_m, double yaw_rad, double height_m);
+// `pose` projected on the plane: its x, y and yaw at height_m.
+Rigid3d PlanarPart(const Rigid3d& pose, double height_m);
+
 }  // namespace rir::recognition

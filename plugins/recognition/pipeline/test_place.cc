@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "engine/vision/geometry/rigid3_estimator.h"
@@ -19,6 +17,16 @@ namespace rir::recognition {
 bool TestPlace::IsUnmovable(int32_t id) const {
   const InstanceInfo* info = instances.Find(id);
   return info != nullptr && !info->movable;
+}
+
+LookupView TestPlace::KeyframeView(int frame, int camera) const {
+  const Keyframe& kf = keyframes.frames[static_cast<size_t>(frame)];
+  const RgbdImage& image = kf.images[static_cast<size_t>(camera)];
+  return LookupView{&keyframes.rig.cameras[static_cast<size_t>(camera)],
+                    keyframes.WorldFromCamera(static_cast<size_t>(frame),
+                                              static_cast<size_t>(camera)),
+                    image.depth, image.color,
+                    kf.labels[static_cast<size_t>(camera)]};
 }
 
 namespace {
@@ -68,6 +76,7 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
     const std::string& dir, const TestPlaceOptions& options) {
   auto place = std::make_shared<TestPlace>();
   place->dir = dir;
+  place->sift = options.sift;
   RIR_ASSIGN_OR_RETURN(PlaceManifestFile manifest, ReadPlaceManifest(dir));
   place->manifest_made_by = manifest.made_by;
   const std::string hint = "graphs/build_place_model.yaml builds it";
@@ -88,6 +97,8 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
                        KeyframeIndex::Build(place->keyframes, options.index));
   place->base_height_m =
       place->keyframes.frames.front().world_from_base.translation.z();
+  place->place_from_truth =
+      PlaceFromTruth(place->keyframes, manifest.sequence, dir);
 
   const int cams = static_cast<int>(place->rig.cameras.size());
   const int frames = static_cast<int>(place->keyframes.frames.size());
@@ -96,7 +107,7 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
   cv::parallel_for_(cv::Range(0, frames * cams), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       StatusOr<KeyframeFeatures> f =
-          ExtractKeyframeFeatures(*place, i / cams, i % cams, options.sift);
+          ExtractKeyframeFeatures(*place, i / cams, i % cams, place->sift);
       if (f.ok()) {
         place->features[static_cast<size_t>(i)] = std::move(*f);
       } else {
@@ -145,15 +156,15 @@ Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
   return Status::Ok();
 }
 
-StatusOr<Rigid3d> PlaceFromTruth(const TestPlace& place) {
-  RIR_ASSIGN_OR_RETURN(PlaceManifestFile manifest,
-                       ReadPlaceManifest(place.dir));
-  if (manifest.sequence.empty()) {
+StatusOr<Rigid3d> PlaceFromTruth(const KeyframeSet& keyframes,
+                                 const std::string& sequence,
+                                 const std::string& place_dir) {
+  if (sequence.empty()) {
     return FailedPreconditionError(
-        place.dir + "/place.yaml: no `sequence` (the training frames), so "
+        place_dir + "/place.yaml: no `sequence` (the training frames), so "
         "the place's ground-truth frame is unknown");
   }
-  const std::string seq = manifest.sequence;
+  const std::string& seq = sequence;
   RIR_ASSIGN_OR_RETURN(Trajectory truth,
                        ReadTumTrajectory(seq + "/groundtruth.txt"));
   std::error_code ec;
@@ -166,9 +177,9 @@ StatusOr<Rigid3d> PlaceFromTruth(const TestPlace& place) {
     return InvalidArgumentError(true_rig_path + ": no cameras");
   }
   const Rigid3d& true_c0 = true_rig.cameras[0].base_from_camera;
-  const Rigid3d& place_c0 = place.keyframes.rig.cameras[0].base_from_camera;
+  const Rigid3d& place_c0 = keyframes.rig.cameras[0].base_from_camera;
   std::vector<Eigen::Vector3d> src, dst;
-  for (const Keyframe& kf : place.keyframes.frames) {
+  for (const Keyframe& kf : keyframes.frames) {
     // The entry of the keyframe's own training frame (same timestamp as
     // written, to the microsecond): interpolating would blend the poses
     // either side of a turn on the spot.
@@ -192,7 +203,7 @@ StatusOr<Rigid3d> PlaceFromTruth(const TestPlace& place) {
   Rigid3d place_from_truth;
   if (src.size() < 6 || !FitRigid3d(src, dst, &place_from_truth)) {
     return FailedPreconditionError(
-        seq + "/groundtruth.txt: fewer than two keyframes of " + place.dir +
+        seq + "/groundtruth.txt: fewer than two keyframes of " + place_dir +
         " have a ground-truth pose");
   }
   return place_from_truth;

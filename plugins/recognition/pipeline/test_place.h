@@ -12,6 +12,7 @@
 
 #include "engine/runtime/status.h"
 #include "engine/vision/features/sift.h"
+#include "engine/vision/labels/label_lookup.h"
 #include "engine/vision/place/keyframe_index.h"
 #include "engine/vision/place/keyframes.h"
 #include "engine/vision/place/object_library.h"
@@ -48,6 +49,7 @@ struct TestPlaceOptions {
 struct TestPlace {
   std::string dir;
   std::string manifest_made_by;  // place.yaml's made_by
+  SiftOptions sift;              // of `features`; test images use the same
   Rig rig;                       // calibrated_rig.yaml
   InstanceTable instances;       // instances.yaml
   KeyframeSet keyframes;
@@ -57,12 +59,18 @@ struct TestPlace {
   ObjectLibrary library;  // empty without load_objects
   std::unique_ptr<ObjectDescriptorIndex> object_index;
   double base_height_m = 0.0;  // the keyframes' base z (planar training)
+  // PlaceFromTruth's result, computed once at load: the mapping, or why
+  // there is none (a place without a recorded training sequence).
+  StatusOr<Rigid3d> place_from_truth = Rigid3d();
 
   const KeyframeFeatures& Features(int frame, int camera) const {
     return features[static_cast<size_t>(frame) * rig.cameras.size() +
                     static_cast<size_t>(camera)];
   }
   bool IsUnmovable(int32_t id) const;
+  // Keyframe image (frame, camera) as a lookup source (label_lookup.h);
+  // `labels` is empty when the image has no propagated labels.
+  LookupView KeyframeView(int frame, int camera) const;
 };
 
 // Reads PLACE/place.yaml and what it lists. Errors name the file: a place
@@ -78,13 +86,15 @@ Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
                             const std::string& what);
 
 // The rigid transform from the ground-truth world of the place's training
-// sequence (place.yaml's `sequence`: groundtruth.txt, and
+// sequence (`sequence`, place.yaml's: groundtruth.txt, and
 // rig_groundtruth.yaml when the rig was perturbed, else rig.yaml) to the
 // place's world (SfM's gauge): least squares over the keyframes' camera-0
 // poses (centre and points 1 m along two axes of each). Identity up to
 // noise for a place trained on ground-truth poses. Used to start a test
 // run from a sequence's ground truth and to score localisation. Errors
 // name place.yaml or the training sequence's files.
-StatusOr<Rigid3d> PlaceFromTruth(const TestPlace& place);
+StatusOr<Rigid3d> PlaceFromTruth(const KeyframeSet& keyframes,
+                                 const std::string& sequence,
+                                 const std::string& place_dir);
 
 }  // namespace rir::recognition
