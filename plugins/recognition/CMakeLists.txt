@@ -2,7 +2,7 @@
 # a static library so that unit tests and the plugin link the same code.
 add_library(rir_recognition_core STATIC
   pipeline/label_frame.cc pipeline/localize.cc pipeline/planar_pose.cc
-  pipeline/test_place.cc)
+  pipeline/relocalize.cc pipeline/test_place.cc)
 target_link_libraries(rir_recognition_core PUBLIC rir_vision)
 set_target_properties(rir_recognition_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -7,14 +7,16 @@
 // Outputs: LOCALIZED (stream, rir.recognition.LocalizedFrame).
 // Params:  place (the place directory); initial_pose: truth (the first
 //          frame's ground truth, mapped into the place's world by
-//          PlaceFromTruth) or given (initial_x_m, initial_y_m,
-//          initial_yaw_deg in the place's world); perturb_m / perturb_deg
-//          added to the first pose (x and yaw; for tests and robustness
-//          runs); the localisation thresholds (localize.h).
+//          PlaceFromTruth), given (initial_x_m, initial_y_m,
+//          initial_yaw_deg in the place's world) or relocalize (no prior:
+//          relocalize.h); perturb_m / perturb_deg added to a truth or given
+//          first pose (x and yaw; for tests and robustness runs);
+//          relocalize; the localisation thresholds (localize.h).
 // The prediction is the previous pose moved by the last step between two
-// trusted frames (constant velocity). A flagged frame keeps its prediction
-// as its pose; the next frame starts from it without a step. Relocalisation without a prior (vocabulary retrieval) is
-// not built: a run needs a first pose.
+// trusted frames (constant velocity). A frame the prediction does not
+// localise is relocalised without it (with `relocalize`); if that fails
+// too, it is flagged and keeps its prediction as its pose, and the next
+// frame starts from it without a step.
 
 #include <chrono>
 #include <cmath>
@@ -23,19 +25,22 @@
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
 #include "plugins/recognition/pipeline/planar_pose.h"
+#include "plugins/recognition/pipeline/relocalize.h"
 #include "plugins/recognition/recognition_nodes.h"
 
 namespace rir::recognition {
 namespace {
 
-enum class InitialPose { kTruth, kGiven };
+enum class InitialPose { kTruth, kGiven, kRelocalize };
 
 struct LocalizeNodeOptions {
   std::string place;
   InitialPose initial_pose = InitialPose::kTruth;
   double initial_x_m = 0, initial_y_m = 0, initial_yaw_deg = 0;
   double perturb_m = 0, perturb_deg = 0;
+  bool relocalize = true;
   LocalizeOptions localize;
+  RelocalizeOptions relocalize_options;
 };
 
 const ParamBinding<LocalizeNodeOptions>& Params() {
@@ -47,8 +52,17 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
         .Path()
         .Required();
     p.BindEnum("initial_pose", &O::initial_pose,
-               {{"truth", InitialPose::kTruth}, {"given", InitialPose::kGiven}},
-               "first frame's pose: its ground truth, or initial_x_m/y_m/yaw_deg");
+               {{"truth", InitialPose::kTruth},
+                {"given", InitialPose::kGiven},
+                {"relocalize", InitialPose::kRelocalize}},
+               "first frame's pose: its ground truth, initial_x_m/y_m/yaw_deg, "
+               "or found without a prior");
+    p.Bind("relocalize", &O::relocalize,
+           "relocalise a frame that the prediction does not localise");
+    p.Bind("relocalize_candidates",
+           Field(&O::relocalize_options, &RelocalizeOptions::candidates),
+           "relocalisation: (camera, keyframe image) pairs verified")
+        .Range(1, 10000);
     p.Bind("initial_x_m", &O::initial_x_m, "given first pose: x").Units("m");
     p.Bind("initial_y_m", &O::initial_y_m, "given first pose: y").Units("m");
     p.Bind("initial_yaw_deg", &O::initial_yaw_deg, "given first pose: yaw")
@@ -76,6 +90,9 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
            "largest distance of a match from its predicted place")
         .Range(0.01, 10.0)
         .Units("m");
+    p.Bind("min_agreement", Field(&O::localize, &L::min_agreement),
+           "share of the view above the floor that must agree with the place")
+        .Range(0.0, 1.0);
     p.Bind("min_inliers", Field(&O::localize, &L::min_inliers),
            "inliers a trusted pose needs")
         .Range(3, 100000);
@@ -109,6 +126,7 @@ class Localize : public Node {
 
   Status Open(NodeContext& ctx) override {
     o_ = Params().Apply(ctx.params());
+    o_.relocalize_options.refine = o_.localize;  // the same thresholds
     StatusOr<std::shared_ptr<const TestPlace>> place = SharedTestPlace(o_.place);
     if (!place.ok()) return place.status().WithContext("param place");
     place_ = *place;
@@ -123,46 +141,73 @@ class Localize : public Node {
 
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
-    if (!previous_) {
-      RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
-      previous_ = PlanarPose(first.translation.x() + o_.perturb_m,
-                             first.translation.y(),
-                             YawOf(first) + o_.perturb_deg * M_PI / 180.0,
-                             place_->base_height_m);
-    }
     LocalizedFrame out;
     out.frame = *frame;
-    // Constant velocity: the last trusted step again (the rig moves
-    // smoothly between frames; without two trusted frames, no step).
-    out.predicted = step_ ? PlanarPart(*previous_ * *step_, place_->base_height_m)
-                          : *previous_;
     auto t0 = std::chrono::steady_clock::now();
-    const Rig& rig = place_->keyframes.rig;
-    StatusOr<std::vector<LiftedFeatures>> features =
-        ExtractFrameFeatures(rig, frame->images, place_->sift);
+    StatusOr<std::vector<LiftedFeatures>> features = ExtractFrameFeatures(
+        place_->keyframes.rig, frame->images, place_->sift);
     if (!features.ok()) {
       return features.status().WithContext("tick " +
                                            std::to_string(frame->tick));
     }
     out.features = std::move(*features);
     auto t1 = std::chrono::steady_clock::now();
-    RIR_ASSIGN_OR_RETURN(
-        out.localization,
-        LocalizeFrame(*place_, frame->images, out.features, out.predicted,
-                      o_.localize));
+    if (!previous_ && o_.initial_pose != InitialPose::kRelocalize) {
+      RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
+      previous_ = PlanarPose(first.translation.x() + o_.perturb_m,
+                             first.translation.y(),
+                             YawOf(first) + o_.perturb_deg * M_PI / 180.0,
+                             place_->base_height_m);
+    }
+    if (previous_) {
+      // Constant velocity: the last trusted step again (the rig moves
+      // smoothly between frames; without two trusted frames, no step).
+      out.predicted = step_ ? PlanarPart(*previous_ * *step_,
+                                         place_->base_height_m)
+                            : *previous_;
+      RIR_ASSIGN_OR_RETURN(
+          out.localization,
+          LocalizeFrame(*place_, frame->images, out.features, out.predicted,
+                        o_.localize));
+    } else {
+      out.localization.failure = "no prior pose";
+    }
+    if (out.localization.flagged &&
+        (o_.relocalize || !previous_)) {
+      RIR_ASSIGN_OR_RETURN(
+          RelocalizeResult r,
+          RelocalizeFrame(*place_, frame->images, out.features,
+                          o_.relocalize_options));
+      ctx.AddCounter("relocalization_attempts", 1);
+      if (!r.localization.flagged) {
+        r.localization.relocalized = true;
+        out.localization = std::move(r.localization);
+      } else if (!previous_) {
+        out.localization.failure = "relocalisation: " + r.localization.failure;
+      }
+    }
+    if (!previous_) {
+      out.predicted = out.localization.world_from_base;  // nothing predicted
+    }
     auto t2 = std::chrono::steady_clock::now();
     out.features_s = std::chrono::duration<double>(t1 - t0).count();
     out.localize_s = std::chrono::duration<double>(t2 - t1).count();
-    if (!out.localization.flagged && previous_trusted_) {
+    if (!out.localization.flagged && previous_trusted_ &&
+        !out.localization.relocalized) {
       step_ = previous_->Inverse() * out.localization.world_from_base;
     } else {
       step_.reset();
     }
     previous_trusted_ = !out.localization.flagged;
-    previous_ = out.localization.world_from_base;
+    // A flagged first frame without a prior has no pose to start from: the
+    // next frame relocalises again.
+    if (!out.localization.flagged || previous_) {
+      previous_ = out.localization.world_from_base;
+    }
     ctx.AddCounter("frames", 1);
     ctx.AddCounter("flagged", out.localization.flagged ? 1 : 0);
     ctx.AddCounter("inliers", out.localization.inliers);
+    ctx.AddCounter("relocalized", out.localization.relocalized ? 1 : 0);
     return ctx.Emit(kLocalized, std::move(out));
   }
 

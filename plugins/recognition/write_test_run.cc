@@ -122,6 +122,8 @@ class WriteTestRun : public Node {
           {"confidence", loc.confidence},
           {"correction_m", loc.correction_m},
           {"correction_deg", loc.correction_deg},
+          {"relocalized", loc.relocalized},
+          {"agreement", loc.agreement},
           {"world_from_base", PoseJson(loc.world_from_base)},
           {"pixels",
            {{"background", r->background_pixels},

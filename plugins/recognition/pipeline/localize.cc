@@ -37,6 +37,66 @@ Status MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
   return Status::Ok();
 }
 
+// The pixels of one test view (camera `cam` at world_from_camera) that
+// agree with the `max_keyframes` most overlapping keyframe images
+// (MarkAgreement); `overlap` gets those images.
+Status AgreeingPixels(const TestPlace& place, const Camera& cam,
+                      const Rigid3d& world_from_camera, const cv::Mat& depth,
+                      const LocalizeOptions& options, bool unmovable_only,
+                      std::vector<KeyframeOverlap>* overlap, cv::Mat* mask) {
+  *overlap = place.index.Query(cam, world_from_camera);
+  if (static_cast<int>(overlap->size()) > options.max_keyframes) {
+    overlap->resize(static_cast<size_t>(options.max_keyframes));
+  }
+  *mask = cv::Mat::zeros(depth.size(), CV_8UC1);
+  const LookupView test{&cam, world_from_camera, depth, cv::Mat(), cv::Mat()};
+  for (const KeyframeOverlap& kf : *overlap) {
+    RIR_RETURN_IF_ERROR(MarkAgreement(place, kf, test, options.agree_depth_m,
+                                      unmovable_only, mask)
+                            .WithContext("camera " + cam.name));
+  }
+  return Status::Ok();
+}
+
+// The share of the rig frame's valid depth pixels above the floor (world
+// z > base height + floor_margin_m) whose surface the keyframes saw there,
+// at `world_from_base`. The floor is left out: under planar motion it
+// agrees at any x, y and yaw, in any room.
+StatusOr<double> ViewAgreement(const TestPlace& place,
+                               const std::vector<RgbdImage>& images,
+                               const Rigid3d& world_from_base,
+                               const LocalizeOptions& options) {
+  const Rig& rig = place.keyframes.rig;
+  int64_t above = 0, agree = 0;
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    const Camera& cam = rig.cameras[c];
+    const Rigid3d world_from_camera = world_from_base * cam.base_from_camera;
+    std::vector<KeyframeOverlap> overlap;
+    cv::Mat mask;
+    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera,
+                                       images[c].depth, options, false,
+                                       &overlap, &mask));
+    const double floor_z = place.base_height_m + options.floor_margin_m;
+    const Eigen::Matrix3d r = world_from_camera.rotation.toRotationMatrix();
+    const Eigen::Vector3d& t = world_from_camera.translation;
+    for (int v = 0; v < mask.rows; ++v) {
+      const float* d = images[c].depth.ptr<float>(v);
+      const uint8_t* m = mask.ptr<uint8_t>(v);
+      for (int u = 0; u < mask.cols; ++u) {
+        if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
+        const double z = r.row(2).dot(Eigen::Vector3d(
+                             d[u] * (u - cam.cx) / cam.fx,
+                             d[u] * (v - cam.cy) / cam.fy, d[u])) +
+                         t.z();
+        if (z <= floor_z) continue;
+        ++above;
+        agree += m[u] != 0;
+      }
+    }
+  }
+  return above > 0 ? static_cast<double>(agree) / above : 0.0;
+}
+
 // Drops connected areas of `mask` smaller than min_area pixels.
 void DropSmallAreas(int min_area, cv::Mat* mask) {
   cv::Mat ids, stats, centroids;
@@ -115,18 +175,11 @@ StatusOr<LocalizeResult> LocalizeFrame(
                                   std::to_string(cam.height));
     }
     const Rigid3d world_from_camera = predicted * cam.base_from_camera;
-    std::vector<KeyframeOverlap> overlap =
-        place.index.Query(cam, world_from_camera);
-    if (static_cast<int>(overlap.size()) > options.max_keyframes) {
-      overlap.resize(static_cast<size_t>(options.max_keyframes));
-    }
-    cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8UC1);
-    const LookupView test{&cam, world_from_camera, depth, cv::Mat(), cv::Mat()};
-    for (const KeyframeOverlap& kf : overlap) {
-      RIR_RETURN_IF_ERROR(MarkAgreement(place, kf, test, options.agree_depth_m,
-                                        options.unmovable_only, &mask)
-                              .WithContext("camera " + cam.name));
-    }
+    std::vector<KeyframeOverlap> overlap;
+    cv::Mat mask;
+    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera, depth,
+                                       options, options.unmovable_only,
+                                       &overlap, &mask));
     const double scale = static_cast<double>(cam.width) * cam.height /
                          (640.0 * 480.0);
     DropSmallAreas(std::max(1, static_cast<int>(options.min_area_px * scale)),
@@ -202,6 +255,15 @@ StatusOr<LocalizeResult> LocalizeFrame(
     out.failure = "correction " + std::to_string(out.correction_m) + " m / " +
                   std::to_string(out.correction_deg) +
                   " deg exceeds max_correction";
+    return out;
+  }
+  RIR_ASSIGN_OR_RETURN(out.agreement, ViewAgreement(place, images,
+                                                    fit.world_from_base,
+                                                    options));
+  if (out.agreement < options.min_agreement) {
+    out.failure = "only " + std::to_string(out.agreement) +
+                  " of the view above the floor agrees with the place < "
+                  "min_agreement";
     return out;
   }
   out.world_from_base = fit.world_from_base;

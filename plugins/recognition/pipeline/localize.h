@@ -21,7 +21,11 @@
 // height, as training) over the correspondences of all cameras, refined
 // on the inliers. The result is flagged, and the prediction kept, when it
 // has fewer than `min_inliers` inliers, an inlier RMS above `max_rmse_m`,
-// or a correction larger than `max_correction_m` / `max_correction_deg`.
+// a correction larger than `max_correction_m` / `max_correction_deg`, or
+// when less than `min_agreement` of the view above the floor lies where
+// the keyframes saw a surface (a few look-alike objects of another room
+// can give a consistent RANSAC fit; the walls and furniture around them
+// then disagree; the floor agrees in any room under planar motion).
 
 #include <string>
 #include <vector>
@@ -50,6 +54,11 @@ struct LocalizeOptions {
   double max_rmse_m = 0.02;
   double max_correction_m = 0.5;
   double max_correction_deg = 20.0;
+  // The refined pose must explain the view: at least this share of the
+  // valid depth pixels more than floor_margin_m above the floor must lie
+  // where the keyframes saw a surface (within agree_depth_m).
+  double min_agreement = 0.5;
+  double floor_margin_m = 0.1;
   static RansacOptions DefaultRansac() {
     RansacOptions r;
     r.max_error = 0.03;  // as pairwise alignment: Kinect-class depth noise
@@ -70,7 +79,9 @@ struct LocalizeResult {
   // Inliers / matches: how much of the evidence agrees with the pose.
   double confidence = 0;
   double correction_m = 0, correction_deg = 0;  // refined vs predicted
+  double agreement = 0;  // share of the view that agrees (min_agreement)
   std::vector<int> inliers_per_camera;
+  bool relocalized = false;  // found without the prediction (relocalize.h)
 };
 
 // Lifted SIFT of every camera image of a frame, the cameras in parallel

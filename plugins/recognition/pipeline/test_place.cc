@@ -122,6 +122,22 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
                                    std::to_string(i % cams));
     }
   }
+  std::vector<cv::Mat> descriptors;
+  int total = 0;
+  for (const KeyframeFeatures& f : place->features) {
+    descriptors.push_back(f.descriptors);
+    total += f.descriptors.rows;
+  }
+  if (total < options.vocabulary_words) {
+    return InvalidArgumentError(
+        keyframes_dir + ": " + std::to_string(total) +
+        " labelled keypoints in all keyframes, fewer than the vocabulary's " +
+        std::to_string(options.vocabulary_words) + " words");
+  }
+  RIR_ASSIGN_OR_RETURN(
+      place->vocabulary,
+      Vocabulary::Train(descriptors, options.vocabulary_words, 20000, 1,
+                        &place->keyframe_bow));
   if (options.load_objects) {
     RIR_ASSIGN_OR_RETURN(std::string objects_dir,
                          manifest.Require("objects", hint));

@@ -12,6 +12,7 @@
 
 #include "engine/runtime/status.h"
 #include "engine/vision/features/sift.h"
+#include "engine/vision/features/vocabulary.h"
 #include "engine/vision/labels/label_lookup.h"
 #include "engine/vision/place/keyframe_index.h"
 #include "engine/vision/place/keyframes.h"
@@ -44,6 +45,8 @@ struct TestPlaceOptions {
   }
   KeyframeIndexOptions index;
   bool load_objects = true;  // the object library (MatchObjects needs it)
+  // Words of the keyframe vocabulary: 500, as the SfM's loop search.
+  int vocabulary_words = 500;
 };
 
 struct TestPlace {
@@ -56,6 +59,12 @@ struct TestPlace {
   KeyframeIndex index;
   // Per keyframe image (frame-major, camera-minor), see KeyframeFeatures.
   std::vector<KeyframeFeatures> features;
+  // Relocalisation's retrieval (relocalize.h): a vocabulary learned from
+  // the keyframes' descriptors at load (the SfM's loop-search vocabulary
+  // is not stored in the place) and each keyframe image's tf-idf vector,
+  // indexed as `features`.
+  Vocabulary vocabulary;
+  std::vector<BowVector> keyframe_bow;
   ObjectLibrary library;  // empty without load_objects
   std::unique_ptr<ObjectDescriptorIndex> object_index;
   double base_height_m = 0.0;  // the keyframes' base z (planar training)
