@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -74,9 +75,23 @@ class WriteTestRun : public Node {
     return c;
   }
 
+  // The output folder is checked (and claimed) before any frame is
+  // processed: a wrong output_dir fails at once, not after the run.
+  Status Open(NodeContext& ctx) override {
+    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    std::vector<std::string> cameras;
+    for (const Camera& c : rig->cameras) cameras.push_back(c.name);
+    RIR_ASSIGN_OR_RETURN(
+        LabelMapWriter writer,
+        LabelMapWriter::Open(ctx.params().GetString("output_dir"), cameras,
+                             "recognition/WriteTestRun", "output_dir"));
+    writer_ = std::move(writer);
+    return Status::Ok();
+  }
+
   Status Process(NodeContext& ctx) override {
     const std::string dir = ctx.params().GetString("output_dir");
-    RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
+    LabelMapWriter& writer = *writer_;
     RIR_ASSIGN_OR_RETURN(std::vector<const TestFrameResult*> results,
                          ctx.Input(kResults));
     StatusOr<std::shared_ptr<const TestPlace>> place =
@@ -90,12 +105,6 @@ class WriteTestRun : public Node {
     }
     const Rigid3d& base_from_camera0 =
         (*place)->keyframes.rig.cameras[0].base_from_camera;
-    std::vector<std::string> cameras;
-    for (const Camera& c : rig->cameras) cameras.push_back(c.name);
-    RIR_ASSIGN_OR_RETURN(
-        LabelMapWriter writer,
-        LabelMapWriter::Open(dir, cameras, "recognition/WriteTestRun",
-                             "output_dir"));
     Trajectory trajectory;
     std::ostringstream lines;
     std::vector<double> err_m, err_deg, features_s, localize_s, warp_s,
@@ -211,6 +220,9 @@ class WriteTestRun : public Node {
     RIR_RETURN_IF_ERROR(ctx.Emit(kArtifacts, std::move(files)));
     return ctx.Emit(kSummary, summary.str());
   }
+
+ private:
+  std::optional<LabelMapWriter> writer_;  // opened in Open
 };
 
 }  // namespace

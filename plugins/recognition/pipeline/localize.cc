@@ -148,7 +148,10 @@ StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
   return out;
 }
 
-StatusOr<LocalizeResult> LocalizeFrame(
+namespace {
+
+// One pass of the header's steps from `predicted`.
+StatusOr<LocalizeResult> LocalizeOnce(
     const TestPlace& place, const std::vector<RgbdImage>& images,
     const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
     const LocalizeOptions& options) {
@@ -268,6 +271,37 @@ StatusOr<LocalizeResult> LocalizeFrame(
   }
   out.world_from_base = fit.world_from_base;
   out.flagged = false;
+  return out;
+}
+
+}  // namespace
+
+StatusOr<LocalizeResult> LocalizeFrame(
+    const TestPlace& place, const std::vector<RgbdImage>& images,
+    const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
+    const LocalizeOptions& options) {
+  RIR_ASSIGN_OR_RETURN(
+      LocalizeResult out,
+      LocalizeOnce(place, images, features, predicted, options));
+  for (int pass = 1; pass < options.passes && !out.flagged &&
+                     (out.correction_m > options.repeat_above_m ||
+                      out.correction_deg > options.repeat_above_deg);
+       ++pass) {
+    // A large correction means the prediction's areas and guided matches
+    // were those of a pose that far off: match again from the refined one.
+    RIR_ASSIGN_OR_RETURN(LocalizeResult again,
+                         LocalizeOnce(place, images, features,
+                                      out.world_from_base, options));
+    if (again.flagged) break;
+    const double step_m = again.correction_m, step_deg = again.correction_deg;
+    again.correction_m =
+        (again.world_from_base.translation - predicted.translation).norm();
+    again.correction_deg = RotationDistanceDeg(again.world_from_base, predicted);
+    out = std::move(again);
+    if (step_m <= options.repeat_above_m && step_deg <= options.repeat_above_deg) {
+      break;
+    }
+  }
   return out;
 }
 

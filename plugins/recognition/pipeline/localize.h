@@ -26,6 +26,8 @@
 // the keyframes saw a surface (a few look-alike objects of another room
 // can give a consistent RANSAC fit; the walls and furniture around them
 // then disagree; the floor agrees in any room under planar motion).
+// A pass that corrects the pose by much is repeated from the corrected
+// pose (`passes`).
 
 #include <string>
 #include <vector>
@@ -59,6 +61,13 @@ struct LocalizeOptions {
   // where the keyframes saw a surface (within agree_depth_m).
   double min_agreement = 0.5;
   double floor_margin_m = 0.1;
+  // Up to `passes` passes: while a pass corrects the pose by more than
+  // repeat_above_m or repeat_above_deg, the areas and guided matches are
+  // found again from the corrected pose (a 5 cm / 3 deg prediction error
+  // shifts them by more than the depth noise).
+  int passes = 3;
+  double repeat_above_m = 0.005;
+  double repeat_above_deg = 0.2;
   static RansacOptions DefaultRansac() {
     RansacOptions r;
     r.max_error = 0.03;  // as pairwise alignment: Kinect-class depth noise
