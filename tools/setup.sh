@@ -18,7 +18,7 @@ PACKAGES=(
   # build; Debian's alternatives prefer OpenBLAS once it is installed
   # (plugins/sfm/pose_graph/pose_graph_bench.cc measures the difference).
   libopenblas0-pthread
-  chromium nodejs  # annotator browser test (tests/annotator); npm comes with nodejs or Debian's npm
+  chromium nodejs  # annotator browser test (tests/annotator), the main job's table (tools/demo_table.js); npm comes with nodejs or Debian's npm
 )
 
 missing=()

@@ -95,6 +95,11 @@ class TestPhaseTest : public ::testing::Test {
                    " --set output=" + (root_ / name).string() + " " + extra,
                root_ / (name + ".log"));
   }
+  // The truth-start run, made once for the tests that read it.
+  static int TruthRun() {
+    static const int status = Test("truth", "test");
+    return status;
+  }
   static std::string Log(const std::string& name) {
     return FileText(root_ / (name + ".log"));
   }
@@ -104,7 +109,7 @@ class TestPhaseTest : public ::testing::Test {
 fs::path TestPhaseTest::root_;
 
 TEST_F(TestPhaseTest, TruthStartLocalisesAndLabelsEveryFrame) {
-  ASSERT_EQ(Test("truth", "test"), 0) << Log("truth");
+  ASSERT_EQ(TruthRun(), 0) << Log("truth");
   const nlohmann::json report =
       nlohmann::json::parse(FileText(root_ / "truth" / "test_report.json"));
   EXPECT_EQ(report["flagged"].get<int>(), 0);
@@ -126,27 +131,12 @@ TEST_F(TestPhaseTest, TruthStartLocalisesAndLabelsEveryFrame) {
 }
 
 TEST_F(TestPhaseTest, PerturbedStartIsCorrectedToTheSamePose) {
-  ASSERT_EQ(Test("truth0", "test"), 0) << Log("truth0");
-  ASSERT_EQ(Test("perturbed", "test", "--set initial_pose=truth"), 0);
-  // The graph's Localize params come from the node; perturb through a copy.
-  const fs::path graph = root_ / "perturbed.yaml";
-  std::string text =
-      FileText(fs::path(RIR_SOURCE_DIR) / "graphs" / "test.yaml");
-  const std::string from = "initial_pose: \"${initial_pose}\"}";
-  const size_t at = text.find(from);
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, from.size(),
-               "initial_pose: \"${initial_pose}\", perturb_m: 0.05, "
-               "perturb_deg: 3}");
-  std::ofstream(graph) << text;
-  ASSERT_EQ(Rir("run " + graph.string() + " --set place=" +
-                    (root_ / "place").string() + " --set input=" +
-                    (root_ / "test").string() + " --set output=" +
-                    (root_ / "perturbed").string(),
-                root_ / "perturbed.log"),
+  ASSERT_EQ(TruthRun(), 0) << Log("truth");
+  ASSERT_EQ(Test("perturbed", "test",
+                 "--set localize.perturb_m=0.05 --set localize.perturb_deg=3"),
             0)
       << Log("perturbed");
-  const nlohmann::json a = Frames(root_ / "truth0").at(0);
+  const nlohmann::json a = Frames(root_ / "truth").at(0);
   const nlohmann::json b = Frames(root_ / "perturbed").at(0);
   EXPECT_FALSE(b["flagged"].get<bool>());
   // It was moved back: by about the perturbation (the truth start is a
