@@ -77,8 +77,8 @@ StatusOr<std::unique_ptr<TrainingSet>> TrainingSet::Open(
 
 std::vector<KeyframeOverlap> TrainingSet::Overlapping(
     const Camera& camera, const Rigid3d& world_from_camera,
-    int64_t min_shared) const {
-  return index_.Query(camera, world_from_camera, min_shared);
+    int64_t min_shared, size_t max_results) const {
+  return index_.Query(camera, world_from_camera, min_shared, max_results);
 }
 
 void TrainingSet::Insert(int view_index, TrainingImage image) {

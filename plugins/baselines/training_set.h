@@ -81,11 +81,12 @@ class TrainingSet {
   int64_t num_labelled() const { return num_labelled_; }
 
   // Labelled training images overlapping the view of `camera` at
-  // `world_from_camera`, most shared voxels first; `frame` of each entry is
-  // an index into views().views.
+  // `world_from_camera`, most shared voxels first (the first max_results,
+  // 0: all); `frame` of each entry is an index into views().views.
   std::vector<KeyframeOverlap> Overlapping(const Camera& camera,
                                            const Rigid3d& world_from_camera,
-                                           int64_t min_shared) const;
+                                           int64_t min_shared,
+                                           size_t max_results = 0) const;
 
   // The image of views().views[view_index], decoded once and kept while it
   // is among the `cache_images` most recently used. Reading a frame caches

@@ -83,10 +83,8 @@ class WarpTrainingLabels : public Node {
     for (const View& view : test.views) {
       RIR_ASSIGN_OR_RETURN(ViewImages images, test.Load(view));
       std::vector<KeyframeOverlap> overlap = train->Overlapping(
-          *view.camera, view.world_from_camera, p.min_shared_voxels);
-      if (static_cast<int>(overlap.size()) > p.max_sources) {
-        overlap.resize(static_cast<size_t>(p.max_sources));
-      }
+          *view.camera, view.world_from_camera, p.min_shared_voxels,
+          static_cast<size_t>(p.max_sources));
       // Decode (or take from the cache) first, in training order, then
       // transfer in parallel.
       std::sort(overlap.begin(), overlap.end(),

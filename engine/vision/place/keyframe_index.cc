@@ -128,7 +128,8 @@ StatusOr<KeyframeIndex> KeyframeIndex::Build(
 
 std::vector<KeyframeOverlap> KeyframeIndex::Query(
     const Camera& camera, const Rigid3d& world_from_camera,
-    int64_t min_shared) const {
+    int64_t min_shared,
+    size_t max_results) const {
   const Rigid3d camera_from_world = world_from_camera.Inverse();
   const Eigen::Matrix3f r =
       camera_from_world.rotation.toRotationMatrix().cast<float>();
@@ -180,6 +181,7 @@ std::vector<KeyframeOverlap> KeyframeIndex::Query(
                    [](const KeyframeOverlap& a, const KeyframeOverlap& b) {
                      return a.shared_voxels > b.shared_voxels;
                    });
+  if (max_results > 0 && out.size() > max_results) out.resize(max_results);
   return out;
 }
 

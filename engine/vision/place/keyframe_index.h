@@ -54,10 +54,12 @@ class KeyframeIndex {
 
   // The keyframe images sharing >= min_shared voxels with the view of
   // `camera` (intrinsics, size, depth range) at `world_from_camera`, most
-  // shared first (ties: smaller frame, then camera).
+  // shared first (ties: smaller frame, then camera); the first
+  // `max_results` of them (0: all).
   std::vector<KeyframeOverlap> Query(const Camera& camera,
                                      const Rigid3d& world_from_camera,
-                                     int64_t min_shared = 1) const;
+                                     int64_t min_shared = 1,
+                                     size_t max_results = 0) const;
 
   size_t num_voxels() const { return centres_.size() / 3; }
   size_t num_images() const { return image_frame_.size(); }

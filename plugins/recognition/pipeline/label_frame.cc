@@ -22,11 +22,8 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
                                              const Rigid3d& world_from_camera,
                                              const RgbdImage& image,
                                              const LabelFrameOptions& o) {
-  std::vector<KeyframeOverlap> overlap =
-      place.index.Query(cam, world_from_camera);
-  if (static_cast<int>(overlap.size()) > o.max_keyframes) {
-    overlap.resize(static_cast<size_t>(o.max_keyframes));
-  }
+  const std::vector<KeyframeOverlap> overlap = place.index.Query(
+      cam, world_from_camera, 1, static_cast<size_t>(o.max_keyframes));
   const int window = std::max(
       3, static_cast<int>(std::lround(o.lighting_window * cam.width)) | 1);
   const int max_sum = static_cast<int>(std::floor(3.0 * o.max_color_diff));
@@ -72,7 +69,7 @@ struct ObjectCandidate {
 };
 
 // Item 2 on one camera's unlabelled keypoints.
-std::vector<ObjectCandidate> MatchObjects(const TestPlace& place,
+StatusOr<std::vector<ObjectCandidate>> MatchObjects(const TestPlace& place,
                                           const LiftedFeatures& f,
                                           const cv::Mat& labelled,
                                           const Rigid3d& world_from_camera,
@@ -97,15 +94,15 @@ std::vector<ObjectCandidate> MatchObjects(const TestPlace& place,
   for (size_t k = 0; k < rows.size(); ++k) {
     f.descriptors.row(rows[k]).copyTo(query.row(static_cast<int>(k)));
   }
-  StatusOr<std::vector<std::vector<ObjectDescriptorIndex::Match>>> knn =
-      place.object_index->Query(query, 2);
-  if (!knn.ok()) return out;
+  RIR_ASSIGN_OR_RETURN(
+      const std::vector<std::vector<ObjectDescriptorIndex::Match>> knn,
+      place.object_index->Query(query, 2));
   // (object, cluster) -> correspondences world point now <-> cluster point.
   std::map<std::pair<int, int>,
            std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>>
       groups;
-  for (size_t k = 0; k < knn->size(); ++k) {
-    const auto& m = (*knn)[k];
+  for (size_t k = 0; k < knn.size(); ++k) {
+    const auto& m = knn[k];
     if (m.size() < 2 || !(m[0].distance < o.object_ratio * m[1].distance)) {
       continue;
     }
@@ -267,10 +264,11 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   std::vector<ObjectCandidate> objects;
   if (o.recognize_objects) {
     for (size_t c = 0; c < n; ++c) {
-      std::vector<ObjectCandidate> found = MatchObjects(
-          place, features[c], warped[c],
-          world_from_base * rig.cameras[c].base_from_camera,
-          static_cast<int>(c), o);
+      RIR_ASSIGN_OR_RETURN(
+          std::vector<ObjectCandidate> found,
+          MatchObjects(place, features[c], warped[c],
+                       world_from_base * rig.cameras[c].base_from_camera,
+                       static_cast<int>(c), o));
       for (ObjectCandidate& f : found) {
         auto same = std::find_if(objects.begin(), objects.end(),
                                  [&](const ObjectCandidate& x) {

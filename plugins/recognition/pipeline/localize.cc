@@ -44,10 +44,8 @@ Status AgreeingPixels(const TestPlace& place, const Camera& cam,
                       const Rigid3d& world_from_camera, const cv::Mat& depth,
                       const LocalizeOptions& options, bool unmovable_only,
                       std::vector<KeyframeOverlap>* overlap, cv::Mat* mask) {
-  *overlap = place.index.Query(cam, world_from_camera);
-  if (static_cast<int>(overlap->size()) > options.max_keyframes) {
-    overlap->resize(static_cast<size_t>(options.max_keyframes));
-  }
+  *overlap = place.index.Query(cam, world_from_camera, 1,
+                               static_cast<size_t>(options.max_keyframes));
   *mask = cv::Mat::zeros(depth.size(), CV_8UC1);
   const LookupView test{&cam, world_from_camera, depth, cv::Mat(), cv::Mat()};
   for (const KeyframeOverlap& kf : *overlap) {
