@@ -138,15 +138,13 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
       place->vocabulary,
       Vocabulary::Train(descriptors, options.vocabulary_words, 20000, 1,
                         &place->keyframe_bow));
-  if (options.load_objects) {
-    RIR_ASSIGN_OR_RETURN(std::string objects_dir,
-                         manifest.Require("objects", hint));
-    RIR_ASSIGN_OR_RETURN(place->library, LoadObjectLibrary(objects_dir));
-    RIR_ASSIGN_OR_RETURN(ObjectDescriptorIndex index,
-                         ObjectDescriptorIndex::Build(place->library));
-    place->object_index =
-        std::make_unique<ObjectDescriptorIndex>(std::move(index));
-  }
+  RIR_ASSIGN_OR_RETURN(std::string objects_dir,
+                       manifest.Require("objects", hint));
+  RIR_ASSIGN_OR_RETURN(place->library, LoadObjectLibrary(objects_dir));
+  RIR_ASSIGN_OR_RETURN(ObjectDescriptorIndex index,
+                       ObjectDescriptorIndex::Build(place->library));
+  place->object_index =
+      std::make_unique<ObjectDescriptorIndex>(std::move(index));
   return std::shared_ptr<const TestPlace>(std::move(place));
 }
 

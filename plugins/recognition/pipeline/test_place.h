@@ -44,7 +44,6 @@ struct TestPlaceOptions {
     return s;
   }
   KeyframeIndexOptions index;
-  bool load_objects = true;  // the object library (MatchObjects needs it)
   // Words of the keyframe vocabulary: 500, as the SfM's loop search.
   int vocabulary_words = 500;
 };
@@ -65,7 +64,7 @@ struct TestPlace {
   // indexed as `features`.
   Vocabulary vocabulary;
   std::vector<BowVector> keyframe_bow;
-  ObjectLibrary library;  // empty without load_objects
+  ObjectLibrary library;
   std::unique_ptr<ObjectDescriptorIndex> object_index;
   double base_height_m = 0.0;  // the keyframes' base z (planar training)
   // PlaceFromTruth's result, computed once at load: the mapping, or why
