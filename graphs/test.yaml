@@ -14,7 +14,10 @@
 # place's world: initial_pose: truth; or initial_pose: given with
 # initial_x_m/initial_y_m/initial_yaw_deg), recognition/LabelFrames warps the keyframes'
 # labels (background and objects that stayed) and recognises objects
-# against the library, and recognition/WriteTestRun writes
+# against the library, recognition/ConservativePropagation shrinks the
+# labels and grows them back along colour, normal and depth (paper §5.3;
+# --set propagate.enabled=false for the labels before it), and
+# recognition/WriteTestRun writes
 # OUT/labels/<camera>/NNNNNN.png, instances.yaml, trajectory.txt,
 # frames.jsonl (per-frame localisation, objects with 6D pose, stage times)
 # and test_report.json; evaluation/LabelMetrics scores the labels
@@ -42,13 +45,18 @@ nodes:
   - name: label
     type: recognition/LabelFrames
     inputs: {LOCALIZED: localized}
+    outputs: {LABELLED: labelled}
+    params: {place: "${place}"}
+  - name: propagate
+    type: recognition/ConservativePropagation
+    inputs: {LABELLED: labelled}
     outputs: {RESULTS: results}
     params: {place: "${place}"}
   - name: write
     type: recognition/WriteTestRun
     inputs: {RESULTS: results, RIG: rig}
     outputs: {ARTIFACTS: test_files, SUMMARY: localization_summary}
-    params: {place: "${place}", output_dir: "${output}"}
+    params: {place: "${place}", output_dir: "${output}", input: "${input}"}
   - name: metrics
     type: evaluation/LabelMetrics
     inputs: {SEQUENCE: sequence, RIG: rig, TRUTH: gt_instances, PREDICTED_FILES: test_files}

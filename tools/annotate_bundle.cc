@@ -115,32 +115,7 @@ StatusOr<std::vector<View>> ChooseViews(const ExportOptions& options,
   return views;
 }
 
-std::string TaskId(const View& v) {
-  char tick[32];
-  std::snprintf(tick, sizeof(tick), "%06lld", static_cast<long long>(v.tick));
-  return v.camera + "_" + tick;
-}
-
-json ManifestJson(const Bundle& b) {
-  json tasks = json::array();
-  for (const Task& t : b.tasks) {
-    tasks.push_back({{"id", t.id},
-                     {"camera", t.camera},
-                     {"tick", t.tick},
-                     {"width", t.width},
-                     {"height", t.height},
-                     {"image", t.image},
-                     {"annotation", t.annotation}});
-  }
-  return {{"format", "rir.annotation_bundle"},
-          {"version", 1},
-          {"source", b.source},
-          {"source_format", b.source_format},
-          {"selection", b.selection},
-          {"cameras", b.cameras},
-          {"categories", b.categories},
-          {"tasks", tasks}};
-}
+std::string TaskId(const View& v) { return AnnotationTaskId(v.camera, v.tick); }
 
 }  // namespace
 
@@ -248,14 +223,8 @@ StatusOr<Bundle> ExportBundle(const ExportOptions& options) {
       const View& v = views[i];
       const cv::Mat& color =
           frame.images[reader->rig().FindCamera(v.camera)].color;
-      Task t;
-      t.id = TaskId(v);
-      t.camera = v.camera;
-      t.tick = v.tick;
-      t.width = color.cols;
-      t.height = color.rows;
-      t.image = "tasks/" + t.id + ".png";
-      t.annotation = "tasks/" + t.id + ".json";
+      const Task t =
+          MakeAnnotationTask(v.camera, v.tick, color.cols, color.rows);
       RIR_RETURN_IF_ERROR(WriteColorImage(out + "/" + t.image, color));
       const std::string json_path = out + "/" + t.annotation;
       if (!fs::exists(json_path)) {
@@ -276,7 +245,7 @@ StatusOr<Bundle> ExportBundle(const ExportOptions& options) {
   for (const std::string& c : b.categories) cats += c + "\n";
   RIR_RETURN_IF_ERROR(WriteFileAtomically(out + "/categories.txt", cats));
   RIR_RETURN_IF_ERROR(
-      WriteFileAtomically(out + "/tasks.json", ManifestJson(b).dump(2) + "\n"));
+      WriteFileAtomically(out + "/tasks.json", FormatAnnotationBundle(b)));
   return ReadBundle(out);
 }
 

@@ -30,25 +30,12 @@
 #include <vector>
 
 #include "engine/runtime/status.h"
+#include "engine/vision/io/annotation_bundle.h"
 
 namespace rir::annotate {
 
-struct Task {
-  std::string id;  // "<camera>_<NNNNNN>": [A-Za-z0-9_.-] only
-  std::string camera;
-  int64_t tick = 0;
-  int width = 0, height = 0;  // pixels
-  std::string image;          // relative to the bundle
-  std::string annotation;     // relative to the bundle
-};
-
-struct Bundle {
-  std::string dir;  // absolute
-  std::string source, source_format, selection;
-  std::vector<std::string> cameras;
-  std::vector<std::string> categories;
-  std::vector<Task> tasks;
-};
+using Task = AnnotationTask;
+using Bundle = AnnotationBundle;
 
 // One image chosen for annotation.
 struct View {

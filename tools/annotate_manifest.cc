@@ -42,31 +42,7 @@ bool ParseViewText(const std::string& line, View* view) {
   return ParseTick(rest, &view->tick);
 }
 
-// A manifest path must stay inside the bundle: relative, no "..", no
-// backslashes (a Windows-made bundle would otherwise escape on POSIX).
-bool IsSafeRelativePath(const std::string& p) {
-  if (p.empty() || p[0] == '/' || p.find('\\') != std::string::npos ||
-      p.find('\0') != std::string::npos) {
-    return false;
-  }
-  for (const auto& part : fs::path(p)) {
-    if (part == "..") return false;
-  }
-  return true;
-}
-
 }  // namespace
-
-bool IsValidTaskId(const std::string& id) {
-  if (id.empty() || id.size() > 128 || id == "." || id == "..") return false;
-  for (char c : id) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' &&
-        c != '.') {
-      return false;
-    }
-  }
-  return id.find("..") == std::string::npos;
-}
 
 StatusOr<std::vector<View>> ParseSelectedViews(const std::string& text,
                                                const std::string& source) {
@@ -155,81 +131,11 @@ StatusOr<std::vector<View>> ParseFramesOption(const std::string& text) {
 }
 
 StatusOr<Bundle> ReadBundle(const std::string& dir) {
-  std::error_code ec;
-  const fs::path root = fs::canonical(dir, ec);
-  if (ec) return NotFoundError(dir + ": bundle folder not found");
-  const std::string manifest = (root / "tasks.json").string();
-  std::ifstream in(manifest, std::ios::binary);
-  if (!in) return NotFoundError(manifest + ": not found (not a task bundle)");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    return InvalidArgumentError(manifest + ": bad JSON: " + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "rir.annotation_bundle" ||
-      !j.contains("tasks") || !j["tasks"].is_array()) {
-    return InvalidArgumentError(
-        manifest +
-        ": not a rir.annotation_bundle manifest (needs \"format\" "
-        "and a \"tasks\" array)");
-  }
-  if (j.value("version", 0) != 1) {
-    return InvalidArgumentError(manifest + ": unsupported version " +
-                                j.value("version", json(0)).dump() +
-                                " (this rir reads version 1)");
-  }
-  Bundle b;
-  b.dir = root.string();
-  b.source = j.value("source", "");
-  b.source_format = j.value("source_format", "");
-  b.selection = j.value("selection", "");
-  try {
-    b.cameras = j.value("cameras", std::vector<std::string>{});
-    b.categories = j.value("categories", std::vector<std::string>{});
-  } catch (const json::exception& e) {
-    return InvalidArgumentError(manifest +
-                                ": \"cameras\"/\"categories\" must be lists "
-                                "of strings");
-  }
-  std::set<std::string> ids;
-  for (size_t i = 0; i < j["tasks"].size(); ++i) {
-    const json& t = j["tasks"][i];
-    const std::string where = manifest + ": tasks[" + std::to_string(i) + "]";
-    Task task;
-    try {
-      task.id = t.at("id").get<std::string>();
-      task.camera = t.value("camera", "");
-      task.tick = t.value("tick", int64_t{0});
-      task.width = t.at("width").get<int>();
-      task.height = t.at("height").get<int>();
-      task.image = t.at("image").get<std::string>();
-      task.annotation = t.at("annotation").get<std::string>();
-    } catch (const json::exception& e) {
-      return InvalidArgumentError(where +
-                                  ": needs id, width, height, image "
-                                  "and annotation (" +
-                                  std::string(e.what()) + ")");
-    }
-    if (!IsValidTaskId(task.id)) {
-      return InvalidArgumentError(where + ": id '" + task.id +
-                                  "' may only use A-Z a-z 0-9 _ - .");
-    }
-    if (!ids.insert(task.id).second) {
-      return InvalidArgumentError(where + ": duplicate id '" + task.id + "'");
-    }
-    if (!IsSafeRelativePath(task.image) ||
-        !IsSafeRelativePath(task.annotation)) {
-      return InvalidArgumentError(where +
-                                  ": image/annotation must be relative paths "
-                                  "inside the bundle (no '..', not absolute)");
-    }
-    if (task.width <= 0 || task.height <= 0) {
-      return InvalidArgumentError(where + ": width and height must be > 0");
-    }
-    b.tasks.push_back(task);
-  }
-  return b;
+  return ReadAnnotationBundle(dir);
+}
+
+bool IsValidTaskId(const std::string& id) {
+  return IsValidAnnotationTaskId(id);
 }
 
 }  // namespace rir::annotate

@@ -47,7 +47,10 @@ if (test) {
   const newRight = p.instance.correct_px - p.instance_no_new.correct_px;
   rows.push(['new-object pixels left unlabelled',
              newPx > 0 ? `${pct(newRight / newPx)} %` : 'no new objects', '']);
-  rows.push(['annotation requests made', 'not built', '']);
+}
+if (report && report.requests) {
+  rows.push(['annotation requests (frames / regions)',
+             `${report.requests.frames} of ${report.frames} / ${report.requests.regions}`, '']);
 }
 if (report) {
   rows.push(['seconds per rig frame (median)',

@@ -4,14 +4,14 @@
 // for the rest, one vote per pixel.
 //
 // Inputs:  LOCALIZED (stream, rir.recognition.LocalizedFrame).
-// Outputs: RESULTS (stream, rir.recognition.TestFrameResult).
+// Outputs: LABELLED (stream, rir.recognition.LabelledFrame), for
+//          recognition/ConservativePropagation.
 // Params:  place (as recognition/Localize's), the thresholds of
 //          label_frame.h. Parallel: frames are independent once localised.
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
-#include "engine/vision/io/image_io.h"
 #include "plugins/recognition/recognition_nodes.h"
 
 namespace rir::recognition {
@@ -66,14 +66,14 @@ class LabelFrames : public Node {
  public:
   static constexpr StreamIn<LocalizedFrame> kLocalized{
       "LOCALIZED", "localised test frames (recognition/Localize)"};
-  static constexpr StreamOut<TestFrameResult> kResults{
-      "RESULTS", "labels, recognised objects and stage times per frame"};
+  static constexpr StreamOut<LabelledFrame> kLabelled{
+      "LABELLED", "the frame with its labels, recognised objects and times"};
 
   static NodeContract Contract() {
     NodeContract c("recognition/LabelFrames",
                    "Background subtraction, objects that stayed and object "
                    "recognition, one vote per pixel (paper 5.1-5.2).");
-    c.Input(kLocalized).Output(kResults);
+    c.Input(kLocalized).Output(kLabelled);
     Params().AddTo(&c.params);
     c.concurrency = Concurrency::kParallel;
     return c;
@@ -81,7 +81,8 @@ class LabelFrames : public Node {
 
   Status Open(NodeContext& ctx) override {
     o_ = Params().Apply(ctx.params());
-    StatusOr<std::shared_ptr<const TestPlace>> place = SharedTestPlace(o_.place);
+    StatusOr<std::shared_ptr<const TestPlace>> place =
+        SharedTestPlace(o_.place);
     if (!place.ok()) return place.status().WithContext("param place");
     place_ = *place;
     return Status::Ok();
@@ -89,36 +90,14 @@ class LabelFrames : public Node {
 
   Status Process(NodeContext& ctx) override {
     RIR_ASSIGN_OR_RETURN(const LocalizedFrame* in, ctx.Input(kLocalized));
+    LabelledFrame out;
     RIR_ASSIGN_OR_RETURN(
-        FrameLabelling l,
-        LabelFrame(*place_, in->frame.images, in->features,
-                   in->localization.world_from_base, o_.label));
-    TestFrameResult r;
-    r.tick = in->frame.tick;
-    r.timestamp_s = in->frame.timestamp_s;
-    r.predicted = in->predicted;
-    r.localization = in->localization;
-    if (!in->frame.world_from_camera.empty() && in->frame.world_from_camera[0]) {
-      r.truth_world_from_camera0 = in->frame.world_from_camera[0];
-    }
-    for (size_t c = 0; c < l.labels.size(); ++c) {
-      RIR_ASSIGN_OR_RETURN(
-          std::string png,
-          EncodeLabelPng(l.labels[c], "tick " + std::to_string(r.tick) +
-                                          " camera " + std::to_string(c)));
-      r.label_png.push_back(std::move(png));
-    }
-    r.objects = std::move(l.objects);
-    r.background_pixels = l.background_pixels;
-    r.stayed_pixels = l.stayed_pixels;
-    r.object_pixels = l.object_pixels;
-    r.unlabelled_pixels = l.unlabelled_pixels;
-    r.features_s = in->features_s;
-    r.localize_s = in->localize_s;
-    r.warp_s = l.warp_s;
-    r.objects_s = l.objects_s;
-    ctx.AddCounter("objects_recognized", static_cast<double>(r.objects.size()));
-    return ctx.Emit(kResults, std::move(r));
+        out.labelling, LabelFrame(*place_, in->frame.images, in->features,
+                                  in->localization.world_from_base, o_.label));
+    out.localized = *in;  // shares the images' pixels
+    ctx.AddCounter("objects_recognized",
+                   static_cast<double>(out.labelling.objects.size()));
+    return ctx.Emit(kLabelled, std::move(out));
   }
 
  private:

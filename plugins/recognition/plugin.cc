@@ -26,17 +26,23 @@ StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
 
 RIR_PLUGIN(
     "recognition: the testing phase (localisation, background subtraction, "
-    "object recognition)") {
+    "object recognition, conservative propagation)") {
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
   RIR_RETURN_IF_ERROR(registry.types().Register(
       {rir::TypeKey<rir::recognition::LocalizedFrame>(),
        "a test rig frame with its refined pose", nullptr, nullptr}));
   RIR_RETURN_IF_ERROR(registry.types().Register(
+      {rir::TypeKey<rir::recognition::LabelledFrame>(),
+       "a localised test frame with its labels before propagation", nullptr,
+       nullptr}));
+  RIR_RETURN_IF_ERROR(registry.types().Register(
       {rir::TypeKey<rir::recognition::TestFrameResult>(),
        "a labelled test frame", nullptr, nullptr}));
   RIR_RETURN_IF_ERROR(rir::recognition::RegisterLocalize(registry));
   RIR_RETURN_IF_ERROR(rir::recognition::RegisterLabelFrames(registry));
+  RIR_RETURN_IF_ERROR(
+      rir::recognition::RegisterConservativePropagation(registry));
   RIR_RETURN_IF_ERROR(rir::recognition::RegisterWriteTestRun(registry));
   return rir::Status::Ok();
 }

@@ -2,12 +2,14 @@
 // The recognition plugin's payloads and node registration (paper §5).
 //
 //   FRAMES ─► recognition/Localize (serial) ─► LOCALIZED
-//          ─► recognition/LabelFrames (parallel) ─► RESULTS
+//          ─► recognition/LabelFrames (parallel) ─► LABELLED
+//          ─► recognition/ConservativePropagation (parallel) ─► RESULTS
 //          ─► recognition/WriteTestRun (collector) ─► ARTIFACTS
 //
 // Localize holds the spatial continuity (each frame starts from the
-// previous frame's refined pose), so it is serial; labelling a localised
-// frame needs nothing of the others and runs on every core.
+// previous frame's refined pose), so it is serial; labelling and
+// propagating a localised frame need nothing of the others and run on
+// every core.
 
 #include <memory>
 #include <optional>
@@ -16,9 +18,11 @@
 
 #include "engine/runtime/node_registry.h"
 #include "engine/vision/types.h"
+#include "plugins/recognition/pipeline/conservative_propagation.h"
 #include "plugins/recognition/pipeline/label_frame.h"
 #include "plugins/recognition/pipeline/localize.h"
 #include "plugins/recognition/pipeline/test_place.h"
+#include "plugins/recognition/pipeline/unexplained_regions.h"
 
 namespace rir::recognition {
 
@@ -29,6 +33,13 @@ struct LocalizedFrame {
   Rigid3d predicted;                     // the pose localisation started from
   LocalizeResult localization;
   double features_s = 0, localize_s = 0;  // stage times (wall)
+};
+
+// One test frame after LabelFrames: the votes' decision, before
+// conservative propagation.
+struct LabelledFrame {
+  LocalizedFrame localized;
+  FrameLabelling labelling;
 };
 
 // One labelled test frame; the label maps as the 16-bit PNG bytes
@@ -42,9 +53,18 @@ struct TestFrameResult {
   std::optional<Rigid3d> truth_world_from_camera0;  // ground truth
   std::vector<std::string> label_png;               // per camera
   std::vector<RecognizedObject> objects;
+  // Of the votes' decision (before propagation).
   int64_t background_pixels = 0, stayed_pixels = 0, object_pixels = 0,
           unlabelled_pixels = 0;
-  double features_s = 0, localize_s = 0, warp_s = 0, objects_s = 0;
+  PropagationStats propagation;         // summed over the cameras
+  int64_t final_unlabelled_pixels = 0;  // valid depth, no label, at the end
+  // Large unexplained regions (unexplained_regions.h), all cameras; a
+  // frame with any is an annotation request. `request_color` holds, per
+  // camera with a region, its colour image (shared pixels), else empty.
+  std::vector<UnexplainedRegion> regions;
+  std::vector<cv::Mat> request_color;
+  double features_s = 0, localize_s = 0, warp_s = 0, objects_s = 0,
+         propagate_s = 0;
 };
 
 // The place of `dir`, loaded once per process and shared by the nodes of a
@@ -52,13 +72,17 @@ struct TestFrameResult {
 StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
     const std::string& dir);
 
-Status RegisterLocalize(NodeRegistry& registry);      // localize_node.cc
-Status RegisterLabelFrames(NodeRegistry& registry);   // label_frames_node.cc
+Status RegisterLocalize(NodeRegistry& registry);     // localize_node.cc
+Status RegisterLabelFrames(NodeRegistry& registry);  // label_frames_node.cc
+Status RegisterConservativePropagation(
+    NodeRegistry& registry);                          // propagate_node.cc
 Status RegisterWriteTestRun(NodeRegistry& registry);  // write_test_run.cc
 
 }  // namespace rir::recognition
 
 RIR_DECLARE_TYPE_KEY(rir::recognition::LocalizedFrame,
                      "rir.recognition.LocalizedFrame");
+RIR_DECLARE_TYPE_KEY(rir::recognition::LabelledFrame,
+                     "rir.recognition.LabelledFrame");
 RIR_DECLARE_TYPE_KEY(rir::recognition::TestFrameResult,
                      "rir.recognition.TestFrameResult");

@@ -4,32 +4,43 @@
 //   OUTPUT/instances.yaml              the place's instance table
 //   OUTPUT/trajectory.txt              refined world_from_base (TUM), the
 //                                      place's world
-//   OUTPUT/frames.jsonl                per frame: localisation (inliers,
-//                                      confidence, flag and why, error
-//                                      against ground truth when known),
+//   OUTPUT/frames.jsonl                per frame (tick of the run and
+//                                      sequence_index, the frame's index in
+//                                      the test sequence): localisation
+//                                      (inliers, confidence, flag and why,
+//                                      error against ground truth when known),
 //                                      recognised objects with their 6D
 //                                      pose and evidence, pixel counts,
 //                                      stage times
 //   OUTPUT/test_report.json            the run's totals: localisation error
 //                                      (median, worst), flagged frames,
-//                                      median seconds per stage per frame
+//                                      annotation requests, median seconds
+//                                      per stage per frame
+//   OUTPUT/requests/                   the annotation requests as a task
+//                                      bundle (pipeline/request_bundle.h),
+//                                      when there are any; its ticks are
+//                                      sequence indices
 // ARTIFACTS are the records of labels/ and instances.yaml (for
 // evaluation/LabelMetrics' PREDICTED_FILES); SUMMARY is one line of the
 // localisation figures.
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "engine/runtime/node.h"
 #include "engine/runtime/ports.h"
 #include "engine/runtime/report.h"
 #include "engine/vision/io/artifacts.h"
+#include "engine/vision/io/dataset.h"
 #include "engine/vision/io/trajectory_io.h"
 #include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/place/label_map_writer.h"
+#include "plugins/recognition/pipeline/request_bundle.h"
 #include "plugins/recognition/recognition_nodes.h"
 
 namespace rir::recognition {
@@ -51,7 +62,7 @@ nlohmann::json PoseJson(const Rigid3d& p) {
 class WriteTestRun : public Node {
  public:
   static constexpr CollectIn<TestFrameResult> kResults{
-      "RESULTS", "labelled test frames (recognition/LabelFrames)"};
+      "RESULTS", "labelled test frames (recognition/ConservativePropagation)"};
   static constexpr SideIn<Rig> kRig{"RIG", "the rig of the test frames"};
   static constexpr SideOut<ArtifactList> kArtifacts{
       "ARTIFACTS",
@@ -72,6 +83,8 @@ class WriteTestRun : public Node {
     c.params.Path("output_dir", "", "folder of the test run's outputs")
         .Required()
         .OutputFolder();
+    c.params.Path("input", "",
+                  "the test sequence (recorded as the requests' source)");
     return c;
   }
 
@@ -108,8 +121,29 @@ class WriteTestRun : public Node {
     Trajectory trajectory;
     std::ostringstream lines;
     std::vector<double> err_m, err_deg, features_s, localize_s, warp_s,
-        objects_s, total_s;
-    int flagged = 0, beyond_5cm_unflagged = 0;
+        objects_s, propagate_s, total_s;
+    // The test sequence's frame index of each run frame (the run may read
+    // a range or a stride of it), by timestamp: requests and folds name
+    // the sequence's frames.
+    std::map<double, int64_t> index_of_stamp;
+    const std::string input = ctx.params().GetString("input");
+    if (!input.empty()) {
+      StatusOr<std::unique_ptr<DatasetReader>> seq =
+          OpenDataset(input, DatasetOptions{});
+      if (!seq.ok()) return seq.status().WithContext("param input");
+      for (int64_t i = 0; i < (*seq)->num_frames(); ++i) {
+        index_of_stamp[(*seq)->timestamp_s(i)] = i;
+      }
+    }
+    auto sequence_index = [&](const TestFrameResult& r) -> int64_t {
+      auto it = index_of_stamp.lower_bound(r.timestamp_s - 1e-6);
+      if (it != index_of_stamp.end() && it->first <= r.timestamp_s + 1e-6) {
+        return it->second;
+      }
+      return index_of_stamp.empty() ? r.tick : -1;
+    };
+    int flagged = 0, beyond_5cm_unflagged = 0, request_frames = 0, regions = 0;
+    std::vector<RequestView> requests;
     for (const TestFrameResult* r : results) {
       for (size_t c = 0; c < r->label_png.size(); ++c) {
         RIR_RETURN_IF_ERROR(writer.WriteEncoded(
@@ -118,39 +152,49 @@ class WriteTestRun : public Node {
       const LocalizeResult& loc = r->localization;
       trajectory.entries.push_back({r->timestamp_s, loc.world_from_base});
       flagged += loc.flagged ? 1 : 0;
-      nlohmann::json j = {
-          {"tick", r->tick},
-          {"timestamp_s", r->timestamp_s},
-          {"flagged", loc.flagged},
-          {"failure", loc.failure},
-          {"keypoints", loc.keypoints},
-          {"matches", loc.matches},
-          {"inliers", loc.inliers},
-          {"inliers_per_camera", loc.inliers_per_camera},
-          {"rmse_m", loc.rmse_m},
-          {"confidence", loc.confidence},
-          {"correction_m", loc.correction_m},
-          {"correction_deg", loc.correction_deg},
-          {"relocalized", loc.relocalized},
-          {"agreement", loc.agreement},
-          {"world_from_base", PoseJson(loc.world_from_base)},
-          {"pixels",
-           {{"background", r->background_pixels},
-            {"stayed", r->stayed_pixels},
-            {"objects", r->object_pixels},
-            {"unlabelled", r->unlabelled_pixels}}},
-          {"seconds",
-           {{"features", r->features_s},
-            {"localize", r->localize_s},
-            {"warp", r->warp_s},
-            {"objects", r->objects_s}}}};
+      nlohmann::json j = {{"tick", r->tick},
+                          {"sequence_index", sequence_index(*r)},
+                          {"timestamp_s", r->timestamp_s},
+                          {"flagged", loc.flagged},
+                          {"failure", loc.failure},
+                          {"keypoints", loc.keypoints},
+                          {"matches", loc.matches},
+                          {"inliers", loc.inliers},
+                          {"inliers_per_camera", loc.inliers_per_camera},
+                          {"rmse_m", loc.rmse_m},
+                          {"confidence", loc.confidence},
+                          {"correction_m", loc.correction_m},
+                          {"correction_deg", loc.correction_deg},
+                          {"relocalized", loc.relocalized},
+                          {"agreement", loc.agreement},
+                          {"world_from_base", PoseJson(loc.world_from_base)},
+                          {"pixels",
+                           {{"background", r->background_pixels},
+                            {"stayed", r->stayed_pixels},
+                            {"objects", r->object_pixels},
+                            {"unlabelled", r->unlabelled_pixels}}},
+                          {"propagation",
+                           {{"input", r->propagation.input_pixels},
+                            {"hard", r->propagation.hard_pixels},
+                            {"thin", r->propagation.thin_pixels},
+                            {"specks", r->propagation.speck_pixels},
+                            {"grown", r->propagation.grown_pixels},
+                            {"output", r->propagation.output_pixels},
+                            {"unlabelled", r->final_unlabelled_pixels}}},
+                          {"seconds",
+                           {{"features", r->features_s},
+                            {"localize", r->localize_s},
+                            {"warp", r->warp_s},
+                            {"objects", r->objects_s},
+                            {"propagate", r->propagate_s}}}};
       if (r->truth_world_from_camera0 && truth_from_place) {
         // Camera 0 is gauge-free (SfM fixes its mounting): compare its pose.
-        const Rigid3d est = *truth_from_place * loc.world_from_base *
-                            base_from_camera0;
+        const Rigid3d est =
+            *truth_from_place * loc.world_from_base * base_from_camera0;
         const double e_m =
             (est.translation - r->truth_world_from_camera0->translation).norm();
-        const double e_deg = RotationDistanceDeg(est, *r->truth_world_from_camera0);
+        const double e_deg =
+            RotationDistanceDeg(est, *r->truth_world_from_camera0);
         j["error_m"] = e_m;
         j["error_deg"] = e_deg;
         err_m.push_back(e_m);
@@ -159,41 +203,86 @@ class WriteTestRun : public Node {
       }
       nlohmann::json objects = nlohmann::json::array();
       for (const RecognizedObject& o : r->objects) {
-        objects.push_back({{"id", o.id},
-                           {"category", o.category},
-                           {"camera", o.camera},
-                           {"cluster", o.cluster},
-                           {"matches", o.matches},
-                           {"inliers", o.inliers},
-                           {"rmse_m", o.rmse_m},
-                           {"moved_m", o.moved_m},
-                           {"mask_pixels", o.mask_pixels},
-                           {"world_from_object", PoseJson(o.world_from_object)}});
+        objects.push_back(
+            {{"id", o.id},
+             {"category", o.category},
+             {"camera", o.camera},
+             {"cluster", o.cluster},
+             {"matches", o.matches},
+             {"inliers", o.inliers},
+             {"rmse_m", o.rmse_m},
+             {"moved_m", o.moved_m},
+             {"mask_pixels", o.mask_pixels},
+             {"world_from_object", PoseJson(o.world_from_object)}});
       }
       j["objects"] = std::move(objects);
+      nlohmann::json reqs = nlohmann::json::array();
+      for (const UnexplainedRegion& g : r->regions) {
+        reqs.push_back(
+            {{"camera", g.camera},
+             {"box_px",
+              {g.box_px.x, g.box_px.y, g.box_px.width, g.box_px.height}},
+             {"pixels", g.pixels},
+             {"free_pixels", g.free_pixels},
+             {"request", g.request}});
+        regions += g.request ? 1 : 0;
+      }
+      j["unexplained"] = std::move(reqs);
+      if (std::any_of(r->regions.begin(), r->regions.end(),
+                      [](const UnexplainedRegion& g) { return g.request; })) {
+        ++request_frames;
+      }
+      for (size_t c = 0; c < r->request_color.size(); ++c) {
+        if (r->request_color[c].empty()) continue;
+        RequestView view;
+        view.camera = (*place)->rig.cameras[c].name;
+        view.tick = sequence_index(*r);
+        if (view.tick < 0) {
+          return InvalidArgumentError(
+              "param input: " + input + " has no frame at timestamp " +
+              std::to_string(r->timestamp_s) + " (run tick " +
+              std::to_string(r->tick) + "): not the run's test sequence");
+        }
+        view.color = r->request_color[c];
+        for (const UnexplainedRegion& g : r->regions) {
+          if (g.camera == static_cast<int>(c) && g.request) {
+            view.regions.push_back(g);
+          }
+        }
+        requests.push_back(std::move(view));
+      }
       lines << j.dump() << "\n";
       features_s.push_back(r->features_s);
       localize_s.push_back(r->localize_s);
       warp_s.push_back(r->warp_s);
       objects_s.push_back(r->objects_s);
-      total_s.push_back(r->features_s + r->localize_s + r->warp_s + r->objects_s);
+      propagate_s.push_back(r->propagate_s);
+      total_s.push_back(r->features_s + r->localize_s + r->warp_s +
+                        r->objects_s + r->propagate_s);
     }
-    RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/frames.jsonl", lines.str()));
+    RIR_RETURN_IF_ERROR(
+        WriteFileAtomically(dir + "/frames.jsonl", lines.str()));
     RIR_RETURN_IF_ERROR(WriteTumTrajectory(
         trajectory, dir + "/trajectory.txt",
         "refined world_from_base of the test frames (recognition/Localize), "
         "the place's world"));
-    nlohmann::json report = {
-        {"frames", results.size()},
-        {"flagged", flagged},
-        {"median_seconds_per_frame",
-         {{"features", Median(features_s)},
-          {"localize", Median(localize_s)},
-          {"warp", Median(warp_s)},
-          {"objects", Median(objects_s)},
-          {"total", Median(total_s)}}}};
+    nlohmann::json report = {{"frames", results.size()},
+                             {"flagged", flagged},
+                             {"requests",
+                              {{"frames", request_frames},
+                               {"views", requests.size()},
+                               {"regions", regions},
+                               {"bundle", requests.empty() ? "" : "requests"}}},
+                             {"median_seconds_per_frame",
+                              {{"features", Median(features_s)},
+                               {"localize", Median(localize_s)},
+                               {"warp", Median(warp_s)},
+                               {"objects", Median(objects_s)},
+                               {"propagate", Median(propagate_s)},
+                               {"total", Median(total_s)}}}};
     std::ostringstream summary;
-    summary << results.size() << " frames, " << flagged << " flagged";
+    summary << results.size() << " frames, " << flagged << " flagged, "
+            << request_frames << " annotation requests";
     if (!err_m.empty()) {
       const double worst = *std::max_element(err_m.begin(), err_m.end());
       report["localization_error"] = {
@@ -211,6 +300,16 @@ class WriteTestRun : public Node {
     summary.setf(std::ios::fixed);
     summary.precision(3);
     summary << ", " << Median(total_s) << " s/frame";
+    std::set<std::string> categories;
+    for (const auto& [id, info] : (*place)->instances.instances) {
+      categories.insert(info.category);
+    }
+    std::vector<std::string> cameras;
+    for (const Camera& c : (*place)->rig.cameras) cameras.push_back(c.name);
+    RIR_RETURN_IF_ERROR(WriteRequestBundle(
+        dir + "/requests", ctx.params().GetString("input"), cameras,
+        std::vector<std::string>(categories.begin(), categories.end()),
+        requests));
     RIR_RETURN_IF_ERROR(
         WriteFileAtomically(dir + "/test_report.json", report.dump(2) + "\n"));
     int64_t stale = 0;

@@ -96,9 +96,33 @@ bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
 // Calls fn(v, u, row, col) for every target pixel (v, u) whose 3D point the
 // source sees at its pixel (row, col) (the geometric part of the header's
 // contract: depth range, image bounds, depth agreement).
-template <typename Fn>
+// The source saw through target point (z in the source frame) at
+// projection (us, vs): the four source pixels around it have valid depth,
+// all farther than z + tol. Four, so that a projection next to a depth edge
+// of the source (where the nearest pixel may be the far side) is not
+// counted as free.
+bool SeenThrough(const cv::Mat& depth, double us, double vs, double z,
+                 double tol) {
+  const int c0 = static_cast<int>(std::floor(us)),
+            r0 = static_cast<int>(std::floor(vs));
+  if (c0 < 0 || r0 < 0 || c0 + 1 >= depth.cols || r0 + 1 >= depth.rows) {
+    return false;
+  }
+  for (int r = r0; r <= r0 + 1; ++r) {
+    const float* row = depth.ptr<float>(r);
+    for (int c = c0; c <= c0 + 1; ++c) {
+      if (!(row[c] > z + tol) || !std::isfinite(row[c])) return false;
+    }
+  }
+  return true;
+}
+
+// fn(v, u, row, col) for every target pixel the source sees; free_fn(v, u)
+// for every one it saw through (SeenThrough).
+template <typename Fn, typename FreeFn>
 void ForEachSeenPixel(const LookupView& source, const LookupView& target,
-                      const DepthTolerance& tolerance, Fn&& fn) {
+                      const DepthTolerance& tolerance, Fn&& fn,
+                      FreeFn&& free_fn) {
   const Camera& s = *source.camera;
   const Camera& t = *target.camera;
   // source_from_target, applied to X_t = d * ray(u, v): d * (R ray) + tr,
@@ -128,9 +152,12 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
       // is 12 cm) would otherwise let a book standing 10 cm in front of a
       // shelf's side, which a near target sees at 0.6 m, vote "book" on it
       // (office, GT poses: up to 14 % of a book's id on the shelf).
-      const double tol = std::max(tolerance.relative * std::min(z, d),
-                                  tolerance.absolute_m);
-      if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) continue;
+      const double tol =
+          std::max(tolerance.relative * std::min(z, d), tolerance.absolute_m);
+      if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) {
+        if (SeenThrough(source.depth_m, us, vs, z, tol)) free_fn(v, u);
+        continue;
+      }
       fn(v, u, row, col);
     }
   }
@@ -166,7 +193,8 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
         }
         out->ptr<int32_t>(v)[u] = label;
         ++labelled;
-      });
+      },
+      [](int, int) {});
   return labelled;
 }
 
@@ -177,8 +205,8 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
   RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
   RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
   if (source.color.empty()) {
-    return InvalidArgumentError("source view of camera " +
-                                source.camera->name + " has no colour");
+    return InvalidArgumentError("source view of camera " + source.camera->name +
+                                " has no colour");
   }
   if (!(tolerance.relative >= 0.0) || !(tolerance.absolute_m >= 0.0) ||
       !(tolerance.relative > 0.0 || tolerance.absolute_m > 0.0)) {
@@ -192,16 +220,18 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
   out->labels.setTo(0);
   out->color.create(size, CV_8UC3);
   out->color.setTo(cv::Scalar::all(0));
+  out->free.create(size, CV_8UC1);
+  out->free.setTo(0);
   int64_t seen = 0;
-  ForEachSeenPixel(source, target, tolerance,
-                   [&](int v, int u, int row, int col) {
-                     out->seen.ptr<uint8_t>(v)[u] = 1;
-                     out->labels.ptr<int32_t>(v)[u] =
-                         source.labels.ptr<int32_t>(row)[col];
-                     out->color.ptr<cv::Vec3b>(v)[u] =
-                         source.color.ptr<cv::Vec3b>(row)[col];
-                     ++seen;
-                   });
+  ForEachSeenPixel(
+      source, target, tolerance,
+      [&](int v, int u, int row, int col) {
+        out->seen.ptr<uint8_t>(v)[u] = 1;
+        out->labels.ptr<int32_t>(v)[u] = source.labels.ptr<int32_t>(row)[col];
+        out->color.ptr<cv::Vec3b>(v)[u] = source.color.ptr<cv::Vec3b>(row)[col];
+        ++seen;
+      },
+      [&](int v, int u) { out->free.ptr<uint8_t>(v)[u] = 1; });
   return seen;
 }
 

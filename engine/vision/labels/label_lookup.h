@@ -84,8 +84,14 @@ struct DepthTolerance {
   double relative = 0.03;   // >= 0
   double absolute_m = 0.0;  // >= 0; one of the two > 0
 };
+// `free` (CV_8UC1, target size): 1 where the source saw through the
+// target's point: the point is not seen and the four source pixels around
+// its projection all have valid depth farther than the point by more than
+// the tolerance. The point was empty space when the source was taken (for
+// a keyframe: known-free space at training time, evidence of a new or
+// moved object).
 struct SourcePixels {
-  cv::Mat seen, labels, color;
+  cv::Mat seen, labels, color, free;
 };
 StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
                                      const LookupView& target,

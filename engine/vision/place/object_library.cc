@@ -4,9 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <unordered_map>
-
 #include <opencv2/imgproc.hpp>
+#include <unordered_map>
 
 #include "engine/vision/geometry/voxel_grid.h"
 
@@ -79,16 +78,6 @@ int ColorBin(const cv::Vec3b& hsv) {
   return (h * kColorBinsS + s) * kColorBinsV + v;
 }
 
-int NormalBin(const Eigen::Vector3d& n) {
-  const int z = std::clamp(static_cast<int>((n.z() + 1.0) * 0.5 * kNormalBinsZ),
-                           0, kNormalBinsZ - 1);
-  const double phi = std::atan2(n.y(), n.x());
-  const int p = std::clamp(
-      static_cast<int>((phi + M_PI) / (2 * M_PI) * kNormalBinsPhi), 0,
-      kNormalBinsPhi - 1);
-  return z * kNormalBinsPhi + p;
-}
-
 // PCA box of `points` (object frame = box frame, see the header).
 ObjectBox PcaBox(const std::vector<Eigen::Vector3d>& points) {
   ObjectBox box;
@@ -117,6 +106,16 @@ ObjectBox PcaBox(const std::vector<Eigen::Vector3d>& points) {
 
 }  // namespace
 
+int NormalHistogramBin(const Eigen::Vector3d& n) {
+  const int z = std::clamp(static_cast<int>((n.z() + 1.0) * 0.5 * kNormalBinsZ),
+                           0, kNormalBinsZ - 1);
+  const double phi = std::atan2(n.y(), n.x());
+  const int p =
+      std::clamp(static_cast<int>((phi + M_PI) / (2 * M_PI) * kNormalBinsPhi),
+                 0, kNormalBinsPhi - 1);
+  return z * kNormalBinsPhi + p;
+}
+
 struct ObjectLibraryBuilder::Impl {
   InstanceTable instances;
   ObjectLibraryOptions options;
@@ -127,8 +126,7 @@ struct ObjectLibraryBuilder::Impl {
              const Rigid3d& world_from_camera, const cv::Mat& color,
              const cv::Mat& depth, const cv::Mat& ids);
   void AddDense(const Camera& camera, const Rigid3d& world_from_camera,
-                const cv::Mat& color, const cv::Mat& depth,
-                const cv::Mat& ids);
+                const cv::Mat& color, const cv::Mat& depth, const cv::Mat& ids);
 };
 
 ObjectLibraryBuilder::ObjectLibraryBuilder(InstanceTable instances,
@@ -144,8 +142,7 @@ const ObjectLibraryBuildStats& ObjectLibraryBuilder::stats() const {
   return impl_->stats;
 }
 
-Status ObjectLibraryBuilder::AddImage(const ImageKey& key,
-                                      const Camera& camera,
+Status ObjectLibraryBuilder::AddImage(const ImageKey& key, const Camera& camera,
                                       const Rigid3d& world_from_camera,
                                       const cv::Mat& color,
                                       const cv::Mat& depth_m,
@@ -153,17 +150,14 @@ Status ObjectLibraryBuilder::AddImage(const ImageKey& key,
   return impl_->Add(key, camera, world_from_camera, color, depth_m, ids);
 }
 
-Status ObjectLibraryBuilder::Impl::Add(const ImageKey& key,
-                                       const Camera& camera,
-                                       const Rigid3d& world_from_camera,
-                                       const cv::Mat& color,
-                                       const cv::Mat& depth,
-                                       const cv::Mat& ids) {
+Status ObjectLibraryBuilder::Impl::Add(
+    const ImageKey& key, const Camera& camera, const Rigid3d& world_from_camera,
+    const cv::Mat& color, const cv::Mat& depth, const cv::Mat& ids) {
   RIR_RETURN_IF_ERROR(options.Check());
   const cv::Size size(camera.width, camera.height);
-  if (color.size() != size || color.type() != CV_8UC3 ||
-      depth.size() != size || depth.type() != CV_32FC1 ||
-      ids.size() != size || ids.type() != CV_32SC1) {
+  if (color.size() != size || color.type() != CV_8UC3 || depth.size() != size ||
+      depth.type() != CV_32FC1 || ids.size() != size ||
+      ids.type() != CV_32SC1) {
     return InvalidArgumentError(
         "ObjectLibraryBuilder: image tick " + std::to_string(key.tick) +
         " camera " + std::to_string(key.camera) +
@@ -197,9 +191,9 @@ Status ObjectLibraryBuilder::Impl::Add(const ImageKey& key,
   // detector runs where depth is valid (SiftOptions).
   cv::Mat object_depth(size, CV_32F, cv::Scalar(0));
   depth.copyTo(object_depth, any);
-  RIR_ASSIGN_OR_RETURN(LiftedFeatures f,
-                       ExtractLiftedSift(camera, color, object_depth,
-                                         options.sift));
+  RIR_ASSIGN_OR_RETURN(
+      LiftedFeatures f,
+      ExtractLiftedSift(camera, color, object_depth, options.sift));
   std::map<int32_t, std::vector<int>> rows;
   for (int i = 0; i < static_cast<int>(f.keypoints.size()); ++i) {
     const int u = std::clamp(static_cast<int>(std::lround(f.keypoints[i].pt.x)),
@@ -323,7 +317,8 @@ StatusOr<ObjectLibrary> ObjectLibraryBuilder::Finish() {
     // Box from the voxel centroids.
     std::vector<Eigen::Vector3d> centroids;
     centroids.reserve(acc.voxels.size());
-    for (const auto& [key, v] : acc.voxels) centroids.push_back(v.point / v.count);
+    for (const auto& [key, v] : acc.voxels)
+      centroids.push_back(v.point / v.count);
     std::sort(centroids.begin(), centroids.end(),
               [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
                 return std::lexicographical_compare(a.data(), a.data() + 3,
@@ -339,7 +334,7 @@ StatusOr<ObjectLibrary> ObjectLibraryBuilder::Finish() {
     for (const auto& [key, v] : acc.voxels) {
       if (v.normal.norm() < 1e-9) continue;
       const Eigen::Vector3d n = object_from_world * v.normal.normalized();
-      nh[NormalBin(n)] += 1.0;
+      nh[NormalHistogramBin(n)] += 1.0;
       model.mean_normal += n;
       nsum += 1.0;
     }

@@ -29,10 +29,9 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "engine/runtime/status.h"
 #include "engine/vision/labels/annotation_types.h"
@@ -50,6 +49,8 @@ inline constexpr int kColorBins = kColorBinsH * kColorBinsS * kColorBinsV;
 // atan2(n.y, n.x) in [-pi, pi); index z * kNormalBinsPhi + phi; sums to 1.
 inline constexpr int kNormalBinsZ = 8, kNormalBinsPhi = 16;
 inline constexpr int kNormalBins = kNormalBinsZ * kNormalBinsPhi;
+// The bin of unit normal `n` (any frame) in that layout.
+int NormalHistogramBin(const Eigen::Vector3d& n);
 
 struct ObjectBox {
   Rigid3d world_from_object;  // box centre, principal axes
@@ -67,8 +68,8 @@ struct ObjectModel {
   std::vector<float> color_hist;   // kColorBins
   std::vector<float> normal_hist;  // kNormalBins, object frame
   Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero();  // object frame
-  int64_t num_dense_points = 0;    // voxels behind the box and normals
-  int num_images = 0;              // training images with a point set
+  int64_t num_dense_points = 0;      // voxels behind the box and normals
+  int num_images = 0;                // training images with a point set
   std::vector<int32_t> look_alikes;  // ids of twins (ascending)
 };
 
@@ -123,15 +124,15 @@ struct ObjectLibraryOptions {
 };
 
 struct ObjectLibraryBuildStats {
-  int images = 0;              // AddImage calls
+  int images = 0;  // AddImage calls
   int images_with_objects = 0;
-  int point_sets = 0;          // per image and object, kept
-  int small_sets = 0;          // skipped: < min_keypoints_per_image
-  int64_t keypoints = 0;       // in kept sets
+  int point_sets = 0;     // per image and object, kept
+  int small_sets = 0;     // skipped: < min_keypoints_per_image
+  int64_t keypoints = 0;  // in kept sets
   int alignments = 0, merges = 0;
-  int refused_by_pose = 0;     // merges SfM contradicts (ClusterOptions)
-  int refused_repeated = 0;    // too few distinctive inliers (ClusterOptions)
-  int dropped_clusters = 0;    // < min_cluster_points
+  int refused_by_pose = 0;   // merges SfM contradicts (ClusterOptions)
+  int refused_repeated = 0;  // too few distinctive inliers (ClusterOptions)
+  int dropped_clusters = 0;  // < min_cluster_points
 };
 
 class ObjectLibraryBuilder {
@@ -175,8 +176,8 @@ class ObjectDescriptorIndex {
     float distance = 0;  // L2 descriptor distance
   };
   struct Options {
-    int trees = 4;     // KD-trees in the forest
-    int checks = 64;   // leaves visited per query
+    int trees = 4;    // KD-trees in the forest
+    int checks = 64;  // leaves visited per query
   };
 
   // Copies the descriptors: the index does not refer to `library`.

@@ -16,12 +16,12 @@ double Seconds(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
-// Keyframe labels of one test view that pass depth and colour (item 1).
-StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
-                                             const Camera& cam,
-                                             const Rigid3d& world_from_camera,
-                                             const RgbdImage& image,
-                                             const LabelFrameOptions& o) {
+// Keyframe labels of one test view that pass depth and colour (item 1);
+// `free_space` becomes 1 where more keyframes saw through the test point
+// than saw it.
+StatusOr<std::vector<cv::Mat>> WarpKeyframes(
+    const TestPlace& place, const Camera& cam, const Rigid3d& world_from_camera,
+    const RgbdImage& image, const LabelFrameOptions& o, cv::Mat* free_space) {
   const std::vector<KeyframeOverlap> overlap = place.index.Query(
       cam, world_from_camera, 1, static_cast<size_t>(o.max_keyframes));
   const int window = std::max(
@@ -30,6 +30,9 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
   std::vector<cv::Mat> votes;
   const LookupView to{&cam, world_from_camera, image.depth, image.color,
                       cv::Mat()};
+  // Seen minus seen-through counts per pixel.
+  cv::Mat balance = cv::Mat::zeros(image.depth.size(), CV_16SC1);
+  cv::Mat through = cv::Mat::zeros(image.depth.size(), CV_8UC1);
   for (const KeyframeOverlap& kf : overlap) {
     const LookupView from = place.KeyframeView(kf.frame, kf.camera);
     if (from.labels.empty()) continue;
@@ -38,6 +41,9 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
         int64_t seen,
         LookUpSourcePixels(
             from, to, DepthTolerance{o.max_relative_depth_diff, 0.0}, &px));
+    cv::add(balance, cv::Scalar(1), balance, px.seen, CV_16SC1);
+    cv::subtract(balance, cv::Scalar(1), balance, px.free, CV_16SC1);
+    through.setTo(1, px.free);
     if (seen == 0) continue;
     const cv::Mat source_color =
         o.correct_lighting
@@ -60,6 +66,7 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(const TestPlace& place,
     }
     votes.push_back(std::move(vote));
   }
+  *free_space = through & (balance < 0);
   return votes;
 }
 
@@ -69,12 +76,9 @@ struct ObjectCandidate {
 };
 
 // Item 2 on one camera's unlabelled keypoints.
-StatusOr<std::vector<ObjectCandidate>> MatchObjects(const TestPlace& place,
-                                          const LiftedFeatures& f,
-                                          const cv::Mat& labelled,
-                                          const Rigid3d& world_from_camera,
-                                          int camera,
-                                          const LabelFrameOptions& o) {
+StatusOr<std::vector<ObjectCandidate>> MatchObjects(
+    const TestPlace& place, const LiftedFeatures& f, const cv::Mat& labelled,
+    const Rigid3d& world_from_camera, int camera, const LabelFrameOptions& o) {
   std::vector<ObjectCandidate> out;
   if (place.object_index == nullptr || place.object_index->size() < 2) {
     return out;
@@ -98,8 +102,8 @@ StatusOr<std::vector<ObjectCandidate>> MatchObjects(const TestPlace& place,
       const std::vector<std::vector<ObjectDescriptorIndex::Match>> knn,
       place.object_index->Query(query, 2));
   // (object, cluster) -> correspondences world point now <-> cluster point.
-  std::map<std::pair<int, int>,
-           std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>>
+  std::map<std::pair<int, int>, std::pair<std::vector<Eigen::Vector3d>,
+                                          std::vector<Eigen::Vector3d>>>
       groups;
   for (size_t k = 0; k < knn.size(); ++k) {
     const auto& m = knn[k];
@@ -162,14 +166,15 @@ void ResolveLookAlikes(const TestPlace& place,
       const RecognizedObject& a = (*objects)[i].object;
       const RecognizedObject& b = (*objects)[j].object;
       const ObjectModel& ma =
-          place.library.objects[static_cast<size_t>((*objects)[i].object_index)];
+          place.library
+              .objects[static_cast<size_t>((*objects)[i].object_index)];
       if (!std::binary_search(ma.look_alikes.begin(), ma.look_alikes.end(),
                               b.id)) {
         continue;
       }
-      const double apart = (a.world_from_object.translation -
-                            b.world_from_object.translation)
-                               .norm();
+      const double apart =
+          (a.world_from_object.translation - b.world_from_object.translation)
+              .norm();
       if (apart > 0.5 * ma.box.size_m.maxCoeff()) continue;  // both present
       (a.moved_m <= b.moved_m ? drop[j] : drop[i]) = true;
     }
@@ -229,7 +234,8 @@ cv::Mat CorrectLighting(const cv::Mat& target_color,
   cv::boxFilter(src_f, sum_s, -1, k, cv::Point(-1, -1), false);
   // +8 in both sums: a window with only a few dark pixels seen by both
   // keeps a gain near 1 instead of a ratio of noise.
-  cv::Mat gain = (sum_t + cv::Scalar::all(8.0)) / (sum_s + cv::Scalar::all(8.0));
+  cv::Mat gain =
+      (sum_t + cv::Scalar::all(8.0)) / (sum_s + cv::Scalar::all(8.0));
   cv::Mat corrected;
   cv::multiply(src_f, gain, corrected);
   cv::Mat out;
@@ -251,12 +257,14 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   const size_t n = rig.cameras.size();
   std::vector<std::vector<cv::Mat>> votes(n);
   std::vector<cv::Mat> warped(n);
+  out.free_space.resize(n);
   auto start = std::chrono::steady_clock::now();
   for (size_t c = 0; c < n; ++c) {
     const Camera& cam = rig.cameras[c];
     RIR_ASSIGN_OR_RETURN(
-        votes[c], WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
-                                images[c], o));
+        votes[c],
+        WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
+                      images[c], o, &out.free_space[c]));
     MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
   }
   out.warp_s = Seconds(start);

@@ -50,8 +50,8 @@ struct LabelFrameOptions {
   double lighting_window = 0.1;
   int min_votes = 1;
   bool recognize_objects = true;
-  double object_ratio = 0.8;    // Lowe's ratio against the library
-  int min_object_inliers = 12;  // = the library's min_cluster_points
+  double object_ratio = 0.8;          // Lowe's ratio against the library
+  int min_object_inliers = 12;        // = the library's min_cluster_points
   double object_max_error_m = 0.015;  // RANSAC inlier distance
   double box_margin_m = 0.01;
   int object_votes = 4;  // votes a recognised object's mask pixel gets
@@ -60,8 +60,8 @@ struct LabelFrameOptions {
 struct RecognizedObject {
   int32_t id = 0;
   std::string category;
-  int camera = 0;       // rig camera whose keypoints matched
-  int cluster = 0;      // index into the object's clusters
+  int camera = 0;   // rig camera whose keypoints matched
+  int cluster = 0;  // index into the object's clusters
   int matches = 0, inliers = 0;
   double rmse_m = 0;
   Rigid3d world_from_object;  // posed box frame (object frame) now
@@ -71,11 +71,15 @@ struct RecognizedObject {
 
 struct FrameLabelling {
   std::vector<cv::Mat> labels;  // per camera, CV_32SC1 instance ids
+  // Per camera, CV_8UC1: 1 where the test point lies in known-free space,
+  // more of the warped keyframes saw through it than saw it (label_lookup.h,
+  // SourcePixels::free): a new or moved object, never unmovable structure.
+  std::vector<cv::Mat> free_space;
   std::vector<RecognizedObject> objects;
-  int64_t background_pixels = 0;  // labelled unmovable by the warp
-  int64_t stayed_pixels = 0;      // labelled movable by the warp
-  int64_t object_pixels = 0;      // labelled by a recognised object
-  int64_t unlabelled_pixels = 0;  // valid depth, no label
+  int64_t background_pixels = 0;     // labelled unmovable by the warp
+  int64_t stayed_pixels = 0;         // labelled movable by the warp
+  int64_t object_pixels = 0;         // labelled by a recognised object
+  int64_t unlabelled_pixels = 0;     // valid depth, no label
   double warp_s = 0, objects_s = 0;  // stage times (wall)
 };
 
