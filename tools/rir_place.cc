@@ -1,11 +1,14 @@
-// rir place info PLACE | rir place export PLACE DIR — what a place directory
-// holds (design §6: the training outputs and the place model of paper §5),
-// and its object clusters and boxes as PLY files for viewing.
+// rir place info PLACE | rir place export PLACE DIR | rir place fold PLACE
+// --run OUT — what a place directory holds (design §6: the training outputs
+// and the place model of paper §5), its object clusters and boxes as PLY
+// files for viewing, and the answers to a test run's annotation requests
+// folded into it.
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
+#include "engine/vision/place/fold_answers.h"
 #include "engine/vision/place/place_manifest.h"
 #include "engine/vision/place/place_summary.h"
 #include "tools/cli_util.h"
@@ -19,13 +22,20 @@ namespace fs = std::filesystem;
 constexpr char kUsage[] =
     "usage: rir place info PLACE\n"
     "       rir place export PLACE DIR\n"
+    "       rir place fold PLACE --run OUT [--answers BUNDLE] [--sequence "
+    "SEQ]\n"
     "  info    what the place directory holds: every place.yaml entry with\n"
     "          its count and size on disk, and the place model (keyframes,\n"
     "          background OctoMap, object library, dense cloud) read back\n"
     "          through its loaders; exit 1 naming the file when one is\n"
     "          missing, corrupt or of another format version\n"
     "  export  one PLY per object cluster and per object box into DIR\n"
-    "          (MeshLab, CloudCompare, Open3D)\n";
+    "          (MeshLab, CloudCompare, Open3D)\n"
+    "  fold    folds the answers to a test run's annotation requests\n"
+    "          (OUT/requests, answered in `rir annotate serve OUT/requests`)\n"
+    "          into the place: new instances, the answered frames as\n"
+    "          keyframes, new objects' models; the run's labels take the\n"
+    "          answers\n";
 
 // Bytes of a file, or of every file under a folder.
 uintmax_t DiskBytes(const fs::path& path) {
@@ -123,6 +133,45 @@ int Export(int argc, char** argv) {
   return kExitOk;
 }
 
+int Fold(int argc, char** argv) {
+  std::vector<std::string> paths;
+  FoldOptions o;
+  ArgParser args("place fold", "place fold PLACE --run OUT",
+                 "Folds the answered annotation requests of test run OUT "
+                 "into PLACE (engine/vision/place/fold_answers.h).");
+  args.Positionals("PLACE", 1, 1, &paths, "place directory (place.yaml)");
+  args.Option("run", "OUT", &o.run,
+              "the test run folder (graphs/test.yaml's output)");
+  args.Option("answers", "BUNDLE", &o.answers,
+              "the answered request bundle (default OUT/requests)");
+  args.Option("sequence", "SEQ", &o.sequence,
+              "the test sequence (default: the bundle's source)");
+  if (std::optional<int> code = args.Parse(argc, argv)) return *code;
+  if (o.run.empty()) {
+    std::cerr << "rir place fold: --run OUT is required\n";
+    return kExitUsage;
+  }
+  o.place = paths[0];
+  StatusOr<FoldResult> r = FoldAnswers(o);
+  if (!r.ok()) {
+    std::cerr << "rir place fold: " << r.status() << "\n";
+    return kExitRunFailed;
+  }
+  std::printf(
+      "rir place fold: %d of %d requested views answered (%d unanswered, %d "
+      "on flagged frames); %d answers confirm known instances, %zu new "
+      "instances",
+      r->answered_views, r->tasks, r->unanswered_views, r->flagged_views,
+      r->confirmed, r->new_ids.size());
+  for (size_t i = 0; i < r->new_ids.size(); ++i) {
+    std::printf("%s%d", i == 0 ? " (ids " : ", ", r->new_ids[i]);
+  }
+  std::printf("%s; %d keyframes and %d object models added to %s\n",
+              r->new_ids.empty() ? "" : ")", r->keyframes_added,
+              r->objects_added, o.place.c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int CmdPlace(int argc, char** argv) {
@@ -134,8 +183,9 @@ int CmdPlace(int argc, char** argv) {
   const std::string sub = argv[1];
   if (sub == "info") return Info(argc - 1, argv + 1);
   if (sub == "export") return Export(argc - 1, argv + 1);
+  if (sub == "fold") return Fold(argc - 1, argv + 1);
   std::cerr << "rir place: unknown subcommand '" << sub
-            << "' (info or export)\n"
+            << "' (info, export or fold)\n"
             << kUsage;
   return kExitUsage;
 }

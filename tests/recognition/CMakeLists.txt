@@ -1,10 +1,11 @@
 # The testing phase end to end: graphs/train.yaml on the demo, then
-# graphs/test.yaml on its test phase and on another place's frames.
+# graphs/test.yaml on its test phase and on another place's frames, and
+# the answers to its annotation requests folded back (rir place fold).
 if(NOT TARGET rir)
   return()
 endif()
 rir_test(recognition_test_phase_test SOURCES test_phase_test.cc
-         DEPS yaml-cpp LABELS integration)
+         DEPS rir_vision yaml-cpp LABELS integration)
 add_dependencies(recognition_test_phase_test rir rir_plugin_sources
                  rir_plugin_sfm rir_plugin_annotation rir_plugin_evaluation
                  rir_plugin_core rir_plugin_sim rir_plugin_place

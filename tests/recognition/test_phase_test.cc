@@ -7,7 +7,10 @@
 //  - without a first pose, relocalisation finds it;
 //  - frames of another place (the kitchen) are flagged, not accepted;
 //  - a place of another format version, a sequence of another rig and a
-//    truth start without ground truth are errors naming what is wrong.
+//    truth start without ground truth are errors naming what is wrong;
+//  - a new object makes annotation requests; once a simulated human's
+//    answer is folded into the place (rir place fold), later frames label
+//    it with its new instance and ask about it less.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -16,9 +19,16 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "engine/vision/io/annotation_bundle.h"
+#include "engine/vision/io/image_io.h"
+#include "engine/vision/io/instance_io.h"
+#include "engine/vision/io/labelme.h"
 
 namespace rir::testing {
 namespace {
@@ -33,8 +43,8 @@ std::string FileText(const fs::path& path) {
 }
 
 int Rir(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(RIR_BINARY) + " " + args + " > " +
-                          log.string() + " 2>&1";
+  const std::string cmd =
+      std::string(RIR_BINARY) + " " + args + " > " + log.string() + " 2>&1";
   return std::system(cmd.c_str());
 }
 
@@ -75,15 +85,17 @@ class TestPhaseTest : public ::testing::Test {
                       (root_ / "other").string() + res,
                   root_ / "sim_other.log"),
               0);
-    ASSERT_EQ(Rir("run " + std::string(RIR_SOURCE_DIR) +
-                      "/graphs/train.yaml --set input=" +
-                      (root_ / "train").string() +
-                      " --set output=" + (root_ / "place").string(),
-                  root_ / "train.log"),
-              0)
+    ASSERT_EQ(
+        Rir("run " + std::string(RIR_SOURCE_DIR) +
+                "/graphs/train.yaml --set input=" + (root_ / "train").string() +
+                " --set output=" + (root_ / "place").string(),
+            root_ / "train.log"),
+        0)
         << FileText(root_ / "train.log");
   }
-  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static void TearDownTestSuite() {
+    if (!std::getenv("RIR_KEEP_TEST_DIR")) fs::remove_all(root_);
+  }
 
   // graphs/test.yaml into root_/name; the exit status.
   static int Test(const std::string& name, const std::string& input,
@@ -124,7 +136,8 @@ TEST_F(TestPhaseTest, TruthStartLocalisesAndLabelsEveryFrame) {
   EXPECT_GE(precision, 99.0);
   // Every test image has a label map, and the trajectory every frame.
   int maps = 0;
-  for (const auto& f : fs::recursive_directory_iterator(root_ / "truth" / "labels")) {
+  for (const auto& f :
+       fs::recursive_directory_iterator(root_ / "truth" / "labels")) {
     maps += f.is_regular_file();
   }
   EXPECT_EQ(maps, 4 * report["frames"].get<int>());
@@ -187,7 +200,8 @@ TEST_F(TestPhaseTest, BadInputsAreNamed) {
       << Log("bad_version");
   // A sequence of another rig (another image size).
   ASSERT_EQ(Rir("sim demo --phase test --stride 20 --resolution 160x120 "
-                "--overwrite --out " + (root_ / "small").string(),
+                "--overwrite --out " +
+                    (root_ / "small").string(),
                 root_ / "sim_small.log"),
             0);
   EXPECT_NE(Test("bad_rig", "small"), 0);
@@ -199,6 +213,166 @@ TEST_F(TestPhaseTest, BadInputsAreNamed) {
   EXPECT_NE(Test("bad_truth", "no_truth"), 0);
   EXPECT_NE(Log("bad_truth").find("initial_pose"), std::string::npos)
       << Log("bad_truth");
+}
+
+// The simulated human: every requested view of `run` answered from the
+// test sequence's ground truth, one polygon (outer contour) per new
+// instance seen there with at least 100 px. Returns the ground-truth ids
+// answered.
+std::set<int32_t> AnswerRequests(const fs::path& run,
+                                 const fs::path& sequence) {
+  StatusOr<InstanceTable> truth =
+      ReadInstanceTable((sequence / "instances.yaml").string());
+  EXPECT_TRUE(truth.ok()) << truth.status();
+  StatusOr<AnnotationBundle> bundle =
+      ReadAnnotationBundle((run / "requests").string());
+  EXPECT_TRUE(bundle.ok()) << bundle.status();
+  std::set<int32_t> answered;
+  if (!truth.ok() || !bundle.ok()) return answered;
+  for (const AnnotationTask& t : bundle->tasks) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06lld.png",
+                  static_cast<long long>(t.tick));
+    StatusOr<cv::Mat> gt =
+        ReadLabelImage((sequence / "labels" / t.camera / name).string());
+    EXPECT_TRUE(gt.ok()) << gt.status();
+    if (!gt.ok()) continue;
+    LabelMeDocument doc;
+    doc.image_path = fs::path(t.image).filename().string();
+    doc.image_width = t.width;
+    doc.image_height = t.height;
+    for (const auto& [id, info] : truth->instances) {
+      if (info.status != "new") continue;
+      const cv::Mat mask = *gt == id;
+      if (cv::countNonZero(mask) < 100) continue;
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(mask, contours, cv::RETR_EXTERNAL,
+                       cv::CHAIN_APPROX_SIMPLE);
+      for (const auto& c : contours) {
+        if (c.size() < 3 || cv::contourArea(c) < 50) continue;
+        LabelMeShape shape;
+        shape.label = info.category;
+        shape.group_id = id;
+        for (const cv::Point& p : c) shape.points.emplace_back(p.x, p.y);
+        doc.shapes.push_back(std::move(shape));
+        answered.insert(id);
+      }
+    }
+    const Status written =
+        WriteLabelMe(doc, (fs::path(bundle->dir) / t.annotation).string());
+    EXPECT_TRUE(written.ok()) << written;
+  }
+  return answered;
+}
+
+// Share of the pixels of ground-truth instances `ids` that `run` labels
+// with an instance that is not in `place_table`.
+double NewObjectsLabelledNew(const fs::path& run, const fs::path& sequence,
+                             const fs::path& place_table,
+                             const std::set<int32_t>& ids) {
+  StatusOr<InstanceTable> truth =
+      ReadInstanceTable((sequence / "instances.yaml").string());
+  StatusOr<InstanceTable> before = ReadInstanceTable(place_table.string());
+  if (!truth.ok() || !before.ok()) return -1;
+  int64_t total = 0, hit = 0;
+  for (const nlohmann::json& frame : Frames(run)) {
+    for (const auto& cam : fs::directory_iterator(run / "labels")) {
+      char run_name[32], seq_name[32];
+      std::snprintf(run_name, sizeof(run_name), "%06lld.png",
+                    static_cast<long long>(frame["tick"].get<int64_t>()));
+      std::snprintf(
+          seq_name, sizeof(seq_name), "%06lld.png",
+          static_cast<long long>(frame["sequence_index"].get<int64_t>()));
+      const std::string camera = cam.path().filename().string();
+      StatusOr<cv::Mat> gt =
+          ReadLabelImage((sequence / "labels" / camera / seq_name).string());
+      StatusOr<cv::Mat> got = ReadLabelImage((cam.path() / run_name).string());
+      if (!gt.ok() || !got.ok()) return -1;
+      for (int v = 0; v < gt->rows; ++v) {
+        for (int u = 0; u < gt->cols; ++u) {
+          if (ids.count(gt->at<int32_t>(v, u)) == 0) continue;
+          ++total;
+          const int32_t id = got->at<int32_t>(v, u);
+          hit += id != 0 && before->Find(id) == nullptr;
+        }
+      }
+    }
+  }
+  return total == 0 ? -1 : static_cast<double>(hit) / total;
+}
+
+int Requests(const fs::path& run) {
+  return nlohmann::json::parse(
+             FileText(run / "test_report.json"))["requests"]["regions"]
+      .get<int>();
+}
+
+TEST_F(TestPhaseTest, ANewObjectIsAskedAboutThenRecognisedAfterTheAnswer) {
+  // The evening revisit's new box and can stand in view of camera 3 in the
+  // second half of the path: frames 0-13 ask about them, 14-19 come later.
+  fs::copy(root_ / "place", root_ / "place_fold", fs::copy_options::recursive);
+  ASSERT_EQ(Test("ask", "test", "--set frames.last=13", "place_fold"), 0)
+      << Log("ask");
+  EXPECT_GE(Requests(root_ / "ask"), 1);
+  ASSERT_TRUE(fs::exists(root_ / "ask" / "requests" / "tasks.json"));
+  // The requests are a bundle `rir annotate serve` opens: pre-filled
+  // outlines, labelled "unknown" until answered.
+  StatusOr<AnnotationBundle> bundle =
+      ReadAnnotationBundle((root_ / "ask" / "requests").string());
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  ASSERT_FALSE(bundle->tasks.empty());
+  StatusOr<LabelMeDocument> first = ReadLabelMe(
+      (fs::path(bundle->dir) / bundle->tasks[0].annotation).string());
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_FALSE(first->shapes.empty());
+  EXPECT_EQ(first->shapes[0].label, kUnansweredLabel);
+
+  // Before any answer, a fold changes nothing.
+  ASSERT_EQ(Rir("place fold " + (root_ / "place_fold").string() + " --run " +
+                    (root_ / "ask").string(),
+                root_ / "fold0.log"),
+            0)
+      << FileText(root_ / "fold0.log");
+  EXPECT_NE(FileText(root_ / "fold0.log").find("0 new instances"),
+            std::string::npos)
+      << FileText(root_ / "fold0.log");
+
+  const std::set<int32_t> answered =
+      AnswerRequests(root_ / "ask", root_ / "test");
+  ASSERT_FALSE(answered.empty());
+  ASSERT_EQ(Rir("place fold " + (root_ / "place_fold").string() + " --run " +
+                    (root_ / "ask").string(),
+                root_ / "fold.log"),
+            0)
+      << FileText(root_ / "fold.log");
+  const std::string fold_log = FileText(root_ / "fold.log");
+  EXPECT_EQ(fold_log.find(" 0 new instances"), std::string::npos) << fold_log;
+
+  // The later frames, against the place before and after the fold.
+  ASSERT_EQ(Test("later_before", "test", "--set frames.first=14"), 0)
+      << Log("later_before");
+  ASSERT_EQ(Test("later_after", "test", "--set frames.first=14", "place_fold"),
+            0)
+      << Log("later_after");
+  const fs::path table = root_ / "place" / "instances.yaml";
+  EXPECT_EQ(NewObjectsLabelledNew(root_ / "later_before", root_ / "test", table,
+                                  answered),
+            0.0);
+  const double after = NewObjectsLabelledNew(root_ / "later_after",
+                                             root_ / "test", table, answered);
+  std::printf(
+      "answered new objects' pixels labelled new in later frames: %.3f\n",
+      after);
+  // At 320x240 the box gets no SIFT model (too few keypoints per view), so
+  // the later frames label it by the answered keyframes' warp alone: the
+  // faces those frames saw (about a quarter of its pixels from the later
+  // viewpoints), never its faces first seen later.
+  EXPECT_GE(after, 0.2);
+  // The answered views' own labels are the answer now.
+  EXPECT_GT(
+      NewObjectsLabelledNew(root_ / "ask", root_ / "test", table, answered),
+      0.0);
+  EXPECT_LT(Requests(root_ / "later_after"), Requests(root_ / "later_before"));
 }
 
 }  // namespace

@@ -139,4 +139,24 @@ StatusOr<KeyframeSummary> ReadKeyframeSummary(const std::string& dir);
 // keyframes.yaml and frames.txt disagree.
 StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir);
 
+// A keyframe added after training: a test frame whose labels a human
+// answered (rir place fold). `source_tick` is its tick in the test
+// sequence, recorded in keyframes.yaml (training_tick -1, answered_tick).
+struct AddedKeyframe {
+  int64_t source_tick = 0;
+  Rigid3d world_from_base;        // the test run's refined pose
+  std::vector<RgbdImage> images;  // per rig camera
+  std::vector<cv::Mat> labels;    // per camera CV_32SC1; empty: none
+};
+
+// Rewrites DIR (a keyframe folder) with its keyframes followed by `added`
+// and `instances` as its instance table: a new folder written beside it and
+// moved into place (RigSequenceWriter), so a failure leaves the old one.
+// The added frames' timestamps continue the last keyframe's (1 s apart;
+// frames.txt needs them increasing). Errors name the folder.
+Status AppendKeyframes(const std::string& dir,
+                       const std::vector<AddedKeyframe>& added,
+                       const InstanceTable& instances,
+                       const std::string& made_by);
+
 }  // namespace rir
