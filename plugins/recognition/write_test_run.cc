@@ -213,7 +213,8 @@ class WriteTestRun : public Node {
              {"rmse_m", o.rmse_m},
              {"moved_m", o.moved_m},
              {"mask_pixels", o.mask_pixels},
-             {"world_from_object", PoseJson(o.world_from_object)}});
+             {"world_from_object", PoseJson(o.world_from_object)},
+             {"now_from_training", PoseJson(o.now_from_training)}});
       }
       j["objects"] = std::move(objects);
       nlohmann::json reqs = nlohmann::json::array();

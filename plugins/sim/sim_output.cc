@@ -1,5 +1,7 @@
 #include "plugins/sim/sim_output.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <boost/asio/post.hpp>
 #include <boost/asio/thread_pool.hpp>
 #include <cstring>
@@ -117,6 +119,27 @@ cv::Mat DrawTopView(const Simulator& sim, double px_per_m) {
   return img;
 }
 
+std::string FormatObjectPoses(const Scene& scene) {
+  YAML::Emitter y;
+  y << YAML::BeginMap << YAML::Key << "format" << YAML::Value
+    << "rir.sim_objects" << YAML::Key << "version" << YAML::Value << 1
+    << YAML::Key << "phase" << YAML::Value << PhaseName(scene.phase)
+    << YAML::Key << "objects" << YAML::Value << YAML::BeginSeq;
+  for (const PlacedObject& o : scene.objects) {
+    const Eigen::Vector3d t = o.world_from_object.translation();
+    const Eigen::Quaterniond q(o.world_from_object.rotation());
+    y << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value
+      << o.instance_id << YAML::Key << "name" << YAML::Value << o.spec.id
+      << YAML::Key << "status" << YAML::Value << o.status << YAML::Key << "t"
+      << YAML::Value << YAML::Flow << YAML::BeginSeq << t.x() << t.y() << t.z()
+      << YAML::EndSeq << YAML::Key << "q_xyzw" << YAML::Value << YAML::Flow
+      << YAML::BeginSeq << q.x() << q.y() << q.z() << q.w() << YAML::EndSeq
+      << YAML::EndMap;
+  }
+  y << YAML::EndSeq << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
+}
+
 Status WriteSimulation(const Simulator& sim, const std::string& out_dir,
                        const OutputOptions& options) {
   RigSequenceWriterOptions wopt;
@@ -132,6 +155,8 @@ Status WriteSimulation(const Simulator& sim, const std::string& out_dir,
       WriteFileAtomically(dir + "/place_mesh.ply", FormatPly(sim.scene())));
   RIR_RETURN_IF_ERROR(
       WriteImageAtomically(dir + "/top_view.png", DrawTopView(sim)));
+  RIR_RETURN_IF_ERROR(WriteFileAtomically(dir + "/objects.yaml",
+                                          FormatObjectPoses(sim.scene())));
   const int64_t total = sim.NumFrames();
   const int threads = std::max(1, options.threads);
   // Frames render on a pool, ahead of this thread, which writes them in

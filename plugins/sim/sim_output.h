@@ -5,7 +5,9 @@
 //   groundtruth.txt (true world_from_base), labels/, instances.yaml (with
 //   test status); plus place_mesh.ply (the ground-truth mesh of this phase,
 //   coloured by instance, with a per-face instance id) and top_view.png
-//   (floor plan, objects, path). Same simulator options -> identical bytes.
+//   (floor plan, objects, path), objects.yaml (every object's ground-truth
+//   world_from_object in this phase, FormatObjectPoses). Same simulator
+//   options -> identical bytes.
 
 #include <functional>
 #include <string>
@@ -30,6 +32,11 @@ Status WriteSimulation(const Simulator& sim, const std::string& out_dir,
 // The mesh as binary little-endian PLY (vertex x y z red green blue, face
 // vertex_indices + instance).
 std::string FormatPly(const Scene& scene);
+// objects.yaml: format rir.sim_objects version 1, phase, and per object
+// {id, name, status, t: [x, y, z], q_xyzw: [...]}, world_from_object in
+// the ground-truth world (the object's own frame: its footprint centre on
+// the floor or support, x along its length).
+std::string FormatObjectPoses(const Scene& scene);
 // 8-bit BGR top view at `px_per_m`.
 cv::Mat DrawTopView(const Simulator& sim, double px_per_m = 100);
 

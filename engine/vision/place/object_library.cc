@@ -78,29 +78,31 @@ int ColorBin(const cv::Vec3b& hsv) {
   return (h * kColorBinsS + s) * kColorBinsV + v;
 }
 
-// PCA box of `points` (object frame = box frame, see the header).
-ObjectBox PcaBox(const std::vector<Eigen::Vector3d>& points) {
+// Upright box of `points` (object frame = box frame, see the header): z
+// up, x and y the sides of the minimum-area rectangle around the footprint.
+ObjectBox UprightBox(const std::vector<Eigen::Vector3d>& points) {
   ObjectBox box;
   if (points.empty()) return box;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Matrix3d axes;  // columns: largest variance first
-  axes.col(0) = eig.eigenvectors().col(2);
-  axes.col(1) = eig.eigenvectors().col(1);
-  axes.col(2) = axes.col(0).cross(axes.col(1));
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  std::vector<cv::Point2f> footprint;
+  footprint.reserve(points.size());
+  double z_lo = 1e300, z_hi = -1e300;
   for (const auto& p : points) {
-    const Eigen::Vector3d q = axes.transpose() * (p - mean);
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
+    footprint.emplace_back(static_cast<float>(p.x()),
+                           static_cast<float>(p.y()));
+    z_lo = std::min(z_lo, p.z());
+    z_hi = std::max(z_hi, p.z());
   }
-  box.size_m = hi - lo;
-  box.world_from_object =
-      Rigid3d(Eigen::Quaterniond(axes), mean + axes * ((lo + hi) * 0.5));
+  const cv::RotatedRect r = cv::minAreaRect(footprint);
+  double yaw = r.angle * M_PI / 180.0;
+  double length = r.size.width, width = r.size.height;
+  if (length < width) {  // x along the longer side
+    std::swap(length, width);
+    yaw += M_PI / 2;
+  }
+  box.size_m = Eigen::Vector3d(length, width, z_hi - z_lo);
+  box.world_from_object = Rigid3d(
+      Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(r.center.x, r.center.y, 0.5 * (z_lo + z_hi)));
   return box;
 }
 
@@ -324,7 +326,7 @@ StatusOr<ObjectLibrary> ObjectLibraryBuilder::Finish() {
                 return std::lexicographical_compare(a.data(), a.data() + 3,
                                                     b.data(), b.data() + 3);
               });
-    model.box = PcaBox(centroids);
+    model.box = UprightBox(centroids);
     model.num_dense_points = static_cast<int64_t>(centroids.size());
     // Normals in the object frame.
     const Eigen::Matrix3d object_from_world =

@@ -21,10 +21,14 @@
 // voxel-filtered (PCL's VoxelGrid done here with a hash map: the centroid
 // of each voxel's points); normals by the cross product of the depth
 // neighbours' 3D differences (PCL's IntegralImageNormalEstimation in its
-// simplest form), accumulated per voxel. The box is the PCA box of the
-// voxel centroids (PCL's MomentOfInertiaEstimation's OBB, with Eigen): the
-// object frame is the box frame (axes = principal axes, largest first,
-// right-handed; origin = box centre). PCL is not a dependency (it would add
+// simplest form), accumulated per voxel. The box is the upright box of
+// the voxel centroids: z up (training is planar, the world's z is the
+// floor's normal, and objects in a room stand upright), x and y along the
+// sides of the smallest rectangle around their footprint (cv::minAreaRect),
+// the longer one x; origin = box centre; the object frame is the box frame.
+// A PCA box (PCL's MomentOfInertiaEstimation's OBB) would tilt with the
+// visible part of a near-cube and grow by up to 40 %, and its frame would
+// cut the floor around the object. PCL is not a dependency (it would add
 // ~265 packages to CI).
 
 #include <Eigen/Core>
@@ -53,7 +57,7 @@ inline constexpr int kNormalBins = kNormalBinsZ * kNormalBinsPhi;
 int NormalHistogramBin(const Eigen::Vector3d& n);
 
 struct ObjectBox {
-  Rigid3d world_from_object;  // box centre, principal axes
+  Rigid3d world_from_object;  // box centre, z up, x along the longer side
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // extents along x, y, z
   // The 8 corners in world, corner i at (+-x/2, +-y/2, +-z/2) with bit 0 of
   // i = x sign, bit 1 = y, bit 2 = z (set = +).

@@ -18,10 +18,12 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 
 // Keyframe labels of one test view that pass depth and colour (item 1);
 // `free_space` becomes 1 where more keyframes saw through the test point
-// than saw it.
+// than saw it; `structure` 1 where a keyframe saw the point on unmovable
+// structure (depth alone: the colour test may fail on texture or light).
 StatusOr<std::vector<cv::Mat>> WarpKeyframes(
     const TestPlace& place, const Camera& cam, const Rigid3d& world_from_camera,
-    const RgbdImage& image, const LabelFrameOptions& o, cv::Mat* free_space) {
+    const RgbdImage& image, const LabelFrameOptions& o, cv::Mat* free_space,
+    cv::Mat* structure) {
   const std::vector<KeyframeOverlap> overlap = place.index.Query(
       cam, world_from_camera, 1, static_cast<size_t>(o.max_keyframes));
   const int window = std::max(
@@ -33,6 +35,7 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
   // Seen minus seen-through counts per pixel.
   cv::Mat balance = cv::Mat::zeros(image.depth.size(), CV_16SC1);
   cv::Mat through = cv::Mat::zeros(image.depth.size(), CV_8UC1);
+  *structure = cv::Mat::zeros(image.depth.size(), CV_8UC1);
   for (const KeyframeOverlap& kf : overlap) {
     const LookupView from = place.KeyframeView(kf.frame, kf.camera);
     if (from.labels.empty()) continue;
@@ -56,8 +59,10 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
       const cv::Vec3b* a = image.color.ptr<cv::Vec3b>(v);
       const cv::Vec3b* b = source_color.ptr<cv::Vec3b>(v);
       int32_t* out = vote.ptr<int32_t>(v);
+      uint8_t* st = structure->ptr<uint8_t>(v);
       for (int u = 0; u < vote.cols; ++u) {
         if (!s[u] || l[u] == 0) continue;
+        if (place.IsUnmovable(l[u])) st[u] = 1;
         const int diff = std::abs(a[u][0] - b[u][0]) +
                          std::abs(a[u][1] - b[u][1]) +
                          std::abs(a[u][2] - b[u][2]);
@@ -144,6 +149,7 @@ StatusOr<std::vector<ObjectCandidate>> MatchObjects(
     c.object.matches = static_cast<int>(g.first.size());
     c.object.inliers = a.num_inliers();
     c.object.rmse_m = a.rmse_m;
+    c.object.now_from_training = motion;
     c.object.world_from_object = motion * model.box.world_from_object;
     c.object.moved_m = (c.object.world_from_object.translation -
                         model.box.world_from_object.translation)
@@ -258,13 +264,14 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   std::vector<std::vector<cv::Mat>> votes(n);
   std::vector<cv::Mat> warped(n);
   out.free_space.resize(n);
+  std::vector<cv::Mat> structure(n);
   auto start = std::chrono::steady_clock::now();
   for (size_t c = 0; c < n; ++c) {
     const Camera& cam = rig.cameras[c];
     RIR_ASSIGN_OR_RETURN(
         votes[c],
         WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
-                      images[c], o, &out.free_space[c]));
+                      images[c], o, &out.free_space[c], &structure[c]));
     MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
   }
   out.warp_s = Seconds(start);
@@ -302,6 +309,20 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
           place.library.objects[static_cast<size_t>(obj.object_index)],
           obj.object, cam, world_from_base * cam.base_from_camera,
           images[c].depth, o.box_margin_m, &count);
+      // The mask covers foreground only: a pixel a keyframe saw on
+      // unmovable structure at its depth is the floor or wall the box
+      // frame cuts (the floor where a moved object stood, around a box
+      // whose frame is larger than it), not the object.
+      for (int v = 0; v < mask.rows; ++v) {
+        int32_t* m = mask.ptr<int32_t>(v);
+        const uint8_t* st = structure[c].ptr<uint8_t>(v);
+        for (int u = 0; u < mask.cols; ++u) {
+          if (m[u] != 0 && st[u] != 0) {
+            m[u] = 0;
+            --count;
+          }
+        }
+      }
       if (count == 0) continue;
       obj.object.mask_pixels += count;
       maps.push_back(std::move(mask));

@@ -29,7 +29,10 @@
 //     since training keeps the match. The object's mask is every pixel
 //     whose measured 3D point lies inside its posed box (grown by
 //     box_margin_m): the model's projection checked against the measured
-//     depth. A mask pixel gets object_votes votes for the object.
+//     depth, less the pixels where a keyframe saw unmovable structure at
+//     their depth (background subtraction comes first: the floor a box
+//     frame cuts is not the object). A mask pixel gets object_votes votes for
+//     the object.
 // Then the per-pixel decision.
 
 #include <string>
@@ -65,6 +68,7 @@ struct RecognizedObject {
   int matches = 0, inliers = 0;
   double rmse_m = 0;
   Rigid3d world_from_object;  // posed box frame (object frame) now
+  Rigid3d now_from_training;  // the object's motion since training (world)
   double moved_m = 0;         // box centre now vs at training
   int64_t mask_pixels = 0;    // over all cameras
 };
