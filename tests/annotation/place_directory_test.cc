@@ -18,6 +18,7 @@
 #include <map>
 #include <yaml-cpp/yaml.h>
 
+#include "tests/test_files.h"
 #include "tests/annotation/place_validator.h"
 
 namespace rir::testing {
@@ -29,13 +30,6 @@ std::string Joined(const std::vector<std::string>& problems) {
   std::string out;
   for (const std::string& p : problems) out += "\n  " + p;
   return out;
-}
-
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
 }
 
 // `rir run GRAPH` with the args; the exit status, the log in `log`.

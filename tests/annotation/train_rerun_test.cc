@@ -22,19 +22,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_files.h"
 #include "tests/annotation/place_validator.h"
 
 namespace rir::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 std::string Joined(const std::vector<std::string>& problems) {
   std::string out;
@@ -44,9 +38,7 @@ std::string Joined(const std::vector<std::string>& problems) {
 
 // `rir ARGS > LOG 2>&1`; the exit status.
 int Rir(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(RIR_ANNOT_BINARY) + " " + args + " > " +
-                          log.string() + " 2>&1";
-  return std::system(cmd.c_str());
+  return RunLogged(RIR_ANNOT_BINARY, args, log);
 }
 
 int64_t FramesOf(const fs::path& seq) {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_files.h"
 #include "engine/vision/io/image_io.h"
 
 namespace rir::testing {
@@ -29,17 +30,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 int Rir(const std::string& args, const fs::path& log) {
-  const std::string cmd =
-      std::string(RIR_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  return std::system(cmd.c_str());
+  return RunLogged(RIR_BINARY, args, log);
 }
 
 Eigen::Isometry3d ObjectPose(const fs::path& sequence,

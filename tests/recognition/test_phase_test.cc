@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_files.h"
 #include "engine/vision/io/annotation_bundle.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
@@ -35,17 +36,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 int Rir(const std::string& args, const fs::path& log) {
-  const std::string cmd =
-      std::string(RIR_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  return std::system(cmd.c_str());
+  return RunLogged(RIR_BINARY, args, log);
 }
 
 std::vector<nlohmann::json> Frames(const fs::path& out) {

@@ -33,18 +33,13 @@
 
 extern char** environ;
 
+#include "tests/test_files.h"
+
 namespace rir::testing {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 // Drops every "time_s" member: the SfM report's stage timings differ
 // between any two runs.
