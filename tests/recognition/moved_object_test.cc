@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "tests/test_files.h"
 #include "engine/vision/io/image_io.h"
+#include "tests/test_files.h"
 
 namespace rir::testing {
 namespace {

@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
-#include "tests/test_files.h"
 #include "engine/vision/io/annotation_bundle.h"
 #include "engine/vision/io/image_io.h"
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/labelme.h"
+#include "tests/test_files.h"
 
 namespace rir::testing {
 namespace {

@@ -1,7 +1,6 @@
 #include "engine/vision/place/fold_answers.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/runtime/report.h"
+#include "engine/vision/camera_model.h"
 #include "engine/vision/io/annotation_bundle.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
@@ -68,31 +68,18 @@ std::string Numbered(int64_t tick) {
   return name;
 }
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(c));
-  s.erase(0, s.find_first_not_of(" \t"));
-  s.erase(s.find_last_not_of(" \t") + 1);
-  return s;
-}
-
-// Mean world point of `mask`'s pixels with valid depth; false when none.
+// Mean world point of `mask`'s pixels with valid depth (DepthToPointCloud);
+// false when none.
 bool Centroid(const Camera& cam, const Rigid3d& world_from_camera,
               const cv::Mat& depth, const cv::Mat& mask, Eigen::Vector3d* c) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int64_t n = 0;
-  for (int v = 0; v < mask.rows; ++v) {
-    for (int u = 0; u < mask.cols; ++u) {
-      const float d = depth.at<float>(v, u);
-      if (!mask.at<uint8_t>(v, u) || !(d > 0.0f) || !std::isfinite(d)) {
-        continue;
-      }
-      sum += Eigen::Vector3d(d * (u - cam.cx) / cam.fx,
-                             d * (v - cam.cy) / cam.fy, d);
-      ++n;
-    }
-  }
-  if (n == 0) return false;
-  *c = world_from_camera * (sum / static_cast<double>(n));
+  StatusOr<cv::Mat> cloud = DepthToPointCloud(cam, depth);
+  if (!cloud.ok()) return false;
+  cv::Mat z;
+  cv::extractChannel(*cloud, z, 2);
+  const cv::Mat valid = mask & (z == z);  // NaN where the depth is invalid
+  if (cv::countNonZero(valid) == 0) return false;
+  const cv::Scalar mean = cv::mean(*cloud, valid);
+  *c = world_from_camera * Eigen::Vector3d(mean[0], mean[1], mean[2]);
   return true;
 }
 
@@ -200,7 +187,9 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
       LabelMeDocument answer = doc;
       answer.shapes.clear();
       for (const LabelMeShape& s : doc.shapes) {
-        if (Lower(s.label) != kUnansweredLabel) answer.shapes.push_back(s);
+        if (CanonicalCategory(s.label, {}) != kUnansweredLabel) {
+          answer.shapes.push_back(s);
+        }
       }
       if (answer.shapes.empty()) {
         ++result.unanswered_views;
