@@ -117,9 +117,10 @@ bool SeenThrough(const cv::Mat& depth, double us, double vs, double z,
   return true;
 }
 
-// fn(v, u, row, col) for every target pixel the source sees; free_fn(v, u)
-// for every one it saw through (SeenThrough).
-template <typename Fn, typename FreeFn>
+// fn(v, u, row, col) for every target pixel the source sees; with
+// kFindFree, free_fn(v, u) for every one it saw through (SeenThrough): only
+// test-time lookups want it, training's label transfer skips the test.
+template <bool kFindFree, typename Fn, typename FreeFn>
 void ForEachSeenPixel(const LookupView& source, const LookupView& target,
                       const DepthTolerance& tolerance, Fn&& fn,
                       FreeFn&& free_fn) {
@@ -155,7 +156,9 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
       const double tol =
           std::max(tolerance.relative * std::min(z, d), tolerance.absolute_m);
       if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) {
-        if (SeenThrough(source.depth_m, us, vs, z, tol)) free_fn(v, u);
+        if constexpr (kFindFree) {
+          if (SeenThrough(source.depth_m, us, vs, z, tol)) free_fn(v, u);
+        }
         continue;
       }
       fn(v, u, row, col);
@@ -179,7 +182,7 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
   const int max_color_sum =
       static_cast<int>(std::floor(3.0 * options.max_color_diff));
   int64_t labelled = 0;
-  ForEachSeenPixel(
+  ForEachSeenPixel</*kFindFree=*/false>(
       source, target, DepthTolerance{options.max_relative_depth_diff, 0.0},
       [&](int v, int u, int row, int col) {
         const int32_t label = source.labels.ptr<int32_t>(row)[col];
@@ -223,7 +226,7 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
   out->free.create(size, CV_8UC1);
   out->free.setTo(0);
   int64_t seen = 0;
-  ForEachSeenPixel(
+  ForEachSeenPixel</*kFindFree=*/true>(
       source, target, tolerance,
       [&](int v, int u, int row, int col) {
         out->seen.ptr<uint8_t>(v)[u] = 1;
