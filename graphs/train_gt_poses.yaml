@@ -5,8 +5,9 @@
 #
 #   rir run graphs/train_gt_poses.yaml --set input=SEQ --set output=PLACE
 #
-# Leaves the same place directory as train.yaml, without sfm/ and without
-# trajectory.txt (the poses are SEQ's groundtruth.txt). The source has no
+# Leaves the same place directory as train.yaml, without sfm/; its
+# trajectory.txt holds SEQ's ground-truth poses, so
+# graphs/build_place_model.yaml completes it as it does a trained place. The source has no
 # FRAMES stream here: it offers SEQUENCE (the frames at `stride`, read one
 # at a time by the nodes that need them), the rig and the instance table.
 graph: train_gt_poses
@@ -19,7 +20,7 @@ args:
 nodes:
   - name: dataset
     type: sources/Auto
-    outputs: {SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances}
+    outputs: {SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances, GROUNDTRUTH: world_from_base}
     params: {path: "${input}", stride: "${stride}"}
   - name: select
     type: annotation/SelectViews
@@ -41,7 +42,7 @@ nodes:
     params: {output_dir: "${output}"}
   - name: place
     type: annotation/WriteResults
-    inputs: {RIG: rig, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
+    inputs: {RIG: rig, TRAJECTORY: world_from_base, ASSOCIATION: association, ANNOTATIONS: annotations, SELECTION: selection}
     outputs: {ARTIFACTS: place_files}
     params: {path: "${output}"}
   - name: manifest

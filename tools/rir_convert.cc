@@ -3,10 +3,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "engine/vision/io/dataset.h"
+#include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/rig_sequence_writer.h"
 #include "tools/cli_util.h"
 #include "tools/commands.h"
@@ -20,12 +24,40 @@ bool ParseInt(const std::string& text, int64_t* value) {
   return !text.empty() && *end == '\0';
 }
 
+// --label-rest: the pixels without a ground-truth label (or every pixel,
+// without a label map) get `id`, except near a valid depth below
+// min_depth_m (within 3 px: the gripper's edge). Pixels of invalid depth
+// count too: a label map is dense where the sensor's depth is not (APC's
+// registered depth keeps about one pixel in four), and an annotator draws
+// the structure as one region, not as the depth's grid of dots.
+void LabelRest(int32_t id, double min_depth_m, RigFrame* frame) {
+  frame->labels.resize(frame->images.size());
+  for (size_t c = 0; c < frame->images.size(); ++c) {
+    const cv::Mat& depth = frame->images[c].depth;
+    std::optional<LabelMap>& labels = frame->labels[c];
+    if (!labels || labels->ids.empty()) {
+      labels = LabelMap{cv::Mat::zeros(depth.size(), CV_32SC1)};
+    }
+    cv::Mat near = (depth > 0.0f) & (depth < min_depth_m);
+    cv::dilate(near, near,
+               cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+    for (int v = 0; v < depth.rows; ++v) {
+      const uint8_t* n = near.ptr<uint8_t>(v);
+      int32_t* l = labels->ids.ptr<int32_t>(v);
+      for (int u = 0; u < depth.cols; ++u) {
+        if (l[u] == 0 && !n[u]) l[u] = id;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int CmdConvert(int argc, char** argv) {
   std::vector<std::string> paths;
   std::string format = "auto", first = "0", last = "-1", stride = "1";
   std::vector<std::string> cameras;
+  std::string label_rest, rest_min_depth = "0";
   bool overwrite = false, no_labels = false, quiet = false;
   ArgParser args("convert", "convert [options] SRC DST",
                  "Reads any supported dataset (rig sequence, TUM RGB-D, "
@@ -41,6 +73,13 @@ int CmdConvert(int argc, char** argv) {
   args.Flag("overwrite", &overwrite,
             "replace an existing rig sequence (once the new one is complete)");
   args.Flag("no-labels", &no_labels, "do not write ground-truth labels");
+  args.Option("label-rest", "NAME", &label_rest,
+              "give every pixel with valid depth and no ground-truth label "
+              "a new unmovable instance NAME (the place's structure, which "
+              "datasets such as APC and 7-Scenes leave unlabelled)");
+  args.Option("rest-min-depth-m", "D", &rest_min_depth,
+              "with --label-rest: only pixels at least D metres away (e.g. "
+              "0.2 leaves out a gripper in front of the camera; default 0)");
   args.Flag("quiet", &quiet, "no progress line");
   args.Positionals("SRC DST", 2, 2, &paths, "source dataset, output folder");
   args.Epilog(
@@ -60,6 +99,20 @@ int CmdConvert(int argc, char** argv) {
     return kExitUsage;
   }
   options.cameras = cameras;
+  char* depth_end = nullptr;
+  const double rest_min_depth_m =
+      std::strtod(rest_min_depth.c_str(), &depth_end);
+  if (rest_min_depth.empty() || *depth_end != '\0' ||
+      !(rest_min_depth_m >= 0)) {
+    std::cerr << "rir convert: --rest-min-depth-m " << rest_min_depth
+              << ": expected a distance >= 0 in metres\n";
+    return kExitUsage;
+  }
+  if (!label_rest.empty() && no_labels) {
+    std::cerr << "rir convert: --label-rest writes labels; it cannot go with "
+                 "--no-labels\n";
+    return kExitUsage;
+  }
   StatusOr<std::unique_ptr<DatasetReader>> reader =
       OpenDataset(paths[0], options, format);
   if (!reader.ok()) {
@@ -85,8 +138,22 @@ int CmdConvert(int argc, char** argv) {
               << "\n";
     return kExitRunFailed;
   }
-  if (r.instances()) {
-    Status s = (*writer)->WriteInstances(*r.instances());
+  std::optional<InstanceTable> instances = r.instances();
+  int32_t rest_id = 0;
+  if (!label_rest.empty()) {
+    if (!instances) instances = InstanceTable{};
+    rest_id = instances->instances.empty()
+                  ? 1
+                  : instances->instances.rbegin()->first + 1;
+    InstanceInfo rest;
+    rest.id = rest_id;
+    rest.category = label_rest;
+    rest.movable = false;
+    rest.color_bgr = DefaultInstanceColor(rest_id);
+    instances->instances[rest_id] = rest;
+  }
+  if (instances) {
+    Status s = (*writer)->WriteInstances(*instances);
     if (!s.ok()) {
       std::cerr << "rir convert: " << s << "\n";
       return kExitRunFailed;
@@ -97,6 +164,8 @@ int CmdConvert(int argc, char** argv) {
   const int64_t n = r.num_frames();
   for (int64_t i = 0; i < n; ++i) {
     StatusOr<RigFrame> frame = r.ReadFrame(i);
+    if (frame.ok() && rest_id != 0)
+      LabelRest(rest_id, rest_min_depth_m, &*frame);
     Status s = frame.ok() ? (*writer)->Write(*frame) : frame.status();
     if (!s.ok()) {
       // The writer removes the partial folder; DST stays as it was.

@@ -302,8 +302,10 @@ class LabelMetrics : public Node {
   static constexpr SideIn<FrameSequence> kSequence{
       "SEQUENCE", "frames with ground-truth labels"};
   static constexpr SideIn<Rig> kRig{"RIG", "the rig (camera names)"};
-  static constexpr SideIn<InstanceTable> kTruth{"TRUTH",
-                                                "ground-truth instance table"};
+  static constexpr SideIn<InstanceTable> kTruth{
+      "TRUTH",
+      "ground-truth instance table (a sequence without one is not scored)",
+      kOptionalPort};
   static constexpr SideIn<LabelMapSet> kPredicted{
       "PREDICTED", "predicted label maps", kOptionalPort};
   static constexpr SideIn<ArtifactList> kPredictedFiles{
@@ -333,9 +335,11 @@ class LabelMetrics : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    const LabelMetricsOptions options = LabelMetricsParams().Apply(ctx.params());
+    const LabelMetricsOptions options =
+        LabelMetricsParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     RIR_ASSIGN_OR_RETURN(const InstanceTable* truth, ctx.Input(kTruth));
+    if (truth == nullptr) return NotScored(ctx, options);
     const std::string& dir_param = options.predicted_dir;
     const int sources = ctx.IsConnected(kPredictedFiles) +
                         ctx.IsConnected(kPredicted) + !dir_param.empty();
@@ -510,6 +514,36 @@ class LabelMetrics : public Node {
   }
 
  private:
+  // No instance table: a sequence without ground-truth labels (a real
+  // recording) is not scored, and the summary and report say so. One that
+  // has labels but no table is an error.
+  Status NotScored(NodeContext& ctx, const LabelMetricsOptions& options) {
+    RIR_ASSIGN_OR_RETURN(const FrameSequence* sequence, ctx.Input(kSequence));
+    if (sequence->size() > 0) {
+      RIR_ASSIGN_OR_RETURN(std::shared_ptr<const RigFrame> first,
+                           sequence->Read(0));
+      for (const std::optional<LabelMap>& labels : first->labels) {
+        if (labels && !labels->ids.empty()) {
+          return InvalidArgumentError(
+              "input TRUTH: " + sequence->Describe() +
+              " has ground-truth labels but no instance table to score them "
+              "with (instances.yaml)");
+        }
+      }
+    }
+    const std::string summary =
+        "not scored: " + sequence->Describe() + " has no ground-truth labels";
+    ctx.SetStatus(summary);
+    if (!options.report_path.empty()) {
+      const nlohmann::json report = {{"metric", "paper section 7, per pixel"},
+                                     {"scored", false},
+                                     {"summary", summary}};
+      RIR_RETURN_IF_ERROR(
+          WriteFileAtomically(options.report_path, report.dump(2) + "\n"));
+    }
+    return ctx.Emit(kSummary, summary);
+  }
+
   // An optional input that is connected: its value, or the error of a
   // required port when its producer gave none.
   template <typename T>

@@ -270,5 +270,64 @@ TEST_F(CliDatasetBadInput, ConvertSelectionAndBadNumbers) {
   EXPECT_TRUE(Contains(range.err, data_path)) << range.err;
 }
 
+// --label-rest gives APC's unlabelled shelf one unmovable instance after
+// the four objects, keeps the objects' labels, and leaves out the gripper
+// (depth nearer than --rest-min-depth-m); bad values are usage errors.
+TEST_F(CliDatasetBadInput, ConvertLabelRestLabelsTheStructure) {
+  REQUIRE_DATA("apc2016-shelf-scene0000/scene-0000");
+  const std::string out = dir_ + "/apc";
+  const RunResult r =
+      RunRir({"convert", "--quiet", "--last", "0", "--label-rest", "shelf",
+              "--rest-min-depth-m", "0.2", data_path, out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  DatasetOptions first;
+  first.last = 0;
+  auto src = OpenDataset(data_path, first);
+  auto dst = OpenDataset(out, {});
+  ASSERT_TRUE(src.ok()) << src.status();
+  ASSERT_TRUE(dst.ok()) << dst.status();
+  ASSERT_TRUE((*dst)->instances().has_value());
+  const InstanceInfo* shelf = (*dst)->instances()->Find(5);
+  ASSERT_NE(shelf, nullptr);
+  EXPECT_EQ(shelf->category, "shelf");
+  EXPECT_FALSE(shelf->movable);
+  auto a = (*src)->ReadFrame(0);
+  auto b = (*dst)->ReadFrame(0);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const cv::Mat& before = a->labels[0]->ids;
+  const cv::Mat& after = b->labels[0]->ids;
+  const cv::Mat& depth = a->images[0].depth;
+  int64_t objects_kept = 0, objects = 0, shelf_px = 0, near_labelled = 0;
+  int64_t near = 0;
+  for (int v = 0; v < before.rows; ++v) {
+    for (int u = 0; u < before.cols; ++u) {
+      const int32_t l0 = before.at<int32_t>(v, u), l1 = after.at<int32_t>(v, u);
+      const float d = depth.at<float>(v, u);
+      if (l0 != 0) {
+        ++objects;
+        objects_kept += l1 == l0;
+      } else if (d > 0.0f && d < 0.2f) {
+        ++near;
+        near_labelled += l1 != 0;
+      } else {
+        shelf_px += l1 == 5;
+      }
+    }
+  }
+  EXPECT_EQ(objects_kept, objects);
+  EXPECT_GT(shelf_px, before.total() / 4);
+  EXPECT_EQ(near_labelled, 0) << near << " gripper pixels";
+
+  const RunResult bad =
+      RunRir({"convert", "--label-rest", "shelf", "--rest-min-depth-m", "-1",
+              data_path, dir_ + "/none"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(Contains(bad.err, "--rest-min-depth-m -1")) << bad.err;
+  const RunResult both = RunRir({"convert", "--label-rest", "shelf",
+                                 "--no-labels", data_path, dir_ + "/none"});
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_TRUE(Contains(both.err, "--no-labels")) << both.err;
+}
+
 }  // namespace
 }  // namespace rir::cli_test
