@@ -12,7 +12,9 @@
 # Per frame: recognition/Localize refines the base pose from the previous
 # frame's (the first from the sequence's ground truth, mapped into the
 # place's world: initial_pose: truth; or initial_pose: given with
-# initial_x_m/initial_y_m/initial_yaw_deg), recognition/LabelFrames warps the keyframes'
+# initial_x_m/initial_y_m/initial_yaw_deg; planar motion unless
+# --set localize.motion=rigid, for a hand-held or arm-mounted camera:
+# tools/real_data.sh), recognition/LabelFrames warps the keyframes'
 # labels (background and objects that stayed) and recognises objects
 # against the library, recognition/ConservativePropagation shrinks the
 # labels and grows them back along colour, normal and depth (paper §5.3;

@@ -11,7 +11,10 @@
 //          initial_yaw_deg in the place's world) or relocalize (no prior:
 //          relocalize.h); perturb_m / perturb_deg added to a truth or given
 //          first pose (x and yaw; for tests and robustness runs);
-//          relocalize; the localisation thresholds (localize.h).
+//          relocalize; motion: planar (the robot's base on the floor, the
+//          paper) or rigid (6 DoF: a hand-held or arm-mounted camera; the
+//          first pose and the predictions keep all six degrees); the
+//          localisation thresholds (localize.h).
 // The prediction is the previous pose moved by the last step between two
 // trusted frames (constant velocity). A frame the prediction does not
 // localise is relocalised without it (with `relocalize`); if that fails
@@ -24,6 +27,7 @@
 #include "engine/runtime/node.h"
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
+#include "engine/vision/geometry/depth_holes.h"
 #include "plugins/recognition/pipeline/planar_pose.h"
 #include "plugins/recognition/pipeline/relocalize.h"
 #include "plugins/recognition/recognition_nodes.h"
@@ -57,6 +61,9 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
                 {"relocalize", InitialPose::kRelocalize}},
                "first frame's pose: its ground truth, initial_x_m/y_m/yaw_deg, "
                "or found without a prior");
+    p.BindEnum("motion", Field(&O::localize, &L::motion),
+               {{"planar", BaseMotion::kPlanar}, {"rigid", BaseMotion::kRigid}},
+               "how the rig moves: on the floor (x, y, yaw) or in 6 DoF");
     p.Bind("relocalize", &O::relocalize,
            "relocalise a frame that the prediction does not localise");
     p.Bind("relocalize_candidates",
@@ -67,10 +74,11 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
     p.Bind("initial_y_m", &O::initial_y_m, "given first pose: y").Units("m");
     p.Bind("initial_yaw_deg", &O::initial_yaw_deg, "given first pose: yaw")
         .Units("deg");
-    p.Bind("perturb_m", &O::perturb_m, "added to the first pose's x")
+    p.Bind("perturb_m", &O::perturb_m, "added to the first pose's x (world)")
         .Range(-5, 5)
         .Units("m");
-    p.Bind("perturb_deg", &O::perturb_deg, "added to the first pose's yaw")
+    p.Bind("perturb_deg", &O::perturb_deg,
+           "turns the first pose about the world's z axis")
         .Range(-180, 180)
         .Units("deg");
     p.Bind("max_keyframes", Field(&O::localize, &L::max_keyframes),
@@ -127,12 +135,21 @@ class Localize : public Node {
   Status Open(NodeContext& ctx) override {
     o_ = Params().Apply(ctx.params());
     o_.relocalize_options.refine = o_.localize;  // the same thresholds
-    StatusOr<std::shared_ptr<const TestPlace>> place = SharedTestPlace(o_.place);
+    StatusOr<std::shared_ptr<const TestPlace>> place =
+        SharedTestPlace(o_.place);
     if (!place.ok()) return place.status().WithContext("param place");
     place_ = *place;
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
     RIR_RETURN_IF_ERROR(CheckRigMatchesPlace(*rig, *place_, "input RIG"));
-    if (o_.initial_pose == InitialPose::kTruth && !place_->place_from_truth.ok()) {
+    if (o_.initial_pose == InitialPose::kGiven &&
+        o_.localize.motion != BaseMotion::kPlanar) {
+      return InvalidArgumentError(
+          "param initial_pose: given takes x, y and yaw, a planar pose; with "
+          "motion: rigid use initial_pose: truth (with perturb_m/perturb_deg) "
+          "or relocalize");
+    }
+    if (o_.initial_pose == InitialPose::kTruth &&
+        !place_->place_from_truth.ok()) {
       return place_->place_from_truth.status().WithContext(
           "param initial_pose: truth");
     }
@@ -143,9 +160,15 @@ class Localize : public Node {
     RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
     LocalizedFrame out;
     out.frame = *frame;
+    // Every test stage downstream sees the depth with its one-pixel holes
+    // filled, as the place's keyframes (test_place.h): sparse sensor depth
+    // (APC keeps one pixel in four) would leave dots to warp, join and grow.
+    for (RgbdImage& image : out.frame.images) {
+      image.depth = FillOnePixelDepthHoles(image.depth);
+    }
     auto t0 = std::chrono::steady_clock::now();
     StatusOr<std::vector<LiftedFeatures>> features = ExtractFrameFeatures(
-        place_->keyframes.rig, frame->images, place_->sift);
+        place_->keyframes.rig, out.frame.images, place_->sift);
     if (!features.ok()) {
       return features.status().WithContext("tick " +
                                            std::to_string(frame->tick));
@@ -154,29 +177,27 @@ class Localize : public Node {
     auto t1 = std::chrono::steady_clock::now();
     if (!previous_ && o_.initial_pose != InitialPose::kRelocalize) {
       RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
-      previous_ = PlanarPose(first.translation.x() + o_.perturb_m,
-                             first.translation.y(),
-                             YawOf(first) + o_.perturb_deg * M_PI / 180.0,
-                             place_->base_height_m);
+      const Eigen::Quaterniond turn(Eigen::AngleAxisd(
+          o_.perturb_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+      previous_ = Allowed(
+          Rigid3d(turn * first.rotation,
+                  first.translation + Eigen::Vector3d(o_.perturb_m, 0.0, 0.0)));
     }
     if (previous_) {
       // Constant velocity: the last trusted step again (the rig moves
       // smoothly between frames; without two trusted frames, no step).
-      out.predicted = step_ ? PlanarPart(*previous_ * *step_,
-                                         place_->base_height_m)
-                            : *previous_;
+      out.predicted = step_ ? Allowed(*previous_ * *step_) : *previous_;
       RIR_ASSIGN_OR_RETURN(
           out.localization,
-          LocalizeFrame(*place_, frame->images, out.features, out.predicted,
+          LocalizeFrame(*place_, out.frame.images, out.features, out.predicted,
                         o_.localize));
     } else {
       out.localization.failure = "no prior pose";
     }
-    if (out.localization.flagged &&
-        (o_.relocalize || !previous_)) {
+    if (out.localization.flagged && (o_.relocalize || !previous_)) {
       RIR_ASSIGN_OR_RETURN(
           RelocalizeResult r,
-          RelocalizeFrame(*place_, frame->images, out.features,
+          RelocalizeFrame(*place_, out.frame.images, out.features,
                           o_.relocalize_options));
       ctx.AddCounter("relocalization_attempts", 1);
       if (!r.localization.flagged) {
@@ -233,7 +254,11 @@ class Localize : public Node {
     const Rigid3d base =
         *place_->place_from_truth * *cam0 *
         place_->keyframes.rig.cameras[0].base_from_camera.Inverse();
-    return PlanarPart(base, place_->base_height_m);
+    return Allowed(base);
+  }
+
+  Rigid3d Allowed(const Rigid3d& pose) const {
+    return AllowedPart(o_.localize.motion, pose, place_->base_height_m);
   }
 
   LocalizeNodeOptions o_;

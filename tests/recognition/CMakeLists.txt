@@ -23,3 +23,13 @@ add_dependencies(recognition_moved_object_test rir rir_plugin_sources
                  rir_plugin_objects rir_plugin_recognition)
 target_compile_definitions(recognition_moved_object_test PRIVATE
   RIR_BINARY="$<TARGET_FILE:rir>")
+
+# The testing phase on the real APC and 7-Scenes samples (tools/real_data.sh).
+rir_test(recognition_real_data_test SOURCES real_data_test.cc
+         DEPS rir_vision LABELS integration)
+add_dependencies(recognition_real_data_test rir rir_plugin_sources
+                 rir_plugin_annotation rir_plugin_evaluation rir_plugin_core
+                 rir_plugin_place rir_plugin_background rir_plugin_objects
+                 rir_plugin_baselines rir_plugin_recognition)
+target_compile_definitions(recognition_real_data_test PRIVATE
+  RIR_BINARY="$<TARGET_FILE:rir>")

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/vision/labels/label_lookup.h"
-#include "plugins/recognition/pipeline/planar_pose.h"
 
 namespace rir::recognition {
 namespace {
@@ -56,10 +56,10 @@ Status AgreeingPixels(const TestPlace& place, const Camera& cam,
   return Status::Ok();
 }
 
-// The share of the rig frame's valid depth pixels above the floor (world
-// z > base height + floor_margin_m) whose surface the keyframes saw there,
-// at `world_from_base`. The floor is left out: under planar motion it
-// agrees at any x, y and yaw, in any room.
+// The share of the rig frame's valid depth pixels whose surface the
+// keyframes saw there, at `world_from_base`. Under planar motion only
+// those above the floor (world z > base height + floor_margin_m) count:
+// the floor agrees at any x, y and yaw, in any room.
 StatusOr<double> ViewAgreement(const TestPlace& place,
                                const std::vector<RgbdImage>& images,
                                const Rigid3d& world_from_base,
@@ -74,7 +74,9 @@ StatusOr<double> ViewAgreement(const TestPlace& place,
     RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera,
                                        images[c].depth, options, false,
                                        &overlap, &mask));
-    const double floor_z = place.base_height_m + options.floor_margin_m;
+    const double floor_z = options.motion == BaseMotion::kPlanar
+                               ? place.base_height_m + options.floor_margin_m
+                               : -std::numeric_limits<double>::infinity();
     const Eigen::Matrix3d r = world_from_camera.rotation.toRotationMatrix();
     const Eigen::Vector3d& t = world_from_camera.translation;
     for (int v = 0; v < mask.rows; ++v) {
@@ -82,10 +84,10 @@ StatusOr<double> ViewAgreement(const TestPlace& place,
       const uint8_t* m = mask.ptr<uint8_t>(v);
       for (int u = 0; u < mask.cols; ++u) {
         if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
-        const double z = r.row(2).dot(Eigen::Vector3d(
-                             d[u] * (u - cam.cx) / cam.fx,
-                             d[u] * (v - cam.cy) / cam.fy, d[u])) +
-                         t.z();
+        const double z =
+            r.row(2).dot(Eigen::Vector3d(d[u] * (u - cam.cx) / cam.fx,
+                                         d[u] * (v - cam.cy) / cam.fy, d[u])) +
+            t.z();
         if (z <= floor_z) continue;
         ++above;
         agree += m[u] != 0;
@@ -98,8 +100,8 @@ StatusOr<double> ViewAgreement(const TestPlace& place,
 // Drops connected areas of `mask` smaller than min_area pixels.
 void DropSmallAreas(int min_area, cv::Mat* mask) {
   cv::Mat ids, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(*mask, ids, stats, centroids,
-                                                 8, CV_32S);
+  const int n =
+      cv::connectedComponentsWithStats(*mask, ids, stats, centroids, 8, CV_32S);
   std::vector<uint8_t> keep(static_cast<size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
     keep[static_cast<size_t>(i)] =
@@ -108,7 +110,8 @@ void DropSmallAreas(int min_area, cv::Mat* mask) {
   for (int v = 0; v < mask->rows; ++v) {
     const int32_t* id = ids.ptr<int32_t>(v);
     uint8_t* m = mask->ptr<uint8_t>(v);
-    for (int u = 0; u < mask->cols; ++u) m[u] = keep[static_cast<size_t>(id[u])];
+    for (int u = 0; u < mask->cols; ++u)
+      m[u] = keep[static_cast<size_t>(id[u])];
   }
 }
 
@@ -118,26 +121,25 @@ StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
     const Rig& rig, const std::vector<RgbdImage>& images,
     const SiftOptions& sift) {
   if (images.size() != rig.cameras.size()) {
-    return InvalidArgumentError("frame has " + std::to_string(images.size()) +
-                                " images for a rig of " +
-                                std::to_string(rig.cameras.size()) + " cameras");
+    return InvalidArgumentError(
+        "frame has " + std::to_string(images.size()) + " images for a rig of " +
+        std::to_string(rig.cameras.size()) + " cameras");
   }
   std::vector<LiftedFeatures> out(images.size());
   std::vector<Status> errors(images.size());
-  cv::parallel_for_(cv::Range(0, static_cast<int>(images.size())),
-                    [&](const cv::Range& r) {
-                      for (int c = r.start; c < r.end; ++c) {
-                        const size_t i = static_cast<size_t>(c);
-                        StatusOr<LiftedFeatures> f = ExtractLiftedSift(
-                            rig.cameras[i], images[i].color, images[i].depth,
-                            sift);
-                        if (f.ok()) {
-                          out[i] = std::move(*f);
-                        } else {
-                          errors[i] = f.status();
-                        }
-                      }
-                    });
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(images.size())), [&](const cv::Range& r) {
+        for (int c = r.start; c < r.end; ++c) {
+          const size_t i = static_cast<size_t>(c);
+          StatusOr<LiftedFeatures> f = ExtractLiftedSift(
+              rig.cameras[i], images[i].color, images[i].depth, sift);
+          if (f.ok()) {
+            out[i] = std::move(*f);
+          } else {
+            errors[i] = f.status();
+          }
+        }
+      });
   for (size_t c = 0; c < errors.size(); ++c) {
     if (!errors[c].ok()) {
       return errors[c].WithContext("camera " + rig.cameras[c].name);
@@ -169,11 +171,10 @@ StatusOr<LocalizeResult> LocalizeOnce(
     const Camera& cam = rig.cameras[c];
     const cv::Mat& depth = images[c].depth;
     if (depth.size() != cv::Size(cam.width, cam.height)) {
-      return InvalidArgumentError("camera " + cam.name + ": image is " +
-                                  std::to_string(depth.cols) + "x" +
-                                  std::to_string(depth.rows) + ", rig says " +
-                                  std::to_string(cam.width) + "x" +
-                                  std::to_string(cam.height));
+      return InvalidArgumentError(
+          "camera " + cam.name + ": image is " + std::to_string(depth.cols) +
+          "x" + std::to_string(depth.rows) + ", rig says " +
+          std::to_string(cam.width) + "x" + std::to_string(cam.height));
     }
     const Rigid3d world_from_camera = predicted * cam.base_from_camera;
     std::vector<KeyframeOverlap> overlap;
@@ -181,8 +182,13 @@ StatusOr<LocalizeResult> LocalizeOnce(
     RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera, depth,
                                        options, options.unmovable_only,
                                        &overlap, &mask));
-    const double scale = static_cast<double>(cam.width) * cam.height /
-                         (640.0 * 480.0);
+    const double scale =
+        static_cast<double>(cam.width) * cam.height / (640.0 * 480.0);
+    // Closed first: where the depth is sparse (APC keeps one pixel in four,
+    // in a grid) the agreeing pixels are dots that no 8-neighbourhood
+    // joins into an area; on dense depth the closing fills one-pixel gaps.
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     DropSmallAreas(std::max(1, static_cast<int>(options.min_area_px * scale)),
                    &mask);
     const LiftedFeatures& f = features[c];
@@ -205,16 +211,18 @@ StatusOr<LocalizeResult> LocalizeOnce(
     for (const KeyframeOverlap& kf : overlap) {
       const KeyframeFeatures& ref = place.Features(kf.frame, kf.camera);
       if (ref.descriptors.rows == 0) continue;
-      RIR_ASSIGN_OR_RETURN(std::vector<cv::DMatch> matches,
-                           MatchDescriptors(query, ref.descriptors, options.match));
+      RIR_ASSIGN_OR_RETURN(
+          std::vector<cv::DMatch> matches,
+          MatchDescriptors(query, ref.descriptors, options.match));
       for (const cv::DMatch& m : matches) {
         if (options.unmovable_only &&
             !ref.unmovable[static_cast<size_t>(m.trainIdx)]) {
           continue;
         }
-        const Eigen::Vector3d& p_cam =
-            f.points_camera[static_cast<size_t>(candidates[static_cast<size_t>(m.queryIdx)])];
-        const Eigen::Vector3d& w = ref.points_world[static_cast<size_t>(m.trainIdx)];
+        const Eigen::Vector3d& p_cam = f.points_camera[static_cast<size_t>(
+            candidates[static_cast<size_t>(m.queryIdx)])];
+        const Eigen::Vector3d& w =
+            ref.points_world[static_cast<size_t>(m.trainIdx)];
         if ((world_from_camera * p_cam - w).norm() > options.search_radius_m) {
           continue;
         }
@@ -226,29 +234,34 @@ StatusOr<LocalizeResult> LocalizeOnce(
   }
   out.matches = static_cast<int>(base_points.size());
   if (out.matches < options.min_inliers) {
-    out.failure = std::to_string(out.matches) + " guided matches < min_inliers " +
+    out.failure = std::to_string(out.matches) +
+                  " guided matches < min_inliers " +
                   std::to_string(options.min_inliers);
     return out;
   }
-  const PlanarRansacResult fit = EstimatePlanarPoseRansac(
-      base_points, world_points, place.base_height_m, options.ransac);
+  const BasePoseRansacResult fit =
+      EstimateBasePoseRansac(options.motion, base_points, world_points,
+                             place.base_height_m, options.ransac);
   out.inliers = fit.num_inliers;
   out.rmse_m = fit.rmse_m;
-  out.confidence = out.matches > 0 ? static_cast<double>(fit.num_inliers) /
-                                         out.matches
-                                   : 0.0;
+  out.confidence = out.matches > 0
+                       ? static_cast<double>(fit.num_inliers) / out.matches
+                       : 0.0;
   for (size_t i = 0; i < fit.inlier_mask.size(); ++i) {
-    if (fit.inlier_mask[i]) ++out.inliers_per_camera[static_cast<size_t>(point_camera[i])];
+    if (fit.inlier_mask[i])
+      ++out.inliers_per_camera[static_cast<size_t>(point_camera[i])];
   }
   if (!fit.success || fit.num_inliers < options.min_inliers) {
     out.failure = std::to_string(fit.num_inliers) + " inliers < min_inliers " +
                   std::to_string(options.min_inliers);
     return out;
   }
-  out.correction_m = (fit.world_from_base.translation - predicted.translation).norm();
+  out.correction_m =
+      (fit.world_from_base.translation - predicted.translation).norm();
   out.correction_deg = RotationDistanceDeg(fit.world_from_base, predicted);
   if (fit.rmse_m > options.max_rmse_m) {
-    out.failure = "inlier RMS " + std::to_string(fit.rmse_m) + " m > max_rmse_m";
+    out.failure =
+        "inlier RMS " + std::to_string(fit.rmse_m) + " m > max_rmse_m";
     return out;
   }
   if (out.correction_m > options.max_correction_m ||
@@ -258,9 +271,9 @@ StatusOr<LocalizeResult> LocalizeOnce(
                   " deg exceeds max_correction";
     return out;
   }
-  RIR_ASSIGN_OR_RETURN(out.agreement, ViewAgreement(place, images,
-                                                    fit.world_from_base,
-                                                    options));
+  RIR_ASSIGN_OR_RETURN(
+      out.agreement,
+      ViewAgreement(place, images, fit.world_from_base, options));
   if (out.agreement < options.min_agreement) {
     out.failure = "only " + std::to_string(out.agreement) +
                   " of the view above the floor agrees with the place < "
@@ -278,25 +291,26 @@ StatusOr<LocalizeResult> LocalizeFrame(
     const TestPlace& place, const std::vector<RgbdImage>& images,
     const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
     const LocalizeOptions& options) {
-  RIR_ASSIGN_OR_RETURN(
-      LocalizeResult out,
-      LocalizeOnce(place, images, features, predicted, options));
+  RIR_ASSIGN_OR_RETURN(LocalizeResult out, LocalizeOnce(place, images, features,
+                                                        predicted, options));
   for (int pass = 1; pass < options.passes && !out.flagged &&
                      (out.correction_m > options.repeat_above_m ||
                       out.correction_deg > options.repeat_above_deg);
        ++pass) {
     // A large correction means the prediction's areas and guided matches
     // were those of a pose that far off: match again from the refined one.
-    RIR_ASSIGN_OR_RETURN(LocalizeResult again,
-                         LocalizeOnce(place, images, features,
-                                      out.world_from_base, options));
+    RIR_ASSIGN_OR_RETURN(
+        LocalizeResult again,
+        LocalizeOnce(place, images, features, out.world_from_base, options));
     if (again.flagged) break;
     const double step_m = again.correction_m, step_deg = again.correction_deg;
     again.correction_m =
         (again.world_from_base.translation - predicted.translation).norm();
-    again.correction_deg = RotationDistanceDeg(again.world_from_base, predicted);
+    again.correction_deg =
+        RotationDistanceDeg(again.world_from_base, predicted);
     out = std::move(again);
-    if (step_m <= options.repeat_above_m && step_deg <= options.repeat_above_deg) {
+    if (step_m <= options.repeat_above_m &&
+        step_deg <= options.repeat_above_deg) {
       break;
     }
   }

@@ -8,24 +8,26 @@
 //  2. the areas of the test image that agree with them: pixels whose 3D
 //     point (predicted pose) a keyframe sees on a labelled pixel
 //     (unmovable_only: on unmovable structure) within `agree_depth_m` in
-//     depth (LookUpSourcePixels, label_lookup.h); connected areas smaller than `min_area_px`
-//     (at 640x480, scaled with the image area) are dropped. A new or moved
-//     object in front of the structure is not part of them;
+//     depth (LookUpSourcePixels, label_lookup.h); connected areas smaller than
+//     `min_area_px` (at 640x480, scaled with the image area) are dropped. A new
+//     or moved object in front of the structure is not part of them;
 //  3. the test image's lifted SIFT keypoints inside those areas, matched
 //     (ratio test, mutual check: pairwise_alignment.h's matcher) with the
 //     keyframe's keypoints of the same kind; a match whose two world
 //     points (predicted pose) lie further apart than `search_radius_m`
 //     cannot be the prediction's neighbour and is dropped (guided matching:
 //     spatial continuity bounds the prediction's error).
-// Then one planar RANSAC (planar_pose.h: x, y, yaw at the place's base
-// height, as training) over the correspondences of all cameras, refined
-// on the inliers. The result is flagged, and the prediction kept, when it
-// has fewer than `min_inliers` inliers, an inlier RMS above `max_rmse_m`,
-// a correction larger than `max_correction_m` / `max_correction_deg`, or
-// when less than `min_agreement` of the view above the floor lies where
-// the keyframes saw a surface (a few look-alike objects of another room
-// can give a consistent RANSAC fit; the walls and furniture around them
-// then disagree; the floor agrees in any room under planar motion).
+// Then one RANSAC over the correspondences of all cameras, refined on the
+// inliers: planar (planar_pose.h: x, y, yaw at the place's base height, as
+// training; the paper's robot) or, with `motion` kRigid, 6 DoF (a
+// hand-held or arm-mounted camera). The result is flagged, and the prediction
+// kept, when it has fewer than `min_inliers` inliers, an inlier RMS above
+// `max_rmse_m`, a correction larger than `max_correction_m` /
+// `max_correction_deg`, or when less than `min_agreement` of the view above the
+// floor lies where the keyframes saw a surface (a few look-alike objects of
+// another room can give a consistent RANSAC fit; the walls and furniture around
+// them then disagree; the floor agrees in any room under planar motion, so
+// planar motion leaves it out).
 // A pass that corrects the pose by much is repeated from the corrected
 // pose (`passes`).
 
@@ -34,12 +36,14 @@
 
 #include "engine/vision/features/sift.h"
 #include "engine/vision/geometry/ransac.h"
+#include "plugins/recognition/pipeline/planar_pose.h"
 #include "plugins/recognition/pipeline/test_place.h"
 
 namespace rir::recognition {
 
 struct LocalizeOptions {
-  int max_keyframes = 3;        // keyframe images matched per test camera
+  BaseMotion motion = BaseMotion::kPlanar;
+  int max_keyframes = 3;  // keyframe images matched per test camera
   // References: keypoints on unmovable structure only (the paper), or on
   // every labelled pixel. Off by default: on the demo place the unmovable
   // structure (floor, walls) in view is mostly plain, and the paper's
@@ -47,8 +51,8 @@ struct LocalizeOptions {
   // trusted pose; objects that stayed carry most of the texture, and the
   // depth agreement and RANSAC reject the ones that moved.
   bool unmovable_only = false;
-  double agree_depth_m = 0.1;   // the paper's depth agreement
-  int min_area_px = 50;         // the paper's area, at 640x480
+  double agree_depth_m = 0.1;  // the paper's depth agreement
+  int min_area_px = 50;        // the paper's area, at 640x480
   double search_radius_m = 0.3;
   MatchOptions match;
   RansacOptions ransac = DefaultRansac();
@@ -57,7 +61,8 @@ struct LocalizeOptions {
   double max_correction_m = 0.5;
   double max_correction_deg = 20.0;
   // The refined pose must explain the view: at least this share of the
-  // valid depth pixels more than floor_margin_m above the floor must lie
+  // valid depth pixels (planar motion: those more than floor_margin_m
+  // above the floor) must lie
   // where the keyframes saw a surface (within agree_depth_m).
   double min_agreement = 0.5;
   double floor_margin_m = 0.1;
@@ -78,11 +83,11 @@ struct LocalizeOptions {
 };
 
 struct LocalizeResult {
-  bool flagged = true;        // the pose is not to be trusted
-  std::string failure;        // why flagged ("12 inliers < 20"), else ""
-  Rigid3d world_from_base;    // refined (flagged: the prediction)
-  int keypoints = 0;          // test keypoints inside agreeing areas
-  int matches = 0;            // guided matches over all cameras
+  bool flagged = true;      // the pose is not to be trusted
+  std::string failure;      // why flagged ("12 inliers < 20"), else ""
+  Rigid3d world_from_base;  // refined (flagged: the prediction)
+  int keypoints = 0;        // test keypoints inside agreeing areas
+  int matches = 0;          // guided matches over all cameras
   int inliers = 0;
   double rmse_m = 0;
   // Inliers / matches: how much of the evidence agrees with the pose.

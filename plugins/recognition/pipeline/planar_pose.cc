@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/vision/geometry/rigid3_estimator.h"
+
 namespace rir::recognition {
 Rigid3d PlanarPose(double x_m, double y_m, double yaw_rad, double height_m) {
   return Rigid3d(
@@ -49,8 +51,7 @@ void PlanarPoseEstimator::Estimate(const std::vector<X_t>& x,
                                    std::vector<M_t>* models) const {
   models->clear();
   // Two points closer than 5 cm on the ground plane fix no yaw reliably.
-  if (x.size() == 2 &&
-      (x[0].head<2>() - x[1].head<2>()).norm() < 0.05) {
+  if (x.size() == 2 && (x[0].head<2>() - x[1].head<2>()).norm() < 0.05) {
     return;
   }
   Rigid3d m;
@@ -58,8 +59,7 @@ void PlanarPoseEstimator::Estimate(const std::vector<X_t>& x,
 }
 
 void PlanarPoseEstimator::Residuals(const std::vector<X_t>& x,
-                                    const std::vector<Y_t>& y,
-                                    const M_t& model,
+                                    const std::vector<Y_t>& y, const M_t& model,
                                     std::vector<double>* residuals) const {
   residuals->resize(x.size());
   for (size_t i = 0; i < x.size(); ++i) {
@@ -67,11 +67,11 @@ void PlanarPoseEstimator::Residuals(const std::vector<X_t>& x,
   }
 }
 
-PlanarRansacResult EstimatePlanarPoseRansac(
+BasePoseRansacResult EstimatePlanarPoseRansac(
     const std::vector<Eigen::Vector3d>& base_points,
     const std::vector<Eigen::Vector3d>& world_points, double height_m,
     const RansacOptions& options) {
-  PlanarRansacResult out;
+  BasePoseRansacResult out;
   if (base_points.size() < 2 || base_points.size() != world_points.size()) {
     return out;
   }
@@ -122,6 +122,34 @@ PlanarRansacResult EstimatePlanarPoseRansac(
 double YawOf(const Rigid3d& pose) {
   const Eigen::Vector3d x_axis = pose.rotation * Eigen::Vector3d::UnitX();
   return std::atan2(x_axis.y(), x_axis.x());
+}
+
+BasePoseRansacResult EstimateBasePoseRansac(
+    BaseMotion motion, const std::vector<Eigen::Vector3d>& base_points,
+    const std::vector<Eigen::Vector3d>& world_points, double height_m,
+    const RansacOptions& options) {
+  if (motion == BaseMotion::kPlanar) {
+    return EstimatePlanarPoseRansac(base_points, world_points, height_m,
+                                    options);
+  }
+  BasePoseRansacResult out;
+  const Rigid3dRansacResult fit =
+      EstimateRigid3dRansac(base_points, world_points, options);
+  out.num_trials = fit.report.num_trials;
+  if (!fit.report.success) return out;
+  out.success = true;
+  out.world_from_base = fit.dst_from_src;
+  out.inlier_mask = fit.report.inlier_mask;
+  out.num_inliers = static_cast<int>(fit.report.support.num_inliers);
+  out.rmse_m =
+      out.num_inliers > 0
+          ? std::sqrt(fit.report.support.residual_sum / out.num_inliers)
+          : 0.0;
+  return out;
+}
+
+Rigid3d AllowedPart(BaseMotion motion, const Rigid3d& pose, double height_m) {
+  return motion == BaseMotion::kPlanar ? PlanarPart(pose, height_m) : pose;
 }
 
 }  // namespace rir::recognition

@@ -1,6 +1,9 @@
 #pragma once
-// Planar rigid estimation for the robot's base (paper §5.1: the base moves
-// on the floor, as in training): world_from_base with translation
+// Pose estimation for the rig's base from 3D correspondences, under the
+// motion the rig allows (BaseMotion).
+//
+// Planar (paper §5.1: the robot's base moves on the floor, as in training):
+// world_from_base with translation
 // (x, y, height_m) and a rotation about z only, from correspondences
 // base-frame point b_i <-> world point w_i.
 //
@@ -40,7 +43,13 @@ class PlanarPoseEstimator {
   double height_m_ = 0.0;
 };
 
-struct PlanarRansacResult {
+// How the rig's base moves between frames: on the floor (x, y and yaw at
+// the place's base height: the paper's robot) or freely in 6 DoF (a
+// hand-held or arm-mounted camera, as in the real datasets; the 3-point
+// estimator of rigid3_estimator.h).
+enum class BaseMotion { kPlanar, kRigid };
+
+struct BasePoseRansacResult {
   bool success = false;
   Rigid3d world_from_base;
   std::vector<char> inlier_mask;  // per correspondence
@@ -51,10 +60,21 @@ struct PlanarRansacResult {
 
 // RANSAC over 2-point samples, then least squares on the inliers, repeated
 // while the inlier set grows (at most 5 rounds).
-PlanarRansacResult EstimatePlanarPoseRansac(
+BasePoseRansacResult EstimatePlanarPoseRansac(
     const std::vector<Eigen::Vector3d>& base_points,
     const std::vector<Eigen::Vector3d>& world_points, double height_m,
     const RansacOptions& options);
+
+// The RANSAC fit under `motion`: EstimatePlanarPoseRansac at height_m, or
+// EstimateRigid3dRansac (height_m unused). Same result either way.
+BasePoseRansacResult EstimateBasePoseRansac(
+    BaseMotion motion, const std::vector<Eigen::Vector3d>& base_points,
+    const std::vector<Eigen::Vector3d>& world_points, double height_m,
+    const RansacOptions& options);
+
+// The part of `pose` that `motion` allows: PlanarPart at height_m, or the
+// pose itself.
+Rigid3d AllowedPart(BaseMotion motion, const Rigid3d& pose, double height_m);
 
 // The planar part of a pose: yaw about z of its rotation (the rotation's
 // x axis projected on the ground plane).

@@ -33,7 +33,7 @@ TEST(PlanarPose, RecoversPoseFromNoisyCorrespondencesWithOutliers) {
   RansacOptions o;
   o.max_error = 0.02;
   o.min_inlier_ratio = 0.2;
-  const PlanarRansacResult r = EstimatePlanarPoseRansac(b, w, 0.0, o);
+  const BasePoseRansacResult r = EstimatePlanarPoseRansac(b, w, 0.0, o);
   ASSERT_TRUE(r.success);
   EXPECT_NEAR((r.world_from_base.translation - truth.translation).norm(), 0.0,
               0.002);
@@ -55,6 +55,44 @@ TEST(PlanarPose, HeightIsFixedAndDegenerateSamplesGiveNoModel) {
   EXPECT_NEAR(fit.translation.z(), 0.25, 1e-12);
   EXPECT_NEAR(YawOf(fit), M_PI / 2, 1e-9);
   EXPECT_NEAR(fit.translation.x(), 2.0, 1e-9);
+}
+
+// motion: rigid recovers a full 6-DoF pose (a tilted, lifted camera) that
+// the planar fit cannot, and AllowedPart keeps it whole.
+TEST(BasePose, RigidMotionRecoversASixDofPose) {
+  const Rigid3d truth(Eigen::Quaterniond(Eigen::AngleAxisd(
+                          0.4, Eigen::Vector3d(1, 2, 3).normalized())),
+                      Eigen::Vector3d(0.3, -1.2, 1.15));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<Eigen::Vector3d> b, w;
+  for (int i = 0; i < 150; ++i) {
+    const Eigen::Vector3d p(u(rng), u(rng), 1.0 + 0.5 * u(rng));
+    b.push_back(p);
+    Eigen::Vector3d q = truth * p;
+    q += i % 4 == 0 ? Eigen::Vector3d(u(rng), u(rng), u(rng))
+                    : Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    w.push_back(q);
+  }
+  RansacOptions o;
+  o.max_error = 0.02;
+  o.min_inlier_ratio = 0.2;
+  const BasePoseRansacResult rigid =
+      EstimateBasePoseRansac(BaseMotion::kRigid, b, w, 0.0, o);
+  ASSERT_TRUE(rigid.success);
+  EXPECT_LT((rigid.world_from_base.translation - truth.translation).norm(),
+            0.003);
+  EXPECT_LT(RotationDistanceDeg(rigid.world_from_base, truth), 0.3);
+  EXPECT_GE(rigid.num_inliers, 105);
+  EXPECT_LT(rigid.rmse_m, 0.01);
+  const BasePoseRansacResult planar =
+      EstimateBasePoseRansac(BaseMotion::kPlanar, b, w, 1.15, o);
+  EXPECT_LT(planar.num_inliers, rigid.num_inliers / 2);
+  const Rigid3d kept = AllowedPart(BaseMotion::kRigid, truth, 0.0);
+  EXPECT_EQ(kept.translation, truth.translation);
+  EXPECT_NEAR(AllowedPart(BaseMotion::kPlanar, truth, 0.5).translation.z(), 0.5,
+              1e-12);
 }
 
 }  // namespace

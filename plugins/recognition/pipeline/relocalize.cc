@@ -42,8 +42,7 @@ StatusOr<RelocalizeResult> RelocalizeFrame(
   }
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& a, const Candidate& b) {
-              return a.score != b.score ? a.score > b.score
-                                        : a.image < b.image;
+              return a.score != b.score ? a.score > b.score : a.image < b.image;
             });
   if (static_cast<int>(candidates.size()) > options.candidates) {
     candidates.resize(static_cast<size_t>(options.candidates));
@@ -64,8 +63,9 @@ StatusOr<RelocalizeResult> RelocalizeFrame(
                             f.points_camera[static_cast<size_t>(m.queryIdx)]);
       world_points.push_back(ref.points_world[static_cast<size_t>(m.trainIdx)]);
     }
-    const PlanarRansacResult fit = EstimatePlanarPoseRansac(
-        base_points, world_points, place.base_height_m, options.ransac);
+    const BasePoseRansacResult fit =
+        EstimateBasePoseRansac(options.refine.motion, base_points, world_points,
+                               place.base_height_m, options.ransac);
     if (!fit.success || fit.num_inliers < options.min_inliers) continue;
     hypotheses.push_back({fit.num_inliers, fit.world_from_base});
   }

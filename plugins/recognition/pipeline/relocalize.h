@@ -8,9 +8,9 @@
 //     `candidates` best (test camera, keyframe image) pairs over all
 //     cameras.
 //  2. Verification: per pair, unguided descriptor matching (ratio test,
-//     mutual check) and planar RANSAC (planar_pose.h) on base-frame test
-//     points against the keyframe's world points; a pair with at least
-//     `min_inliers` inliers gives a pose hypothesis.
+//     mutual check) and RANSAC under refine.motion (planar_pose.h) on
+//     base-frame test points against the keyframe's world points; a pair with
+//     at least `min_inliers` inliers gives a pose hypothesis.
 //  3. Refinement: LocalizeFrame (localize.h) from the hypotheses, most
 //     inliers first; the first one it does not flag is the answer.
 // Nothing found: flagged, with the reason. A frame from another place may

@@ -1,15 +1,15 @@
 #include "plugins/recognition/pipeline/test_place.h"
 
-#include <opencv2/core/utility.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/core/utility.hpp>
 
+#include "engine/vision/geometry/depth_holes.h"
 #include "engine/vision/geometry/rigid3_estimator.h"
 #include "engine/vision/io/instance_io.h"
-#include "engine/vision/io/trajectory_io.h"
 #include "engine/vision/io/rig_io.h"
+#include "engine/vision/io/trajectory_io.h"
 #include "engine/vision/place/place_manifest.h"
 
 namespace rir::recognition {
@@ -45,13 +45,14 @@ StatusOr<KeyframeFeatures> ExtractKeyframeFeatures(const TestPlace& place,
   if (labels.empty()) return out;  // no propagated labels: nothing known
   RIR_ASSIGN_OR_RETURN(LiftedFeatures f,
                        ExtractLiftedSift(cam, image.color, image.depth, sift));
-  const Rigid3d world_from_camera =
-      place.keyframes.WorldFromCamera(static_cast<size_t>(frame),
-                                      static_cast<size_t>(camera));
+  const Rigid3d world_from_camera = place.keyframes.WorldFromCamera(
+      static_cast<size_t>(frame), static_cast<size_t>(camera));
   std::vector<int> keep;
   for (size_t i = 0; i < f.keypoints.size(); ++i) {
-    const cv::Point p(cvRound(f.keypoints[i].pt.x), cvRound(f.keypoints[i].pt.y));
-    if (p.x < 0 || p.y < 0 || p.x >= labels.cols || p.y >= labels.rows) continue;
+    const cv::Point p(cvRound(f.keypoints[i].pt.x),
+                      cvRound(f.keypoints[i].pt.y));
+    if (p.x < 0 || p.y < 0 || p.x >= labels.cols || p.y >= labels.rows)
+      continue;
     if (labels.at<int32_t>(p) == 0) continue;
     keep.push_back(static_cast<int>(i));
   }
@@ -90,6 +91,14 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
   RIR_ASSIGN_OR_RETURN(place->keyframes, LoadKeyframes(keyframes_dir));
   if (place->keyframes.frames.empty()) {
     return InvalidArgumentError(keyframes_dir + ": no keyframes");
+  }
+  // The test stages work on depth with its one-pixel holes filled, the
+  // keyframes' as the test frames' (Localize fills those): sparse sensor
+  // depth (APC) is then the dense surface it samples (depth_holes.h).
+  for (Keyframe& kf : place->keyframes.frames) {
+    for (RgbdImage& image : kf.images) {
+      image.depth = FillOnePixelDepthHoles(image.depth);
+    }
   }
   RIR_RETURN_IF_ERROR(CheckRigMatchesPlace(place->keyframes.rig, *place,
                                            keyframes_dir + "/rig.yaml"));
@@ -134,10 +143,9 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
         " labelled keypoints in all keyframes, fewer than the vocabulary's " +
         std::to_string(options.vocabulary_words) + " words");
   }
-  RIR_ASSIGN_OR_RETURN(
-      place->vocabulary,
-      Vocabulary::Train(descriptors, options.vocabulary_words, 20000, 1,
-                        &place->keyframe_bow));
+  RIR_ASSIGN_OR_RETURN(place->vocabulary,
+                       Vocabulary::Train(descriptors, options.vocabulary_words,
+                                         20000, 1, &place->keyframe_bow));
   RIR_ASSIGN_OR_RETURN(std::string objects_dir,
                        manifest.Require("objects", hint));
   RIR_ASSIGN_OR_RETURN(place->library, LoadObjectLibrary(objects_dir));
@@ -153,9 +161,9 @@ Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
   const std::vector<Camera>& a = test_rig.cameras;
   const std::vector<Camera>& b = place.rig.cameras;
   if (a.size() != b.size()) {
-    return InvalidArgumentError(
-        what + ": " + std::to_string(a.size()) + " cameras, but the place " +
-        place.dir + " has " + std::to_string(b.size()));
+    return InvalidArgumentError(what + ": " + std::to_string(a.size()) +
+                                " cameras, but the place " + place.dir +
+                                " has " + std::to_string(b.size()));
   }
   for (size_t i = 0; i < a.size(); ++i) {
     if (a[i].name != b[i].name || a[i].width != b[i].width ||
@@ -175,7 +183,8 @@ StatusOr<Rigid3d> PlaceFromTruth(const KeyframeSet& keyframes,
                                  const std::string& place_dir) {
   if (sequence.empty()) {
     return FailedPreconditionError(
-        place_dir + "/place.yaml: no `sequence` (the training frames), so "
+        place_dir +
+        "/place.yaml: no `sequence` (the training frames), so "
         "the place's ground-truth frame is unknown");
   }
   const std::string& seq = sequence;
