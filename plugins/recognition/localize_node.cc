@@ -11,10 +11,11 @@
 //          initial_yaw_deg in the place's world) or relocalize (no prior:
 //          relocalize.h); perturb_m / perturb_deg added to a truth or given
 //          first pose (x and yaw; for tests and robustness runs);
-//          relocalize; motion: planar (the robot's base on the floor, the
-//          paper) or rigid (6 DoF: a hand-held or arm-mounted camera; the
-//          first pose and the predictions keep all six degrees); the
-//          localisation thresholds (localize.h).
+//          relocalize; kidnapped (every frame without a prior, to measure
+//          relocalisation alone); motion: planar (the robot's base on the
+//          floor, the paper) or rigid (6 DoF: a hand-held or arm-mounted
+//          camera; the first pose and the predictions keep all six degrees);
+//          the localisation thresholds (localize.h).
 // The prediction is the previous pose moved by the last step between two
 // trusted frames (constant velocity). A frame the prediction does not
 // localise is relocalised without it (with `relocalize`); if that fails
@@ -43,6 +44,7 @@ struct LocalizeNodeOptions {
   double initial_x_m = 0, initial_y_m = 0, initial_yaw_deg = 0;
   double perturb_m = 0, perturb_deg = 0;
   bool relocalize = true;
+  bool kidnapped = false;
   LocalizeOptions localize;
   RelocalizeOptions relocalize_options;
 };
@@ -64,8 +66,15 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
     p.BindEnum("motion", Field(&O::localize, &L::motion),
                {{"planar", BaseMotion::kPlanar}, {"rigid", BaseMotion::kRigid}},
                "how the rig moves: on the floor (x, y, yaw) or in 6 DoF");
+    p.Bind("kidnapped", &O::kidnapped,
+           "localise every frame without a prior, by relocalisation alone "
+           "(measures relocalisation; the run ignores initial_pose)");
     p.Bind("relocalize", &O::relocalize,
            "relocalise a frame that the prediction does not localise");
+    p.Bind("relocalize_min_agreement",
+           Field(&O::relocalize_options, &RelocalizeOptions::min_agreement),
+           "share of the view a relocalised pose must explain")
+        .Range(0.0, 1.0);
     p.Bind("relocalize_candidates",
            Field(&O::relocalize_options, &RelocalizeOptions::candidates),
            "relocalisation: (camera, keyframe image) pairs verified")
@@ -94,6 +103,11 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
     p.Bind("min_area_px", Field(&O::localize, &L::min_area_px),
            "smallest agreeing area, at 640x480")
         .Range(1, 1000000);
+    p.Bind("sample_step", Field(&O::localize, &L::sample_step),
+           "find the agreeing areas and the view agreement on every n-th "
+           "pixel in each direction")
+        .Range(1, 8)
+        .Units("px");
     p.Bind("search_radius_m", Field(&O::localize, &L::search_radius_m),
            "largest distance of a match from its predicted place")
         .Range(0.01, 10.0)
@@ -175,7 +189,9 @@ class Localize : public Node {
     }
     out.features = std::move(*features);
     auto t1 = std::chrono::steady_clock::now();
-    if (!previous_ && o_.initial_pose != InitialPose::kRelocalize) {
+    if (o_.kidnapped) previous_.reset(), step_.reset();
+    if (!previous_ && o_.initial_pose != InitialPose::kRelocalize &&
+        !o_.kidnapped) {
       RIR_ASSIGN_OR_RETURN(Rigid3d first, FirstPose(*frame));
       const Eigen::Quaterniond turn(Eigen::AngleAxisd(
           o_.perturb_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));

@@ -37,17 +37,51 @@ Status MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
   return Status::Ok();
 }
 
-// The pixels of one test view (camera `cam` at world_from_camera) that
-// agree with the `max_keyframes` most overlapping keyframe images
-// (MarkAgreement); `overlap` gets those images.
-Status AgreeingPixels(const TestPlace& place, const Camera& cam,
-                      const Rigid3d& world_from_camera, const cv::Mat& depth,
+// A test view sampled at every `step`-th pixel in each direction: sample
+// (u, v) is pixel (step u, step v), so the camera keeps its rays with
+// fx / step, cx / step (the lookups of label_lookup.h then cost 1 / step^2).
+struct SampledView {
+  Camera camera;
+  cv::Mat depth;
+  int step = 1;
+};
+
+SampledView Sample(const Camera& cam, const cv::Mat& depth, int step) {
+  SampledView out;
+  out.step = step;
+  out.camera = cam;
+  if (step == 1) {
+    out.depth = depth;
+    return out;
+  }
+  out.camera.width = (cam.width + step - 1) / step;
+  out.camera.height = (cam.height + step - 1) / step;
+  out.camera.fx = cam.fx / step;
+  out.camera.fy = cam.fy / step;
+  out.camera.cx = cam.cx / step;
+  out.camera.cy = cam.cy / step;
+  out.depth.create(out.camera.height, out.camera.width, CV_32FC1);
+  for (int v = 0; v < out.depth.rows; ++v) {
+    const float* in = depth.ptr<float>(v * step);
+    float* o = out.depth.ptr<float>(v);
+    for (int u = 0; u < out.depth.cols; ++u) o[u] = in[u * step];
+  }
+  return out;
+}
+
+// The samples of one test view (at world_from_camera) that agree with the
+// `max_keyframes` most overlapping keyframe images (MarkAgreement);
+// `overlap` gets those images. `mask` has the sampled view's size.
+Status AgreeingPixels(const TestPlace& place, const Camera& full_camera,
+                      const SampledView& view, const Rigid3d& world_from_camera,
                       const LocalizeOptions& options, bool unmovable_only,
                       std::vector<KeyframeOverlap>* overlap, cv::Mat* mask) {
-  *overlap = place.index.Query(cam, world_from_camera, 1,
+  *overlap = place.index.Query(full_camera, world_from_camera, 1,
                                static_cast<size_t>(options.max_keyframes));
-  *mask = cv::Mat::zeros(depth.size(), CV_8UC1);
-  const LookupView test{&cam, world_from_camera, depth, cv::Mat(), cv::Mat()};
+  *mask = cv::Mat::zeros(view.depth.size(), CV_8UC1);
+  const Camera& cam = view.camera;
+  const LookupView test{&cam, world_from_camera, view.depth, cv::Mat(),
+                        cv::Mat()};
   for (const KeyframeOverlap& kf : *overlap) {
     RIR_RETURN_IF_ERROR(MarkAgreement(place, kf, test, options.agree_depth_m,
                                       unmovable_only, mask)
@@ -67,20 +101,21 @@ StatusOr<double> ViewAgreement(const TestPlace& place,
   const Rig& rig = place.keyframes.rig;
   int64_t above = 0, agree = 0;
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
-    const Camera& cam = rig.cameras[c];
-    const Rigid3d world_from_camera = world_from_base * cam.base_from_camera;
+    const Camera& full = rig.cameras[c];
+    const Rigid3d world_from_camera = world_from_base * full.base_from_camera;
+    const SampledView view = Sample(full, images[c].depth, options.sample_step);
+    const Camera& cam = view.camera;
     std::vector<KeyframeOverlap> overlap;
     cv::Mat mask;
-    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera,
-                                       images[c].depth, options, false,
-                                       &overlap, &mask));
+    RIR_RETURN_IF_ERROR(AgreeingPixels(place, full, view, world_from_camera,
+                                       options, false, &overlap, &mask));
     const double floor_z = options.motion == BaseMotion::kPlanar
                                ? place.base_height_m + options.floor_margin_m
                                : -std::numeric_limits<double>::infinity();
     const Eigen::Matrix3d r = world_from_camera.rotation.toRotationMatrix();
     const Eigen::Vector3d& t = world_from_camera.translation;
     for (int v = 0; v < mask.rows; ++v) {
-      const float* d = images[c].depth.ptr<float>(v);
+      const float* d = view.depth.ptr<float>(v);
       const uint8_t* m = mask.ptr<uint8_t>(v);
       for (int u = 0; u < mask.cols; ++u) {
         if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
@@ -177,16 +212,16 @@ StatusOr<LocalizeResult> LocalizeOnce(
           std::to_string(cam.width) + "x" + std::to_string(cam.height));
     }
     const Rigid3d world_from_camera = predicted * cam.base_from_camera;
+    const SampledView view = Sample(cam, depth, options.sample_step);
     std::vector<KeyframeOverlap> overlap;
     cv::Mat mask;
-    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, world_from_camera, depth,
+    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, view, world_from_camera,
                                        options, options.unmovable_only,
                                        &overlap, &mask));
-    const double scale =
-        static_cast<double>(cam.width) * cam.height / (640.0 * 480.0);
-    // Closed first: where the depth is sparse (APC keeps one pixel in four,
-    // in a grid) the agreeing pixels are dots that no 8-neighbourhood
-    // joins into an area; on dense depth the closing fills one-pixel gaps.
+    const double scale = static_cast<double>(cam.width) * cam.height /
+                         (640.0 * 480.0 * view.step * view.step);
+    // Closed first: invalid depth (holes wider than a pixel, sparse sensors)
+    // leaves gaps that would cut an area into pieces under min_area_px.
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     DropSmallAreas(std::max(1, static_cast<int>(options.min_area_px * scale)),
@@ -194,8 +229,8 @@ StatusOr<LocalizeResult> LocalizeOnce(
     const LiftedFeatures& f = features[c];
     std::vector<int> candidates;
     for (size_t i = 0; i < f.keypoints.size(); ++i) {
-      const cv::Point p(cvRound(f.keypoints[i].pt.x),
-                        cvRound(f.keypoints[i].pt.y));
+      const cv::Point p(cvRound(f.keypoints[i].pt.x / view.step),
+                        cvRound(f.keypoints[i].pt.y / view.step));
       if (p.x >= 0 && p.y >= 0 && p.x < mask.cols && p.y < mask.rows &&
           mask.at<uint8_t>(p)) {
         candidates.push_back(static_cast<int>(i));

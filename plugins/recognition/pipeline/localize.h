@@ -53,6 +53,11 @@ struct LocalizeOptions {
   bool unmovable_only = false;
   double agree_depth_m = 0.1;  // the paper's depth agreement
   int min_area_px = 50;        // the paper's area, at 640x480
+  // The agreeing areas and the view agreement are found on every
+  // sample_step-th pixel in each direction (1 / step^2 of the lookups): an
+  // area of 50 px is still 12 samples, and a share of the view does not
+  // need every pixel. A keypoint is in an area when its sample is.
+  int sample_step = 2;
   double search_radius_m = 0.3;
   MatchOptions match;
   RansacOptions ransac = DefaultRansac();

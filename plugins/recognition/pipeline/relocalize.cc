@@ -74,10 +74,12 @@ StatusOr<RelocalizeResult> RelocalizeFrame(
                    [](const Hypothesis& a, const Hypothesis& b) {
                      return a.inliers > b.inliers;
                    });
+  LocalizeOptions refine = options.refine;
+  refine.min_agreement = options.min_agreement;
   for (const Hypothesis& h : hypotheses) {
-    RIR_ASSIGN_OR_RETURN(LocalizeResult refined,
-                         LocalizeFrame(place, images, features,
-                                       h.world_from_base, options.refine));
+    RIR_ASSIGN_OR_RETURN(
+        LocalizeResult refined,
+        LocalizeFrame(place, images, features, h.world_from_base, refine));
     if (!refined.flagged) {
       out.localization = std::move(refined);
       return out;

@@ -29,6 +29,12 @@ struct RelocalizeOptions {
   MatchOptions match;
   RansacOptions ransac = LocalizeOptions::DefaultRansac();
   LocalizeOptions refine;  // the refinement's thresholds
+  // The share of the view a relocalised pose must explain (replaces
+  // refine.min_agreement). Higher than tracking's 0.5: a relocalised pose
+  // has no prior to vouch for it, and a search over every keyframe meets
+  // more coincidental fits. On the kitchen's test frames without a prior,
+  // right poses agree at 0.82 or more and the one wrong fit at 0.52.
+  double min_agreement = 0.7;
 };
 
 struct RelocalizeResult {
