@@ -1,7 +1,7 @@
 # plugins/recognition: the testing phase (paper §5). The algorithms live in
 # a static library so that unit tests and the plugin link the same code.
 add_library(rir_recognition_core STATIC
-  pipeline/conservative_propagation.cc pipeline/label_frame.cc pipeline/localize.cc pipeline/planar_pose.cc
+  pipeline/conservative_propagation.cc pipeline/guided_match.cc pipeline/label_frame.cc pipeline/localize.cc pipeline/planar_pose.cc
   pipeline/relocalize.cc pipeline/request_bundle.cc pipeline/test_place.cc
   pipeline/unexplained_regions.cc)
 target_link_libraries(rir_recognition_core PUBLIC rir_vision)
@@ -17,4 +17,6 @@ rir_test(recognition_planar_pose_test SOURCES pipeline/planar_pose_test.cc
   DEPS rir_recognition_core LABELS recognition)
 rir_test(recognition_conservative_propagation_test
   SOURCES pipeline/conservative_propagation_test.cc
+  DEPS rir_recognition_core LABELS recognition)
+rir_test(recognition_guided_match_test SOURCES pipeline/guided_match_test.cc
   DEPS rir_recognition_core LABELS recognition)

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/vision/labels/label_lookup.h"
+#include "plugins/recognition/pipeline/guided_match.h"
 
 namespace rir::recognition {
 namespace {
@@ -240,29 +241,29 @@ StatusOr<LocalizeResult> LocalizeOnce(
     if (candidates.empty()) continue;
     cv::Mat query(static_cast<int>(candidates.size()), f.descriptors.cols,
                   f.descriptors.type());
+    std::vector<Eigen::Vector3d> query_world(candidates.size());
     for (size_t k = 0; k < candidates.size(); ++k) {
       f.descriptors.row(candidates[k]).copyTo(query.row(static_cast<int>(k)));
+      query_world[k] = world_from_camera *
+                       f.points_camera[static_cast<size_t>(candidates[k])];
     }
+    GuidedMatchOptions guided;
+    guided.radius_m = options.search_radius_m;
+    guided.max_ratio = options.match.max_ratio;
+    guided.cross_check = options.match.cross_check;
     for (const KeyframeOverlap& kf : overlap) {
       const KeyframeFeatures& ref = place.Features(kf.frame, kf.camera);
       if (ref.descriptors.rows == 0) continue;
-      RIR_ASSIGN_OR_RETURN(
-          std::vector<cv::DMatch> matches,
-          MatchDescriptors(query, ref.descriptors, options.match));
+      const std::vector<cv::DMatch> matches = GuidedMatch(
+          query, query_world, ref.descriptors, ref.points_world,
+          options.unmovable_only ? ref.unmovable : std::vector<uint8_t>{},
+          guided);
       for (const cv::DMatch& m : matches) {
-        if (options.unmovable_only &&
-            !ref.unmovable[static_cast<size_t>(m.trainIdx)]) {
-          continue;
-        }
         const Eigen::Vector3d& p_cam = f.points_camera[static_cast<size_t>(
             candidates[static_cast<size_t>(m.queryIdx)])];
-        const Eigen::Vector3d& w =
-            ref.points_world[static_cast<size_t>(m.trainIdx)];
-        if ((world_from_camera * p_cam - w).norm() > options.search_radius_m) {
-          continue;
-        }
         base_points.push_back(cam.base_from_camera * p_cam);
-        world_points.push_back(w);
+        world_points.push_back(
+            ref.points_world[static_cast<size_t>(m.trainIdx)]);
         point_camera.push_back(static_cast<int>(c));
       }
     }

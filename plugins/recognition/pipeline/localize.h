@@ -12,11 +12,11 @@
 //     `min_area_px` (at 640x480, scaled with the image area) are dropped. A new
 //     or moved object in front of the structure is not part of them;
 //  3. the test image's lifted SIFT keypoints inside those areas, matched
-//     (ratio test, mutual check: pairwise_alignment.h's matcher) with the
-//     keyframe's keypoints of the same kind; a match whose two world
-//     points (predicted pose) lie further apart than `search_radius_m`
-//     cannot be the prediction's neighbour and is dropped (guided matching:
-//     spatial continuity bounds the prediction's error).
+//     with the keyframe's keypoints of the same kind by guided matching
+//     (guided_match.h): only pairs whose two world points (predicted pose)
+//     lie within `search_radius_m` are compared, and the ratio test and
+//     mutual check run among them (spatial continuity bounds the
+//     prediction's error).
 // Then one RANSAC over the correspondences of all cameras, refined on the
 // inliers: planar (planar_pose.h: x, y, yaw at the place's base height, as
 // training; the paper's robot) or, with `motion` kRigid, 6 DoF (a
