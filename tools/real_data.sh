@@ -48,6 +48,12 @@ place() {  # train sequence, place dir, unmovable category
     "$here/graphs/build_place_model.yaml" --set input="$1" --set place="$2"
 }
 
+test_run() {  # name: place NAME_place, test sequence NAME_test -> NAME_test_run
+  run "$1 test" "$out/$1_test_run.log" "$rir" run "$here/graphs/test.yaml" \
+    --set place="$out/$1_place" --set input="$out/$1_test" \
+    --set output="$out/$1_test_run" --set localize.motion=rigid "${perturb[@]}"
+}
+
 # (a) APC. The shelf: pixels without an object label, except within 3 px of
 # depth nearer than 0.2 m (the gripper in front of the camera).
 run convert "$out/convert.log" "$rir" convert "$apc" "$out/apc_train" --last 4 \
@@ -57,9 +63,7 @@ run convert "$out/convert.log" "$rir" convert "$apc" "$out/apc_train_truth" \
 run convert "$out/convert.log" "$rir" convert "$apc" "$out/apc_test" --first 5 \
   --overwrite --quiet
 place "$out/apc_train" "$out/apc_place" shelf
-run "APC test" "$out/apc_test_run.log" "$rir" run "$here/graphs/test.yaml" \
-  --set place="$out/apc_place" --set input="$out/apc_test" \
-  --set output="$out/apc_test_run" --set localize.motion=rigid "${perturb[@]}"
+test_run apc
 run "APC baselines" "$out/apc_baselines.log" "$rir" run \
   "$here/graphs/baselines.yaml" --set train="$out/apc_train_truth" \
   --set test="$out/apc_test" --set output="$out/apc_baselines"
@@ -74,9 +78,7 @@ run convert "$out/convert.log" "$rir" convert "$seven" "$out/7s_train" --last 29
 run convert "$out/convert.log" "$rir" convert "$seven" "$out/7s_test" --first 30 \
   --overwrite --quiet
 place "$out/7s_train" "$out/7s_place" room
-run "7-Scenes test" "$out/7s_test_run.log" "$rir" run "$here/graphs/test.yaml" \
-  --set place="$out/7s_place" --set input="$out/7s_test" \
-  --set output="$out/7s_test_run" --set localize.motion=rigid "${perturb[@]}"
+test_run 7s
 echo "7-Scenes 38-57, rir:       $(cat "$out/7s_test_run/localization.txt")"
 if /usr/bin/python3 -c "import open3d" 2> /dev/null; then
   echo "7-Scenes 38-57, $(/usr/bin/python3 "$here/tools/open3d_odometry.py" \
