@@ -6,8 +6,9 @@
 //  - a first pose perturbed by 5 cm / 3 deg is corrected to the same pose;
 //  - without a first pose, relocalisation finds it;
 //  - frames of another place (the kitchen) are flagged, not accepted;
-//  - a place of another format version, a sequence of another rig and a
-//    truth start without ground truth are errors naming what is wrong;
+//  - a place of another format version, a sequence of another rig, a
+//    truth start without ground truth and a planar given start for a
+//    6-DoF run are errors naming what is wrong;
 //  - a new object makes annotation requests; once a simulated human's
 //    answer is folded into the place (rir place fold), later frames label
 //    it with its new instance and ask about it less.
@@ -205,6 +206,13 @@ TEST_F(TestPhaseTest, BadInputsAreNamed) {
   EXPECT_NE(Test("bad_truth", "no_truth"), 0);
   EXPECT_NE(Log("bad_truth").find("initial_pose"), std::string::npos)
       << Log("bad_truth");
+  // A given (planar) first pose for a 6-DoF run.
+  EXPECT_NE(Test("bad_given", "test",
+                 "--set initial_pose=given --set localize.motion=rigid"),
+            0);
+  EXPECT_NE(Log("bad_given").find("param initial_pose: given"),
+            std::string::npos)
+      << Log("bad_given");
 }
 
 // The simulated human: every requested view of `run` answered from the
