@@ -64,21 +64,13 @@ float ReliableDepth(const cv::Mat& depth_m, const cv::Point2f& pt,
   return (1 - b) * ((1 - a) * d00 + a * d01) + b * ((1 - a) * d10 + a * d11);
 }
 
-// CV_8U descriptors as CV_32F, exactly (every element is an integer
-// 0..255); CV_32F ones are returned as they are.
-cv::Mat AsFloat(const cv::Mat& descriptors) {
-  if (descriptors.type() == CV_32F) return descriptors;
-  cv::Mat f;
-  descriptors.convertTo(f, CV_32F);
-  return f;
-}
-
 // k = 2 approximate nearest neighbours of each query row (k = 1 for the
 // reverse check), by cv::FlannBasedMatcher (4 kd-trees, 32 checks).
 void FlannKnnMatch(const cv::Mat& query, const cv::Mat& train, int k,
                    std::vector<std::vector<cv::DMatch>>* matches) {
   cv::FlannBasedMatcher matcher;
-  matcher.knnMatch(AsFloat(query), AsFloat(train), *matches, k);
+  matcher.knnMatch(DescriptorsAsFloat(query), DescriptorsAsFloat(train),
+                   *matches, k);
 }
 
 // Exact 2-NN of every query row and 1-NN of every train row from one
@@ -92,8 +84,8 @@ void BruteForceKnn(const cv::Mat& query, const cv::Mat& train,
   // On CV_32F: OpenCV's CV_8U kernel is 4x slower (sift_bench), and the
   // float sums of squares of integers 0..255 are exact, so the distances
   // are the same either way.
-  cv::batchDistance(AsFloat(query), AsFloat(train), dist, CV_32F, cv::noArray(),
-                    cv::NORM_L2);
+  cv::batchDistance(DescriptorsAsFloat(query), DescriptorsAsFloat(train), dist,
+                    CV_32F, cv::noArray(), cv::NORM_L2);
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> column_best(train.rows, inf);
   reverse_best->assign(train.rows, -1);
@@ -125,6 +117,13 @@ void BruteForceKnn(const cv::Mat& query, const cv::Mat& train,
 }
 
 }  // namespace
+
+cv::Mat DescriptorsAsFloat(const cv::Mat& descriptors) {
+  if (descriptors.type() == CV_32F) return descriptors;
+  cv::Mat f;
+  descriptors.convertTo(f, CV_32F);
+  return f;
+}
 
 Status SiftOptions::Check() const {
   if (max_features < 0) {

@@ -78,6 +78,11 @@ StatusOr<LiftedFeatures> ExtractLiftedSift(const Camera& camera,
 // a process frees is returned to the system later (at most 512 MB of it).
 void KeepImageBuffersInHeap();
 
+// CV_8U descriptors as CV_32F, exactly (every element is an integer
+// 0..255, so L2 distances do not change); CV_32F ones are returned as they
+// are, without a copy.
+cv::Mat DescriptorsAsFloat(const cv::Mat& descriptors);
+
 struct MatchOptions {
   enum class Method {
     kBruteForce,  // cv::BFMatcher, exact

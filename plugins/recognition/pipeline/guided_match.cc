@@ -4,17 +4,9 @@
 #include <limits>
 #include <opencv2/core/hal/hal.hpp>
 
+#include "engine/vision/features/sift.h"
+
 namespace rir::recognition {
-namespace {
-
-cv::Mat AsFloat(const cv::Mat& m) {
-  if (m.type() == CV_32F) return m;
-  cv::Mat f;
-  m.convertTo(f, CV_32F);
-  return f;
-}
-
-}  // namespace
 
 std::vector<cv::DMatch> GuidedMatch(
     const cv::Mat& query, const std::vector<Eigen::Vector3d>& query_world,
@@ -28,7 +20,7 @@ std::vector<cv::DMatch> GuidedMatch(
             static_cast<size_t>(train.rows) == train_world.size());
   // Float rows: the squared sums of integers 0..255 are exact in float, and
   // OpenCV's float kernel is the fast one (see sift.cc).
-  const cv::Mat q = AsFloat(query), t = AsFloat(train);
+  const cv::Mat q = DescriptorsAsFloat(query), t = DescriptorsAsFloat(train);
   const float inf = std::numeric_limits<float>::infinity();
   const double r2 = options.radius_m * options.radius_m;
   const int nq = q.rows, nt = t.rows, n = q.cols;
