@@ -42,8 +42,8 @@
 
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_sequence.h"
-#include "plugins/annotation/annotation_nodes.h"
 #include "engine/vision/place/place_manifest.h"
+#include "plugins/annotation/annotation_nodes.h"
 
 namespace rir::annotation {
 namespace {
@@ -73,8 +73,8 @@ class PlaceManifest : public Node {
       "FILES", "annotation/WriteResults' records"};
   static constexpr SideIn<ArtifactList> kLabels{
       "LABELS", "records of the label maps and instances"};
-  static constexpr SideIn<ArtifactList> kSfm{
-      "SFM", "record of the SfM folder", kOptionalPort};
+  static constexpr SideIn<ArtifactList> kSfm{"SFM", "record of the SfM folder",
+                                             kOptionalPort};
   static constexpr SideIn<ArtifactList> kTopView{
       "TOP_VIEW", "record of the top view", kOptionalPort};
   static constexpr SideIn<ArtifactList> kKeyframes{
@@ -134,14 +134,21 @@ class PlaceManifest : public Node {
       }
     }
     std::string sequence;
+    PlaceFrames frames;
     if (ctx.IsConnected(kSequence)) {
       // Connected: a value is required (the typed Input would give nullptr).
       RIR_ASSIGN_OR_RETURN(const FrameSequence* seq,
                            ctx.Input<FrameSequence>(kSequence.name()));
       sequence = seq->path();
+      if (seq->size() > 0) {
+        frames.count = seq->size();
+        frames.first = seq->source_index(0);
+        frames.last = seq->source_index(seq->size() - 1);
+      }
     }
     ctx.AddCounter("entries", static_cast<double>(entries.size()));
-    return WritePlaceManifest(dir, p.GetString("made_by"), sequence, entries);
+    return WritePlaceManifest(dir, p.GetString("made_by"), sequence, entries,
+                              frames);
   }
 };
 

@@ -14,7 +14,9 @@
 //                 cloud, background, background_labels, objects): what
 //                 annotation/PlaceManifest lists beside the new model
 // With SEQUENCE connected the rig and trajectory are checked against the
-// frames as annotation/ReadSfm checks them, and a `sequence:` of place.yaml
+// frames as annotation/ReadSfm checks them; a SEQUENCE of another selection
+// than place.yaml's `frames:` (stride, range) is an error, since the label
+// maps are named by the training run's ticks; a `sequence:` of place.yaml
 // naming another folder is reported (node status, stderr). With `rebuild`
 // the node removes place.yaml once everything is read: the graph is about to
 // change files it lists, so the place is unfinished until PlaceManifest
@@ -54,8 +56,8 @@ class ReadPlace : public Node {
       "SEQUENCE", "the training frames of the place (checked)", kOptionalPort};
   static constexpr SideOut<Trajectory> kTrajectory{
       "TRAJECTORY", "training world_from_base (the place's trajectory.txt)"};
-  static constexpr SideOut<Rig> kCalibratedRig{
-      "CALIBRATED_RIG", "the place's calibrated rig"};
+  static constexpr SideOut<Rig> kCalibratedRig{"CALIBRATED_RIG",
+                                               "the place's calibrated rig"};
   static constexpr SideOut<ArtifactList> kLabels{
       "LABELS", "records of the label maps and the instance table"};
   static constexpr SideOut<ArtifactList> kFiles{
@@ -99,6 +101,22 @@ class ReadPlace : public Node {
           CheckRigAgainst(rig, frames->rig(), rig_path, frames->Describe()));
       RIR_RETURN_IF_ERROR(
           CheckPosesAgainst(trajectory, *frames, trajectory_path, ctx));
+      if (place.frames.recorded() && frames->size() > 0 &&
+          (frames->size() != place.frames.count ||
+           frames->source_index(0) != place.frames.first ||
+           frames->source_index(frames->size() - 1) != place.frames.last)) {
+        // The label maps are named by the training run's ticks: another
+        // selection pairs them with other frames.
+        return InvalidArgumentError(
+            dir + "/place.yaml: the place's label maps are of " +
+            std::to_string(place.frames.count) + " frames (dataset frames " +
+            std::to_string(place.frames.first) + ".." +
+            std::to_string(place.frames.last) + "); SEQUENCE is " +
+            frames->Describe() + ", dataset frames " +
+            std::to_string(frames->source_index(0)) + ".." +
+            std::to_string(frames->source_index(frames->size() - 1)) +
+            ": read the sequence with the stride and range of training");
+      }
       std::error_code ec;
       if (!place.sequence.empty() && !frames->path().empty() &&
           !fs::equivalent(place.sequence, frames->path(), ec)) {

@@ -247,6 +247,20 @@ TEST_F(PlaceDirectoryTest, PlaceModelIsReadBackAndRebuiltWithoutSfm) {
   }
   const std::string args = "--set input=" + (root_ / "seq").string() +
                            " --set place=" + again.string();
+  // place.yaml records the training run's frames; another stride would pair
+  // the label maps (named by the run's ticks) with other frames.
+  const YAML::Node manifest = YAML::LoadFile((again / "place.yaml").string());
+  ASSERT_TRUE(manifest["frames"]) << "place.yaml has no frames record";
+  EXPECT_GT(manifest["frames"]["count"].as<int64_t>(), 1);
+  ASSERT_NE(RunGraph("build_place_model.yaml", args + " --set stride=2",
+                     root_ / "rebuild_stride.log"),
+            0);
+  const std::string stride_log = FileText(root_ / "rebuild_stride.log");
+  EXPECT_NE(stride_log.find("place.yaml: the place's label maps are of"),
+            std::string::npos)
+      << stride_log;
+  EXPECT_NE(stride_log.find("stride 2"), std::string::npos) << stride_log;
+  ASSERT_TRUE(fs::exists(again / "place.yaml"));  // left as it was
   ASSERT_EQ(RunGraph("build_place_model.yaml", args, root_ / "rebuild.log"), 0)
       << FileText(root_ / "rebuild.log");
   EXPECT_TRUE(ValidatePlaceDirectory(again.string()).empty())

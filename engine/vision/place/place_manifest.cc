@@ -17,7 +17,8 @@ const char* const kInstancesWhat =
 
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
                           const std::string& sequence,
-                          const std::vector<PlaceEntry>& entries) {
+                          const std::vector<PlaceEntry>& entries,
+                          const PlaceFrames& frames) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "rir.place";
@@ -28,6 +29,12 @@ Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
     const std::filesystem::path abs = std::filesystem::absolute(sequence, ec);
     out << YAML::Key << "sequence" << YAML::Value
         << (ec ? sequence : abs.lexically_normal().string());
+  }
+  if (frames.recorded()) {
+    out << YAML::Key << "frames" << YAML::Value << YAML::Flow << YAML::BeginMap
+        << YAML::Key << "count" << YAML::Value << frames.count << YAML::Key
+        << "first" << YAML::Value << frames.first << YAML::Key << "last"
+        << YAML::Value << frames.last << YAML::EndMap;
   }
   out << YAML::Key << "entries" << YAML::Value << YAML::BeginSeq;
   for (const PlaceEntry& e : entries) {

@@ -52,12 +52,25 @@ struct PlaceEntry {
 extern const char* const kLabelsWhat;
 extern const char* const kInstancesWhat;
 
+// The training run's frame selection, which the label maps' ticks index
+// (labels/<camera>/NNNNNN.png, NNNNNN = tick of the run): `count` frames,
+// the first and last of them dataset frames `first` and `last`
+// (FrameSequence::source_index). A reader of the place that pairs those
+// maps with frames must read the sequence with the same selection (stride,
+// range); count = -1 when not recorded (places written before the record).
+struct PlaceFrames {
+  int64_t count = -1, first = -1, last = -1;
+  bool recorded() const { return count >= 0; }
+};
+
 // Writes DIR/place.yaml atomically. `made_by` says how the place was made
 // (graph, poses, annotator); `sequence` ("" = none) is the training
-// sequence folder, written as an absolute path.
+// sequence folder, written as an absolute path; `frames` (written when
+// recorded) its selection.
 Status WritePlaceManifest(const std::string& dir, const std::string& made_by,
                           const std::string& sequence,
-                          const std::vector<PlaceEntry>& entries);
+                          const std::vector<PlaceEntry>& entries,
+                          const PlaceFrames& frames = {});
 
 // The format version WritePlaceManifest writes. Version 1 places (the
 // training outputs without keyframes, background and object library) are
@@ -66,10 +79,11 @@ inline constexpr int kPlaceFormatVersion = 2;
 
 // place.yaml as read back.
 struct PlaceManifestFile {
-  std::string dir;       // the place directory as given
+  std::string dir;  // the place directory as given
   int format_version = 0;
   std::string made_by;
   std::string sequence;  // "" when not recorded
+  PlaceFrames frames;    // the training run's selection of `sequence`
   std::vector<PlaceEntry> entries;
 
   // The entry called `name`, or nullptr.

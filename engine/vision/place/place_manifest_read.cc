@@ -41,9 +41,9 @@ StatusOr<PlaceEntry> ParseEntry(const YAML::Node& e, const std::string& file) {
   RIR_ASSIGN_OR_RETURN(entry.path, Scalar(e, "path", file, true));
   RIR_ASSIGN_OR_RETURN(const std::string kind, Scalar(e, "kind", file, true));
   if (kind != "file" && kind != "dir") {
-    return InvalidArgumentError(Where(file, e["kind"]) + ": entry '" +
-                                entry.name + "': kind must be file or dir, not '" +
-                                kind + "'");
+    return InvalidArgumentError(
+        Where(file, e["kind"]) + ": entry '" + entry.name +
+        "': kind must be file or dir, not '" + kind + "'");
   }
   entry.is_dir = kind == "dir";
   RIR_ASSIGN_OR_RETURN(entry.what, Scalar(e, "what", file, false));
@@ -84,12 +84,11 @@ StatusOr<std::string> PlaceManifestFile::Require(
   }
   const std::string path = dir + "/" + e->path;
   std::error_code ec;
-  const bool there = e->is_dir ? fs::is_directory(path, ec)
-                               : fs::is_regular_file(path, ec);
+  const bool there =
+      e->is_dir ? fs::is_directory(path, ec) : fs::is_regular_file(path, ec);
   if (!there) {
-    return NotFoundError(path + ": listed in " + file + " as '" + name +
-                         "' (" + (e->is_dir ? "folder" : "file") +
-                         ") but missing");
+    return NotFoundError(path + ": listed in " + file + " as '" + name + "' (" +
+                         (e->is_dir ? "folder" : "file") + ") but missing");
   }
   return path;
 }
@@ -128,13 +127,29 @@ StatusOr<PlaceManifestFile> ReadPlaceManifest(const std::string& dir) {
                                 ": format_version missing or not an integer");
   }
   if (out.format_version < 1 || out.format_version > kPlaceFormatVersion) {
-    return InvalidArgumentError(
-        Where(file, root["format_version"]) + ": format_version " +
-        std::to_string(out.format_version) + " is not supported (this rir "
-        "reads 1.." + std::to_string(kPlaceFormatVersion) + ")");
+    return InvalidArgumentError(Where(file, root["format_version"]) +
+                                ": format_version " +
+                                std::to_string(out.format_version) +
+                                " is not supported (this rir "
+                                "reads 1.." +
+                                std::to_string(kPlaceFormatVersion) + ")");
   }
   RIR_ASSIGN_OR_RETURN(out.made_by, Scalar(root, "made_by", file, false));
   RIR_ASSIGN_OR_RETURN(out.sequence, Scalar(root, "sequence", file, false));
+  if (const YAML::Node f = root["frames"]) {
+    try {
+      out.frames.count = f["count"].as<int64_t>();
+      out.frames.first = f["first"].as<int64_t>();
+      out.frames.last = f["last"].as<int64_t>();
+    } catch (const YAML::Exception&) {
+      return InvalidArgumentError(
+          Where(file, f) + ": 'frames' must be {count, first, last} integers");
+    }
+    if (out.frames.count < 0) {
+      return InvalidArgumentError(Where(file, f) +
+                                  ": frames.count must not be negative");
+    }
+  }
   const YAML::Node entries = root["entries"];
   if (!entries || !entries.IsSequence()) {
     return InvalidArgumentError(file + ": 'entries' missing or not a list");

@@ -47,6 +47,7 @@ TEST_F(ReadPlaceManifestTest, RoundTripsWhatTheWriterWrites) {
   EXPECT_TRUE(m->entries[0].is_dir);
   EXPECT_EQ(m->entries[0].count, 12);
   EXPECT_EQ(m->entries[1].count, -1);
+  EXPECT_FALSE(m->frames.recorded());
   StatusOr<std::string> labels = m->Require("labels");
   ASSERT_TRUE(labels.ok());
   EXPECT_EQ(*labels, dir_ + "/labels");
@@ -61,6 +62,24 @@ TEST_F(ReadPlaceManifestTest, RoundTripsWhatTheWriterWrites) {
   ASSERT_FALSE(gone.ok());
   EXPECT_NE(gone.status().ToString().find("instances.yaml"), std::string::npos);
   EXPECT_NE(gone.status().ToString().find("missing"), std::string::npos);
+}
+
+TEST_F(ReadPlaceManifestTest, RoundTripsTheTrainingFrames) {
+  ASSERT_TRUE(WritePlaceManifest(dir_, "test", "",
+                                 {{"labels", "labels", true, "maps", "n", 3}},
+                                 PlaceFrames{140, 2, 419})
+                  .ok());
+  StatusOr<PlaceManifestFile> m = ReadPlaceManifest(dir_);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ASSERT_TRUE(m->frames.recorded());
+  EXPECT_EQ(m->frames.count, 140);
+  EXPECT_EQ(m->frames.first, 2);
+  EXPECT_EQ(m->frames.last, 419);
+  WriteText("format: rir.place\nformat_version: 2\nframes: {count: x}\n"
+            "entries: []\n");
+  EXPECT_NE(Error().find("place.yaml:3"), std::string::npos) << Error();
+  EXPECT_NE(Error().find("'frames' must be {count, first, last}"),
+            std::string::npos);
 }
 
 TEST_F(ReadPlaceManifestTest, BadManifestsNameTheFileAndWhatIsWrong) {
