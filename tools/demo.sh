@@ -2,12 +2,10 @@
 # The README's main job on the built-in demo place: install, build, simulate
 # the training scan and the test revisit, train (SfM -> view selection ->
 # simulated annotation -> association -> propagation -> place model), test
-# (localisation, background subtraction, object recognition), score the
-# paper's two simplest baselines on the same frames, and print one table
-# (tools/demo_table.js); the details stay in files under OUT.
-#
-# Not built yet in the testing phase: conservative propagation (paper §5.3)
-# and the annotation requests for new objects.
+# (localisation, background subtraction, object recognition, conservative
+# propagation, annotation requests), score the paper's two simplest
+# baselines on the same frames, and print one table (tools/demo_table.js);
+# the details stay in files under OUT.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${RIR_BUILD_DIR:-$ROOT/build}"
@@ -36,7 +34,7 @@ if [ -n "$EVAL_SFM" ]; then
   "$EVAL_SFM" "$OUT/train" "$OUT/train_result/sfm" > "$OUT/sfm_eval.json"
 fi
 
-echo "-- 4/6 simulate the test revisit and test: localise, subtract the background, recognise"
+echo "-- 4/6 simulate the test revisit and test: localise, subtract the background, recognise, propagate, ask"
 "$RIR" sim demo --phase test --out "$OUT/test" --resolution "$RES" --overwrite
 "$RIR" run "$ROOT/graphs/test.yaml" --set place="$OUT/train_result" \
   --set input="$OUT/test" --set output="$OUT/test_result"

@@ -166,8 +166,15 @@ int Fold(int argc, char** argv) {
   for (size_t i = 0; i < r->new_ids.size(); ++i) {
     std::printf("%s%d", i == 0 ? " (ids " : ", ", r->new_ids[i]);
   }
+  std::printf(
+      "%s; %d known objects found in answers the run had not "
+      "labelled as them; %zu object models moved",
+      r->new_ids.empty() ? "" : ")", r->relocated, r->moved_ids.size());
+  for (size_t i = 0; i < r->moved_ids.size(); ++i) {
+    std::printf("%s%d", i == 0 ? " (ids " : ", ", r->moved_ids[i]);
+  }
   std::printf("%s; %d keyframes and %d object models added to %s\n",
-              r->new_ids.empty() ? "" : ")", r->keyframes_added,
+              r->moved_ids.empty() ? "" : ")", r->keyframes_added,
               r->objects_added, o.place.c_str());
   return kExitOk;
 }

@@ -6,7 +6,12 @@
 //  - the box is recognised with its motion (6D) within 1 cm and 2 degrees
 //    of the simulator's (objects.yaml of both phases);
 //  - its old place is not labelled as the box (the floor behind it is seen
-//    now), and its new place is.
+//    now), and its new place is;
+//  - when recognition misses it (a run without object recognition), the
+//    requests cover it; the answer "box" folded into the place (rir place
+//    fold) is the known box again, not a new instance, its model moves to
+//    where it stands now (within 1 cm and 2 degrees), and a later run
+//    labels it there.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,6 +19,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +29,8 @@
 #include <vector>
 
 #include "engine/vision/io/image_io.h"
+#include "engine/vision/place/object_library.h"
+#include "tests/recognition/answer_requests.h"
 #include "tests/test_files.h"
 
 namespace rir::testing {
@@ -80,48 +88,88 @@ void GroundTruthPlace(const fs::path& train, const fs::path& place) {
          "instances, made_by: simulator}\n";
 }
 
-TEST(MovedObject, IsRecognisedWithItsPoseAndItsOldPlaceIsNotIt) {
-  const fs::path root = fs::temp_directory_path() /
-                        ("rir_moved_object_" + std::to_string(::getpid()));
-  fs::remove_all(root);
-  fs::create_directories(root);
-  const std::string place_file =
-      std::string(RIR_SOURCE_DIR) + "/tests/recognition/moved_box.yaml";
-  ASSERT_EQ(Rir("sim " + place_file + " --phase train --stride 2 --out " +
-                    (root / "train").string(),
-                root / "sim_train.log"),
-            0)
-      << FileText(root / "sim_train.log");
-  ASSERT_EQ(Rir("sim " + place_file + " --phase test --stride 4 --out " +
-                    (root / "test").string(),
-                root / "sim_test.log"),
-            0)
-      << FileText(root / "sim_test.log");
-  GroundTruthPlace(root / "train", root / "place");
-  ASSERT_EQ(Rir("run " + std::string(RIR_SOURCE_DIR) +
-                    "/graphs/build_place_model.yaml --no-cache --set input=" +
-                    (root / "train").string() +
-                    " --set place=" + (root / "place").string(),
-                root / "model.log"),
-            0)
-      << FileText(root / "model.log");
-  ASSERT_EQ(Rir("run " + std::string(RIR_SOURCE_DIR) +
-                    "/graphs/test.yaml --no-cache --set place=" +
-                    (root / "place").string() +
-                    " --set input=" + (root / "test").string() +
-                    " --set output=" + (root / "out").string(),
-                root / "test.log"),
-            0)
-      << FileText(root / "test.log");
-
-  // The box's instance id (the same in both phases and in the place).
-  int32_t box = 0;
-  for (const YAML::Node& i : YAML::LoadFile(
-           (root / "place" / "instances.yaml").string())["instances"]) {
-    if (i["category"].as<std::string>() == "box") box = i["id"].as<int32_t>();
+// Pixels labelled `box` in a run's label maps, of them those the test
+// sequence's ground truth labels `box`, and the truth's own count.
+struct BoxPixels {
+  int64_t labelled = 0, right = 0, truth = 0;
+};
+BoxPixels CountBoxPixels(const fs::path& run, const fs::path& test,
+                         int32_t box) {
+  BoxPixels px;
+  for (const auto& f : fs::recursive_directory_iterator(run / "labels")) {
+    if (!f.is_regular_file()) continue;
+    const fs::path rel = fs::relative(f.path(), run / "labels");
+    StatusOr<cv::Mat> got = ReadLabelImage(f.path().string());
+    StatusOr<cv::Mat> gt = ReadLabelImage((test / "labels" / rel).string());
+    EXPECT_TRUE(got.ok() && gt.ok()) << rel;
+    if (!got.ok() || !gt.ok()) continue;
+    px.labelled += cv::countNonZero(*got == box);
+    px.truth += cv::countNonZero(*gt == box);
+    px.right += cv::countNonZero((*got == box) & (*gt == box));
   }
-  ASSERT_GT(box, 0);
+  return px;
+}
 
+class MovedObjectTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() /
+            ("rir_moved_object_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    const std::string place_file =
+        std::string(RIR_SOURCE_DIR) + "/tests/recognition/moved_box.yaml";
+    ASSERT_EQ(Rir("sim " + place_file + " --phase train --stride 2 --out " +
+                      (root_ / "train").string(),
+                  root_ / "sim_train.log"),
+              0)
+        << FileText(root_ / "sim_train.log");
+    ASSERT_EQ(Rir("sim " + place_file + " --phase test --stride 4 --out " +
+                      (root_ / "test").string(),
+                  root_ / "sim_test.log"),
+              0)
+        << FileText(root_ / "sim_test.log");
+    GroundTruthPlace(root_ / "train", root_ / "place");
+    ASSERT_EQ(Rir("run " + std::string(RIR_SOURCE_DIR) +
+                      "/graphs/build_place_model.yaml --no-cache --set input=" +
+                      (root_ / "train").string() +
+                      " --set place=" + (root_ / "place").string(),
+                  root_ / "model.log"),
+              0)
+        << FileText(root_ / "model.log");
+    // The box's instance id (the same in both phases and in the place).
+    for (const YAML::Node& i : YAML::LoadFile(
+             (root_ / "place" / "instances.yaml").string())["instances"]) {
+      if (i["category"].as<std::string>() == "box") {
+        box_ = i["id"].as<int32_t>();
+      }
+    }
+  }
+  static void TearDownTestSuite() {
+    if (std::getenv("RIR_KEEP_TEST_DIR") == nullptr) fs::remove_all(root_);
+  }
+  // graphs/test.yaml on `place` into root_/out; the exit status.
+  static int Test(const std::string& place, const std::string& out,
+                  const std::string& extra = "") {
+    return Rir("run " + std::string(RIR_SOURCE_DIR) +
+                   "/graphs/test.yaml --no-cache --set place=" +
+                   (root_ / place).string() +
+                   " --set input=" + (root_ / "test").string() +
+                   " --set output=" + (root_ / out).string() + " " + extra,
+               root_ / (out + ".log"));
+  }
+
+  static fs::path root_;
+  static int32_t box_;
+};
+fs::path MovedObjectTest::root_;
+int32_t MovedObjectTest::box_ = 0;
+
+TEST_F(MovedObjectTest, IsRecognisedWithItsPoseAndItsOldPlaceIsNotIt) {
+  const fs::path root = root_;
+  ASSERT_EQ(Test("place", "out"), 0) << FileText(root / "out.log");
+  const int32_t box = box_;
+  ASSERT_GT(box, 0);
   // 1. Its motion, against the simulator's (the place's world is the
   // ground truth's: it was built from ground-truth poses).
   const Eigen::Isometry3d train_pose = ObjectPose(root / "train", "box");
@@ -153,25 +201,86 @@ TEST(MovedObject, IsRecognisedWithItsPoseAndItsOldPlaceIsNotIt) {
 
   // 2. Pixels labelled "box" are the box (its old place shows the floor
   // now), and most of the box is labelled.
-  int64_t labelled_box = 0, right = 0, truth_box = 0;
-  for (const auto& f :
-       fs::recursive_directory_iterator(root / "out" / "labels")) {
-    if (!f.is_regular_file()) continue;
-    const fs::path rel = fs::relative(f.path(), root / "out" / "labels");
-    StatusOr<cv::Mat> got = ReadLabelImage(f.path().string());
-    StatusOr<cv::Mat> gt =
-        ReadLabelImage((root / "test" / "labels" / rel).string());
-    ASSERT_TRUE(got.ok() && gt.ok()) << rel;
-    labelled_box += cv::countNonZero(*got == box);
-    truth_box += cv::countNonZero(*gt == box);
-    right += cv::countNonZero((*got == box) & (*gt == box));
-  }
+  const BoxPixels px = CountBoxPixels(root / "out", root / "test", box);
+  const int64_t labelled_box = px.labelled, right = px.right,
+                truth_box = px.truth;
   ASSERT_GT(truth_box, 0);
   // What is left is floor at the box's foot, inside its 1 cm margin.
   EXPECT_GE(static_cast<double>(right) / labelled_box, 0.95)
       << labelled_box - right << " pixels labelled box that are not";
   EXPECT_GE(static_cast<double>(right) / truth_box, 0.8);
-  if (std::getenv("RIR_KEEP_TEST_DIR") == nullptr) fs::remove_all(root);
+}
+
+TEST_F(MovedObjectTest, AnAnsweredMovedObjectMovesItsModel) {
+  ASSERT_GT(box_, 0);
+  fs::copy(root_ / "place", root_ / "place_fold", fs::copy_options::recursive);
+  ASSERT_EQ(Test("place_fold", "missed", "--set label.recognize_objects=false"),
+            0)
+      << FileText(root_ / "missed.log");
+  const BoxPixels missed =
+      CountBoxPixels(root_ / "missed", root_ / "test", box_);
+  const std::set<int32_t> answered = AnswerRequestsFromTruth(
+      root_ / "missed", root_ / "test",
+      [&](const InstanceInfo& i) { return i.id == box_; });
+  ASSERT_EQ(answered.count(box_), 1u) << "no request covers the moved box";
+  const fs::path log = root_ / "fold.log";
+  ASSERT_EQ(Rir("place fold " + (root_ / "place_fold").string() + " --run " +
+                    (root_ / "missed").string(),
+                log),
+            0)
+      << FileText(log);
+  const std::string text = FileText(log);
+  EXPECT_NE(text.find(" 0 new instances"), std::string::npos) << text;
+  EXPECT_NE(text.find("1 object models moved (ids " + std::to_string(box_)),
+            std::string::npos)
+      << text;
+
+  // The model's box against the simulator's motion.
+  StatusOr<ObjectLibrary> before =
+      LoadObjectLibrary((root_ / "place" / "objects").string());
+  StatusOr<ObjectLibrary> after =
+      LoadObjectLibrary((root_ / "place_fold" / "objects").string());
+  ASSERT_TRUE(before.ok() && after.ok());
+  const ObjectModel* old_model = before->Find(box_);
+  const ObjectModel* new_model = after->Find(box_);
+  ASSERT_TRUE(old_model != nullptr && new_model != nullptr);
+  const Eigen::Isometry3d truth = ObjectPose(root_ / "test", "box") *
+                                  ObjectPose(root_ / "train", "box").inverse();
+  const Rigid3d& old_box = old_model->box.world_from_object;
+  const Rigid3d& new_box = new_model->box.world_from_object;
+  const Eigen::Vector3d expected = truth * old_box.translation;
+  EXPECT_LT((new_box.translation - expected).norm(), 0.01)
+      << "box now at " << new_box.translation.transpose() << ", truth "
+      << expected.transpose();
+  const Eigen::Matrix3d turn = new_box.rotation.toRotationMatrix() *
+                               old_box.rotation.toRotationMatrix().transpose();
+  EXPECT_LT(Eigen::AngleAxisd(turn.transpose() * truth.linear()).angle() *
+                180.0 / M_PI,
+            2.0);
+
+  // A later run labels the box where it stands now: by the answered views,
+  // which joined the keyframes, and, where recognition finds it, as an
+  // object that did not move since the fold.
+  ASSERT_EQ(Test("place_fold", "after"), 0) << FileText(root_ / "after.log");
+  const BoxPixels later = CountBoxPixels(root_ / "after", root_ / "test", box_);
+  ASSERT_GT(later.truth, 0);
+  std::printf(
+      "box recall / precision: %.3f / %.3f without recognition, %.3f / %.3f "
+      "after the fold\n",
+      static_cast<double>(missed.right) / missed.truth,
+      static_cast<double>(missed.right) / std::max<int64_t>(1, missed.labelled),
+      static_cast<double>(later.right) / later.truth,
+      static_cast<double>(later.right) / std::max<int64_t>(1, later.labelled));
+  EXPECT_GE(static_cast<double>(later.right) / later.truth, 0.8);
+  EXPECT_GE(static_cast<double>(later.right) / later.labelled, 0.95);
+  std::ifstream frames(root_ / "after" / "frames.jsonl");
+  for (std::string line; std::getline(frames, line);) {
+    for (const nlohmann::json& o : nlohmann::json::parse(line)["objects"]) {
+      if (o["id"].get<int32_t>() == box_) {
+        EXPECT_LT(o["moved_m"].get<double>(), 0.02);
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "engine/vision/io/labelme.h"
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/place/keyframes.h"
+#include "engine/vision/place/locate_object.h"
 #include "engine/vision/place/object_library.h"
 #include "engine/vision/place/place_manifest.h"
 
@@ -134,6 +135,20 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
     return !known;
   };
 
+  RIR_ASSIGN_OR_RETURN(ObjectLibrary library, LoadObjectLibrary(objects_dir));
+  // The known movable instances of `category` that have a model.
+  auto known_movable = [&](const std::string& category) {
+    std::vector<int32_t> ids;
+    for (const auto& [id, info] : table.instances) {
+      if (info.category == category && info.movable &&
+          library.Find(id) != nullptr) {
+        ids.push_back(id);
+      }
+    }
+    return ids;
+  };
+  std::map<int32_t, ObjectSighting> sightings;  // the best one per object
+
   FoldResult result;
   result.tasks = static_cast<int>(bundle.tasks.size());
   std::map<int64_t, std::vector<const AnnotationTask*>> by_tick;
@@ -201,6 +216,8 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
       const Rigid3d world_from_camera =
           world_from_base * camera.base_from_camera;
       const cv::Mat run = folded[static_cast<size_t>(cam)].clone();
+      std::optional<LiftedFeatures> features;  // of the view, when needed
+      std::map<int32_t, cv::Mat> answered;     // id -> its answered pixels
       for (const auto& [local, label] : raster.labels) {
         const cv::Mat mask = raster.ids == local;
         const std::string category = CanonicalCategory(label, categories);
@@ -220,6 +237,32 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
           if (2 * count >= area && info != nullptr &&
               info->category == category) {
             id = known;
+          }
+        }
+        // A known movable object in the region: which, and where now.
+        const InstanceInfo* confirmed = id != 0 ? table.Find(id) : nullptr;
+        const std::vector<int32_t> candidates =
+            id == 0 ? known_movable(category)
+            : confirmed != nullptr && confirmed->movable &&
+                    library.Find(id) != nullptr
+                ? std::vector<int32_t>{id}
+                : std::vector<int32_t>{};
+        if (!candidates.empty()) {
+          const RgbdImage& image = frame->images[static_cast<size_t>(cam)];
+          if (!features) {
+            RIR_ASSIGN_OR_RETURN(
+                features,
+                ExtractLiftedSift(camera, image.color, image.depth, o.sift));
+          }
+          const std::optional<ObjectSighting> seen = LocateKnownObject(
+              library, candidates, *features, mask, world_from_camera);
+          if (seen) {
+            if (id == 0) ++result.relocated;
+            id = seen->id;
+            auto it = sightings.find(id);
+            if (it == sightings.end() || seen->inliers > it->second.inliers) {
+              sightings[id] = *seen;
+            }
           }
         }
         if (id != 0) {
@@ -248,6 +291,15 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
           }
         }
         folded[static_cast<size_t>(cam)].setTo(id, mask);
+        cv::Mat& where = answered[id];
+        where = where.empty() ? mask.clone() : (where | mask);
+      }
+      // The answer says where its instances are in the view: the run's
+      // pixels of them elsewhere were wrong (a moved object's label grown
+      // onto the floor it stood on) and are left without a label.
+      for (const auto& [id, where] : answered) {
+        cv::Mat& labels = folded[static_cast<size_t>(cam)];
+        labels.setTo(0, (labels == id) & ~where);
       }
       rewritten[o.run + "/labels/" + t->camera + "/" + Numbered(run_tick)] =
           folded[static_cast<size_t>(cam)];
@@ -269,7 +321,13 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
   for (int32_t id : result.new_ids) {
     fresh_table.instances[id] = table.instances.at(id);
   }
-  RIR_ASSIGN_OR_RETURN(ObjectLibrary library, LoadObjectLibrary(objects_dir));
+  for (const auto& [id, seen] : sightings) {
+    if (seen.moved_m < kMovedM && seen.turned_deg < kMovedDeg) continue;
+    for (ObjectModel& m : library.objects) {
+      if (m.id == id) MoveObjectModel(seen.now_from_training, &m);
+    }
+    result.moved_ids.push_back(id);
+  }
   ObjectLibraryBuilder builder(fresh_table, ObjectLibraryOptions{});
   for (const AddedKeyframe& k : added) {
     for (size_t c = 0; c < rig.cameras.size(); ++c) {
@@ -311,9 +369,9 @@ StatusOr<FoldResult> FoldAnswers(const FoldOptions& o) {
     if (e.name == "keyframes" && e.count >= 0)
       e.count += result.keyframes_added;
   }
-  RIR_RETURN_IF_ERROR(WritePlaceManifest(o.place,
-                                         manifest.made_by + "; " + note,
-                                         manifest.sequence, manifest.entries));
+  RIR_RETURN_IF_ERROR(
+      WritePlaceManifest(o.place, manifest.made_by + "; " + note,
+                         manifest.sequence, manifest.entries, manifest.frames));
   return result;
 }
 

@@ -16,8 +16,16 @@
 //     otherwise it is a new instance. New instances of one category whose
 //     3D centroids (depth and the run's refined pose) lie within
 //     kSameObjectM of each other, across views, are one object;
+//     Before an answer of a movable category becomes new, the known
+//     movable instances of that category are looked for in its region
+//     (LocateKnownObject, locate_object.h): a moved object the run missed
+//     is that instance again. A known instance found (so, or confirmed by
+//     the run's labels) kMovedM or kMovedDeg away from its model's pose
+//     has its model moved there (MoveObjectModel; the sighting with the
+//     most inliers over all views);
 //  2. the view's run labels are replaced by the answer where it has
-//     polygons (OUT/labels/<camera>/<tick>.png rewritten, OUT/instances.yaml
+//     polygons, and the answered instances' labels elsewhere in the view
+//     are removed (the answer says where they are) (OUT/labels/<camera>/<tick>.png rewritten, OUT/instances.yaml
 //     gains the new instances);
 //  3. the answered rig frame joins the keyframes (AppendKeyframes), its
 //     label maps the folded ones: later runs warp the new objects' labels
@@ -36,6 +44,7 @@
 #include <vector>
 
 #include "engine/runtime/status.h"
+#include "engine/vision/features/sift.h"
 
 namespace rir {
 
@@ -44,17 +53,31 @@ struct FoldOptions {
   std::string run;       // test run folder (recognition/WriteTestRun)
   std::string answers;   // request bundle; "" = RUN/requests
   std::string sequence;  // test sequence; "" = the bundle's source
+  // SIFT of the answered views, as the test phase's (TestPlaceOptions):
+  // contrast 0.02, 2000 keypoints.
+  SiftOptions sift = FoldSift();
+  static SiftOptions FoldSift() {
+    SiftOptions s;
+    s.contrast_threshold = 0.02;
+    s.max_features = 2000;
+    return s;
+  }
 };
 
 inline constexpr double kSameObjectM = 0.25;
+// A known object found this far from its model's pose moved (the
+// alignment itself is good to about 5 mm and 1 degree).
+inline constexpr double kMovedM = 0.02, kMovedDeg = 3.0;
 
 struct FoldResult {
   int tasks = 0;
   int answered_views = 0;  // with at least one answer polygon
   int unanswered_views = 0;
-  int flagged_views = 0;         // not folded: the run flagged the frame
-  int confirmed = 0;             // answered instances that were known
-  std::vector<int32_t> new_ids;  // instances added to the place
+  int flagged_views = 0;  // not folded: the run flagged the frame
+  int confirmed = 0;      // answered instances that were known
+  int relocated = 0;  // of those: found in the region, unlabelled by the run
+  std::vector<int32_t> moved_ids;  // known objects whose model moved
+  std::vector<int32_t> new_ids;    // instances added to the place
   int keyframes_added = 0;
   int objects_added = 0;  // new models in the object library
 };
