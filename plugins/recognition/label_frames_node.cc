@@ -6,7 +6,9 @@
 // Inputs:  LOCALIZED (stream, rir.recognition.LocalizedFrame).
 // Outputs: LABELLED (stream, rir.recognition.LabelledFrame), for
 //          recognition/ConservativePropagation.
-// Params:  place (as recognition/Localize's), the thresholds of
+// Params:  place (as recognition/Localize's), background (keyframes,
+//          render or both: where the unmovable labels come from; the
+//          render loads the place's OctoMap), the thresholds of
 //          label_frame.h. Parallel: frames are independent once localised.
 
 #include "engine/runtime/node.h"
@@ -30,6 +32,15 @@ const ParamBinding<LabelNodeOptions>& Params() {
     p.Bind("place", &O::place, "the place directory (place.yaml)")
         .Path()
         .Required();
+    p.BindEnum("background", Field(&O::label, &L::background),
+               {{"keyframes", BackgroundSource::kKeyframes},
+                {"render", BackgroundSource::kRender},
+                {"both", BackgroundSource::kBoth}},
+               "unmovable labels from the keyframe warps, the background "
+               "model's render (OctoMap), or both");
+    p.Bind("render_votes", Field(&O::label, &L::render_votes),
+           "votes of the render's label (background render or both)")
+        .Range(1, 1000);
     p.Bind("max_keyframes", Field(&O::label, &L::max_keyframes),
            "keyframe images warped per test camera")
         .Range(1, 1000);
@@ -85,6 +96,12 @@ class LabelFrames : public Node {
         SharedTestPlace(o_.place);
     if (!place.ok()) return place.status().WithContext("param place");
     place_ = *place;
+    if (o_.label.background != BackgroundSource::kKeyframes) {
+      StatusOr<std::shared_ptr<const PlaceBackground>> bg =
+          SharedPlaceBackground(o_.place);
+      if (!bg.ok()) return bg.status().WithContext("param background");
+      background_ = *bg;
+    }
     return Status::Ok();
   }
 
@@ -92,8 +109,10 @@ class LabelFrames : public Node {
     RIR_ASSIGN_OR_RETURN(const LocalizedFrame* in, ctx.Input(kLocalized));
     LabelledFrame out;
     RIR_ASSIGN_OR_RETURN(
-        out.labelling, LabelFrame(*place_, in->frame.images, in->features,
-                                  in->localization.world_from_base, o_.label));
+        out.labelling,
+        LabelFrame(*place_, in->frame.images, in->features,
+                   in->localization.world_from_base, o_.label,
+                   background_ ? background_->renderer.get() : nullptr));
     out.localized = *in;  // shares the images' pixels
     ctx.AddCounter("objects_recognized",
                    static_cast<double>(out.labelling.objects.size()));
@@ -103,6 +122,7 @@ class LabelFrames : public Node {
  private:
   LabelNodeOptions o_;
   std::shared_ptr<const TestPlace> place_;
+  std::shared_ptr<const PlaceBackground> background_;  // when rendered
 };
 
 }  // namespace

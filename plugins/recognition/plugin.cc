@@ -6,6 +6,7 @@
 #include "engine/runtime/plugin_abi.h"
 #include "engine/vision/io/vision_types_io.h"
 #include "engine/vision/labels/annotation_types.h"
+#include "engine/vision/place/place_manifest.h"
 #include "plugins/recognition/recognition_nodes.h"
 
 namespace rir::recognition {
@@ -20,6 +21,26 @@ StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
                        LoadTestPlace(dir, TestPlaceOptions{}));
   loaded[dir] = p;
   return p;
+}
+
+StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
+    const std::string& dir) {
+  static std::mutex mu;
+  static std::map<std::string, std::weak_ptr<const PlaceBackground>> loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  if (std::shared_ptr<const PlaceBackground> p = loaded[dir].lock()) return p;
+  RIR_ASSIGN_OR_RETURN(const PlaceManifestFile manifest,
+                       ReadPlaceManifest(dir));
+  const std::string hint = "graphs/build_place_model.yaml builds it";
+  RIR_ASSIGN_OR_RETURN(const std::string bt,
+                       manifest.Require("background", hint));
+  RIR_ASSIGN_OR_RETURN(const std::string labels,
+                       manifest.Require("background_labels", hint));
+  auto p = std::make_shared<PlaceBackground>();
+  RIR_ASSIGN_OR_RETURN(p->model, LoadBackground(bt, labels));
+  p->renderer = std::make_unique<BackgroundRenderer>(p->model);
+  loaded[dir] = p;
+  return std::shared_ptr<const PlaceBackground>(std::move(p));
 }
 
 }  // namespace rir::recognition

@@ -72,6 +72,16 @@ struct TestFrameResult {
 StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
     const std::string& dir);
 
+// The place's background model (place.yaml entries background and
+// background_labels) with its renderer, loaded once per process like the
+// place.
+struct PlaceBackground {
+  BackgroundModel model;
+  std::unique_ptr<BackgroundRenderer> renderer;  // renders `model`
+};
+StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
+    const std::string& dir);
+
 Status RegisterLocalize(NodeRegistry& registry);     // localize_node.cc
 Status RegisterLabelFrames(NodeRegistry& registry);  // label_frames_node.cc
 Status RegisterConservativePropagation(

@@ -6,9 +6,10 @@
 //  - a first pose perturbed by 5 cm / 3 deg is corrected to the same pose;
 //  - without a first pose, relocalisation finds it;
 //  - frames of another place (the kitchen) are flagged, not accepted;
-//  - a place of another format version, a sequence of another rig, a
-//    truth start without ground truth and a planar given start for a
-//    6-DoF run are errors naming what is wrong;
+//  - a place of another format version, a place without its background
+//    model for the render's votes, a sequence of another rig, a truth start
+//    without ground truth and a planar given start for a 6-DoF run are
+//    errors naming what is wrong;
 //  - a new object makes annotation requests; once a simulated human's
 //    answer is folded into the place (rir place fold), later frames label
 //    it with its new instance and ask about it less.
@@ -192,6 +193,16 @@ TEST_F(TestPhaseTest, BadInputsAreNamed) {
   EXPECT_NE(Test("bad_version", "test", "", "place_v99"), 0);
   EXPECT_NE(Log("bad_version").find("place.yaml"), std::string::npos)
       << Log("bad_version");
+  // A place whose background model is gone, for the render's votes.
+  fs::copy(root_ / "place", root_ / "place_no_bg", fs::copy_options::recursive);
+  fs::remove(root_ / "place_no_bg" / "background.bt");
+  EXPECT_NE(Test("bad_background", "test", "--set label.background=render",
+                 "place_no_bg"),
+            0);
+  EXPECT_NE(Log("bad_background").find("param background"), std::string::npos)
+      << Log("bad_background");
+  EXPECT_NE(Log("bad_background").find("background.bt"), std::string::npos)
+      << Log("bad_background");
   // A sequence of another rig (another image size).
   ASSERT_EQ(Rir("sim demo --phase test --stride 20 --resolution 160x120 "
                 "--overwrite --out " +

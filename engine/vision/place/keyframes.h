@@ -133,8 +133,11 @@ struct KeyframeSet {
 // Reads keyframes.yaml, checking format and version. Errors name the file.
 StatusOr<KeyframeSummary> ReadKeyframeSummary(const std::string& dir);
 
-// Reads the whole folder into memory (a handful of frames: kitchen's fit in
-// tens of MB). Fails naming the file when keyframes.yaml or any file of the
+// Reads the whole folder into memory: 13 MB per 640x480 rig frame of four
+// cameras decoded (colour, float depth, int32 labels), 0.5 GB for the
+// kitchen's 40 keyframes; a place the size of the whole tea area (about
+// fifty kitchens of path) would not fit, and needs the images read on
+// demand. Fails naming the file when keyframes.yaml or any file of the
 // rig sequence is missing, corrupt or of another version, and when
 // keyframes.yaml and frames.txt disagree.
 StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/vision/labels/label_lookup.h"
@@ -29,6 +30,7 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
   const int window = std::max(
       3, static_cast<int>(std::lround(o.lighting_window * cam.width)) | 1);
   const int max_sum = static_cast<int>(std::floor(3.0 * o.max_color_diff));
+  const bool keyframe_unmovable = o.background != BackgroundSource::kRender;
   std::vector<cv::Mat> votes;
   const LookupView to{&cam, world_from_camera, image.depth, image.color,
                       cv::Mat()};
@@ -48,24 +50,35 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
     cv::subtract(balance, cv::Scalar(1), balance, px.free, CV_16SC1);
     through.setTo(1, px.free);
     if (seen == 0) continue;
-    const cv::Mat source_color =
+    const cv::Mat gain =
         o.correct_lighting
-            ? CorrectLighting(image.color, px.color, px.seen, window)
-            : px.color;
+            ? LightingGain(image.color, px.color, px.seen, window)
+            : cv::Mat();
     cv::Mat vote = cv::Mat::zeros(image.depth.size(), CV_32SC1);
     for (int v = 0; v < vote.rows; ++v) {
       const uint8_t* s = px.seen.ptr<uint8_t>(v);
       const int32_t* l = px.labels.ptr<int32_t>(v);
       const cv::Vec3b* a = image.color.ptr<cv::Vec3b>(v);
-      const cv::Vec3b* b = source_color.ptr<cv::Vec3b>(v);
+      const cv::Vec3b* b = px.color.ptr<cv::Vec3b>(v);
+      const cv::Vec3f* g =
+          gain.empty() ? nullptr : gain.ptr<cv::Vec3f>(v / kGainBlockPx);
       int32_t* out = vote.ptr<int32_t>(v);
       uint8_t* st = structure->ptr<uint8_t>(v);
       for (int u = 0; u < vote.cols; ++u) {
         if (!s[u] || l[u] == 0) continue;
-        if (place.IsUnmovable(l[u])) st[u] = 1;
-        const int diff = std::abs(a[u][0] - b[u][0]) +
-                         std::abs(a[u][1] - b[u][1]) +
-                         std::abs(a[u][2] - b[u][2]);
+        if (place.IsUnmovable(l[u])) {
+          st[u] = 1;
+          if (!keyframe_unmovable) continue;
+        }
+        int diff = 0;
+        for (int k = 0; k < 3; ++k) {
+          // The keyframe colour in the test's light (saturated as a pixel).
+          const int source = g == nullptr
+                                 ? b[u][k]
+                                 : cv::saturate_cast<uint8_t>(
+                                       b[u][k] * g[u / kGainBlockPx][k]);
+          diff += std::abs(a[u][k] - source);
+        }
         if (diff <= max_sum) out[u] = l[u];
       }
     }
@@ -73,6 +86,57 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
   }
   *free_space = through & (balance < 0);
   return votes;
+}
+
+// Item 3: the background model's labels where its render agrees with the
+// test view in depth and (lighting-corrected) colour.
+cv::Mat RenderVotes(const BackgroundRenderer& background,
+                    const TestPlace& place, const Camera& cam,
+                    const Rigid3d& world_from_camera, const RgbdImage& image,
+                    const LabelFrameOptions& o) {
+  BackgroundRender r;
+  background.Render(cam, world_from_camera, &r);
+  cv::Mat agree = cv::Mat::zeros(image.depth.size(), CV_8UC1);
+  for (int v = 0; v < agree.rows; ++v) {
+    const float* d = image.depth.ptr<float>(v);
+    const float* e = r.depth.ptr<float>(v);
+    const int32_t* id = r.instance.ptr<int32_t>(v);
+    uint8_t* a = agree.ptr<uint8_t>(v);
+    for (int u = 0; u < agree.cols; ++u) {
+      if (!(d[u] > 0.0f) || !(e[u] > 0.0f) || id[u] == 0) continue;
+      a[u] = std::abs(e[u] - d[u]) <=
+             o.max_relative_depth_diff * std::min(e[u], d[u]);
+    }
+  }
+  const int window = std::max(
+      3, static_cast<int>(std::lround(o.lighting_window * cam.width)) | 1);
+  const cv::Mat gain = o.correct_lighting
+                           ? LightingGain(image.color, r.color, agree, window)
+                           : cv::Mat();
+  const int max_sum = static_cast<int>(std::floor(3.0 * o.max_color_diff));
+  cv::Mat vote = cv::Mat::zeros(image.depth.size(), CV_32SC1);
+  for (int v = 0; v < vote.rows; ++v) {
+    const uint8_t* a = agree.ptr<uint8_t>(v);
+    const int32_t* id = r.instance.ptr<int32_t>(v);
+    const cv::Vec3b* t = image.color.ptr<cv::Vec3b>(v);
+    const cv::Vec3b* c = r.color.ptr<cv::Vec3b>(v);
+    const cv::Vec3f* g =
+        gain.empty() ? nullptr : gain.ptr<cv::Vec3f>(v / kGainBlockPx);
+    int32_t* out = vote.ptr<int32_t>(v);
+    for (int u = 0; u < vote.cols; ++u) {
+      if (!a[u] || !place.IsUnmovable(id[u])) continue;
+      int diff = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int expected =
+            g == nullptr
+                ? c[u][k]
+                : cv::saturate_cast<uint8_t>(c[u][k] * g[u / kGainBlockPx][k]);
+        diff += std::abs(t[u][k] - expected);
+      }
+      if (diff <= max_sum) out[u] = id[u];
+    }
+  }
+  return vote;
 }
 
 struct ObjectCandidate {
@@ -223,41 +287,50 @@ cv::Mat ObjectMask(const ObjectModel& model, const RecognizedObject& object,
 
 }  // namespace
 
-cv::Mat CorrectLighting(const cv::Mat& target_color,
-                        const cv::Mat& source_color, const cv::Mat& seen,
-                        int window_px) {
-  cv::Mat mask_f, tgt_f, src_f;
-  seen.convertTo(mask_f, CV_32F);
-  target_color.convertTo(tgt_f, CV_32FC3);
-  source_color.convertTo(src_f, CV_32FC3);
-  cv::Mat mask3;
-  cv::merge(std::vector<cv::Mat>{mask_f, mask_f, mask_f}, mask3);
-  tgt_f = tgt_f.mul(mask3);
-  src_f = src_f.mul(mask3);
-  const cv::Size k(window_px, window_px);
-  cv::Mat sum_t, sum_s;
-  cv::boxFilter(tgt_f, sum_t, -1, k, cv::Point(-1, -1), false);
-  cv::boxFilter(src_f, sum_s, -1, k, cv::Point(-1, -1), false);
-  // +8 in both sums: a window with only a few dark pixels seen by both
-  // keeps a gain near 1 instead of a ratio of noise.
-  cv::Mat gain =
-      (sum_t + cv::Scalar::all(8.0)) / (sum_s + cv::Scalar::all(8.0));
-  cv::Mat corrected;
-  cv::multiply(src_f, gain, corrected);
-  cv::Mat out;
-  corrected.convertTo(out, CV_8UC3);  // saturates
-  return out;
+cv::Mat LightingGain(const cv::Mat& target_color, const cv::Mat& source_color,
+                     const cv::Mat& seen, int window_px) {
+  const int b = kGainBlockPx;
+  const cv::Size blocks((target_color.cols + b - 1) / b,
+                        (target_color.rows + b - 1) / b);
+  cv::Mat sum_t = cv::Mat::zeros(blocks, CV_32FC3);
+  cv::Mat sum_s = cv::Mat::zeros(blocks, CV_32FC3);
+  for (int v = 0; v < seen.rows; ++v) {
+    const uint8_t* s = seen.ptr<uint8_t>(v);
+    const cv::Vec3b* t = target_color.ptr<cv::Vec3b>(v);
+    const cv::Vec3b* c = source_color.ptr<cv::Vec3b>(v);
+    cv::Vec3f* bt = sum_t.ptr<cv::Vec3f>(v / b);
+    cv::Vec3f* bs = sum_s.ptr<cv::Vec3f>(v / b);
+    for (int u = 0; u < seen.cols; ++u) {
+      if (!s[u]) continue;
+      for (int k = 0; k < 3; ++k) {
+        bt[u / b][k] += t[u][k];
+        bs[u / b][k] += c[u][k];
+      }
+    }
+  }
+  const int w = std::max(1, window_px / b) | 1;
+  cv::boxFilter(sum_t, sum_t, -1, cv::Size(w, w), cv::Point(-1, -1), false);
+  cv::boxFilter(sum_s, sum_s, -1, cv::Size(w, w), cv::Point(-1, -1), false);
+  cv::Mat gain;
+  cv::divide(sum_t + cv::Scalar::all(8.0), sum_s + cv::Scalar::all(8.0), gain);
+  return gain;
 }
 
 StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
                                     const std::vector<RgbdImage>& images,
                                     const std::vector<LiftedFeatures>& features,
                                     const Rigid3d& world_from_base,
-                                    const LabelFrameOptions& o) {
+                                    const LabelFrameOptions& o,
+                                    const BackgroundRenderer* background) {
   const Rig& rig = place.keyframes.rig;
   if (images.size() != rig.cameras.size() ||
       features.size() != rig.cameras.size()) {
     return InvalidArgumentError("frame does not fit the place's rig");
+  }
+  if (o.background != BackgroundSource::kKeyframes && background == nullptr) {
+    return InvalidArgumentError(
+        "background subtraction from the render needs the place's background "
+        "model");
   }
   FrameLabelling out;
   const size_t n = rig.cameras.size();
@@ -266,13 +339,32 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   out.free_space.resize(n);
   std::vector<cv::Mat> structure(n);
   auto start = std::chrono::steady_clock::now();
+  // The cameras in parallel (each reads the place and writes its own maps).
+  std::vector<Status> errors(n);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      const size_t c = static_cast<size_t>(i);
+      const Camera& cam = rig.cameras[c];
+      StatusOr<std::vector<cv::Mat>> v =
+          WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
+                        images[c], o, &out.free_space[c], &structure[c]);
+      if (!v.ok()) {
+        errors[c] = v.status();
+        continue;
+      }
+      votes[c] = std::move(*v);
+      if (o.background != BackgroundSource::kKeyframes) {
+        cv::Mat rendered =
+            RenderVotes(*background, place, cam,
+                        world_from_base * cam.base_from_camera, images[c], o);
+        for (int k = 0; k < o.render_votes; ++k) votes[c].push_back(rendered);
+      }
+      MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
+    }
+  });
   for (size_t c = 0; c < n; ++c) {
-    const Camera& cam = rig.cameras[c];
-    RIR_ASSIGN_OR_RETURN(
-        votes[c],
-        WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
-                      images[c], o, &out.free_space[c], &structure[c]));
-    MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
+    if (!errors[c].ok())
+      return errors[c].WithContext("camera " + rig.cameras[c].name);
   }
   out.warp_s = Seconds(start);
   start = std::chrono::steady_clock::now();

@@ -33,6 +33,14 @@
 //     their depth (background subtraction comes first: the floor a box
 //     frame cuts is not the object). A mask pixel gets object_votes votes for
 //     the object.
+//  3. With `background` kRender or kBoth, the background model (OctoMap,
+//     background_render.h) rendered into the view: where the rendered
+//     depth agrees with the test depth (max_relative_depth_diff) and the
+//     leaf's mean colour with the test colour (max_color_diff, after the
+//     same lighting gain), the rendered instance gets render_votes votes.
+//     kRender takes the unmovable labels from the render alone (the
+//     keyframes then vote only for movable objects that stayed); kBoth
+//     counts both.
 // Then the per-pixel decision.
 
 #include <string>
@@ -40,11 +48,17 @@
 
 #include "engine/vision/features/pairwise_alignment.h"
 #include "engine/vision/features/sift.h"
+#include "engine/vision/place/background_render.h"
 #include "plugins/recognition/pipeline/test_place.h"
 
 namespace rir::recognition {
 
+// Where background subtraction's unmovable labels come from (item 1 / 3).
+enum class BackgroundSource { kKeyframes, kRender, kBoth };
+
 struct LabelFrameOptions {
+  BackgroundSource background = BackgroundSource::kBoth;
+  int render_votes = 1;
   int max_keyframes = 8;  // keyframe images warped per test camera
   double max_relative_depth_diff = 0.03;  // as PropagateLabels
   double max_color_diff = 40.0;           // mean abs BGR, as PropagateLabels
@@ -87,17 +101,26 @@ struct FrameLabelling {
   double warp_s = 0, objects_s = 0;  // stage times (wall)
 };
 
-StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
-                                    const std::vector<RgbdImage>& images,
-                                    const std::vector<LiftedFeatures>& features,
-                                    const Rigid3d& world_from_base,
-                                    const LabelFrameOptions& options);
+// `background` is the place's rendered background model, required when
+// options.background is not kKeyframes (else an error).
+StatusOr<FrameLabelling> LabelFrame(
+    const TestPlace& place, const std::vector<RgbdImage>& images,
+    const std::vector<LiftedFeatures>& features, const Rigid3d& world_from_base,
+    const LabelFrameOptions& options,
+    const BackgroundRenderer* background = nullptr);
 
-// Multiplies `source_color` per channel by the local gain that maps it to
-// `target_color` over the pixels `seen` (box sums of `window_px`); pixels
-// with nothing seen in their window keep gain 1. CV_8UC3 in and out.
-cv::Mat CorrectLighting(const cv::Mat& target_color,
-                        const cv::Mat& source_color, const cv::Mat& seen,
-                        int window_px);
+// The local gain that maps `source_color` to `target_color` (CV_8UC3, one
+// size) per channel over the pixels `seen` (CV_8UC1): the ratio of the two
+// colours' sums over the seen pixels of the window_px square around a
+// pixel, +8 in both sums (a window with only a few dark pixels seen keeps a
+// gain near 1; one with none keeps 1). The light changes over tens of
+// pixels, so the sums are taken per block of kGainBlockPx x kGainBlockPx
+// pixels and the window in whole blocks (window_px / kGainBlockPx, odd):
+// CV_32FC3 of ceil(size / kGainBlockPx), the gain of pixel (u, v) at
+// (u / kGainBlockPx, v / kGainBlockPx). A sixteenth of the box filtering of
+// a per-pixel gain, and no full-size float images.
+inline constexpr int kGainBlockPx = 4;
+cv::Mat LightingGain(const cv::Mat& target_color, const cv::Mat& source_color,
+                     const cv::Mat& seen, int window_px);
 
 }  // namespace rir::recognition

@@ -15,6 +15,9 @@
 namespace rir::recognition {
 
 bool TestPlace::IsUnmovable(int32_t id) const {
+  if (id >= 0 && static_cast<size_t>(id) < unmovable_by_id.size()) {
+    return unmovable_by_id[static_cast<size_t>(id)] != 0;
+  }
   const InstanceInfo* info = instances.Find(id);
   return info != nullptr && !info->movable;
 }
@@ -86,6 +89,13 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
   RIR_ASSIGN_OR_RETURN(std::string instances_path,
                        manifest.Require("instances"));
   RIR_ASSIGN_OR_RETURN(place->instances, ReadInstanceTable(instances_path));
+  for (const auto& [id, info] : place->instances.instances) {
+    if (id < 0 || id > 0xFFFF) continue;
+    if (static_cast<size_t>(id) >= place->unmovable_by_id.size()) {
+      place->unmovable_by_id.resize(static_cast<size_t>(id) + 1, 0);
+    }
+    place->unmovable_by_id[static_cast<size_t>(id)] = info.movable ? 0 : 1;
+  }
   RIR_ASSIGN_OR_RETURN(std::string keyframes_dir,
                        manifest.Require("keyframes", hint));
   RIR_ASSIGN_OR_RETURN(place->keyframes, LoadKeyframes(keyframes_dir));

@@ -75,6 +75,11 @@ struct TestPlace {
     return features[static_cast<size_t>(frame) * rig.cameras.size() +
                     static_cast<size_t>(camera)];
   }
+  // Per instance id (label maps are 16-bit), 1 when unmovable: the warps
+  // ask per pixel, a table lookup instead of the instance map's search.
+  // Filled at load; ids beyond it (or a TestPlace built by hand) are looked
+  // up in `instances`.
+  std::vector<uint8_t> unmovable_by_id;
   bool IsUnmovable(int32_t id) const;
   // Keyframe image (frame, camera) as a lookup source (label_lookup.h);
   // `labels` is empty when the image has no propagated labels.
