@@ -20,3 +20,5 @@ rir_test(recognition_conservative_propagation_test
   DEPS rir_recognition_core LABELS recognition)
 rir_test(recognition_guided_match_test SOURCES pipeline/guided_match_test.cc
   DEPS rir_recognition_core LABELS recognition)
+rir_test(recognition_label_frame_test SOURCES pipeline/label_frame_test.cc
+  DEPS rir_recognition_core LABELS recognition)
