@@ -20,7 +20,10 @@
 // trusted frames (constant velocity). A frame the prediction does not
 // localise is relocalised without it (with `relocalize`); if that fails
 // too, it is flagged and keeps its prediction as its pose, and the next
-// frame starts from it without a step.
+// frame starts from it without a step. A tracked pose that explains less of
+// the view than relocalisation's bound (relocalize_min_agreement) is
+// doubtful: it is relocalised too, and the pose that explains more of the
+// view is kept.
 
 #include <chrono>
 #include <cmath>
@@ -223,14 +226,35 @@ class Localize : public Node {
         out.localization.failure = "relocalisation: " + r.localization.failure;
       }
     }
+    if (!out.localization.flagged && !out.localization.relocalized &&
+        o_.relocalize &&
+        out.localization.agreement < o_.relocalize_options.min_agreement) {
+      // A tracked pose that explains less of the view than a relocalised
+      // one must is doubtful: a prediction far off (a turn between sparse
+      // frames) can lead guided matching to a consistent wrong fit on
+      // repeated structure, which still half agrees. Relocalisation is the
+      // second opinion; the pose that explains more of the view is kept.
+      RIR_ASSIGN_OR_RETURN(
+          RelocalizeResult r,
+          RelocalizeFrame(*place_, out.frame.images, out.features,
+                          o_.relocalize_options));
+      ctx.AddCounter("doubtful_frames", 1);
+      if (!r.localization.flagged &&
+          r.localization.agreement > out.localization.agreement) {
+        r.localization.relocalized = true;
+        out.localization = std::move(r.localization);
+        ctx.AddCounter("doubtful_frames_relocalized", 1);
+      }
+    }
     if (!previous_) {
       out.predicted = out.localization.world_from_base;  // nothing predicted
     }
     auto t2 = std::chrono::steady_clock::now();
     out.features_s = std::chrono::duration<double>(t1 - t0).count();
     out.localize_s = std::chrono::duration<double>(t2 - t1).count();
-    if (!out.localization.flagged && previous_trusted_ &&
-        !out.localization.relocalized) {
+    // The step needs two trusted poses; a relocalised one counts (it passed
+    // the stricter agreement bound), so a turn continues after it.
+    if (!out.localization.flagged && previous_trusted_) {
       step_ = previous_->Inverse() * out.localization.world_from_base;
     } else {
       step_.reset();
