@@ -118,6 +118,13 @@ void BruteForceKnn(const cv::Mat& query, const cv::Mat& train,
 
 }  // namespace
 
+SiftOptions TestPhaseSift() {
+  SiftOptions s;
+  s.contrast_threshold = 0.02;
+  s.max_features = 2000;
+  return s;
+}
+
 cv::Mat DescriptorsAsFloat(const cv::Mat& descriptors) {
   if (descriptors.type() == CV_32F) return descriptors;
   cv::Mat f;

@@ -68,6 +68,12 @@ StatusOr<LiftedFeatures> ExtractLiftedSift(const Camera& camera,
                                            const cv::Mat& depth_m,
                                            const SiftOptions& options = {});
 
+// The test phase's SIFT (keyframes, test images, answered views): contrast
+// 0.02, half Lowe's, because a revisit may be darker than training (an
+// evening under lamps halves the image contrast, and SIFT's threshold is
+// absolute), and 2000 keypoints.
+SiftOptions TestPhaseSift();
+
 // Process-wide glibc malloc setting for image work (idempotent; no-op on
 // other C libraries): buffers up to 64 MB come from the heap and freed heap
 // memory up to 512 MB is kept, instead of glibc's default of mmap/munmap for

@@ -25,8 +25,9 @@
 //     most inliers over all views);
 //  2. the view's run labels are replaced by the answer where it has
 //     polygons, and the answered instances' labels elsewhere in the view
-//     are removed (the answer says where they are) (OUT/labels/<camera>/<tick>.png rewritten, OUT/instances.yaml
-//     gains the new instances);
+//     are removed (the answer says where they are)
+//     (OUT/labels/<camera>/<tick>.png rewritten, OUT/instances.yaml gains the
+//     new instances);
 //  3. the answered rig frame joins the keyframes (AppendKeyframes), its
 //     label maps the folded ones: later runs warp the new objects' labels
 //     like the rest of the place's;
@@ -53,15 +54,7 @@ struct FoldOptions {
   std::string run;       // test run folder (recognition/WriteTestRun)
   std::string answers;   // request bundle; "" = RUN/requests
   std::string sequence;  // test sequence; "" = the bundle's source
-  // SIFT of the answered views, as the test phase's (TestPlaceOptions):
-  // contrast 0.02, 2000 keypoints.
-  SiftOptions sift = FoldSift();
-  static SiftOptions FoldSift() {
-    SiftOptions s;
-    s.contrast_threshold = 0.02;
-    s.max_features = 2000;
-    return s;
-  }
+  SiftOptions sift = TestPhaseSift();  // of the answered views
 };
 
 inline constexpr double kSameObjectM = 0.25;

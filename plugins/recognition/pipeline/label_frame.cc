@@ -17,6 +17,23 @@ double Seconds(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
+// Sum of absolute BGR differences between test colour `a` and the source
+// colour `b` in the test's light: `b` times the gain of pixel column u of
+// the row's gain blocks `g` (LightingGain; nullptr = no correction),
+// saturated as a pixel.
+int ColorDifference(const cv::Vec3b& a, const cv::Vec3b& b, const cv::Vec3f* g,
+                    int u) {
+  int diff = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int source =
+        g == nullptr
+            ? b[k]
+            : cv::saturate_cast<uint8_t>(b[k] * g[u / kGainBlockPx][k]);
+    diff += std::abs(a[k] - source);
+  }
+  return diff;
+}
+
 // Keyframe labels of one test view that pass depth and colour (item 1);
 // `free_space` becomes 1 where more keyframes saw through the test point
 // than saw it; `structure` 1 where a keyframe saw the point on unmovable
@@ -70,16 +87,7 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
           st[u] = 1;
           if (!keyframe_unmovable) continue;
         }
-        int diff = 0;
-        for (int k = 0; k < 3; ++k) {
-          // The keyframe colour in the test's light (saturated as a pixel).
-          const int source = g == nullptr
-                                 ? b[u][k]
-                                 : cv::saturate_cast<uint8_t>(
-                                       b[u][k] * g[u / kGainBlockPx][k]);
-          diff += std::abs(a[u][k] - source);
-        }
-        if (diff <= max_sum) out[u] = l[u];
+        if (ColorDifference(a[u], b[u], g, u) <= max_sum) out[u] = l[u];
       }
     }
     votes.push_back(std::move(vote));
@@ -125,15 +133,7 @@ cv::Mat RenderVotes(const BackgroundRenderer& background,
     int32_t* out = vote.ptr<int32_t>(v);
     for (int u = 0; u < vote.cols; ++u) {
       if (!a[u] || !place.IsUnmovable(id[u])) continue;
-      int diff = 0;
-      for (int k = 0; k < 3; ++k) {
-        const int expected =
-            g == nullptr
-                ? c[u][k]
-                : cv::saturate_cast<uint8_t>(c[u][k] * g[u / kGainBlockPx][k]);
-        diff += std::abs(t[u][k] - expected);
-      }
-      if (diff <= max_sum) out[u] = id[u];
+      if (ColorDifference(t[u], c[u], g, u) <= max_sum) out[u] = id[u];
     }
   }
   return vote;

@@ -32,17 +32,8 @@ struct KeyframeFeatures {
 };
 
 struct TestPlaceOptions {
-  // For the keyframes' keypoints and the test images': contrast 0.02 (half
-  // Lowe's) because a test visit may be darker than training (an evening
-  // under lamps halves the image contrast, and SIFT's threshold is
-  // absolute), 2000 keypoints.
-  SiftOptions sift = DefaultSift();
-  static SiftOptions DefaultSift() {
-    SiftOptions s;
-    s.contrast_threshold = 0.02;
-    s.max_features = 2000;
-    return s;
-  }
+  // For the keyframes' keypoints and the test images' (sift.h).
+  SiftOptions sift = TestPhaseSift();
   KeyframeIndexOptions index;
   // Words of the keyframe vocabulary: 500, as the SfM's loop search.
   int vocabulary_words = 500;
