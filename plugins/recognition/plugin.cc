@@ -11,24 +11,24 @@
 
 namespace rir::recognition {
 
-StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
-    const std::string& dir) {
+namespace {
+
+// The T of `dir`, loaded by `load` once per process while a node holds it
+// (the nodes of one run share it; a later run of the process loads anew).
+template <typename T, typename Load>
+StatusOr<std::shared_ptr<const T>> SharedPerDir(const std::string& dir,
+                                                Load&& load) {
   static std::mutex mu;
-  static std::map<std::string, std::weak_ptr<const TestPlace>> loaded;
+  static std::map<std::string, std::weak_ptr<const T>> loaded;
   std::lock_guard<std::mutex> lock(mu);
-  if (std::shared_ptr<const TestPlace> p = loaded[dir].lock()) return p;
-  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const TestPlace> p,
-                       LoadTestPlace(dir, TestPlaceOptions{}));
+  if (std::shared_ptr<const T> p = loaded[dir].lock()) return p;
+  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const T> p, load());
   loaded[dir] = p;
   return p;
 }
 
-StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
+StatusOr<std::shared_ptr<const PlaceBackground>> LoadPlaceBackground(
     const std::string& dir) {
-  static std::mutex mu;
-  static std::map<std::string, std::weak_ptr<const PlaceBackground>> loaded;
-  std::lock_guard<std::mutex> lock(mu);
-  if (std::shared_ptr<const PlaceBackground> p = loaded[dir].lock()) return p;
   RIR_ASSIGN_OR_RETURN(const PlaceManifestFile manifest,
                        ReadPlaceManifest(dir));
   const std::string hint = "graphs/build_place_model.yaml builds it";
@@ -39,8 +39,21 @@ StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
   auto p = std::make_shared<PlaceBackground>();
   RIR_ASSIGN_OR_RETURN(p->model, LoadBackground(bt, labels));
   p->renderer = std::make_unique<BackgroundRenderer>(p->model);
-  loaded[dir] = p;
   return std::shared_ptr<const PlaceBackground>(std::move(p));
+}
+
+}  // namespace
+
+StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
+    const std::string& dir) {
+  return SharedPerDir<TestPlace>(
+      dir, [&] { return LoadTestPlace(dir, TestPlaceOptions{}); });
+}
+
+StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
+    const std::string& dir) {
+  return SharedPerDir<PlaceBackground>(
+      dir, [&] { return LoadPlaceBackground(dir); });
 }
 
 }  // namespace rir::recognition
