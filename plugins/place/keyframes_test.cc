@@ -111,10 +111,13 @@ TEST_F(KeyframesTest, StoreAndLoadRoundTrip) {
         1e-6);
     EXPECT_LT(RotationDistanceDeg(f.world_from_base, *truth.world_from_base),
               1e-3);
-    ASSERT_EQ(f.labels.size(), 1u);
-    EXPECT_EQ(cv::countNonZero(f.labels[0] != truth.labels[0]->ids), 0);
+    StatusOr<std::shared_ptr<const KeyframeImages>> images = set->Images(k);
+    ASSERT_TRUE(images.ok()) << images.status();
+    ASSERT_EQ((*images)->labels.size(), 1u);
+    EXPECT_EQ(cv::countNonZero((*images)->labels[0] != truth.labels[0]->ids),
+              0);
     // Depth is stored in mm.
-    cv::Mat diff = cv::abs(f.images[0].depth - truth.images[0].depth);
+    cv::Mat diff = cv::abs((*images)->images[0].depth - truth.images[0].depth);
     double max_diff = 0;
     cv::minMaxLoc(diff, nullptr, &max_diff);
     EXPECT_LE(max_diff, 0.0006);
@@ -127,6 +130,50 @@ TEST_F(KeyframesTest, StoreAndLoadRoundTrip) {
   EXPECT_EQ(summary->images, 4);
   EXPECT_EQ(summary->candidate_frames, 5);
   EXPECT_DOUBLE_EQ(summary->coverage, 1.0);
+}
+
+// With a budget of one keyframe, the set reads the others again on demand:
+// the same pixels as a set that keeps them all, `prepare` applied to each.
+TEST_F(KeyframesTest, ReadsImagesOnDemandWithinTheBudget) {
+  const FrameViews views = ViewsOf(rig_, frames_);
+  StatusOr<KeyframeSelection> sel = SelectKeyframes(views, CoarseOptions());
+  ASSERT_TRUE(sel.ok()) << sel.status();
+  ASSERT_TRUE(WriteKeyframes(dir_.string(), views, *sel, nullptr,
+                             CoarseOptions(), "test", false)
+                  .ok());
+  StatusOr<KeyframeSet> all = LoadKeyframes(dir_.string());
+  ASSERT_TRUE(all.ok()) << all.status();
+  KeyframeLoadOptions small;
+  small.cache_mb = 0.1;  // less than one keyframe: holds the latest only
+  int prepared = 0;
+  small.prepare = [&prepared](KeyframeImages* k) {
+    ++prepared;
+    k->images[0].depth += 1.0f;
+  };
+  StatusOr<KeyframeSet> some = LoadKeyframes(dir_.string(), small);
+  ASSERT_TRUE(some.ok()) << some.status();
+  EXPECT_EQ(some->summary.labelled_images, 4);
+  for (int round = 0; round < 2; ++round) {
+    for (size_t k = 0; k < 4; ++k) {
+      StatusOr<std::shared_ptr<const KeyframeImages>> a = all->Images(k);
+      StatusOr<std::shared_ptr<const KeyframeImages>> b = some->Images(k);
+      ASSERT_TRUE(a.ok() && b.ok());
+      cv::Mat diff;
+      cv::absdiff((*a)->images[0].depth + 1.0f, (*b)->images[0].depth, diff);
+      double max_diff = 0;
+      cv::minMaxLoc(diff, nullptr, &max_diff);
+      EXPECT_LT(max_diff, 1e-6);
+      EXPECT_EQ(cv::countNonZero((*a)->labels[0] != (*b)->labels[0]), 0);
+    }
+  }
+  const KeyframeCacheStats s = some->cache->stats();
+  EXPECT_EQ(s.frames, 1u);
+  // The load's pass, then every request but perhaps the first (the load
+  // leaves the last keyframe it read, which its threads decide).
+  EXPECT_GE(s.reads, 4 + 7);
+  EXPECT_LE(s.reads, 4 + 8);
+  EXPECT_EQ(prepared, s.reads);
+  EXPECT_EQ(all->cache->stats().reads, 4);  // read once, kept
 }
 
 TEST_F(KeyframesTest, LoadNamesTheMissingOrCorruptFile) {
@@ -179,7 +226,7 @@ TEST_F(KeyframesTest, IndexReturnsTheKeyframesSeeingTheSameWall) {
     k.tick = i;
     k.training_tick = i;
     k.world_from_base = *frames_[i].world_from_base;
-    k.images = frames_[i].images;
+    k.pixels.images = frames_[i].images;
     set.frames.push_back(k);
   }
   StatusOr<KeyframeIndex> index = KeyframeIndex::Build(set);

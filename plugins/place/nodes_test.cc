@@ -78,10 +78,12 @@ TEST_F(PlaceNodesTest, SelectKeyframesSkipsUnplacedAndStoresLabels) {
   for (const Keyframe& k : set->frames) ticks.push_back(k.training_tick);
   EXPECT_EQ(ticks, (std::vector<int64_t>{1, 2, 3, 4}));
   EXPECT_EQ(set->summary.labelled_images, 3);
-  EXPECT_TRUE(set->frames[3].labels[0].empty());
-  EXPECT_EQ(
-      cv::countNonZero(set->frames[0].labels[0] != frames_[1].labels[0]->ids),
-      0);
+  StatusOr<std::shared_ptr<const KeyframeImages>> last = set->Images(3);
+  StatusOr<std::shared_ptr<const KeyframeImages>> first = set->Images(0);
+  ASSERT_TRUE(last.ok() && first.ok());
+  EXPECT_TRUE((*last)->labels[0].empty());
+  EXPECT_EQ(cv::countNonZero((*first)->labels[0] != frames_[1].labels[0]->ids),
+            0);
   EXPECT_EQ(set->instances.instances.size(), 6u);
   // A rig sequence that is not a keyframe folder is not replaced.
   NodeRunner again("type: place/SelectKeyframes\nparams: {dir: \"" +

@@ -48,6 +48,7 @@ struct LocalizeNodeOptions {
   double perturb_m = 0, perturb_deg = 0;
   bool relocalize = true;
   bool kidnapped = false;
+  double keyframe_cache_mb = TestPlaceOptions().keyframe_cache_mb;
   LocalizeOptions localize;
   RelocalizeOptions relocalize_options;
 };
@@ -93,6 +94,11 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
            "turns the first pose about the world's z axis")
         .Range(-180, 180)
         .Units("deg");
+    p.Bind("keyframe_cache_mb", &O::keyframe_cache_mb,
+           "decoded keyframe images kept in memory for the run (the others "
+           "are read again when a view needs them); 0: no limit")
+        .Range(0.0, 1e7)
+        .Units("MiB");
     p.Bind("max_keyframes", Field(&O::localize, &L::max_keyframes),
            "keyframe images matched per test camera")
         .Range(1, 100);
@@ -153,7 +159,7 @@ class Localize : public Node {
     o_ = Params().Apply(ctx.params());
     o_.relocalize_options.refine = o_.localize;  // the same thresholds
     StatusOr<std::shared_ptr<const TestPlace>> place =
-        SharedTestPlace(o_.place);
+        SharedTestPlace(o_.place, o_.keyframe_cache_mb);
     if (!place.ok()) return place.status().WithContext("param place");
     place_ = *place;
     RIR_ASSIGN_OR_RETURN(const Rig* rig, ctx.Input(kRig));
@@ -269,6 +275,7 @@ class Localize : public Node {
     ctx.AddCounter("flagged", out.localization.flagged ? 1 : 0);
     ctx.AddCounter("inliers", out.localization.inliers);
     ctx.AddCounter("relocalized", out.localization.relocalized ? 1 : 0);
+    CountKeyframeReads(ctx);
     return ctx.Emit(kLocalized, std::move(out));
   }
 
@@ -297,6 +304,21 @@ class Localize : public Node {
     return Allowed(base);
   }
 
+  // The keyframe cache's figures since the last frame (counters add up:
+  // the peak's increments sum to the peak). Covers every stage's reads.
+  void CountKeyframeReads(NodeContext& ctx) {
+    if (!place_->keyframes.cache) return;
+    const KeyframeCacheStats now = place_->keyframes.cache->stats();
+    ctx.AddCounter("keyframe_requests", now.requests - cache_seen_.requests);
+    ctx.AddCounter("keyframe_reads", now.reads - cache_seen_.reads);
+    const auto mb = [](size_t bytes) {
+      return static_cast<int64_t>(bytes / (1024 * 1024));
+    };
+    ctx.AddCounter("keyframe_cache_peak_mb",
+                   mb(now.peak_bytes) - mb(cache_seen_.peak_bytes));
+    cache_seen_ = now;
+  }
+
   Rigid3d Allowed(const Rigid3d& pose) const {
     return AllowedPart(o_.localize.motion, pose, place_->base_height_m);
   }
@@ -306,6 +328,7 @@ class Localize : public Node {
   std::optional<Rigid3d> previous_;
   std::optional<Rigid3d> step_;  // previous_from_current of the last step
   bool previous_trusted_ = false;
+  KeyframeCacheStats cache_seen_;
 };
 
 }  // namespace

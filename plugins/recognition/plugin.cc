@@ -45,9 +45,17 @@ StatusOr<std::shared_ptr<const PlaceBackground>> LoadPlaceBackground(
 }  // namespace
 
 StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
-    const std::string& dir) {
-  return SharedPerDir<TestPlace>(
-      dir, [&] { return LoadTestPlace(dir, TestPlaceOptions{}); });
+    const std::string& dir, std::optional<double> keyframe_cache_mb) {
+  TestPlaceOptions options;
+  if (keyframe_cache_mb) options.keyframe_cache_mb = *keyframe_cache_mb;
+  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const TestPlace> place,
+                       SharedPerDir<TestPlace>(
+                           dir, [&] { return LoadTestPlace(dir, options); }));
+  // Already loaded by an earlier node: the cache takes this budget.
+  if (keyframe_cache_mb && place->keyframes.cache) {
+    place->keyframes.cache->SetBudgetMb(*keyframe_cache_mb);
+  }
+  return place;
 }
 
 StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(

@@ -68,9 +68,12 @@ struct TestFrameResult {
 };
 
 // The place of `dir`, loaded once per process and shared by the nodes of a
-// run (a handful of keyframes and the object library).
+// run (a handful of keyframes and the object library). A given
+// `keyframe_cache_mb` bounds the decoded keyframe images: the load's when
+// this call loads the place, from now on when it is already loaded.
 StatusOr<std::shared_ptr<const TestPlace>> SharedTestPlace(
-    const std::string& dir);
+    const std::string& dir,
+    std::optional<double> keyframe_cache_mb = std::nullopt);
 
 // The place's background model (place.yaml entries background and
 // background_labels) with its renderer, loaded once per process like the

@@ -113,11 +113,12 @@ StatusOr<KeyframeIndex> KeyframeIndex::Build(
   RIR_ASSIGN_OR_RETURN(KeyframeIndexBuilder builder,
                        KeyframeIndexBuilder::Create(options));
   for (size_t f = 0; f < set.frames.size(); ++f) {
-    const Keyframe& k = set.frames[f];
-    for (size_t c = 0; c < k.images.size(); ++c) {
+    RIR_ASSIGN_OR_RETURN(std::shared_ptr<const KeyframeImages> k,
+                         set.Images(f));
+    for (size_t c = 0; c < k->images.size(); ++c) {
       Status s = builder.Add(static_cast<int>(f), static_cast<int>(c),
                              set.rig.cameras.at(c), set.WorldFromCamera(f, c),
-                             k.images[c].depth);
+                             k->images[c].depth);
       if (!s.ok()) {
         return s.WithContext(set.dir + ": keyframe " + std::to_string(f));
       }
@@ -127,8 +128,7 @@ StatusOr<KeyframeIndex> KeyframeIndex::Build(
 }
 
 std::vector<KeyframeOverlap> KeyframeIndex::Query(
-    const Camera& camera, const Rigid3d& world_from_camera,
-    int64_t min_shared,
+    const Camera& camera, const Rigid3d& world_from_camera, int64_t min_shared,
     size_t max_results) const {
   const Rigid3d camera_from_world = world_from_camera.Inverse();
   const Eigen::Matrix3f r =

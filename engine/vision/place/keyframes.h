@@ -30,6 +30,8 @@
 //                      coverage (the writer renumbers ticks 0, 1, ...)
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -37,6 +39,7 @@
 #include "engine/runtime/status.h"
 #include "engine/vision/io/frame_views.h"
 #include "engine/vision/labels/visibility.h"
+#include "engine/vision/place/keyframe_cache.h"
 #include "engine/vision/types.h"
 
 namespace rir {
@@ -116,9 +119,11 @@ struct Keyframe {
   int64_t tick = 0;           // in keyframes/ (0, 1, ...)
   int64_t training_tick = 0;  // in the training sequence
   double timestamp_s = 0;
-  Rigid3d world_from_base;        // training trajectory (SfM)
-  std::vector<RgbdImage> images;  // per rig camera
-  std::vector<cv::Mat> labels;    // per camera CV_32SC1; empty: none
+  Rigid3d world_from_base;  // training trajectory (SfM)
+  // The images of a set built in memory (tests, tools). Empty in a set
+  // read by LoadKeyframes, which reads them on demand: use
+  // KeyframeSet::Images, which serves both.
+  KeyframeImages pixels;
 };
 
 struct KeyframeSet {
@@ -127,20 +132,40 @@ struct KeyframeSet {
   InstanceTable instances;
   std::vector<Keyframe> frames;
   KeyframeSummary summary;
+  // Set by LoadKeyframes: reads the images from `dir` on demand and keeps
+  // the most recently used within its budget. Null for a set in memory.
+  std::shared_ptr<KeyframeImageCache> cache;
+
   Rigid3d WorldFromCamera(size_t frame, size_t camera) const;
+  // Keyframe `frame`'s images: from `cache` when the set has one (errors
+  // name the file that cannot be read), else `frames[frame].pixels`
+  // (the pointer then does not own them: the set must outlive it).
+  StatusOr<std::shared_ptr<const KeyframeImages>> Images(size_t frame) const;
 };
 
 // Reads keyframes.yaml, checking format and version. Errors name the file.
 StatusOr<KeyframeSummary> ReadKeyframeSummary(const std::string& dir);
 
-// Reads the whole folder into memory: 13 MB per 640x480 rig frame of four
-// cameras decoded (colour, float depth, int32 labels), 0.5 GB for the
-// kitchen's 40 keyframes; a place the size of the whole tea area (about
-// fifty kitchens of path) would not fit, and needs the images read on
-// demand. Fails naming the file when keyframes.yaml or any file of the
-// rig sequence is missing, corrupt or of another version, and when
+struct KeyframeLoadOptions {
+  // Decoded keyframe images kept in memory, MiB (keyframe_cache.h): a
+  // 640x480 rig frame of four cameras takes 13 MB decoded (colour, float
+  // depth, int32 labels), the kitchen's 40 keyframes 0.5 GB. 4 GiB holds
+  // about 300 of them; a larger place reads the others again when a view
+  // needs them. <= 0: no limit.
+  double cache_mb = 4096;
+  // Applied to each keyframe's images once decoded (e.g. the test phase's
+  // depth hole filling), before the cache keeps them.
+  std::function<void(KeyframeImages*)> prepare;
+};
+
+// Opens the folder and reads every keyframe once (in parallel), so that a
+// missing, corrupt or mismatched file fails here, naming the file; the
+// cache then holds the most recently read within its budget and reads the
+// others on demand. Fails naming the file when keyframes.yaml or any file
+// of the rig sequence is missing, corrupt or of another version, and when
 // keyframes.yaml and frames.txt disagree.
-StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir);
+StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir,
+                                    const KeyframeLoadOptions& options = {});
 
 // A keyframe added after training: a test frame whose labels a human
 // answered (rir place fold). `source_tick` is its tick in the test

@@ -54,9 +54,12 @@ Status AppendKeyframes(const std::string& dir,
     return writer->Write(frame);
   };
   double last_s = 0;
-  for (const Keyframe& k : set.frames) {
-    RIR_RETURN_IF_ERROR(
-        write(k.tick, k.timestamp_s, k.world_from_base, k.images, k.labels));
+  for (size_t f = 0; f < set.frames.size(); ++f) {
+    const Keyframe& k = set.frames[f];
+    RIR_ASSIGN_OR_RETURN(std::shared_ptr<const KeyframeImages> images,
+                         set.Images(f));
+    RIR_RETURN_IF_ERROR(write(k.tick, k.timestamp_s, k.world_from_base,
+                              images->images, images->labels));
     last_s = k.timestamp_s;
   }
   YAML::Node list = root["keyframes"];

@@ -138,9 +138,9 @@ KeyframeSelection Prefix(const KeyframeSelection& sel, double target) {
 // (frame, camera): < 0 when x is outside the image or its depth range,
 // -1 - ... (NaN-free) codes: -1 outside, -2 invalid keyframe depth. The
 // sign of `nearer` says whether the keyframe's surface is in front.
-double DepthRatio(const KeyframeSet& set, size_t frame, size_t camera,
-                  const Rigid3d& camera_from_world, const Eigen::Vector3d& x,
-                  bool* nearer, int window = 0) {
+double DepthRatio(const KeyframeSet& set, const std::vector<cv::Mat>& depths,
+                  size_t frame, size_t camera, const Rigid3d& camera_from_world,
+                  const Eigen::Vector3d& x, bool* nearer, int window = 0) {
   const Camera& cam = set.rig.cameras[camera];
   const Eigen::Vector3d p = camera_from_world * x;
   const double z = p.z();
@@ -148,7 +148,7 @@ double DepthRatio(const KeyframeSet& set, size_t frame, size_t camera,
   const int col = static_cast<int>(std::lround(cam.fx * p.x() / z + cam.cx));
   const int row = static_cast<int>(std::lround(cam.fy * p.y() / z + cam.cy));
   if (col < 0 || row < 0 || col >= cam.width || row >= cam.height) return -1;
-  const cv::Mat& depth = set.frames[frame].images[camera].depth;
+  const cv::Mat& depth = depths[frame * set.rig.cameras.size() + camera];
   if (window > 0) {  // the best pixel of the window
     double best = -2;
     for (int dr = -window; dr <= window; ++dr) {
@@ -193,8 +193,12 @@ Status Measure(const std::string& place, const FrameViews& views,
   const int stride = std::stoi(Env("RIR_KF_PIXEL_STRIDE", "4"));
   const InstanceTable table = test.instances().value_or(InstanceTable{});
   std::vector<Rigid3d> from_world;  // per keyframe image
+  std::vector<cv::Mat> depths;      // per keyframe image
   const size_t num_cams = set.rig.cameras.size();
   for (size_t f = 0; f < set.frames.size(); ++f) {
+    RIR_ASSIGN_OR_RETURN(std::shared_ptr<const KeyframeImages> k,
+                         set.Images(f));
+    for (const RgbdImage& image : k->images) depths.push_back(image.depth);
     for (size_t c = 0; c < num_cams; ++c) {
       from_world.push_back(set.WorldFromCamera(f, c).Inverse());
     }
@@ -235,7 +239,7 @@ Status Measure(const std::string& place, const FrameViews& views,
           for (const KeyframeOverlap& h : hits) {
             bool nearer = false;
             const double ratio = DepthRatio(
-                set, h.frame, h.camera,
+                set, depths, h.frame, h.camera,
                 from_world[h.frame * num_cams + h.camera], x, &nearer);
             if (ratio == -1) continue;
             any_in = true;
@@ -256,7 +260,7 @@ Status Measure(const std::string& place, const FrameViews& views,
           for (const KeyframeOverlap& h : hits) {
             bool nearer = false;
             const double ratio = DepthRatio(
-                set, h.frame, h.camera,
+                set, depths, h.frame, h.camera,
                 from_world[h.frame * num_cams + h.camera], x, &nearer, 1);
             if (ratio >= 0 && ratio <= 1.0) {
               ++m->seen_3x3;
@@ -273,8 +277,9 @@ Status Measure(const std::string& place, const FrameViews& views,
             ++m->farther;
           for (size_t k = 0; k < from_world.size(); ++k) {  // index misses
             bool nearer = false;
-            const double ratio = DepthRatio(set, k / num_cams, k % num_cams,
-                                            from_world[k], x, &nearer);
+            const double ratio =
+                DepthRatio(set, depths, k / num_cams, k % num_cams,
+                           from_world[k], x, &nearer);
             if (ratio >= 0 && ratio <= 1.0) {
               ++m->index_miss;
               break;

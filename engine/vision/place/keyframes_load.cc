@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <opencv2/core/utility.hpp>
 
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/image_io.h"
@@ -95,13 +96,27 @@ StatusOr<KeyframeSummary> ReadKeyframeSummary(const std::string& dir) {
   return summary;
 }
 
-StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir) {
+StatusOr<std::shared_ptr<const KeyframeImages>> KeyframeSet::Images(
+    size_t frame) const {
+  if (cache) return cache->Get(frame);
+  if (frame >= frames.size()) {
+    return OutOfRangeError(dir + ": keyframe " + std::to_string(frame) +
+                           " of " + std::to_string(frames.size()));
+  }
+  // Not owning: the set holds the images (see keyframes.h).
+  return std::shared_ptr<const KeyframeImages>(std::shared_ptr<void>(),
+                                               &frames[frame].pixels);
+}
+
+StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir,
+                                    const KeyframeLoadOptions& options) {
   KeyframeSet set;
   set.dir = dir;
   RIR_ASSIGN_OR_RETURN(std::vector<YamlEntry> entries,
                        ParseSummary(dir, &set.summary));
-  RIR_ASSIGN_OR_RETURN(std::unique_ptr<DatasetReader> reader,
+  RIR_ASSIGN_OR_RETURN(std::unique_ptr<DatasetReader> opened,
                        OpenRigSequence(dir, DatasetOptions{}));
+  std::shared_ptr<const DatasetReader> reader = std::move(opened);
   if (reader->num_frames() != static_cast<int64_t>(entries.size())) {
     return InvalidArgumentError(
         dir + "/frames.txt lists " + std::to_string(reader->num_frames()) +
@@ -114,29 +129,59 @@ StatusOr<KeyframeSet> LoadKeyframes(const std::string& dir) {
     set.summary.width = set.rig.cameras[0].width;
     set.summary.height = set.rig.cameras[0].height;
   }
-  set.summary.labelled_images = 0;
   for (int64_t i = 0; i < reader->num_frames(); ++i) {
-    RIR_ASSIGN_OR_RETURN(RigFrame frame, reader->ReadFrame(i));
-    if (!frame.world_from_base) {
+    const std::optional<Rigid3d> pose = reader->world_from_base(i);
+    if (!pose) {
       return InvalidArgumentError(dir + "/groundtruth.txt: no pose for " +
                                   "keyframe " + std::to_string(i));
     }
     Keyframe k;
-    k.tick = frame.tick;
+    k.tick = i;
     k.training_tick = entries[static_cast<size_t>(i)].training_tick;
-    k.timestamp_s = frame.timestamp_s;
-    k.world_from_base = *frame.world_from_base;
+    k.timestamp_s = reader->timestamp_s(i);
+    k.world_from_base = *pose;
+    set.frames.push_back(std::move(k));
+  }
+  auto decode = [reader, prepare = options.prepare](
+                    size_t i) -> StatusOr<KeyframeImages> {
+    RIR_ASSIGN_OR_RETURN(RigFrame frame,
+                         reader->ReadFrame(static_cast<int64_t>(i)));
+    KeyframeImages k;
     k.images = std::move(frame.images);
     k.labels.resize(k.images.size());
     for (size_t c = 0; c < k.images.size() && c < frame.labels.size(); ++c) {
-      if (frame.labels[c]) {
-        k.labels[c] = frame.labels[c]->ids;
-        ++set.summary.labelled_images;
+      if (frame.labels[c]) k.labels[c] = frame.labels[c]->ids;
+    }
+    if (prepare) prepare(&k);
+    return k;
+  };
+  set.cache = std::make_shared<KeyframeImageCache>(set.frames.size(), decode,
+                                                   options.cache_mb);
+  // Every keyframe once, to fail here rather than mid-run and to count
+  // the labelled images.
+  const int n = static_cast<int>(set.frames.size());
+  std::vector<Status> errors(set.frames.size());
+  std::vector<int64_t> labelled(set.frames.size(), 0);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      StatusOr<std::shared_ptr<const KeyframeImages>> k =
+          set.cache->Get(static_cast<size_t>(i));
+      if (!k.ok()) {
+        errors[static_cast<size_t>(i)] = k.status();
+        continue;
+      }
+      for (const cv::Mat& l : (*k)->labels) {
+        labelled[static_cast<size_t>(i)] += !l.empty();
       }
     }
-    set.summary.images += static_cast<int64_t>(k.images.size());
-    set.frames.push_back(std::move(k));
+  });
+  set.summary.labelled_images = 0;
+  for (size_t i = 0; i < errors.size(); ++i) {
+    RIR_RETURN_IF_ERROR(errors[i]);
+    set.summary.labelled_images += labelled[i];
   }
+  set.summary.images = static_cast<int64_t>(set.frames.size()) *
+                       static_cast<int64_t>(set.rig.cameras.size());
   return set;
 }
 

@@ -56,7 +56,8 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
   cv::Mat through = cv::Mat::zeros(image.depth.size(), CV_8UC1);
   *structure = cv::Mat::zeros(image.depth.size(), CV_8UC1);
   for (const KeyframeOverlap& kf : overlap) {
-    const LookupView from = place.KeyframeView(kf.frame, kf.camera);
+    RIR_ASSIGN_OR_RETURN(const LookupView from,
+                         place.KeyframeView(kf.frame, kf.camera));
     if (from.labels.empty()) continue;
     SourcePixels px;
     RIR_ASSIGN_OR_RETURN(

@@ -18,7 +18,8 @@ namespace {
 Status MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
                      const LookupView& test, double agree_depth_m,
                      bool unmovable_only, cv::Mat* mask) {
-  const LookupView from = place.KeyframeView(kf.frame, kf.camera);
+  RIR_ASSIGN_OR_RETURN(const LookupView from,
+                       place.KeyframeView(kf.frame, kf.camera));
   if (from.labels.empty()) return Status::Ok();
   SourcePixels px;
   RIR_ASSIGN_OR_RETURN(

@@ -22,14 +22,17 @@ bool TestPlace::IsUnmovable(int32_t id) const {
   return info != nullptr && !info->movable;
 }
 
-LookupView TestPlace::KeyframeView(int frame, int camera) const {
-  const Keyframe& kf = keyframes.frames[static_cast<size_t>(frame)];
-  const RgbdImage& image = kf.images[static_cast<size_t>(camera)];
+StatusOr<LookupView> TestPlace::KeyframeView(int frame, int camera) const {
+  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const KeyframeImages> kf,
+                       keyframes.Images(static_cast<size_t>(frame)));
+  const RgbdImage& image = kf->images[static_cast<size_t>(camera)];
+  // cv::Mat headers share the pixels: the view keeps them alive when the
+  // cache lets the keyframe go.
   return LookupView{&keyframes.rig.cameras[static_cast<size_t>(camera)],
                     keyframes.WorldFromCamera(static_cast<size_t>(frame),
                                               static_cast<size_t>(camera)),
                     image.depth, image.color,
-                    kf.labels[static_cast<size_t>(camera)]};
+                    kf->labels[static_cast<size_t>(camera)]};
 }
 
 namespace {
@@ -38,13 +41,14 @@ namespace {
 StatusOr<KeyframeFeatures> ExtractKeyframeFeatures(const TestPlace& place,
                                                    int frame, int camera,
                                                    const SiftOptions& sift) {
-  const Keyframe& kf = place.keyframes.frames[static_cast<size_t>(frame)];
+  RIR_ASSIGN_OR_RETURN(std::shared_ptr<const KeyframeImages> kf,
+                       place.keyframes.Images(static_cast<size_t>(frame)));
   const Camera& cam = place.keyframes.rig.cameras[static_cast<size_t>(camera)];
-  const RgbdImage& image = kf.images[static_cast<size_t>(camera)];
+  const RgbdImage& image = kf->images[static_cast<size_t>(camera)];
   KeyframeFeatures out;
   out.frame = frame, out.camera = camera;
   out.descriptors = cv::Mat(0, 128, CV_8U);
-  const cv::Mat& labels = kf.labels[static_cast<size_t>(camera)];
+  const cv::Mat& labels = kf->labels[static_cast<size_t>(camera)];
   if (labels.empty()) return out;  // no propagated labels: nothing known
   RIR_ASSIGN_OR_RETURN(LiftedFeatures f,
                        ExtractLiftedSift(cam, image.color, image.depth, sift));
@@ -98,17 +102,19 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
   }
   RIR_ASSIGN_OR_RETURN(std::string keyframes_dir,
                        manifest.Require("keyframes", hint));
-  RIR_ASSIGN_OR_RETURN(place->keyframes, LoadKeyframes(keyframes_dir));
-  if (place->keyframes.frames.empty()) {
-    return InvalidArgumentError(keyframes_dir + ": no keyframes");
-  }
+  KeyframeLoadOptions load;
+  load.cache_mb = options.keyframe_cache_mb;
   // The test stages work on depth with its one-pixel holes filled, the
   // keyframes' as the test frames' (Localize fills those): sparse sensor
   // depth (APC) is then the dense surface it samples (depth_holes.h).
-  for (Keyframe& kf : place->keyframes.frames) {
-    for (RgbdImage& image : kf.images) {
+  load.prepare = [](KeyframeImages* k) {
+    for (RgbdImage& image : k->images) {
       image.depth = FillOnePixelDepthHoles(image.depth);
     }
+  };
+  RIR_ASSIGN_OR_RETURN(place->keyframes, LoadKeyframes(keyframes_dir, load));
+  if (place->keyframes.frames.empty()) {
+    return InvalidArgumentError(keyframes_dir + ": no keyframes");
   }
   RIR_RETURN_IF_ERROR(CheckRigMatchesPlace(place->keyframes.rig, *place,
                                            keyframes_dir + "/rig.yaml"));

@@ -37,6 +37,9 @@ struct TestPlaceOptions {
   KeyframeIndexOptions index;
   // Words of the keyframe vocabulary: 500, as the SfM's loop search.
   int vocabulary_words = 500;
+  // Decoded keyframe images kept in memory (KeyframeLoadOptions::cache_mb);
+  // Localize's `keyframe_cache_mb` changes it for a run.
+  double keyframe_cache_mb = KeyframeLoadOptions().cache_mb;
 };
 
 struct TestPlace {
@@ -73,8 +76,9 @@ struct TestPlace {
   std::vector<uint8_t> unmovable_by_id;
   bool IsUnmovable(int32_t id) const;
   // Keyframe image (frame, camera) as a lookup source (label_lookup.h);
-  // `labels` is empty when the image has no propagated labels.
-  LookupView KeyframeView(int frame, int camera) const;
+  // `labels` is empty when the image has no propagated labels. Reads the
+  // keyframe when the cache does not hold it; errors name the file.
+  StatusOr<LookupView> KeyframeView(int frame, int camera) const;
 };
 
 // Reads PLACE/place.yaml and what it lists. Errors name the file: a place
