@@ -22,3 +22,6 @@ rir_test(recognition_guided_match_test SOURCES pipeline/guided_match_test.cc
   DEPS rir_recognition_core LABELS recognition)
 rir_test(recognition_label_frame_test SOURCES pipeline/label_frame_test.cc
   DEPS rir_recognition_core LABELS recognition)
+rir_test(recognition_model_free_space_test
+  SOURCES pipeline/model_free_space_test.cc
+  DEPS rir_recognition_core LABELS recognition)

@@ -68,6 +68,17 @@ const ParamBinding<LabelNodeOptions>& Params() {
            "growth of an object's box for its mask")
         .Range(0.0, 0.5)
         .Units("m");
+    p.Bind("model_free_space", Field(&O::label, &L::model_free_space),
+           "unlabelled pixels in the background model's known-free space "
+           "are new or moved objects (background render or both)");
+    p.Bind("free_margin_voxels", Field(&O::label, &L::free_margin_voxels),
+           "known free: the point's voxel and this many around it, per axis, "
+           "carved in training and none occupied")
+        .Range(0, 5);
+    p.Bind("free_step_px", Field(&O::label, &L::free_step_px),
+           "one free-space query per block of this size")
+        .Range(1, 16)
+        .Units("px");
     return p;
   }();
   return b;
@@ -116,6 +127,10 @@ class LabelFrames : public Node {
     out.localized = *in;  // shares the images' pixels
     ctx.AddCounter("objects_recognized",
                    static_cast<double>(out.labelling.objects.size()));
+    ctx.AddCounter("free_space_pixels",
+                   static_cast<double>(out.labelling.free_pixels));
+    ctx.AddCounter("model_free_space_pixels",
+                   static_cast<double>(out.labelling.model_free_pixels));
     return ctx.Emit(kLabelled, std::move(out));
   }
 

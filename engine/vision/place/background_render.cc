@@ -77,6 +77,9 @@ BackgroundRenderer::BackgroundRenderer(BackgroundRenderer&&) noexcept = default;
 int64_t BackgroundRenderer::blocks() const {
   return static_cast<int64_t>(impl_->blocks.size());
 }
+const BackgroundModel& BackgroundRenderer::model() const {
+  return *impl_->model;
+}
 
 namespace {
 

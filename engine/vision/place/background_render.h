@@ -64,6 +64,8 @@ class BackgroundRenderer {
               BackgroundRender* out) const;
 
   int64_t blocks() const;
+  // The model rendered (for its free-space queries).
+  const BackgroundModel& model() const;
 
  private:
   struct Impl;

@@ -36,12 +36,13 @@ int ColorDifference(const cv::Vec3b& a, const cv::Vec3b& b, const cv::Vec3f* g,
 
 // Keyframe labels of one test view that pass depth and colour (item 1);
 // `free_space` becomes 1 where more keyframes saw through the test point
-// than saw it; `structure` 1 where a keyframe saw the point on unmovable
-// structure (depth alone: the colour test may fail on texture or light).
+// than saw it, `surface` where more saw it than saw through it; `structure` 1
+// where a keyframe saw the point on unmovable structure (depth alone: the
+// colour test may fail on texture or light).
 StatusOr<std::vector<cv::Mat>> WarpKeyframes(
     const TestPlace& place, const Camera& cam, const Rigid3d& world_from_camera,
     const RgbdImage& image, const LabelFrameOptions& o, cv::Mat* free_space,
-    cv::Mat* structure) {
+    cv::Mat* structure, cv::Mat* surface) {
   const std::vector<KeyframeOverlap> overlap = place.index.Query(
       cam, world_from_camera, 1, static_cast<size_t>(o.max_keyframes));
   const int window = std::max(
@@ -94,8 +95,58 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
     votes.push_back(std::move(vote));
   }
   *free_space = through & (balance < 0);
+  *surface = balance > 0;
   return votes;
 }
+
+}  // namespace
+
+int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& cam,
+                           const Rigid3d& world_from_camera,
+                           const cv::Mat& depth, const cv::Mat& labels,
+                           const cv::Mat& keyframe_surface,
+                           const LabelFrameOptions& o, cv::Mat* free_space) {
+  const int step = std::max(1, o.free_step_px);
+  int64_t added = 0;
+  // Asked: unlabelled, with depth, and no keyframe's surface (a keyframe
+  // a fold added sees the answered object where training saw free space).
+  auto asked = [&](int v, int u) {
+    return labels.at<int32_t>(v, u) == 0 && depth.at<float>(v, u) > 0.0f &&
+           (keyframe_surface.empty() ||
+            keyframe_surface.at<uint8_t>(v, u) == 0);
+  };
+  for (int v0 = 0; v0 < depth.rows; v0 += step) {
+    for (int u0 = 0; u0 < depth.cols; u0 += step) {
+      // The block's first unlabelled pixel with depth asks for the block.
+      int qu = -1, qv = -1;
+      for (int v = v0; v < std::min(v0 + step, depth.rows) && qu < 0; ++v) {
+        for (int u = u0; u < std::min(u0 + step, depth.cols); ++u) {
+          if (asked(v, u)) {
+            qu = u, qv = v;
+            break;
+          }
+        }
+      }
+      if (qu < 0) continue;
+      if (model.QueryPixel(cam, world_from_camera, qu, qv,
+                           depth.at<float>(qv, qu),
+                           o.free_margin_voxels) != BackgroundSpace::kFree) {
+        continue;
+      }
+      for (int v = v0; v < std::min(v0 + step, depth.rows); ++v) {
+        uint8_t* f = free_space->ptr<uint8_t>(v);
+        for (int u = u0; u < std::min(u0 + step, depth.cols); ++u) {
+          if (!asked(v, u)) continue;
+          added += f[u] == 0;
+          f[u] = 1;
+        }
+      }
+    }
+  }
+  return added;
+}
+
+namespace {
 
 // Item 3: the background model's labels where its render agrees with the
 // test view in depth and (lighting-corrected) colour.
@@ -338,7 +389,7 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   std::vector<std::vector<cv::Mat>> votes(n);
   std::vector<cv::Mat> warped(n);
   out.free_space.resize(n);
-  std::vector<cv::Mat> structure(n);
+  std::vector<cv::Mat> structure(n), surface(n);
   auto start = std::chrono::steady_clock::now();
   // The cameras in parallel (each reads the place and writes its own maps).
   std::vector<Status> errors(n);
@@ -346,9 +397,9 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
     for (int i = r.start; i < r.end; ++i) {
       const size_t c = static_cast<size_t>(i);
       const Camera& cam = rig.cameras[c];
-      StatusOr<std::vector<cv::Mat>> v =
-          WarpKeyframes(place, cam, world_from_base * cam.base_from_camera,
-                        images[c], o, &out.free_space[c], &structure[c]);
+      StatusOr<std::vector<cv::Mat>> v = WarpKeyframes(
+          place, cam, world_from_base * cam.base_from_camera, images[c], o,
+          &out.free_space[c], &structure[c], &surface[c]);
       if (!v.ok()) {
         errors[c] = v.status();
         continue;
@@ -446,6 +497,25 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   }
   for (ObjectCandidate& obj : objects) out.objects.push_back(obj.object);
   out.objects_s = Seconds(start);
+  if (o.model_free_space && o.background != BackgroundSource::kKeyframes) {
+    start = std::chrono::steady_clock::now();
+    std::vector<int64_t> added(n, 0);
+    cv::parallel_for_(
+        cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
+          for (int i = r.start; i < r.end; ++i) {
+            const size_t c = static_cast<size_t>(i);
+            const Camera& cam = rig.cameras[c];
+            added[c] = MarkModelFreeSpace(
+                background->model(), cam,
+                world_from_base * cam.base_from_camera, images[c].depth,
+                out.labels[c], surface[c], o, &out.free_space[c]);
+          }
+        });
+    for (int64_t a : added) out.model_free_pixels += a;
+    out.warp_s += Seconds(start);
+  }
+  for (const cv::Mat& f : out.free_space)
+    out.free_pixels += cv::countNonZero(f);
   return out;
 }
 

@@ -41,7 +41,14 @@
 //     kRender takes the unmovable labels from the render alone (the
 //     keyframes then vote only for movable objects that stayed); kBoth
 //     counts both.
-// Then the per-pixel decision.
+// Then the per-pixel decision. Last, known-free space: a test point that
+// more warped keyframes saw through than saw, or, with the background
+// model and model_free_space, a pixel left unlabelled, where no keyframe
+// saw a surface, whose 3D point the model knows free (BackgroundModel::Query
+// with free_margin_voxels: the voxel and its neighbours all carved in training,
+// none occupied) is a new or moved object's. Only unlabelled pixels are asked
+// (every free_step_px-th in each direction, the answer kept for its block):
+// they are what propagation may grow into and what annotation requests cover.
 
 #include <string>
 #include <vector>
@@ -71,7 +78,10 @@ struct LabelFrameOptions {
   int min_object_inliers = 12;        // = the library's min_cluster_points
   double object_max_error_m = 0.015;  // RANSAC inlier distance
   double box_margin_m = 0.01;
-  int object_votes = 4;  // votes a recognised object's mask pixel gets
+  int object_votes = 4;          // votes a recognised object's mask pixel gets
+  bool model_free_space = true;  // needs `background` (not kKeyframes)
+  int free_margin_voxels = 1;
+  int free_step_px = 2;
 };
 
 struct RecognizedObject {
@@ -89,10 +99,12 @@ struct RecognizedObject {
 
 struct FrameLabelling {
   std::vector<cv::Mat> labels;  // per camera, CV_32SC1 instance ids
-  // Per camera, CV_8UC1: 1 where the test point lies in known-free space,
-  // more of the warped keyframes saw through it than saw it (label_lookup.h,
-  // SourcePixels::free): a new or moved object, never unmovable structure.
+  // Per camera, CV_8UC1: 1 where the test point lies in known-free space
+  // (above: keyframes and background model): a new or moved object, never
+  // unmovable structure.
   std::vector<cv::Mat> free_space;
+  int64_t free_pixels = 0;        // of free_space, all cameras
+  int64_t model_free_pixels = 0;  // of them, set by the background model
   std::vector<RecognizedObject> objects;
   int64_t background_pixels = 0;     // labelled unmovable by the warp
   int64_t stayed_pixels = 0;         // labelled movable by the warp
@@ -108,6 +120,20 @@ StatusOr<FrameLabelling> LabelFrame(
     const std::vector<LiftedFeatures>& features, const Rigid3d& world_from_base,
     const LabelFrameOptions& options,
     const BackgroundRenderer* background = nullptr);
+
+// Known-free space from the background model (header, last paragraph):
+// sets `free_space` (CV_8UC1, the depth's size) at the unlabelled pixels of
+// `labels` whose 3D point `model` knows free, one query per
+// options.free_step_px block, and returns how many it set that were not
+// set before. Pixels where `keyframe_surface` (CV_8UC1 or empty) is set
+// are not asked: more keyframes saw a surface there than saw through it,
+// newer evidence than the model (keyframes a fold added).
+int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& camera,
+                           const Rigid3d& world_from_camera,
+                           const cv::Mat& depth, const cv::Mat& labels,
+                           const cv::Mat& keyframe_surface,
+                           const LabelFrameOptions& options,
+                           cv::Mat* free_space);
 
 // The local gain that maps `source_color` to `target_color` (CV_8UC3, one
 // size) per channel over the pixels `seen` (CV_8UC1): the ratio of the two
