@@ -105,9 +105,21 @@ int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& cam,
                            const Rigid3d& world_from_camera,
                            const cv::Mat& depth, const cv::Mat& labels,
                            const cv::Mat& keyframe_surface,
+                           const cv::Mat& rendered_depth,
                            const LabelFrameOptions& o, cv::Mat* free_space) {
   const int step = std::max(1, o.free_step_px);
   int64_t added = 0;
+  const double margin_m = o.free_margin_voxels * model.resolution_m();
+  // In front of the rendered structure, beyond the depth agreement and the
+  // margin: a wall's own voxels that grazing rays carved are not free.
+  auto in_front = [&](int v, int u) {
+    if (rendered_depth.empty()) return true;
+    const float e = rendered_depth.at<float>(v, u);
+    // Nothing rendered: the model holds no structure along the ray, so its
+    // free voxels there are not trusted either.
+    return e > 0.0f &&
+           depth.at<float>(v, u) < e - o.max_relative_depth_diff * e - margin_m;
+  };
   // Asked: unlabelled, with depth, and no keyframe's surface (a keyframe
   // a fold added sees the answered object where training saw free space).
   auto asked = [&](int v, int u) {
@@ -121,7 +133,7 @@ int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& cam,
       int qu = -1, qv = -1;
       for (int v = v0; v < std::min(v0 + step, depth.rows) && qu < 0; ++v) {
         for (int u = u0; u < std::min(u0 + step, depth.cols); ++u) {
-          if (asked(v, u)) {
+          if (asked(v, u) && in_front(v, u)) {
             qu = u, qv = v;
             break;
           }
@@ -136,7 +148,7 @@ int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& cam,
       for (int v = v0; v < std::min(v0 + step, depth.rows); ++v) {
         uint8_t* f = free_space->ptr<uint8_t>(v);
         for (int u = u0; u < std::min(u0 + step, depth.cols); ++u) {
-          if (!asked(v, u)) continue;
+          if (!asked(v, u) || !in_front(v, u)) continue;
           added += f[u] == 0;
           f[u] = 1;
         }
@@ -150,12 +162,14 @@ namespace {
 
 // Item 3: the background model's labels where its render agrees with the
 // test view in depth and (lighting-corrected) colour.
+// `rendered_depth` receives the render's depth.
 cv::Mat RenderVotes(const BackgroundRenderer& background,
                     const TestPlace& place, const Camera& cam,
                     const Rigid3d& world_from_camera, const RgbdImage& image,
-                    const LabelFrameOptions& o) {
+                    const LabelFrameOptions& o, cv::Mat* rendered_depth) {
   BackgroundRender r;
   background.Render(cam, world_from_camera, &r);
+  *rendered_depth = r.depth;
   cv::Mat agree = cv::Mat::zeros(image.depth.size(), CV_8UC1);
   for (int v = 0; v < agree.rows; ++v) {
     const float* d = image.depth.ptr<float>(v);
@@ -389,7 +403,7 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
   std::vector<std::vector<cv::Mat>> votes(n);
   std::vector<cv::Mat> warped(n);
   out.free_space.resize(n);
-  std::vector<cv::Mat> structure(n), surface(n);
+  std::vector<cv::Mat> structure(n), surface(n), rendered_depth(n);
   auto start = std::chrono::steady_clock::now();
   // The cameras in parallel (each reads the place and writes its own maps).
   std::vector<Status> errors(n);
@@ -406,9 +420,9 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
       }
       votes[c] = std::move(*v);
       if (o.background != BackgroundSource::kKeyframes) {
-        cv::Mat rendered =
-            RenderVotes(*background, place, cam,
-                        world_from_base * cam.base_from_camera, images[c], o);
+        cv::Mat rendered = RenderVotes(*background, place, cam,
+                                       world_from_base * cam.base_from_camera,
+                                       images[c], o, &rendered_depth[c]);
         for (int k = 0; k < o.render_votes; ++k) votes[c].push_back(rendered);
       }
       MajorityVote(votes[c], o.min_votes, images[c].depth.size(), &warped[c]);
@@ -505,10 +519,11 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
           for (int i = r.start; i < r.end; ++i) {
             const size_t c = static_cast<size_t>(i);
             const Camera& cam = rig.cameras[c];
-            added[c] = MarkModelFreeSpace(
-                background->model(), cam,
-                world_from_base * cam.base_from_camera, images[c].depth,
-                out.labels[c], surface[c], o, &out.free_space[c]);
+            added[c] =
+                MarkModelFreeSpace(background->model(), cam,
+                                   world_from_base * cam.base_from_camera,
+                                   images[c].depth, out.labels[c], surface[c],
+                                   rendered_depth[c], o, &out.free_space[c]);
           }
         });
     for (int64_t a : added) out.model_free_pixels += a;

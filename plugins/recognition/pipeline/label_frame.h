@@ -44,7 +44,8 @@
 // Then the per-pixel decision. Last, known-free space: a test point that
 // more warped keyframes saw through than saw, or, with the background
 // model and model_free_space, a pixel left unlabelled, where no keyframe
-// saw a surface, whose 3D point the model knows free (BackgroundModel::Query
+// saw a surface, in front of the rendered structure, whose 3D point the
+// model knows free (BackgroundModel::Query
 // with free_margin_voxels: the voxel and its neighbours all carved in training,
 // none occupied) is a new or moved object's. Only unlabelled pixels are asked
 // (every free_step_px-th in each direction, the answer kept for its block):
@@ -127,11 +128,17 @@ StatusOr<FrameLabelling> LabelFrame(
 // options.free_step_px block, and returns how many it set that were not
 // set before. Pixels where `keyframe_surface` (CV_8UC1 or empty) is set
 // are not asked: more keyframes saw a surface there than saw through it,
-// newer evidence than the model (keyframes a fold added).
+// newer evidence than the model (keyframes a fold added). With
+// `rendered_depth` (the model's render, CV_32FC1, 0 = nothing; or empty),
+// only points in front of a rendered surface by more than the depth
+// agreement (max_relative_depth_diff) and the margin are asked: rays that
+// graze a wall carve some of its own voxels, and where nothing renders the
+// model holds no structure to trust its free voxels by.
 int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& camera,
                            const Rigid3d& world_from_camera,
                            const cv::Mat& depth, const cv::Mat& labels,
                            const cv::Mat& keyframe_surface,
+                           const cv::Mat& rendered_depth,
                            const LabelFrameOptions& options,
                            cv::Mat* free_space);
 

@@ -2,11 +2,13 @@
 // the model is built from views of the room with its movable box, then a
 // test view shows a new card in mid-air. The card's unlabelled pixels are
 // known free; the box that stayed (its surface never carved) and the walls
-// (occupied) are not; labelled pixels are left alone.
+// (occupied) are not; labelled pixels, pixels a keyframe saw as surface
+// and pixels at the rendered structure's depth are left alone.
 
 #include <gtest/gtest.h>
 
 #include "engine/vision/place/background_model.h"
+#include "engine/vision/place/background_render.h"
 #include "engine/vision/place/background_test_scene.h"
 #include "plugins/recognition/pipeline/label_frame.h"
 
@@ -66,8 +68,8 @@ TEST(MarkModelFreeSpace, ANewObjectInFreeSpaceButNotAStayedOneOrAWall) {
 
   LabelFrameOptions o;
   cv::Mat free_space = cv::Mat::zeros(depth.size(), CV_8UC1);
-  const int64_t added = MarkModelFreeSpace(model, cam, pose, depth, labels,
-                                           cv::Mat(), o, &free_space);
+  const int64_t added = MarkModelFreeSpace(
+      model, cam, pose, depth, labels, cv::Mat(), cv::Mat(), o, &free_space);
   EXPECT_EQ(added, cv::countNonZero(free_space));
   EXPECT_GT(Share(free_space, card_mask), 0.95);
   EXPECT_LT(Share(free_space, box), 0.01);
@@ -77,7 +79,8 @@ TEST(MarkModelFreeSpace, ANewObjectInFreeSpaceButNotAStayedOneOrAWall) {
   // A block per query gives the same answer here as every pixel.
   o.free_step_px = 1;
   cv::Mat every = cv::Mat::zeros(depth.size(), CV_8UC1);
-  MarkModelFreeSpace(model, cam, pose, depth, labels, cv::Mat(), o, &every);
+  MarkModelFreeSpace(model, cam, pose, depth, labels, cv::Mat(), cv::Mat(), o,
+                     &every);
   EXPECT_GT(Share(every, card_mask), 0.95);
   EXPECT_LT(cv::countNonZero(every != free_space), 0.01 * card.area());
 
@@ -85,8 +88,26 @@ TEST(MarkModelFreeSpace, ANewObjectInFreeSpaceButNotAStayedOneOrAWall) {
   // added), the model is not asked.
   cv::Mat seen = card_mask.clone();
   cv::Mat kept = cv::Mat::zeros(depth.size(), CV_8UC1);
-  MarkModelFreeSpace(model, cam, pose, depth, labels, seen, o, &kept);
+  MarkModelFreeSpace(model, cam, pose, depth, labels, seen, cv::Mat(), o,
+                     &kept);
   EXPECT_EQ(cv::countNonZero(kept & card_mask), 0);
+
+  // With the model's render: the card stands well in front of the wall it
+  // hides and stays free; where the render puts a surface at the card's
+  // own depth, the card is that surface, not free space.
+  const BackgroundRenderer renderer(model);
+  BackgroundRender render;
+  renderer.Render(cam, pose, &render);
+  cv::Mat in_front = cv::Mat::zeros(depth.size(), CV_8UC1);
+  MarkModelFreeSpace(model, cam, pose, depth, labels, cv::Mat(), render.depth,
+                     o, &in_front);
+  EXPECT_GT(Share(in_front, card_mask), 0.95);
+  cv::Mat at_card = render.depth.clone();
+  at_card(card).setTo(0.81f);
+  cv::Mat on_surface = cv::Mat::zeros(depth.size(), CV_8UC1);
+  MarkModelFreeSpace(model, cam, pose, depth, labels, cv::Mat(), at_card, o,
+                     &on_surface);
+  EXPECT_EQ(cv::countNonZero(on_surface & card_mask), 0);
 }
 
 }  // namespace
