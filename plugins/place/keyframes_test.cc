@@ -50,6 +50,16 @@ class KeyframesTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  // The selection over all frames written to dir_.
+  void WriteSelection() {
+    const FrameViews views = ViewsOf(rig_, frames_);
+    StatusOr<KeyframeSelection> sel = SelectKeyframes(views, CoarseOptions());
+    ASSERT_TRUE(sel.ok()) << sel.status();
+    ASSERT_TRUE(WriteKeyframes(dir_.string(), views, *sel, nullptr,
+                               CoarseOptions(), "test", false)
+                    .ok());
+  }
+
   Rig rig_;
   std::vector<RigFrame> frames_;
   fs::path dir_;
@@ -135,12 +145,7 @@ TEST_F(KeyframesTest, StoreAndLoadRoundTrip) {
 // With a budget of one keyframe, the set reads the others again on demand:
 // the same pixels as a set that keeps them all, `prepare` applied to each.
 TEST_F(KeyframesTest, ReadsImagesOnDemandWithinTheBudget) {
-  const FrameViews views = ViewsOf(rig_, frames_);
-  StatusOr<KeyframeSelection> sel = SelectKeyframes(views, CoarseOptions());
-  ASSERT_TRUE(sel.ok()) << sel.status();
-  ASSERT_TRUE(WriteKeyframes(dir_.string(), views, *sel, nullptr,
-                             CoarseOptions(), "test", false)
-                  .ok());
+  WriteSelection();
   StatusOr<KeyframeSet> all = LoadKeyframes(dir_.string());
   ASSERT_TRUE(all.ok()) << all.status();
   KeyframeLoadOptions small;
@@ -177,12 +182,7 @@ TEST_F(KeyframesTest, ReadsImagesOnDemandWithinTheBudget) {
 }
 
 TEST_F(KeyframesTest, LoadNamesTheMissingOrCorruptFile) {
-  const FrameViews views = ViewsOf(rig_, frames_);
-  StatusOr<KeyframeSelection> sel = SelectKeyframes(views, CoarseOptions());
-  ASSERT_TRUE(sel.ok()) << sel.status();
-  ASSERT_TRUE(WriteKeyframes(dir_.string(), views, *sel, nullptr,
-                             CoarseOptions(), "test", false)
-                  .ok());
+  WriteSelection();
   const std::string yaml = (dir_ / "keyframes.yaml").string();
   std::string text;
   {

@@ -25,31 +25,11 @@ using namespace background_test;
 
 constexpr double kResolution = 0.05;
 
-// Views from four points near the room's centre, all around and from
-// looking down to looking up.
 BackgroundModel BuildRoom(bool with_labels = true) {
-  BackgroundOptions o;
-  o.resolution_m = kResolution;
-  o.pixel_stride = 4;
-  o.max_range_m = 8;
-  StatusOr<BackgroundBuilder> b = BackgroundBuilder::Create(o, TestInstances());
-  EXPECT_TRUE(b.ok());
-  const Camera cam = TestCamera();
-  for (const Eigen::Vector3d& eye :
-       {Eigen::Vector3d(1.3, 0.9, 1.4), Eigen::Vector3d(2.8, 0.9, 1.2),
-        Eigen::Vector3d(1.2, 2.1, 1.2), Eigen::Vector3d(2.7, 2.2, 1.5)}) {
-    for (int i = 0; i < 8; ++i) {
-      for (double pitch : {-0.9, -0.3, 0.4}) {
-        const Rigid3d pose = LookPose(eye, i * M_PI / 4, pitch);
-        cv::Mat depth, labels, color;
-        RenderRoom(cam, pose, /*with_box=*/true, &depth, &labels, &color);
-        Status s = b->Insert(cam, pose, depth, color,
-                             with_labels ? labels : cv::Mat());
-        EXPECT_TRUE(s.ok()) << s.ToString();
-      }
-    }
-  }
-  return b->Finish("background_model_test");
+  StatusOr<BackgroundModel> model =
+      BuildRoomModel(kResolution, with_labels, "background_model_test");
+  EXPECT_TRUE(model.ok()) << model.status();
+  return model.ok() ? std::move(*model) : BackgroundModel();
 }
 
 // The labelled room, built once for the tests that only read it.

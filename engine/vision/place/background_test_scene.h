@@ -10,7 +10,9 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <string>
 
+#include "engine/vision/place/background_model.h"
 #include "engine/vision/types.h"
 
 namespace rir::background_test {
@@ -104,6 +106,36 @@ inline void RenderRoom(const Camera& cam, const Rigid3d& world_from_camera,
                               static_cast<uint8_t>(50 * p.x()));
     }
   }
+}
+
+// The model of the room built from views at four points near its centre,
+// all around and from looking down to looking up (the box in view, so its
+// surface stays out of the model and the space before it is carved).
+// `with_labels` false inserts no label maps (every surface structure).
+inline StatusOr<BackgroundModel> BuildRoomModel(double resolution_m,
+                                                bool with_labels,
+                                                const std::string& made_by) {
+  BackgroundOptions o;
+  o.resolution_m = resolution_m;
+  o.pixel_stride = 4;
+  o.max_range_m = 8;
+  RIR_ASSIGN_OR_RETURN(BackgroundBuilder b,
+                       BackgroundBuilder::Create(o, TestInstances()));
+  const Camera cam = TestCamera();
+  for (const Eigen::Vector3d& eye :
+       {Eigen::Vector3d(1.3, 0.9, 1.4), Eigen::Vector3d(2.8, 0.9, 1.2),
+        Eigen::Vector3d(1.2, 2.1, 1.2), Eigen::Vector3d(2.7, 2.2, 1.5)}) {
+    for (int i = 0; i < 8; ++i) {
+      for (double pitch : {-0.9, -0.3, 0.4}) {
+        const Rigid3d pose = LookPose(eye, i * M_PI / 4, pitch);
+        cv::Mat depth, labels, color;
+        RenderRoom(cam, pose, /*with_box=*/true, &depth, &labels, &color);
+        RIR_RETURN_IF_ERROR(b.Insert(cam, pose, depth, color,
+                                     with_labels ? labels : cv::Mat()));
+      }
+    }
+  }
+  return b.Finish(made_by);
 }
 
 }  // namespace rir::background_test

@@ -17,36 +17,16 @@ namespace {
 
 using namespace background_test;
 
-BackgroundModel BuildRoom() {
-  BackgroundOptions o;
-  o.resolution_m = 0.05;
-  o.pixel_stride = 4;
-  o.max_range_m = 8;
-  StatusOr<BackgroundBuilder> b = BackgroundBuilder::Create(o, TestInstances());
-  EXPECT_TRUE(b.ok());
-  const Camera cam = TestCamera();
-  for (const Eigen::Vector3d& eye :
-       {Eigen::Vector3d(1.3, 0.9, 1.4), Eigen::Vector3d(2.8, 0.9, 1.2),
-        Eigen::Vector3d(1.2, 2.1, 1.2), Eigen::Vector3d(2.7, 2.2, 1.5)}) {
-    for (int i = 0; i < 8; ++i) {
-      for (double pitch : {-0.9, -0.3, 0.4}) {
-        const Rigid3d pose = LookPose(eye, i * M_PI / 4, pitch);
-        cv::Mat depth, labels, color;
-        RenderRoom(cam, pose, /*with_box=*/true, &depth, &labels, &color);
-        EXPECT_TRUE(b->Insert(cam, pose, depth, color, labels).ok());
-      }
-    }
-  }
-  return b->Finish("model_free_space_test");
-}
-
 double Share(const cv::Mat& free_space, const cv::Mat& mask) {
   const int n = cv::countNonZero(mask);
   return n == 0 ? 0.0 : cv::countNonZero(free_space & mask) / double(n);
 }
 
 TEST(MarkModelFreeSpace, ANewObjectInFreeSpaceButNotAStayedOneOrAWall) {
-  const BackgroundModel model = BuildRoom();
+  StatusOr<BackgroundModel> built =
+      BuildRoomModel(0.05, /*with_labels=*/true, "model_free_space_test");
+  ASSERT_TRUE(built.ok()) << built.status();
+  const BackgroundModel& model = *built;
   const Camera cam = TestCamera();
   // From the room's west side towards the box and the east wall.
   const Rigid3d pose = LookPose(Eigen::Vector3d(0.8, 1.5, 1.0), 0.0, -0.35);
