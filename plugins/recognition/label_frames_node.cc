@@ -68,6 +68,15 @@ const ParamBinding<LabelNodeOptions>& Params() {
            "growth of an object's box for its mask")
         .Range(0.0, 0.5)
         .Units("m");
+    p.Bind("stay_min_share", Field(&O::label, &L::stay_min_share),
+           "share of the frame the warps label with a recognised object at "
+           "its training place that says it stayed")
+        .Range(0.0, 1.0);
+    p.Bind("stay_max_moved_m", Field(&O::label, &L::stay_max_moved_m),
+           "largest recognised motion of an object that stayed; more is "
+           "dropped as a wrong match")
+        .Range(0.0, 100.0)
+        .Units("m");
     p.Bind("model_free_space", Field(&O::label, &L::model_free_space),
            "unlabelled pixels in the background model's known-free space "
            "are new or moved objects (background render or both)");
@@ -127,6 +136,8 @@ class LabelFrames : public Node {
     out.localized = *in;  // shares the images' pixels
     ctx.AddCounter("objects_recognized",
                    static_cast<double>(out.labelling.objects.size()));
+    ctx.AddCounter("objects_contradicted",
+                   static_cast<double>(out.labelling.contradicted_objects));
     ctx.AddCounter("free_space_pixels",
                    static_cast<double>(out.labelling.free_pixels));
     ctx.AddCounter("model_free_space_pixels",

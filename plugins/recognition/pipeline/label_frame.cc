@@ -101,6 +101,33 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
 
 }  // namespace
 
+std::vector<uint8_t> ContradictedByStay(
+    const std::vector<cv::Mat>& warped,
+    const std::vector<RecognizedObject>& objects, const LabelFrameOptions& o) {
+  std::vector<uint8_t> out(objects.size(), 0);
+  if (objects.empty()) return out;
+  int64_t total = 0;
+  std::map<int32_t, int64_t> stayed;
+  for (const RecognizedObject& obj : objects) stayed[obj.id] = 0;
+  for (const cv::Mat& w : warped) {
+    total += static_cast<int64_t>(w.total());
+    for (int v = 0; v < w.rows; ++v) {
+      const int32_t* id = w.ptr<int32_t>(v);
+      for (int u = 0; u < w.cols; ++u) {
+        if (id[u] == 0) continue;
+        auto it = stayed.find(id[u]);
+        if (it != stayed.end()) ++it->second;
+      }
+    }
+  }
+  for (size_t k = 0; k < objects.size(); ++k) {
+    out[k] = objects[k].moved_m > o.stay_max_moved_m &&
+             static_cast<double>(stayed[objects[k].id]) >=
+                 o.stay_min_share * static_cast<double>(total);
+  }
+  return out;
+}
+
 int64_t MarkModelFreeSpace(const BackgroundModel& model, const Camera& cam,
                            const Rigid3d& world_from_camera,
                            const cv::Mat& depth, const cv::Mat& labels,
@@ -455,6 +482,18 @@ StatusOr<FrameLabelling> LabelFrame(const TestPlace& place,
       }
     }
     ResolveLookAlikes(place, &objects);
+    std::vector<RecognizedObject> found;
+    for (const ObjectCandidate& obj : objects) found.push_back(obj.object);
+    const std::vector<uint8_t> drop = ContradictedByStay(warped, found, o);
+    std::vector<ObjectCandidate> kept;
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (drop[k]) {
+        ++out.contradicted_objects;
+      } else {
+        kept.push_back(std::move(objects[k]));
+      }
+    }
+    objects = std::move(kept);
   }
   out.labels.resize(n);
   for (size_t c = 0; c < n; ++c) {

@@ -32,7 +32,12 @@
 //     depth, less the pixels where a keyframe saw unmovable structure at
 //     their depth (background subtraction comes first: the floor a box
 //     frame cuts is not the object). A mask pixel gets object_votes votes for
-//     the object.
+//     the object. A recognised motion of more than stay_max_moved_m (0 by
+//     default: any) of an object that item 1 labels at its training place
+//     (stay_min_share of the frame) is dropped: an object is in one place,
+//     repeated texture (cabinet doors) gives consistent wrong matches, and
+//     the box mask of an object the warps already explain paints over
+//     what stands in its box.
 //  3. With `background` kRender or kBoth, the background model (OctoMap,
 //     background_render.h) rendered into the view: where the rendered
 //     depth agrees with the test depth (max_relative_depth_diff) and the
@@ -79,7 +84,14 @@ struct LabelFrameOptions {
   int min_object_inliers = 12;        // = the library's min_cluster_points
   double object_max_error_m = 0.015;  // RANSAC inlier distance
   double box_margin_m = 0.01;
-  int object_votes = 4;          // votes a recognised object's mask pixel gets
+  int object_votes = 4;  // votes a recognised object's mask pixel gets
+  // A recognised object that the warps label at its training place on at
+  // least this share of the frame's pixels stayed there: a recognised
+  // motion of more than stay_max_moved_m is dropped (item 2). 0: every
+  // such recognition is dropped, the warps explain the object (§5.2
+  // recognises the foreground the warps leave).
+  double stay_min_share = 0.005;
+  double stay_max_moved_m = 0.0;
   bool model_free_space = true;  // needs `background` (not kKeyframes)
   int free_margin_voxels = 1;
   int free_step_px = 2;
@@ -107,10 +119,12 @@ struct FrameLabelling {
   int64_t free_pixels = 0;        // of free_space, all cameras
   int64_t model_free_pixels = 0;  // of them, set by the background model
   std::vector<RecognizedObject> objects;
-  int64_t background_pixels = 0;     // labelled unmovable by the warp
-  int64_t stayed_pixels = 0;         // labelled movable by the warp
-  int64_t object_pixels = 0;         // labelled by a recognised object
-  int64_t unlabelled_pixels = 0;     // valid depth, no label
+  int64_t background_pixels = 0;  // labelled unmovable by the warp
+  int64_t stayed_pixels = 0;      // labelled movable by the warp
+  int64_t object_pixels = 0;      // labelled by a recognised object
+  int64_t unlabelled_pixels = 0;  // valid depth, no label
+  int64_t contradicted_objects =
+      0;  // recognitions dropped: the warp saw it stay
   double warp_s = 0, objects_s = 0;  // stage times (wall)
 };
 
@@ -121,6 +135,15 @@ StatusOr<FrameLabelling> LabelFrame(
     const std::vector<LiftedFeatures>& features, const Rigid3d& world_from_base,
     const LabelFrameOptions& options,
     const BackgroundRenderer* background = nullptr);
+
+// Item 2's stay check: per object of `objects`, 1 when the warps' labels
+// (`warped`, per camera, CV_32SC1) hold its id on at least
+// options.stay_min_share of all their pixels and its recognised motion
+// exceeds options.stay_max_moved_m (the recognition is then dropped).
+std::vector<uint8_t> ContradictedByStay(
+    const std::vector<cv::Mat>& warped,
+    const std::vector<RecognizedObject>& objects,
+    const LabelFrameOptions& options);
 
 // Known-free space from the background model (header, last paragraph):
 // sets `free_space` (CV_8UC1, the depth's size) at the unlabelled pixels of

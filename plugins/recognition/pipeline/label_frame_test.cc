@@ -1,3 +1,4 @@
+// ContradictedByStay on warped label maps with known shares, and
 // LightingGain on synthetic image pairs with a known light change: a
 // smooth per-channel gain is recovered, pixels nobody sees keep gain 1, and
 // an object that is not the source's (a different colour in a small patch)
@@ -72,6 +73,35 @@ TEST(LightingGain, UnseenWindowsKeepGainOneAndAPatchBarelyMovesIt) {
   const cv::Vec3f at_object =
       gain.at<cv::Vec3f>(104 / kGainBlockPx, 64 / kGainBlockPx);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(at_object[k], 0.7f, 0.05f);
+}
+
+// The stay check: two cameras of 100x100 (20,000 pixels), object 5 warped
+// on 1 % of them, object 6 on 0.2 %, object 7 nowhere.
+TEST(ContradictedByStay, DropsAMotionOfAnObjectTheWarpsSeeStay) {
+  std::vector<cv::Mat> warped = {cv::Mat::zeros(100, 100, CV_32SC1),
+                                 cv::Mat::zeros(100, 100, CV_32SC1)};
+  warped[0](cv::Rect(0, 0, 20, 10)).setTo(5);  // 200 px
+  warped[1](cv::Rect(0, 0, 4, 10)).setTo(6);   // 40 px
+  auto object = [](int32_t id, double moved_m) {
+    RecognizedObject o;
+    o.id = id;
+    o.moved_m = moved_m;
+    return o;
+  };
+  const std::vector<RecognizedObject> objects = {
+      object(5, 0.50), object(5, 0.01), object(6, 0.50), object(7, 2.0)};
+  LabelFrameOptions o;  // 0.5 % share, any motion
+  EXPECT_EQ(ContradictedByStay(warped, objects, o),
+            (std::vector<uint8_t>{1, 1, 0, 0}));
+  o.stay_max_moved_m = 0.05;  // small motions kept
+  EXPECT_EQ(ContradictedByStay(warped, objects, o),
+            (std::vector<uint8_t>{1, 0, 0, 0}));
+  o.stay_min_share = 0.001;  // 20 px: object 6 stayed too
+  EXPECT_EQ(ContradictedByStay(warped, objects, o),
+            (std::vector<uint8_t>{1, 0, 1, 0}));
+  o.stay_min_share = 1.0;  // no check
+  EXPECT_EQ(ContradictedByStay(warped, objects, o),
+            (std::vector<uint8_t>{0, 0, 0, 0}));
 }
 
 }  // namespace
