@@ -103,11 +103,6 @@ void KeyframeImageCache::SetBudgetMb(double budget_mb) {
   EvictLocked(lru_.empty() ? num_frames_ : lru_.front());
 }
 
-double KeyframeImageCache::budget_mb() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return static_cast<double>(budget_bytes_) / (1024.0 * 1024.0);
-}
-
 KeyframeCacheStats KeyframeImageCache::stats() const {
   std::lock_guard<std::mutex> lock(mu_);
   KeyframeCacheStats s = stats_;

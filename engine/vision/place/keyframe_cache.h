@@ -57,9 +57,7 @@ class KeyframeImageCache {
 
   // Changes the budget, evicting at once what no longer fits.
   void SetBudgetMb(double budget_mb);
-  double budget_mb() const;
   KeyframeCacheStats stats() const;
-  size_t num_frames() const { return num_frames_; }
 
  private:
   using Result = StatusOr<std::shared_ptr<const KeyframeImages>>;
