@@ -4,10 +4,12 @@
 //    annotated view and association per pair of annotated views:
 //    `lookup` (LookUpLabels, the default) against `splat` (SplatLabels,
 //    the forward warp: the baseline, run in the same process on the
-//    same pair). Scenes (label_transfer_scenes.h): a ray-cast room at
-//    320x240 and 640x480 (always), the real APC views 0 -> 1 (640x480,
-//    RIR_DATA_DIR), and simulator renders named by RIR_ANNOT_BENCH_SEQS
-//    (comma-separated rig sequences, e.g. `rir sim office --phase train
+//    same pair), and `pixels` (LookUpSourcePixels, the test phase's
+//    lookup: seen, label, colour and seen-through per pixel). Scenes
+//    (label_transfer_scenes.h): a ray-cast room at 320x240 and 640x480
+//    (always), the real APC views 0 -> 1 (640x480, RIR_DATA_DIR), and simulator
+//    renders named by RIR_ANNOT_BENCH_SEQS (comma-separated rig sequences, e.g.
+//    `rir sim office --phase train
 //    --resolution 320x240 --out O320`). Counter `labelled`: fraction of the
 //    target's pixels that got a label.
 //  - BM_SelectViewsApc, BM_PropagateApcPerTarget: the nodes on the real APC
@@ -29,9 +31,9 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
-#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/labelme.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/labels/label_lookup.h"
 #include "plugins/annotation/label_transfer_scenes.h"
 
@@ -116,21 +118,30 @@ void BM_PropagateApcPerTarget(benchmark::State& state) {
 }
 BENCHMARK(BM_PropagateApcPerTarget)->Unit(benchmark::kMillisecond);
 
+enum class Method { kSplat, kLookup, kSourcePixels };
+
 void BM_Transfer(benchmark::State& state, const annotation::TransferPair* pair,
-                 bool lookup) {
+                 Method method) {
   const LookupView from = pair->Source();
   const LookupView to = pair->Target();
   const LookupOptions options;
   WarpResult warped;
   cv::Mat out;
+  SourcePixels pixels;
   int64_t labelled = 0;
   for (auto _ : state) {
     StatusOr<int64_t> n =
-        lookup ? LookUpLabels(from, to, options, &out)
-               : SplatLabels(from, to, options, &warped, &out);
+        method == Method::kLookup ? LookUpLabels(from, to, options, &out)
+        : method == Method::kSplat
+            ? SplatLabels(from, to, options, &warped, &out)
+            : LookUpSourcePixels(
+                  from, to,
+                  DepthTolerance{options.max_relative_depth_diff, 0.0},
+                  &pixels);
     if (!n.ok()) return state.SkipWithError(n.status().ToString().c_str());
     labelled = *n;
     benchmark::DoNotOptimize(out.data);
+    benchmark::DoNotOptimize(pixels.seen.data);
   }
   state.SetItemsProcessed(state.iterations());  // target images per second
   state.counters["labelled"] =
@@ -144,10 +155,12 @@ void RegisterTransferBenchmarks() {
   pairs = annotation::TransferPairs(&errors);
   for (const std::string& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
   for (const annotation::TransferPair& pair : pairs) {
-    for (const bool lookup : {false, true}) {
-      const std::string name = std::string("BM_Transfer/") +
-                               (lookup ? "lookup/" : "splat/") + pair.name;
-      benchmark::RegisterBenchmark(name.c_str(), BM_Transfer, &pair, lookup)
+    for (const auto& [method, label] :
+         {std::pair{Method::kSplat, "splat/"},
+          std::pair{Method::kLookup, "lookup/"},
+          std::pair{Method::kSourcePixels, "pixels/"}}) {
+      const std::string name = std::string("BM_Transfer/") + label + pair.name;
+      benchmark::RegisterBenchmark(name.c_str(), BM_Transfer, &pair, method)
           ->Unit(benchmark::kMillisecond);
     }
   }

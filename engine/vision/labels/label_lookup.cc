@@ -42,49 +42,75 @@ Status CheckView(const LookupView& view, const char* role, bool labels) {
 // a larger jump (an occluding edge) interpolating would invent a surface.
 constexpr double kSmoothJump = 0.15;
 
-double SourceDepth(const cv::Mat& depth, double us, double vs, int row,
-                   int col) {
-  const int x0 = static_cast<int>(std::floor(us));
-  const int y0 = static_cast<int>(std::floor(vs));
+// The projection (us, vs) of a point into a source image, in the image
+// (us, vs >= -0.5): its nearest pixel (row, col) and the top-left pixel
+// (y0, x0) of the four around it (floor; -1 left of or above the centre
+// of pixel 0). Computed once per point, without std::floor: the build
+// targets plain x86-64, where floor is a library call.
+struct Projection {
+  double us, vs;
+  int x0, y0, col, row;
+};
+
+inline Projection Project(double us, double vs) {
+  // us + 1 > 0.5, so truncation is floor.
+  const int x0 = static_cast<int>(us + 1.0) - 1;
+  const int y0 = static_cast<int>(vs + 1.0) - 1;
+  return {us,
+          vs,
+          x0,
+          y0,
+          x0 + (us - x0 >= 0.5 ? 1 : 0),
+          y0 + (vs - y0 >= 0.5 ? 1 : 0)};
+}
+
+// The source depth at the projection: bilinear between the four pixels
+// around it when they hold depths within kSmoothJump of each other (one
+// surface), else the nearest pixel's.
+[[gnu::always_inline]] inline double SourceDepth(const cv::Mat& depth,
+                                                 const Projection& p) {
+  const int x0 = p.x0, y0 = p.y0;
   if (x0 >= 0 && y0 >= 0 && x0 + 1 < depth.cols && y0 + 1 < depth.rows) {
     const float* r0 = depth.ptr<float>(y0);
     const float* r1 = depth.ptr<float>(y0 + 1);
     const double d00 = r0[x0], d01 = r0[x0 + 1], d10 = r1[x0], d11 = r1[x0 + 1];
     const double lo = std::min(std::min(d00, d01), std::min(d10, d11));
     const double hi = std::max(std::max(d00, d01), std::max(d10, d11));
-    if (lo > 0.0 && std::isfinite(hi) && hi - lo <= kSmoothJump * lo) {
-      const double a = us - x0, b = vs - y0;
+    if (lo > 0.0 && hi <= std::numeric_limits<double>::max() &&
+        hi - lo <= kSmoothJump * lo) {
+      const double a = p.us - x0, b = p.vs - y0;
       return (1 - b) * ((1 - a) * d00 + a * d01) +
              b * ((1 - a) * d10 + a * d11);
     }
   }
-  return depth.ptr<float>(row)[col];
+  return depth.ptr<float>(p.row)[p.col];
 }
 
-// The source pixel standing for a point at depth z projecting to (us, vs),
-// nearest pixel (row, col): that pixel when the source depth there
-// (SourceDepth) agrees with z within tol; false when it is valid but
-// disagrees (the source sees another surface there); when it has no depth,
-// the closest of its eight neighbours whose own depth agrees, if any.
-// Looking at neighbours also past a disagreeing depth would guess across
-// occluding edges (office: same recall, more bleed).
-bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
-                double tol, int* row, int* col) {
-  const double ds = SourceDepth(depth, us, vs, *row, *col);
-  if (ds > 0.0 && std::abs(ds - z) <= tol) return true;
-  if (ds > 0.0) return false;
+// The source pixel standing for a point at depth z projecting to p: the
+// nearest pixel when the source depth there (SourceDepth) agrees with z
+// within tol; false when it is valid but disagrees (the source sees another
+// surface there); when it has no depth, the closest of its eight neighbours
+// whose own depth agrees, if any. Looking at neighbours also past a
+// disagreeing depth would guess across occluding edges (office: same
+// recall, more bleed).
+[[gnu::always_inline]] inline bool MatchPixel(const cv::Mat& depth,
+                                              const Projection& p, double z,
+                                              double tol, int* row, int* col) {
+  *row = p.row, *col = p.col;
+  const double ds = SourceDepth(depth, p);
+  if (ds > 0.0) return std::abs(ds - z) <= tol;
   double best = std::numeric_limits<double>::infinity();
   int best_r = -1, best_c = -1;
   for (int dr = -1; dr <= 1; ++dr) {
-    const int r = *row + dr;
+    const int r = p.row + dr;
     if (r < 0 || r >= depth.rows) continue;
     const float* d_row = depth.ptr<float>(r);
     for (int dc = -1; dc <= 1; ++dc) {
-      const int c = *col + dc;
+      const int c = p.col + dc;
       if ((dr == 0 && dc == 0) || c < 0 || c >= depth.cols) continue;
       const double dn = d_row[c];
       if (!(dn > 0.0) || !(std::abs(dn - z) <= tol)) continue;
-      const double dist = (c - us) * (c - us) + (r - vs) * (r - vs);
+      const double dist = (c - p.us) * (c - p.us) + (r - p.vs) * (r - p.vs);
       if (dist < best) best = dist, best_r = r, best_c = c;
     }
   }
@@ -101,10 +127,9 @@ bool MatchPixel(const cv::Mat& depth, double us, double vs, double z,
 // all farther than z + tol. Four, so that a projection next to a depth edge
 // of the source (where the nearest pixel may be the far side) is not
 // counted as free.
-bool SeenThrough(const cv::Mat& depth, double us, double vs, double z,
+bool SeenThrough(const cv::Mat& depth, const Projection& p, double z,
                  double tol) {
-  const int c0 = static_cast<int>(std::floor(us)),
-            r0 = static_cast<int>(std::floor(vs));
+  const int c0 = p.x0, r0 = p.y0;
   if (c0 < 0 || r0 < 0 || c0 + 1 >= depth.cols || r0 + 1 >= depth.rows) {
     return false;
   }
@@ -132,32 +157,42 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
       source.world_from_camera.Inverse() * target.world_from_camera;
   const Eigen::Matrix3d r = source_from_target.rotation.toRotationMatrix();
   const Eigen::Vector3d tr = source_from_target.translation;
+  // R.col(0) x(u) per target column, so a pixel costs three multiply-adds.
+  const int cols = target.depth_m.cols;
+  std::vector<Eigen::Vector3d> column_ray(static_cast<size_t>(cols));
+  for (int u = 0; u < cols; ++u) {
+    column_ray[static_cast<size_t>(u)] = r.col(0) * ((u - t.cx) / t.fx);
+  }
   // Projections outside [-0.5, size - 0.5) have no nearest pixel.
   const double u_max = s.width - 0.5, v_max = s.height - 0.5;
+  const double z_min = s.depth_min_m, z_max = s.depth_max_m;
   for (int v = 0; v < target.depth_m.rows; ++v) {
     const float* d_row = target.depth_m.ptr<float>(v);
     const Eigen::Vector3d row_ray = r.col(1) * ((v - t.cy) / t.fy) + r.col(2);
-    for (int u = 0; u < target.depth_m.cols; ++u) {
+    for (int u = 0; u < cols; ++u) {
       const double d = d_row[u];
-      if (!(d > 0.0) || !std::isfinite(d)) continue;
-      const Eigen::Vector3d p =
-          d * (row_ray + r.col(0) * ((u - t.cx) / t.fx)) + tr;
-      const double z = p.z();
-      if (!(z >= s.depth_min_m) || !(z <= s.depth_max_m)) continue;
-      const double us = s.fx * p.x() / z + s.cx;
-      const double vs = s.fy * p.y() / z + s.cy;
+      // Also rejects NaN and infinity.
+      if (!(d > 0.0 && d <= std::numeric_limits<double>::max())) continue;
+      const Eigen::Vector3d& cr = column_ray[static_cast<size_t>(u)];
+      const double z = d * (row_ray.z() + cr.z()) + tr.z();
+      if (!(z >= z_min) || !(z <= z_max)) continue;
+      const double inv_z = 1.0 / z;
+      const double us =
+          s.fx * (d * (row_ray.x() + cr.x()) + tr.x()) * inv_z + s.cx;
+      const double vs =
+          s.fy * (d * (row_ray.y() + cr.y()) + tr.y()) * inv_z + s.cy;
       if (!(us >= -0.5 && vs >= -0.5 && us < u_max && vs < v_max)) continue;
-      int col = static_cast<int>(std::floor(us + 0.5));
-      int row = static_cast<int>(std::floor(vs + 0.5));
+      const Projection p = Project(us, vs);
       // Relative to the nearer of the two depths: a far source (3 % of 4 m
       // is 12 cm) would otherwise let a book standing 10 cm in front of a
       // shelf's side, which a near target sees at 0.6 m, vote "book" on it
       // (office, GT poses: up to 14 % of a book's id on the shelf).
       const double tol =
           std::max(tolerance.relative * std::min(z, d), tolerance.absolute_m);
-      if (!MatchPixel(source.depth_m, us, vs, z, tol, &row, &col)) {
+      int row, col;
+      if (!MatchPixel(source.depth_m, p, z, tol, &row, &col)) {
         if constexpr (kFindFree) {
-          if (SeenThrough(source.depth_m, us, vs, z, tol)) free_fn(v, u);
+          if (SeenThrough(source.depth_m, p, z, tol)) free_fn(v, u);
         }
         continue;
       }
