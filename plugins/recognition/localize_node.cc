@@ -121,6 +121,10 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
            "largest distance of a match from its predicted place")
         .Range(0.01, 10.0)
         .Units("m");
+    p.Bind("refine_radius_m", Field(&O::localize, &L::refine_radius_m),
+           "the same for the passes after the first, from a refined pose")
+        .Range(0.01, 10.0)
+        .Units("m");
     p.Bind("min_agreement", Field(&O::localize, &L::min_agreement),
            "share of the view above the floor that must agree with the place")
         .Range(0.0, 1.0);

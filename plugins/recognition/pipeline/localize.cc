@@ -92,28 +92,65 @@ Status AgreeingPixels(const TestPlace& place, const Camera& full_camera,
   return Status::Ok();
 }
 
+// Per camera of the rig at one base pose: the sampled test view, the
+// keyframe images it overlaps and the samples that agree with them
+// (AgreeingPixels). The view agreement of a refined pose and the next
+// pass's areas from that pose are the same lookups, so a pass hands its
+// masks on (when the areas use every labelled pixel, as by default).
+struct PoseMasks {
+  Rigid3d world_from_base;
+  bool unmovable_only = false;
+  std::vector<SampledView> views;
+  std::vector<std::vector<KeyframeOverlap>> overlap;
+  std::vector<cv::Mat> mask;
+};
+
+StatusOr<PoseMasks> MasksAt(const TestPlace& place,
+                            const std::vector<RgbdImage>& images,
+                            const Rigid3d& world_from_base,
+                            const LocalizeOptions& options,
+                            bool unmovable_only) {
+  const Rig& rig = place.keyframes.rig;
+  PoseMasks out;
+  out.world_from_base = world_from_base;
+  out.unmovable_only = unmovable_only;
+  out.views.resize(rig.cameras.size());
+  out.overlap.resize(rig.cameras.size());
+  out.mask.resize(rig.cameras.size());
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    const Camera& cam = rig.cameras[c];
+    const cv::Mat& depth = images[c].depth;
+    if (depth.size() != cv::Size(cam.width, cam.height)) {
+      return InvalidArgumentError(
+          "camera " + cam.name + ": image is " + std::to_string(depth.cols) +
+          "x" + std::to_string(depth.rows) + ", rig says " +
+          std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    }
+    out.views[c] = Sample(cam, depth, options.sample_step);
+    RIR_RETURN_IF_ERROR(AgreeingPixels(
+        place, cam, out.views[c], world_from_base * cam.base_from_camera,
+        options, unmovable_only, &out.overlap[c], &out.mask[c]));
+  }
+  return out;
+}
+
 // The share of the rig frame's valid depth pixels whose surface the
-// keyframes saw there, at `world_from_base`. Under planar motion only
-// those above the floor (world z > base height + floor_margin_m) count:
-// the floor agrees at any x, y and yaw, in any room.
-StatusOr<double> ViewAgreement(const TestPlace& place,
-                               const std::vector<RgbdImage>& images,
-                               const Rigid3d& world_from_base,
-                               const LocalizeOptions& options) {
+// keyframes saw there (masks of every labelled pixel). Under planar motion
+// only those above the floor (world z > base height + floor_margin_m)
+// count: the floor agrees at any x, y and yaw, in any room.
+double ViewAgreement(const TestPlace& place, const PoseMasks& masks,
+                     const LocalizeOptions& options) {
   const Rig& rig = place.keyframes.rig;
   int64_t above = 0, agree = 0;
+  const double floor_z = options.motion == BaseMotion::kPlanar
+                             ? place.base_height_m + options.floor_margin_m
+                             : -std::numeric_limits<double>::infinity();
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
-    const Camera& full = rig.cameras[c];
-    const Rigid3d world_from_camera = world_from_base * full.base_from_camera;
-    const SampledView view = Sample(full, images[c].depth, options.sample_step);
+    const SampledView& view = masks.views[c];
     const Camera& cam = view.camera;
-    std::vector<KeyframeOverlap> overlap;
-    cv::Mat mask;
-    RIR_RETURN_IF_ERROR(AgreeingPixels(place, full, view, world_from_camera,
-                                       options, false, &overlap, &mask));
-    const double floor_z = options.motion == BaseMotion::kPlanar
-                               ? place.base_height_m + options.floor_margin_m
-                               : -std::numeric_limits<double>::infinity();
+    const cv::Mat& mask = masks.mask[c];
+    const Rigid3d world_from_camera =
+        masks.world_from_base * rig.cameras[c].base_from_camera;
     const Eigen::Matrix3d r = world_from_camera.rotation.toRotationMatrix();
     const Eigen::Vector3d& t = world_from_camera.translation;
     for (int v = 0; v < mask.rows; ++v) {
@@ -187,17 +224,29 @@ StatusOr<std::vector<LiftedFeatures>> ExtractFrameFeatures(
 
 namespace {
 
-// One pass of the header's steps from `predicted`.
+// One pass of the header's steps from `predicted`, matching within
+// `radius_m`. `at_predicted`: the masks at `predicted` when a previous
+// pass computed them (nullptr: computed here); `at_fit` gets those of the
+// refined pose when the view agreement was computed (else it is cleared).
 StatusOr<LocalizeResult> LocalizeOnce(
     const TestPlace& place, const std::vector<RgbdImage>& images,
     const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
-    const LocalizeOptions& options) {
+    const PoseMasks* at_predicted, double radius_m,
+    const LocalizeOptions& options, PoseMasks* at_fit) {
   const Rig& rig = place.keyframes.rig;
+  at_fit->mask.clear();
   if (images.size() != rig.cameras.size() ||
       features.size() != rig.cameras.size()) {
     return InvalidArgumentError("frame does not fit the place's rig of " +
                                 std::to_string(rig.cameras.size()) +
                                 " cameras");
+  }
+  PoseMasks computed;
+  if (at_predicted == nullptr ||
+      at_predicted->unmovable_only != options.unmovable_only) {
+    RIR_ASSIGN_OR_RETURN(computed, MasksAt(place, images, predicted, options,
+                                           options.unmovable_only));
+    at_predicted = &computed;
   }
   LocalizeResult out;
   out.world_from_base = predicted;
@@ -206,20 +255,10 @@ StatusOr<LocalizeResult> LocalizeOnce(
   std::vector<int> point_camera;
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const Camera& cam = rig.cameras[c];
-    const cv::Mat& depth = images[c].depth;
-    if (depth.size() != cv::Size(cam.width, cam.height)) {
-      return InvalidArgumentError(
-          "camera " + cam.name + ": image is " + std::to_string(depth.cols) +
-          "x" + std::to_string(depth.rows) + ", rig says " +
-          std::to_string(cam.width) + "x" + std::to_string(cam.height));
-    }
     const Rigid3d world_from_camera = predicted * cam.base_from_camera;
-    const SampledView view = Sample(cam, depth, options.sample_step);
-    std::vector<KeyframeOverlap> overlap;
-    cv::Mat mask;
-    RIR_RETURN_IF_ERROR(AgreeingPixels(place, cam, view, world_from_camera,
-                                       options, options.unmovable_only,
-                                       &overlap, &mask));
+    const SampledView& view = at_predicted->views[c];
+    const std::vector<KeyframeOverlap>& overlap = at_predicted->overlap[c];
+    cv::Mat mask = at_predicted->mask[c].clone();
     const double scale = static_cast<double>(cam.width) * cam.height /
                          (640.0 * 480.0 * view.step * view.step);
     // Closed first: invalid depth (holes wider than a pixel, sparse sensors)
@@ -249,7 +288,7 @@ StatusOr<LocalizeResult> LocalizeOnce(
                        f.points_camera[static_cast<size_t>(candidates[k])];
     }
     GuidedMatchOptions guided;
-    guided.radius_m = options.search_radius_m;
+    guided.radius_m = radius_m;
     guided.max_ratio = options.match.max_ratio;
     guided.cross_check = options.match.cross_check;
     for (const KeyframeOverlap& kf : overlap) {
@@ -308,9 +347,9 @@ StatusOr<LocalizeResult> LocalizeOnce(
                   " deg exceeds max_correction";
     return out;
   }
-  RIR_ASSIGN_OR_RETURN(
-      out.agreement,
-      ViewAgreement(place, images, fit.world_from_base, options));
+  RIR_ASSIGN_OR_RETURN(*at_fit, MasksAt(place, images, fit.world_from_base,
+                                        options, /*unmovable_only=*/false));
+  out.agreement = ViewAgreement(place, *at_fit, options);
   if (out.agreement < options.min_agreement) {
     out.failure = "only " + std::to_string(out.agreement) +
                   " of the view above the floor agrees with the place < "
@@ -328,18 +367,24 @@ StatusOr<LocalizeResult> LocalizeFrame(
     const TestPlace& place, const std::vector<RgbdImage>& images,
     const std::vector<LiftedFeatures>& features, const Rigid3d& predicted,
     const LocalizeOptions& options) {
-  RIR_ASSIGN_OR_RETURN(LocalizeResult out, LocalizeOnce(place, images, features,
-                                                        predicted, options));
+  PoseMasks masks;
+  RIR_ASSIGN_OR_RETURN(LocalizeResult out,
+                       LocalizeOnce(place, images, features, predicted, nullptr,
+                                    options.search_radius_m, options, &masks));
   for (int pass = 1; pass < options.passes && !out.flagged &&
                      (out.correction_m > options.repeat_above_m ||
                       out.correction_deg > options.repeat_above_deg);
        ++pass) {
     // A large correction means the prediction's areas and guided matches
-    // were those of a pose that far off: match again from the refined one.
+    // were those of a pose that far off: match again from the refined one,
+    // whose error is a pass's residual, within refine_radius_m.
+    PoseMasks next;
     RIR_ASSIGN_OR_RETURN(
         LocalizeResult again,
-        LocalizeOnce(place, images, features, out.world_from_base, options));
+        LocalizeOnce(place, images, features, out.world_from_base, &masks,
+                     options.refine_radius_m, options, &next));
     if (again.flagged) break;
+    masks = std::move(next);
     const double step_m = again.correction_m, step_deg = again.correction_deg;
     again.correction_m =
         (again.world_from_base.translation - predicted.translation).norm();

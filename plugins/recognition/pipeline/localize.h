@@ -29,7 +29,7 @@
 // them then disagree; the floor agrees in any room under planar motion, so
 // planar motion leaves it out).
 // A pass that corrects the pose by much is repeated from the corrected
-// pose (`passes`).
+// pose (`passes`), matching within `refine_radius_m`.
 
 #include <string>
 #include <vector>
@@ -59,6 +59,11 @@ struct LocalizeOptions {
   // need every pixel. A keypoint is in an area when its sample is.
   int sample_step = 2;
   double search_radius_m = 0.3;
+  // The radius of the passes after the first: they start from a refined
+  // pose, whose error is the fit's residual (max_rmse_m), not the motion
+  // since the last frame. Fewer pairs are compared, and a look-alike
+  // within the first radius no longer makes a keypoint ambiguous.
+  double refine_radius_m = 0.1;
   MatchOptions match;
   RansacOptions ransac = DefaultRansac();
   int min_inliers = 20;
