@@ -161,9 +161,9 @@ class ConservativePropagation : public Node {
                                      std::to_string(c)));
       r.label_png.push_back(std::move(png));
     }
-    r.propagate_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count();
+    const auto done = std::chrono::steady_clock::now();
+    r.propagate_s = std::chrono::duration<double>(done - start).count();
+    r.done_s = std::chrono::duration<double>(done.time_since_epoch()).count();
     r.objects = l.objects;
     r.background_pixels = l.background_pixels;
     r.stayed_pixels = l.stayed_pixels;

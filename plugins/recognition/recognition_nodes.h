@@ -65,6 +65,10 @@ struct TestFrameResult {
   std::vector<cv::Mat> request_color;
   double features_s = 0, localize_s = 0, warp_s = 0, objects_s = 0,
          propagate_s = 0;
+  // steady_clock time (s) at which propagation finished the frame: the
+  // intervals between frames are the pipeline's rate, the stage times
+  // above its latency (stages of different frames overlap).
+  double done_s = 0;
 };
 
 // The place of `dir`, loaded once per process and shared by the nodes of a

@@ -261,6 +261,14 @@ class WriteTestRun : public Node {
       total_s.push_back(r->features_s + r->localize_s + r->warp_s +
                         r->objects_s + r->propagate_s);
     }
+    // Frames finish in tick order; the first interval includes the
+    // pipeline filling up, so the median is the steady rate.
+    std::vector<double> done_s, interval_s;
+    for (const TestFrameResult* r : results) done_s.push_back(r->done_s);
+    std::sort(done_s.begin(), done_s.end());
+    for (size_t i = 1; i < done_s.size(); ++i) {
+      interval_s.push_back(done_s[i] - done_s[i - 1]);
+    }
     RIR_RETURN_IF_ERROR(
         WriteFileAtomically(dir + "/frames.jsonl", lines.str()));
     RIR_RETURN_IF_ERROR(WriteTumTrajectory(
@@ -280,7 +288,9 @@ class WriteTestRun : public Node {
                                {"warp", Median(warp_s)},
                                {"objects", Median(objects_s)},
                                {"propagate", Median(propagate_s)},
-                               {"total", Median(total_s)}}}};
+                               {"total", Median(total_s)}}},
+                             {"median_seconds_between_frames",
+                              interval_s.empty() ? 0.0 : Median(interval_s)}};
     std::ostringstream summary;
     summary << results.size() << " frames, " << flagged << " flagged, "
             << request_frames << " annotation requests";
@@ -301,6 +311,9 @@ class WriteTestRun : public Node {
     summary.setf(std::ios::fixed);
     summary.precision(3);
     summary << ", " << Median(total_s) << " s/frame";
+    if (!interval_s.empty()) {
+      summary << " (one every " << Median(interval_s) << " s)";
+    }
     std::set<std::string> categories;
     for (const auto& [id, info] : (*place)->instances.instances) {
       categories.insert(info.category);
