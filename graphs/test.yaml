@@ -9,7 +9,9 @@
 # rig and instance table. SEQ is a test rig sequence of the same rig
 # (`rir sim PLACE --phase test`); with ground truth, the run is scored.
 #
-# Per frame: recognition/Localize refines the base pose from the previous
+# Per frame: recognition/ExtractFeatures lifts the SIFT of every camera
+# (in parallel, ahead of the serial tracking), recognition/Localize refines
+# the base pose from the previous
 # frame's (the first from the sequence's ground truth, mapped into the
 # place's world: initial_pose: truth; or initial_pose: given with
 # initial_x_m/initial_y_m/initial_yaw_deg; planar motion unless
@@ -39,9 +41,14 @@ nodes:
     type: sources/RigSequence
     outputs: {FRAMES: frames, SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances}
     params: {path: "${input}", stride: "${stride}"}
+  - name: features
+    type: recognition/ExtractFeatures
+    inputs: {FRAMES: frames, RIG: rig}
+    outputs: {FEATURED: featured}
+    params: {place: "${place}"}
   - name: localize
     type: recognition/Localize
-    inputs: {FRAMES: frames, RIG: rig}
+    inputs: {FEATURED: featured, RIG: rig}
     outputs: {LOCALIZED: localized}
     params: {place: "${place}", initial_pose: "${initial_pose}"}
   - name: label

@@ -9,7 +9,7 @@ set_target_properties(rir_recognition_core PROPERTIES POSITION_INDEPENDENT_CODE 
 
 # librir_recognition.so
 rir_plugin(recognition SOURCES
-  plugin.cc localize_node.cc label_frames_node.cc propagate_node.cc
+  plugin.cc features_node.cc localize_node.cc label_frames_node.cc propagate_node.cc
   write_test_run.cc
   DEPS rir_recognition_core)
 

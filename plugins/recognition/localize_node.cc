@@ -2,8 +2,10 @@
 // (paper §5.1, pipeline/localize.h), each frame starting from the previous
 // frame's refined pose (spatial continuity).
 //
-// Inputs:  FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig: the test
-//          sequence's rig; it must have the place's cameras and sizes).
+// Inputs:  FEATURED (stream, rir.recognition.FeaturedFrame: the frames with
+//          their SIFT, recognition/ExtractFeatures), RIG (side, rir.Rig:
+//          the test sequence's rig; it must have the place's cameras and
+//          sizes).
 // Outputs: LOCALIZED (stream, rir.recognition.LocalizedFrame).
 // Params:  place (the place directory); initial_pose: truth (the first
 //          frame's ground truth, mapped into the place's world by
@@ -31,7 +33,6 @@
 #include "engine/runtime/node.h"
 #include "engine/runtime/param_binding.h"
 #include "engine/runtime/ports.h"
-#include "engine/vision/geometry/depth_holes.h"
 #include "plugins/recognition/pipeline/planar_pose.h"
 #include "plugins/recognition/pipeline/relocalize.h"
 #include "plugins/recognition/recognition_nodes.h"
@@ -142,7 +143,9 @@ const ParamBinding<LocalizeNodeOptions>& Params() {
 
 class Localize : public Node {
  public:
-  static constexpr StreamIn<RigFrame> kFrames{"FRAMES", "test rig frames"};
+  static constexpr StreamIn<FeaturedFrame> kFeatured{
+      "FEATURED",
+      "test rig frames with their SIFT (recognition/ExtractFeatures)"};
   static constexpr SideIn<Rig> kRig{"RIG", "the rig of the test frames"};
   static constexpr StreamOut<LocalizedFrame> kLocalized{
       "LOCALIZED", "the frames with their refined pose"};
@@ -151,13 +154,11 @@ class Localize : public Node {
     NodeContract c("recognition/Localize",
                    "Refined base pose of each test frame against the place's "
                    "keyframes (paper 5.1).");
-    c.Input(kFrames).Input(kRig).Output(kLocalized);
+    c.Input(kFeatured).Input(kRig).Output(kLocalized);
     Params().AddTo(&c.params);
     c.concurrency = Concurrency::kSerial;
     return c;
   }
-
-  Localize() { KeepImageBuffersInHeap(); }
 
   Status Open(NodeContext& ctx) override {
     o_ = Params().Apply(ctx.params());
@@ -184,23 +185,18 @@ class Localize : public Node {
   }
 
   Status Process(NodeContext& ctx) override {
-    RIR_ASSIGN_OR_RETURN(const RigFrame* frame, ctx.Input(kFrames));
+    RIR_ASSIGN_OR_RETURN(const FeaturedFrame* featured, ctx.Input(kFeatured));
+    const RigFrame* frame = &featured->frame;
     LocalizedFrame out;
-    out.frame = *frame;
-    // Every test stage downstream sees the depth with its one-pixel holes
-    // filled, as the place's keyframes (test_place.h): sparse sensor depth
-    // (APC keeps one pixel in four) would leave dots to warp, join and grow.
-    for (RgbdImage& image : out.frame.images) {
-      image.depth = FillOnePixelDepthHoles(image.depth);
+    out.frame = featured->frame;
+    out.features = featured->features;
+    out.features_s = featured->features_s;
+    if (out.features.size() != place_->keyframes.rig.cameras.size()) {
+      return InvalidArgumentError(
+          "tick " + std::to_string(frame->tick) + ": features of " +
+          std::to_string(out.features.size()) + " cameras for a rig of " +
+          std::to_string(place_->keyframes.rig.cameras.size()));
     }
-    auto t0 = std::chrono::steady_clock::now();
-    StatusOr<std::vector<LiftedFeatures>> features = ExtractFrameFeatures(
-        place_->keyframes.rig, out.frame.images, place_->sift);
-    if (!features.ok()) {
-      return features.status().WithContext("tick " +
-                                           std::to_string(frame->tick));
-    }
-    out.features = std::move(*features);
     auto t1 = std::chrono::steady_clock::now();
     if (o_.kidnapped) previous_.reset(), step_.reset();
     if (!previous_ && o_.initial_pose != InitialPose::kRelocalize &&
@@ -260,7 +256,6 @@ class Localize : public Node {
       out.predicted = out.localization.world_from_base;  // nothing predicted
     }
     auto t2 = std::chrono::steady_clock::now();
-    out.features_s = std::chrono::duration<double>(t1 - t0).count();
     out.localize_s = std::chrono::duration<double>(t2 - t1).count();
     // The step needs two trusted poses; a relocalised one counts (it passed
     // the stricter agreement bound), so a turn continues after it.

@@ -72,6 +72,10 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(rir::RegisterVisionTypes(registry.types()));
   RIR_RETURN_IF_ERROR(rir::RegisterAnnotationTypes(registry.types()));
   RIR_RETURN_IF_ERROR(registry.types().Register(
+      {rir::TypeKey<rir::recognition::FeaturedFrame>(),
+       "a test rig frame with the lifted SIFT of every camera", nullptr,
+       nullptr}));
+  RIR_RETURN_IF_ERROR(registry.types().Register(
       {rir::TypeKey<rir::recognition::LocalizedFrame>(),
        "a test rig frame with its refined pose", nullptr, nullptr}));
   RIR_RETURN_IF_ERROR(registry.types().Register(
@@ -81,6 +85,7 @@ RIR_PLUGIN(
   RIR_RETURN_IF_ERROR(registry.types().Register(
       {rir::TypeKey<rir::recognition::TestFrameResult>(),
        "a labelled test frame", nullptr, nullptr}));
+  RIR_RETURN_IF_ERROR(rir::recognition::RegisterExtractFeatures(registry));
   RIR_RETURN_IF_ERROR(rir::recognition::RegisterLocalize(registry));
   RIR_RETURN_IF_ERROR(rir::recognition::RegisterLabelFrames(registry));
   RIR_RETURN_IF_ERROR(

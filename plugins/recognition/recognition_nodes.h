@@ -1,15 +1,16 @@
 #pragma once
 // The recognition plugin's payloads and node registration (paper §5).
 //
-//   FRAMES ─► recognition/Localize (serial) ─► LOCALIZED
+//   FRAMES ─► recognition/ExtractFeatures (parallel) ─► FEATURED
+//          ─► recognition/Localize (serial) ─► LOCALIZED
 //          ─► recognition/LabelFrames (parallel) ─► LABELLED
 //          ─► recognition/ConservativePropagation (parallel) ─► RESULTS
 //          ─► recognition/WriteTestRun (collector) ─► ARTIFACTS
 //
 // Localize holds the spatial continuity (each frame starts from the
-// previous frame's refined pose), so it is serial; labelling and
-// propagating a localised frame need nothing of the others and run on
-// every core.
+// previous frame's refined pose), so it is serial; extracting a frame's
+// features, labelling and propagating it need nothing of the others and
+// run on every core.
 
 #include <memory>
 #include <optional>
@@ -25,6 +26,13 @@
 #include "plugins/recognition/pipeline/unexplained_regions.h"
 
 namespace rir::recognition {
+
+// One test frame with its features (ExtractFeatures).
+struct FeaturedFrame {
+  RigFrame frame;                        // depth with one-pixel holes filled
+  std::vector<LiftedFeatures> features;  // per camera
+  double features_s = 0;                 // stage time (wall)
+};
 
 // One test frame after localisation.
 struct LocalizedFrame {
@@ -89,14 +97,17 @@ struct PlaceBackground {
 StatusOr<std::shared_ptr<const PlaceBackground>> SharedPlaceBackground(
     const std::string& dir);
 
-Status RegisterLocalize(NodeRegistry& registry);     // localize_node.cc
-Status RegisterLabelFrames(NodeRegistry& registry);  // label_frames_node.cc
+Status RegisterExtractFeatures(NodeRegistry& registry);  // features_node.cc
+Status RegisterLocalize(NodeRegistry& registry);         // localize_node.cc
+Status RegisterLabelFrames(NodeRegistry& registry);      // label_frames_node.cc
 Status RegisterConservativePropagation(
     NodeRegistry& registry);                          // propagate_node.cc
 Status RegisterWriteTestRun(NodeRegistry& registry);  // write_test_run.cc
 
 }  // namespace rir::recognition
 
+RIR_DECLARE_TYPE_KEY(rir::recognition::FeaturedFrame,
+                     "rir.recognition.FeaturedFrame");
 RIR_DECLARE_TYPE_KEY(rir::recognition::LocalizedFrame,
                      "rir.recognition.LocalizedFrame");
 RIR_DECLARE_TYPE_KEY(rir::recognition::LabelledFrame,

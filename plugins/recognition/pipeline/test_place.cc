@@ -172,13 +172,15 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
   return std::shared_ptr<const TestPlace>(std::move(place));
 }
 
-Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
-                            const std::string& what) {
+namespace {
+
+Status CheckRigs(const Rig& test_rig, const Rig& place_rig,
+                 const std::string& place_dir, const std::string& what) {
   const std::vector<Camera>& a = test_rig.cameras;
-  const std::vector<Camera>& b = place.rig.cameras;
+  const std::vector<Camera>& b = place_rig.cameras;
   if (a.size() != b.size()) {
     return InvalidArgumentError(what + ": " + std::to_string(a.size()) +
-                                " cameras, but the place " + place.dir +
+                                " cameras, but the place " + place_dir +
                                 " has " + std::to_string(b.size()));
   }
   for (size_t i = 0; i < a.size(); ++i) {
@@ -187,11 +189,28 @@ Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
       return InvalidArgumentError(
           what + ": camera " + std::to_string(i) + " is " + a[i].name + " " +
           std::to_string(a[i].width) + "x" + std::to_string(a[i].height) +
-          ", but the place " + place.dir + " has " + b[i].name + " " +
+          ", but the place " + place_dir + " has " + b[i].name + " " +
           std::to_string(b[i].width) + "x" + std::to_string(b[i].height));
     }
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
+                            const std::string& what) {
+  return CheckRigs(test_rig, place.rig, place.dir, what);
+}
+
+StatusOr<Rig> CheckRigMatchesPlaceDir(const Rig& test_rig,
+                                      const std::string& dir,
+                                      const std::string& what) {
+  RIR_ASSIGN_OR_RETURN(PlaceManifestFile manifest, ReadPlaceManifest(dir));
+  RIR_ASSIGN_OR_RETURN(std::string rig_path, manifest.Require("rig"));
+  RIR_ASSIGN_OR_RETURN(Rig rig, ReadRigYaml(rig_path));
+  RIR_RETURN_IF_ERROR(CheckRigs(test_rig, rig, dir, what));
+  return rig;
 }
 
 StatusOr<Rigid3d> PlaceFromTruth(const KeyframeSet& keyframes,

@@ -92,6 +92,11 @@ StatusOr<std::shared_ptr<const TestPlace>> LoadTestPlace(
 // sizes, in order): errors name `what` and the first difference.
 Status CheckRigMatchesPlace(const Rig& test_rig, const TestPlace& place,
                             const std::string& what);
+// The same against the calibrated rig of the place directory `dir`
+// (place.yaml's `rig`), without loading the place; returns that rig.
+StatusOr<Rig> CheckRigMatchesPlaceDir(const Rig& test_rig,
+                                      const std::string& dir,
+                                      const std::string& what);
 
 // The rigid transform from the ground-truth world of the place's training
 // sequence (`sequence`, place.yaml's: groundtruth.txt, and
