@@ -261,36 +261,39 @@ class WriteTestRun : public Node {
       total_s.push_back(r->features_s + r->localize_s + r->warp_s +
                         r->objects_s + r->propagate_s);
     }
-    // Frames finish in tick order; the first interval includes the
-    // pipeline filling up, so the median is the steady rate.
+    // Propagation runs frames in parallel, so they may finish out of tick
+    // order: the sorted finishing times' intervals are the rate, and their
+    // median leaves out the first frames' wait for the pipeline to fill.
     std::vector<double> done_s, interval_s;
     for (const TestFrameResult* r : results) done_s.push_back(r->done_s);
     std::sort(done_s.begin(), done_s.end());
     for (size_t i = 1; i < done_s.size(); ++i) {
       interval_s.push_back(done_s[i] - done_s[i - 1]);
     }
+    const double between_frames_s =
+        interval_s.empty() ? 0.0 : Median(interval_s);
     RIR_RETURN_IF_ERROR(
         WriteFileAtomically(dir + "/frames.jsonl", lines.str()));
     RIR_RETURN_IF_ERROR(WriteTumTrajectory(
         trajectory, dir + "/trajectory.txt",
         "refined world_from_base of the test frames (recognition/Localize), "
         "the place's world"));
-    nlohmann::json report = {{"frames", results.size()},
-                             {"flagged", flagged},
-                             {"requests",
-                              {{"frames", request_frames},
-                               {"views", requests.size()},
-                               {"regions", regions},
-                               {"bundle", requests.empty() ? "" : "requests"}}},
-                             {"median_seconds_per_frame",
-                              {{"features", Median(features_s)},
-                               {"localize", Median(localize_s)},
-                               {"warp", Median(warp_s)},
-                               {"objects", Median(objects_s)},
-                               {"propagate", Median(propagate_s)},
-                               {"total", Median(total_s)}}},
-                             {"median_seconds_between_frames",
-                              interval_s.empty() ? 0.0 : Median(interval_s)}};
+    nlohmann::json report = {
+        {"frames", results.size()},
+        {"flagged", flagged},
+        {"requests",
+         {{"frames", request_frames},
+          {"views", requests.size()},
+          {"regions", regions},
+          {"bundle", requests.empty() ? "" : "requests"}}},
+        {"median_seconds_per_frame",
+         {{"features", Median(features_s)},
+          {"localize", Median(localize_s)},
+          {"warp", Median(warp_s)},
+          {"objects", Median(objects_s)},
+          {"propagate", Median(propagate_s)},
+          {"total", Median(total_s)}}},
+        {"median_seconds_between_frames", between_frames_s}};
     std::ostringstream summary;
     summary << results.size() << " frames, " << flagged << " flagged, "
             << request_frames << " annotation requests";
@@ -312,7 +315,7 @@ class WriteTestRun : public Node {
     summary.precision(3);
     summary << ", " << Median(total_s) << " s/frame";
     if (!interval_s.empty()) {
-      summary << " (one every " << Median(interval_s) << " s)";
+      summary << " (one every " << between_frames_s << " s)";
     }
     std::set<std::string> categories;
     for (const auto& [id, info] : (*place)->instances.instances) {

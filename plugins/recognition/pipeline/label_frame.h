@@ -123,8 +123,8 @@ struct FrameLabelling {
   int64_t stayed_pixels = 0;      // labelled movable by the warp
   int64_t object_pixels = 0;      // labelled by a recognised object
   int64_t unlabelled_pixels = 0;  // valid depth, no label
-  int64_t contradicted_objects =
-      0;  // recognitions dropped: the warp saw it stay
+  // Recognitions dropped because the warps saw the object stay.
+  int64_t contradicted_objects = 0;
   double warp_s = 0, objects_s = 0;  // stage times (wall)
 };
 
