@@ -3,10 +3,13 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "engine/vision/features/sift.h"
+#include "engine/vision/io/trajectory_io.h"
 
 namespace rir::sim {
 namespace {
@@ -130,6 +133,20 @@ Status RealismStats::Add(const Camera& camera, const cv::Mat& color,
                          const cv::Mat& depth_m, const std::string& what) {
   RIR_RETURN_IF_ERROR(AddDepth(camera, depth_m, what));
   if (color.empty()) return Status::Ok();
+  return CountSift(camera, color, depth_m, what);
+}
+
+Status RealismStats::AddColor(const Camera& camera, const cv::Mat& color,
+                              const std::string& what) {
+  RIR_RETURN_IF_ERROR(options_.Check());
+  // Keypoints are counted whether or not they have depth.
+  return CountSift(camera, color,
+                   cv::Mat::zeros(camera.height, camera.width, CV_32FC1), what);
+}
+
+Status RealismStats::CountSift(const Camera& camera, const cv::Mat& color,
+                               const cv::Mat& depth_m,
+                               const std::string& what) {
   RIR_RETURN_IF_ERROR(CheckImage(camera, color, CV_8UC3, "colour", what));
   SiftOptions sift;
   sift.max_features = 0;  // count every keypoint
@@ -138,6 +155,50 @@ Status RealismStats::Add(const Camera& camera, const cv::Mat& color,
   RIR_ASSIGN_OR_RETURN(const LiftedFeatures f,
                        ExtractLiftedSift(camera, color, depth_m, sift));
   sift_counts_.push_back(f.num_detected);
+  return Status::Ok();
+}
+
+Status AddSensorDepth(const std::string& folder, RealismStats* stats) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path dir = fs::absolute(folder, ec).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();  // "a/b/"
+  std::string intrinsics = (dir / "camera-intrinsics.txt").string();
+  if (!fs::exists(intrinsics, ec)) {
+    intrinsics = (dir.parent_path() / "camera-intrinsics.txt").string();
+  }
+  RIR_ASSIGN_OR_RETURN(const Eigen::MatrixXd k,
+                       ReadMatrixFile(intrinsics, 3, 3));
+  std::vector<std::string> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame-", 0) == 0 && name.size() > 10 &&
+        name.compare(name.size() - 10, 10, ".depth.png") == 0) {
+      files.push_back(e.path().string());
+    }
+  }
+  if (ec) return NotFoundError(folder + ": " + ec.message());
+  if (files.empty()) {
+    return NotFoundError(folder + ": no frame-NNNNNN.depth.png files");
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    const cv::Mat raw = cv::imread(f, cv::IMREAD_ANYDEPTH);
+    if (raw.empty() || raw.type() != CV_16UC1) {
+      return InvalidArgumentError(f + ": not a 16-bit depth PNG");
+    }
+    cv::Mat depth_m;
+    raw.convertTo(depth_m, CV_32FC1, 0.001);
+    depth_m.setTo(0, raw == 65535);
+    Camera cam;
+    cam.width = raw.cols;
+    cam.height = raw.rows;
+    cam.fx = k(0, 0);
+    cam.fy = k(1, 1);
+    cam.cx = k(0, 2);
+    cam.cy = k(1, 2);
+    RIR_RETURN_IF_ERROR(stats->AddDepth(cam, depth_m, f));
+  }
   return Status::Ok();
 }
 

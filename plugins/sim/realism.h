@@ -47,6 +47,9 @@ class RealismStats {
   // Depth only (invalid fraction and patch residuals).
   Status AddDepth(const Camera& camera, const cv::Mat& depth_m,
                   const std::string& what);
+  // Colour only (the SIFT count).
+  Status AddColor(const Camera& camera, const cv::Mat& color,
+                  const std::string& what);
 
   int64_t num_images() const {
     return static_cast<int64_t>(invalid_fraction_.size());
@@ -66,11 +69,24 @@ class RealismStats {
   void Merge(const RealismStats& other);
 
  private:
+  Status CountSift(const Camera& camera, const cv::Mat& color,
+                   const cv::Mat& depth_m, const std::string& what);
+
   RealismOptions options_;
   std::vector<double> sift_counts_;
   std::vector<double> invalid_fraction_;
   std::vector<std::vector<double>> residuals_;
 };
+
+// Adds the depth images of a 7-Scenes / 3DMatch / SUN3D frame folder as
+// the sensor recorded them: every frame-NNNNNN.depth.png (uint16 mm, 0 and
+// 65535 invalid) in the pinhole camera of camera-intrinsics.txt (in the
+// folder or its parent), with AddDepth. The dataset reader serves 7-Scenes
+// depth registered to the colour camera instead, whose wider field of view
+// (525 against the depth camera's 585 px focal) leaves a fifth of the image
+// without depth: a property of the registration, not of the sensor that
+// the simulator models. Errors name the file.
+Status AddSensorDepth(const std::string& folder, RealismStats* stats);
 
 // Median of `values` (NaN when empty).
 double Median(std::vector<double> values);

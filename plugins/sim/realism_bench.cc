@@ -8,7 +8,9 @@
 //                     [--sim-dir RIG_SEQUENCE]
 //
 // Real: 7-Scenes redkitchen (Kinect v1) and the SUN3D fragment, all frames,
-// from DIR (default $RIR_DATA_DIR, else <source>/../shared/data/real).
+// from DIR (default $RIR_DATA_DIR, else <source>/../shared/data/real): SIFT
+// on the colour images, the depth figures on the depth images as recorded
+// (in the depth camera, before registration to colour).
 // Sim: the place's frames at 640x480 rendered on the fly (every stride-th
 // frame, all four cameras), or a rig sequence written by `rir sim`.
 // Figures (medians over images / patches, see realism.h):
@@ -41,6 +43,8 @@ struct Args {
   bool noise = true;
 };
 
+// A dataset's frames as its reader serves them (colour and depth in the
+// colour camera).
 Status AddDataset(const std::string& path, RealismStats* stats) {
   RIR_ASSIGN_OR_RETURN(auto reader, OpenDataset(path, {}));
   for (int64_t i = 0; i < reader->num_frames(); ++i) {
@@ -52,6 +56,22 @@ Status AddDataset(const std::string& path, RealismStats* stats) {
     }
   }
   return Status::Ok();
+}
+
+// A real frame folder: SIFT on the colour the reader serves, depth figures
+// on the depth images as the sensor recorded them (AddSensorDepth: the
+// simulator models the sensor, not the registration to the colour camera).
+Status AddRealFolder(const std::string& path, RealismStats* stats) {
+  RIR_ASSIGN_OR_RETURN(auto reader, OpenDataset(path, {}));
+  for (int64_t i = 0; i < reader->num_frames(); ++i) {
+    RIR_ASSIGN_OR_RETURN(const RigFrame f, reader->ReadFrame(i));
+    for (const RgbdImage& img : f.images) {
+      RIR_RETURN_IF_ERROR(
+          stats->AddColor(reader->rig().cameras[img.camera_index], img.color,
+                          path + " frame " + std::to_string(i)));
+    }
+  }
+  return AddSensorDepth(path, stats);
 }
 
 Status AddSimulation(const Args& a, RealismStats* stats) {
@@ -96,7 +116,7 @@ int Run(const Args& a) {
   for (auto [dir, stats] :
        {std::pair{a.data + "/7scenes-redkitchen-a", &k7},
         std::pair{a.data + "/sun3d-office-3dmatch/fragment-1", &sun}}) {
-    const Status s = AddDataset(dir, stats);
+    const Status s = AddRealFolder(dir, stats);
     if (!s.ok()) {
       std::cerr << "sim_realism_bench: " << s << "\n";
       return 2;

@@ -138,5 +138,45 @@ TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
   EXPECT_GT(Median(stats.sift_counts()), 300);
 }
 
+// The depth figures of a real frame folder come from the depth images as
+// recorded: 7-Scenes' reader registers depth to the wider colour camera,
+// which leaves a border without depth that the sensor does not have.
+TEST(RealismTest, SensorDepthIsTheRecordedImageNotTheRegisteredOne) {
+  const char* dir = std::getenv("RIR_DATA_DIR");
+  const std::string path =
+      std::string(dir ? dir : "") + "/7scenes-redkitchen-a";
+  if (dir == nullptr || !std::filesystem::exists(path)) {
+    GTEST_SKIP() << "real data not found (RIR_DATA_DIR="
+                 << (dir ? dir : "unset") << ")";
+  }
+  RealismStats sensor;
+  ASSERT_TRUE(AddSensorDepth(path, &sensor).ok());
+  ASSERT_EQ(sensor.num_images(), 50);
+  RealismStats registered;
+  auto reader = OpenDataset(path, {});
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  for (int64_t i = 0; i < (*reader)->num_frames(); ++i) {
+    auto f = (*reader)->ReadFrame(i);
+    ASSERT_TRUE(f.ok()) << f.status();
+    ASSERT_TRUE(registered
+                    .AddDepth((*reader)->rig().cameras[0], f->images[0].depth,
+                              "frame " + std::to_string(i))
+                    .ok());
+  }
+  // The registered border: (1 - (525/585)^2) of the image, about 19 %.
+  const double as_recorded = Median(sensor.invalid_fractions());
+  const double as_served = Median(registered.invalid_fractions());
+  EXPECT_GT(as_recorded, 8.0 / 640);
+  EXPECT_LT(as_recorded, 0.15);
+  EXPECT_GT(as_served - as_recorded, 0.10);
+  // Still millimetre residuals at 1-1.5 m, and SIFT counted from colour.
+  EXPECT_LT(Median(sensor.bin_residuals(1)), 0.003);
+  EXPECT_TRUE(sensor.sift_counts().empty());
+
+  const Status missing = AddSensorDepth(path + "/nowhere", &sensor);
+  EXPECT_FALSE(missing.ok());
+  EXPECT_NE(missing.ToString().find("nowhere"), std::string::npos) << missing;
+}
+
 }  // namespace
 }  // namespace rir::sim
