@@ -106,13 +106,21 @@ TEST(RealismTest, StatsCountInvalidPixelsAndBinPatchesByDepth) {
   EXPECT_FALSE(wrong.Check().ok());
 }
 
-TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
+// The 7-Scenes sample under RIR_DATA_DIR, or "" when it is not there.
+std::string SevenScenes() {
   const char* dir = std::getenv("RIR_DATA_DIR");
   const std::string path =
       std::string(dir ? dir : "") + "/7scenes-redkitchen-a";
-  if (dir == nullptr || !std::filesystem::exists(path)) {
+  return dir != nullptr && std::filesystem::exists(path) ? path : "";
+}
+
+TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
+  const std::string path = SevenScenes();
+  if (path.empty()) {
     GTEST_SKIP() << "real data not found (RIR_DATA_DIR="
-                 << (dir ? dir : "unset") << ")";
+                 << (std::getenv("RIR_DATA_DIR") ? std::getenv("RIR_DATA_DIR")
+                                                 : "unset")
+                 << ")";
   }
   DatasetOptions sel;
   sel.stride = 10;
@@ -142,12 +150,12 @@ TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
 // recorded: 7-Scenes' reader registers depth to the wider colour camera,
 // which leaves a border without depth that the sensor does not have.
 TEST(RealismTest, SensorDepthIsTheRecordedImageNotTheRegisteredOne) {
-  const char* dir = std::getenv("RIR_DATA_DIR");
-  const std::string path =
-      std::string(dir ? dir : "") + "/7scenes-redkitchen-a";
-  if (dir == nullptr || !std::filesystem::exists(path)) {
+  const std::string path = SevenScenes();
+  if (path.empty()) {
     GTEST_SKIP() << "real data not found (RIR_DATA_DIR="
-                 << (dir ? dir : "unset") << ")";
+                 << (std::getenv("RIR_DATA_DIR") ? std::getenv("RIR_DATA_DIR")
+                                                 : "unset")
+                 << ")";
   }
   RealismStats sensor;
   ASSERT_TRUE(AddSensorDepth(path, &sensor).ok());
