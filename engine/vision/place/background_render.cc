@@ -15,7 +15,11 @@ struct BackgroundRenderer::Impl {
   std::vector<float> x, y, z;     // surface points
   std::vector<float> nx, ny, nz;  // normals (zero: none)
   std::vector<float> ox, oy, oz;  // voxel centres
-  std::vector<uint32_t> leaf;     // index into model->leaves()
+  // What a pixel shows, per leaf in the same order: the output pass reads
+  // these (7 bytes a leaf, ordered by block like the pixels' leaves)
+  // instead of the model's 48-byte leaves scattered over megabytes.
+  std::vector<cv::Vec3b> color;
+  std::vector<int32_t> instance;
   struct Block {
     Eigen::Vector3f center;
     float radius;
@@ -43,10 +47,11 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
   r.x.reserve(leaves.size());
   r.y.reserve(leaves.size());
   r.z.reserve(leaves.size());
-  r.leaf.reserve(leaves.size());
+  r.color.reserve(leaves.size());
+  r.instance.reserve(leaves.size());
   for (const auto& [id, members] : by_block) {
     Impl::Block b;
-    b.begin = static_cast<uint32_t>(r.leaf.size());
+    b.begin = static_cast<uint32_t>(r.x.size());
     Eigen::Vector3f lo = leaves[members[0]].surface_m, hi = lo;
     for (uint32_t i : members) {
       const Eigen::Vector3f& c = leaves[i].center_m;
@@ -60,11 +65,12 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
       r.ox.push_back(c.x());
       r.oy.push_back(c.y());
       r.oz.push_back(c.z());
-      r.leaf.push_back(i);
+      r.color.push_back(leaves[i].color_bgr);
+      r.instance.push_back(leaves[i].instance);
       lo = lo.cwiseMin(s);
       hi = hi.cwiseMax(s);
     }
-    b.end = static_cast<uint32_t>(r.leaf.size());
+    b.end = static_cast<uint32_t>(r.x.size());
     b.center = (lo + hi) / 2;
     // Surface points lie within their voxel: half a diagonal from a centre.
     b.radius = (hi - lo).norm() / 2 + r.resolution;
@@ -213,7 +219,7 @@ void BackgroundRenderer::Render(const Camera& camera,
             }
             if (z < zrow[xx]) {
               zrow[xx] = z;
-              irow[xx] = static_cast<int32_t>(r.leaf[i]);
+              irow[xx] = static_cast<int32_t>(i);
             }
           }
         }
@@ -237,6 +243,22 @@ void BackgroundRenderer::Render(const Camera& camera,
       // oblique surfaces; the neighbouring leaves' squares cover that).
       const int x0 = std::max(0, sx0), x1 = std::min(w - 1, sx1);
       const int y0 = std::max(0, sy0), y1 = std::min(h - 1, sy1);
+      // A leaf hidden behind in-voxel hits over its whole square changes
+      // nothing: none of its in-voxel hits is nearer than `zmin` (the
+      // grown voxel's extent along the optical axis), and the fill buffer
+      // of a pixel with an in-voxel hit is not read. Blocks are drawn
+      // nearest first, so leaves behind a wall end here, after a pass of
+      // compares without divisions or data-dependent branches.
+      const float zmin = vz - inside * (std::abs(R(2, 0)) + std::abs(R(2, 1)) +
+                                        std::abs(R(2, 2)));
+      bool hidden = x0 <= x1 && y0 <= y1;
+      for (int yy = y0; yy <= y1 && hidden; ++yy) {
+        const float* zrow = zbuf.data() + static_cast<size_t>(yy) * w;
+        bool row_hidden = true;
+        for (int xx = x0; xx <= x1; ++xx) row_hidden &= zrow[xx] <= zmin;
+        hidden = row_hidden;
+      }
+      if (hidden) continue;
       for (int yy = y0; yy <= y1; ++yy) {
         const size_t row = static_cast<size_t>(yy) * w;
         const float p00 = P0[0][yy], p01 = P0[1][yy], p02 = P0[2][yy];
@@ -253,12 +275,12 @@ void BackgroundRenderer::Render(const Camera& camera,
               std::abs(z * (P1[2] * fxx + p02) - Bk[2]) <= inside;
           if (hit) {
             zbuf[row + xx] = z;
-            ibuf[row + xx] = static_cast<int32_t>(r.leaf[i]);
+            ibuf[row + xx] = static_cast<int32_t>(i);
           } else {
             const float zc = std::clamp(z, zlo, zhi);
             if (zc < fbuf[row + xx]) {
               fbuf[row + xx] = zc;
-              jbuf[row + xx] = static_cast<int32_t>(r.leaf[i]);
+              jbuf[row + xx] = static_cast<int32_t>(i);
             }
           }
         }
@@ -273,7 +295,6 @@ void BackgroundRenderer::Render(const Camera& camera,
       }
     }
   }
-  const std::vector<BackgroundLeaf>& leaves = r.model->leaves();
   for (int yy = 0; yy < h; ++yy) {
     float* d = out->depth.ptr<float>(yy);
     cv::Vec3b* col = out->color.ptr<cv::Vec3b>(yy);
@@ -287,8 +308,8 @@ void BackgroundRenderer::Render(const Camera& camera,
         ins[xx] = 0;
       } else {
         d[xx] = zbuf[row + xx];
-        col[xx] = leaves[i].color_bgr;
-        ins[xx] = leaves[i].instance;
+        col[xx] = r.color[i];
+        ins[xx] = r.instance[i];
       }
     }
   }

@@ -50,7 +50,7 @@ struct BackgroundRenderOptions {
 class BackgroundRenderer {
  public:
   // Keeps a reference to `model` (must outlive the renderer) and copies
-  // what projection needs (about 20 bytes per leaf).
+  // what projection needs (43 bytes per leaf).
   explicit BackgroundRenderer(const BackgroundModel& model,
                               BackgroundRenderOptions options = {});
   ~BackgroundRenderer();
