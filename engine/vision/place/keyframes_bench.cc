@@ -5,24 +5,16 @@
 //    and, for every test frame of PLACE-test (true poses), every
 //    `RIR_KF_PIXEL_STRIDE`-th pixel (default 4) per axis with valid depth:
 //    is its 3D point seen by at least one keyframe image the index returns
-//    for that view? Two tests: along the keyframe's ray (projects inside
-//    it, in its depth range, the keyframe's depth at the nearest pixel
-//    agreeing within max(3 cm, 3 % of the depth): the label warps' test)
-//    and to the keyframe's surface (the point within that tolerance of the
-//    plane the keyframe measures at the nearest pixel, independent of the
-//    keyframe's viewing angle); the goal's "sees" is either. Counters per
-//    target: kf@, seen_all@ and seen_static@ (along the ray),
-//    surface_static@ (ray or plane; goal >= 0.99), candidate_frames,
-//    select_s; stderr has
-//    the misses by reason. One iteration (a measurement, not a timing).
-//    RIR_KF_VIEW_ANGLE_DEG (default 90: off) sets the selection's
-//    viewing-angle test (VisibilityOptions::max_view_angle_deg).
+//    for that view (projects inside it, in its depth range, the keyframe's
+//    depth agreeing within max(3 cm, 3 % of the depth))? Counters:
+//    keyframes, candidate_frames, surface_coverage (of the training
+//    surface), test_pixels, seen_share (goal >= 0.99), overlaps_per_query.
+//    One iteration (it is a measurement, not a timing).
 //    With RIR_KF_MISS_DIR set, every RIR_KF_MISS_STRIDE-th test frame
 //    (default 50) of the default target is written there as
 //    <place>_<frame>_<camera>.png: the test colour, static pixels seen
-//    dimmed, those missed along the ray painted by reason (red: the keyframe
-//    surface is farther, yellow: nearer, blue: outside every keyframe or
-//    invalid).
+//    dimmed, missed ones painted by reason (red: the keyframe surface is
+//    farther, yellow: nearer, blue: outside every keyframe or invalid).
 //  - BM_OverlapQuery/<place>: KeyframeIndex::Query over the test views
 //    (goal <= 1 ms); report the median of repetitions.
 // Places: RIR_KF_PLACES (comma-separated, default "kitchen,office") under
@@ -83,17 +75,6 @@ struct Measured {  // one coverage target's keyframes on the test phase
   // projection (3 x 3) has the depth: the point lands anywhere in its pixel
   // and at grazing angles or depth edges the nearest pixel's depth differs.
   int64_t seen_3x3 = 0;
-  // Pixels, by kind, not seen along any keyframe's ray whose point lies
-  // within the tolerance of the plane some returned keyframe image
-  // measures at the nearest pixel (normal from the central differences of
-  // its depth; none at a depth edge): on the surface the keyframe sees.
-  // Along the keyframe's ray the test pixel's own depth error
-  // (quantisation, noise: a centimetre at 2.7 m) grows by 1 / cos of the
-  // keyframe's incidence, so a floor a keyframe sees at 75-80 degrees fails
-  // there for noise in the test frame, not for want of a keyframe; the
-  // plane has no normal at depth edges, where the ray test holds. Seen =
-  // either.
-  int64_t seen_plane[4] = {0, 0, 0, 0};
   int64_t queries = 0, overlaps = 0;
 };
 
@@ -114,7 +95,12 @@ StatusOr<FrameViews> GroundTruthViews(const std::string& dir, int64_t stride) {
                        OpenDataset(dir, opts));
   std::shared_ptr<const DatasetReader> shared(std::move(reader));
   FrameViews views;
-  views.rig = shared->rig();
+  // The true rig: the keyframes written from these views carry it, as a
+  // trained place carries the rig SfM calibrated (the nominal rig is off by
+  // the simulated mounting error, about a degree: at 3 m several
+  // centimetres, which fails the depth test on every surface a keyframe
+  // sees obliquely).
+  views.rig = shared->true_rig();
   views.sequence = MakeDatasetSequence(shared, opts);
   for (const Camera& c : views.rig.cameras)
     views.camera_names.push_back(c.name);
@@ -159,18 +145,6 @@ KeyframeSelection Prefix(const KeyframeSelection& sel, double target) {
   return out;
 }
 
-// The nearest pixel of camera point p, at least `margin` pixels inside the
-// image; false when p is outside the camera's depth range or the image.
-bool NearestPixel(const Camera& cam, const Eigen::Vector3d& p, int margin,
-                  int* row, int* col) {
-  const double z = p.z();
-  if (!(z >= cam.depth_min_m && z <= cam.depth_max_m)) return false;
-  *col = static_cast<int>(std::lround(cam.fx * p.x() / z + cam.cx));
-  *row = static_cast<int>(std::lround(cam.fy * p.y() / z + cam.cy));
-  return *col >= margin && *row >= margin && *col < cam.width - margin &&
-         *row < cam.height - margin;
-}
-
 // |keyframe depth - z| / tolerance(z) of world point x in keyframe image
 // (frame, camera): < 0 when x is outside the image or its depth range,
 // -1 - ... (NaN-free) codes: -1 outside, -2 invalid keyframe depth. The
@@ -181,8 +155,10 @@ double DepthRatio(const KeyframeSet& set, const std::vector<cv::Mat>& depths,
   const Camera& cam = set.rig.cameras[camera];
   const Eigen::Vector3d p = camera_from_world * x;
   const double z = p.z();
-  int row = 0, col = 0;
-  if (!NearestPixel(cam, p, 0, &row, &col)) return -1;
+  if (!(z >= cam.depth_min_m && z <= cam.depth_max_m)) return -1;
+  const int col = static_cast<int>(std::lround(cam.fx * p.x() / z + cam.cx));
+  const int row = static_cast<int>(std::lround(cam.fy * p.y() / z + cam.cy));
+  if (col < 0 || row < 0 || col >= cam.width || row >= cam.height) return -1;
   const cv::Mat& depth = depths[frame * set.rig.cameras.size() + camera];
   if (window > 0) {  // the best pixel of the window
     double best = -2;
@@ -203,39 +179,6 @@ double DepthRatio(const KeyframeSet& set, const std::vector<cv::Mat>& depths,
   *nearer = d < z;
   // The tolerance of the selection's visibility test (3 cm, 3 % of depth).
   return std::abs(d - z) / std::max(0.03, 0.03 * z);
-}
-
-// Distance of world point x to the plane the keyframe image measures at
-// x's nearest pixel, over the tolerance at the point's keyframe depth; -1
-// where the pixel or a neighbour has no depth or the four neighbours are
-// not one surface (> 15 % apart, the lookup's bilinear rule).
-double PlaneRatio(const KeyframeSet& set, const std::vector<cv::Mat>& depths,
-                  size_t frame, size_t camera, const Rigid3d& camera_from_world,
-                  const Eigen::Vector3d& x) {
-  const Camera& cam = set.rig.cameras[camera];
-  const Eigen::Vector3d p = camera_from_world * x;
-  const double z = p.z();
-  int row = 0, col = 0;
-  if (!NearestPixel(cam, p, 1, &row, &col)) return -1;
-  const cv::Mat& depth = depths[frame * set.rig.cameras.size() + camera];
-  const auto point = [&](int r, int c) {
-    const double d = depth.at<float>(r, c);
-    return Eigen::Vector3d(d * (c - cam.cx) / cam.fx, d * (r - cam.cy) / cam.fy,
-                           d);
-  };
-  const float d0 = depth.at<float>(row, col);
-  const float n4[4] = {
-      depth.at<float>(row, col - 1), depth.at<float>(row, col + 1),
-      depth.at<float>(row - 1, col), depth.at<float>(row + 1, col)};
-  if (!(d0 > 0)) return -1;
-  for (float d : n4) {
-    if (!(d > 0) || std::abs(d - d0) > 0.15 * d0) return -1;
-  }
-  const Eigen::Vector3d n =
-      (point(row, col + 1) - point(row, col - 1))
-          .cross(point(row + 1, col) - point(row - 1, col))
-          .normalized();
-  return std::abs(n.dot(p - point(row, col))) / std::max(0.03, 0.03 * z);
 }
 
 Status Measure(const std::string& place, const FrameViews& views,
@@ -336,15 +279,6 @@ Status Measure(const std::string& place, const FrameViews& views,
             ++m->seen[kind];
             continue;
           }
-          for (const KeyframeOverlap& h : hits) {
-            const double ratio =
-                PlaneRatio(set, depths, h.frame, h.camera,
-                           from_world[h.frame * num_cams + h.camera], x);
-            if (ratio >= 0 && ratio <= 1.0) {
-              ++m->seen_plane[kind];
-              break;
-            }
-          }
           if (kind > 1) continue;
           paint(r, col,
                 !any_in || !any_valid ? cv::Vec3b(255, 0, 0)
@@ -409,8 +343,6 @@ Prepared& Prepare(const std::string& place) {
   const std::vector<double> targets = Targets();
   KeyframeSelectionOptions options;
   options.coverage_target = targets.back();
-  options.visibility.max_view_angle_deg =
-      std::stod(Env("RIR_KF_VIEW_ANGLE_DEG", "90"));
   StatusOr<KeyframeSelection> sel = SelectKeyframes(*views, options);
   if (!sel.ok()) return p.error = sel.status().ToString(), p;
   p.selection = *sel;
@@ -445,9 +377,7 @@ Prepared& Prepare(const std::string& place) {
         "moved/new %.4f (%.4f of pixels), unlabelled %lld px; static unseen "
         "(share of static): outside %.4f, invalid %.4f, occluded %.4f, "
         "farther %.4f; index missed %.4f; at 2x tolerance static %.4f; "
-        "within 1 px static %.4f; on the ray or the keyframe's plane: static "
-        "%.4f; "
-        "overlaps/query %.1f\n",
+        "within 1 px static %.4f; overlaps/query %.1f\n",
         place.c_str(), t, m.keyframes,
         static_cast<long long>(sel->candidate_frames), m.surface_coverage,
         share(all_seen, all_px), share(st_seen, st_px),
@@ -457,7 +387,6 @@ Prepared& Prepare(const std::string& place) {
         share(m.invalid, st_px), share(m.nearer, st_px),
         share(m.farther, st_px), share(m.index_miss, st_px),
         share(st_seen + m.seen_tol2, st_px), share(st_seen + m.seen_3x3, st_px),
-        share(st_seen + m.seen_plane[0] + m.seen_plane[1], st_px),
         share(m.overlaps, m.queries));
     p.measured.push_back(m);
   }
@@ -481,11 +410,6 @@ void BM_KeyframeCoverage(benchmark::State& state, const std::string& place) {
         all_px > 0 ? static_cast<double>(all_seen) / all_px : 0;
     state.counters[std::string("seen_static@") + name] =
         st_px > 0 ? static_cast<double>(m.seen[0] + m.seen[1]) / st_px : 0;
-    state.counters[std::string("surface_static@") + name] =
-        st_px > 0 ? static_cast<double>(m.seen[0] + m.seen[1] +
-                                        m.seen_plane[0] + m.seen_plane[1]) /
-                        st_px
-                  : 0;
   }
   state.counters["candidate_frames"] =
       static_cast<double>(p.selection.candidate_frames);
