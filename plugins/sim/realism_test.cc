@@ -106,22 +106,21 @@ TEST(RealismTest, StatsCountInvalidPixelsAndBinPatchesByDepth) {
   EXPECT_FALSE(wrong.Check().ok());
 }
 
-// The 7-Scenes sample under RIR_DATA_DIR, or "" when it is not there.
-std::string SevenScenes() {
+// The 7-Scenes sample under RIR_DATA_DIR, or "" and why not.
+std::string SevenScenes(std::string* why_not) {
   const char* dir = std::getenv("RIR_DATA_DIR");
   const std::string path =
       std::string(dir ? dir : "") + "/7scenes-redkitchen-a";
-  return dir != nullptr && std::filesystem::exists(path) ? path : "";
+  if (dir != nullptr && std::filesystem::exists(path)) return path;
+  *why_not = std::string("real data not found (RIR_DATA_DIR=") +
+             (dir ? dir : "unset") + ")";
+  return "";
 }
 
 TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
-  const std::string path = SevenScenes();
-  if (path.empty()) {
-    GTEST_SKIP() << "real data not found (RIR_DATA_DIR="
-                 << (std::getenv("RIR_DATA_DIR") ? std::getenv("RIR_DATA_DIR")
-                                                 : "unset")
-                 << ")";
-  }
+  std::string why_not;
+  const std::string path = SevenScenes(&why_not);
+  if (path.empty()) GTEST_SKIP() << why_not;
   DatasetOptions sel;
   sel.stride = 10;
   auto reader = OpenDataset(path, sel);
@@ -150,13 +149,9 @@ TEST(RealismTest, RealKinectFramesHaveMillimetreResidualsAndSiftKeypoints) {
 // recorded: 7-Scenes' reader registers depth to the wider colour camera,
 // which leaves a border without depth that the sensor does not have.
 TEST(RealismTest, SensorDepthIsTheRecordedImageNotTheRegisteredOne) {
-  const std::string path = SevenScenes();
-  if (path.empty()) {
-    GTEST_SKIP() << "real data not found (RIR_DATA_DIR="
-                 << (std::getenv("RIR_DATA_DIR") ? std::getenv("RIR_DATA_DIR")
-                                                 : "unset")
-                 << ")";
-  }
+  std::string why_not;
+  const std::string path = SevenScenes(&why_not);
+  if (path.empty()) GTEST_SKIP() << why_not;
   RealismStats sensor;
   ASSERT_TRUE(AddSensorDepth(path, &sensor).ok());
   ASSERT_EQ(sensor.num_images(), 50);
