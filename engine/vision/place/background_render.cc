@@ -270,9 +270,9 @@ void BackgroundRenderer::Render(const Camera& camera,
           if (!(z < zbuf[row + xx])) continue;
           const float fxx = static_cast<float>(xx);
           const bool hit =
-              z > 0 && std::abs(z * (P1[0] * fxx + p00) - Bk[0]) <= inside &&
-              std::abs(z * (P1[1] * fxx + p01) - Bk[1]) <= inside &&
-              std::abs(z * (P1[2] * fxx + p02) - Bk[2]) <= inside;
+              (z > 0) & (std::abs(z * (P1[0] * fxx + p00) - Bk[0]) <= inside) &
+              (std::abs(z * (P1[1] * fxx + p01) - Bk[1]) <= inside) &
+              (std::abs(z * (P1[2] * fxx + p02) - Bk[2]) <= inside);
           if (hit) {
             zbuf[row + xx] = z;
             ibuf[row + xx] = static_cast<int32_t>(i);
