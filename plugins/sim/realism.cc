@@ -5,10 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "engine/vision/features/sift.h"
+#include "engine/vision/io/dataset.h"
+#include "engine/vision/io/image_io.h"
 #include "engine/vision/io/trajectory_io.h"
 
 namespace rir::sim {
@@ -169,35 +170,17 @@ Status AddSensorDepth(const std::string& folder, RealismStats* stats) {
   }
   RIR_ASSIGN_OR_RETURN(const Eigen::MatrixXd k,
                        ReadMatrixFile(intrinsics, 3, 3));
-  std::vector<std::string> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("frame-", 0) == 0 && name.size() > 10 &&
-        name.compare(name.size() - 10, 10, ".depth.png") == 0) {
-      files.push_back(e.path().string());
-    }
-  }
-  if (ec) return NotFoundError(folder + ": " + ec.message());
+  const std::vector<NumberedFile> files =
+      ListNumberedFiles(folder, "frame-", ".depth.png");
   if (files.empty()) {
     return NotFoundError(folder + ": no frame-NNNNNN.depth.png files");
   }
-  std::sort(files.begin(), files.end());
-  for (const std::string& f : files) {
-    const cv::Mat raw = cv::imread(f, cv::IMREAD_ANYDEPTH);
-    if (raw.empty() || raw.type() != CV_16UC1) {
-      return InvalidArgumentError(f + ": not a 16-bit depth PNG");
-    }
-    cv::Mat depth_m;
-    raw.convertTo(depth_m, CV_32FC1, 0.001);
-    depth_m.setTo(0, raw == 65535);
-    Camera cam;
-    cam.width = raw.cols;
-    cam.height = raw.rows;
-    cam.fx = k(0, 0);
-    cam.fy = k(1, 1);
-    cam.cx = k(0, 2);
-    cam.cy = k(1, 2);
-    RIR_RETURN_IF_ERROR(stats->AddDepth(cam, depth_m, f));
+  for (const NumberedFile& f : files) {
+    RIR_ASSIGN_OR_RETURN(const cv::Mat depth_m,
+                         ReadDepthImage(f.path, 1000.0, {}, 65535));
+    const Camera cam =
+        OneCameraRig(k, depth_m.cols, depth_m.rows, 1000.0).cameras[0];
+    RIR_RETURN_IF_ERROR(stats->AddDepth(cam, depth_m, f.path));
   }
   return Status::Ok();
 }
