@@ -138,6 +138,51 @@ TEST(LabelLookupTest, OccludedPointsGetNoLabel) {
   EXPECT_GT(Score(out, dst).wrong, 500);
 }
 
+// Two rooms share a wall: each room's face of it is a separate instance,
+// a millimetre apart. A view from the far room sees its own face at the
+// depth of the near face, so depth and colour agree; only the facing test
+// keeps the far room's wall label off the near room's wall.
+TEST(LabelLookupTest, TheOtherFaceOfAWallIsNotSeen) {
+  const Rig rig = TestRig();
+  const std::vector<Box> rooms = {
+      Box{{-1.0, -3.0, -0.05}, {9.0, 3.0, 0.0}, 1, {90, 140, 170}},
+      Box{{4.999, -3.0, 0.0}, {5.0, 3.0, 2.5}, 10, {200, 200, 200}},
+      Box{{5.0, -3.0, 0.0}, {5.001, 3.0, 2.5}, 11, {200, 200, 200}},
+  };
+  // The target in the near room looks at its face of the wall; the source
+  // stands in the far room and looks back at the other face.
+  const RigFrame near =
+      RenderFrame(rooms, rig, LookAt({1.0, 0.3, 1.2}, {5, 0, 1.2}), 0);
+  const RigFrame far =
+      RenderFrame(rooms, rig, LookAt({8.5, -0.4, 1.2}, {5, 0, 1.2}), 1);
+  const cv::Mat& truth = near.labels[0]->ids;
+  const int64_t near_wall = cv::countNonZero(truth == 10);
+  ASSERT_GT(near_wall, 10000);
+  ASSERT_EQ(cv::countNonZero(far.labels[0]->ids == 10), 0);
+  cv::Mat out;
+  ASSERT_TRUE(
+      LookUpLabels(ViewOf(far, rig, true), ViewOf(near, rig, false), {}, &out)
+          .ok());
+  // Only where the wall meets the floor and the ceiling gap may a normal
+  // averaged across the crease let a pixel through.
+  EXPECT_LE(cv::countNonZero(out == 11), near_wall / 1000);
+  // The test phase's lookup sees none of it either.
+  LookupView far_view = ViewOf(far, rig, true);
+  SourcePixels px;
+  ASSERT_TRUE(LookUpSourcePixels(far_view, ViewOf(near, rig, false),
+                                 DepthTolerance{0.0, 0.1}, &px)
+                  .ok());
+  EXPECT_LE(cv::countNonZero(px.seen & (truth == 10)), near_wall / 1000);
+  // A second view from the near room, a step aside, still transfers its
+  // wall.
+  const RigFrame near2 =
+      RenderFrame(rooms, rig, LookAt({1.0, 0.1, 1.3}, {5, 0, 1.2}), 2);
+  ASSERT_TRUE(
+      LookUpLabels(ViewOf(near2, rig, true), ViewOf(near, rig, false), {}, &out)
+          .ok());
+  EXPECT_GT(cv::countNonZero(out == 10), near_wall * 95 / 100);
+}
+
 // LookUpSourcePixels is LookUpLabels' geometry without the colour test:
 // where LookUpLabels (no colour) gives a label, the source pixels give the
 // same one, and they see no pixel LookUpLabels' depth test rejects.
@@ -152,8 +197,8 @@ TEST(LabelLookupTest, SourcePixelsAreTheLookupWithoutColour) {
   cv::Mat out;
   ASSERT_TRUE(LookUpLabels(ViewOf(src, rig, true), to, {}, &out).ok());
   SourcePixels px;
-  StatusOr<int64_t> seen = LookUpSourcePixels(
-      ViewOf(src, rig, true), to, DepthTolerance{0.03, 0.0}, &px);
+  StatusOr<int64_t> seen = LookUpSourcePixels(ViewOf(src, rig, true), to,
+                                              DepthTolerance{0.03, 0.0}, &px);
   ASSERT_TRUE(seen.ok());
   int64_t labelled = 0, differ = 0, seen_count = 0;
   for (int r = 0; r < out.rows; ++r) {
@@ -182,7 +227,8 @@ TEST(LabelLookupTest, SourcePixelsAreTheLookupWithoutColour) {
   for (int r = 0; r < truth.rows; ++r) {
     for (int c = 0; c < truth.cols; ++c) {
       const int32_t l = loose.labels.at<int32_t>(r, c);
-      wrong += loose.seen.at<uint8_t>(r, c) && l != 0 && l != truth.at<int32_t>(r, c);
+      wrong += loose.seen.at<uint8_t>(r, c) && l != 0 &&
+               l != truth.at<int32_t>(r, c);
     }
   }
   EXPECT_LE(wrong, *seen / 100);

@@ -63,6 +63,7 @@
 #include <set>
 
 #include "engine/runtime/param_binding.h"
+#include "engine/vision/geometry/surface_normals.h"
 #include "engine/vision/geometry/warp.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
@@ -189,6 +190,8 @@ class PropagateLabels : public Node {
       RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(target));
       const cv::Mat& depth = images.image->depth;
       const cv::Mat& color = images.image->color;
+      // The facing test's normals once per target, not per source.
+      const cv::Mat normals = SurfaceNormals(*target.camera, depth);
       std::vector<cv::Mat> votes;
       for (size_t s = 0; s < sources.size(); ++s) {
         const View* source = sources[s];
@@ -200,8 +203,9 @@ class PropagateLabels : public Node {
         const LookupView from{source->camera, source->world_from_camera,
                               source_images[s].depth, source_images[s].color,
                               annotated->ids.at(source->key)};
-        const LookupView to{target.camera, target.world_from_camera, depth,
-                            color, cv::Mat()};
+        const LookupView to{target.camera, target.world_from_camera,
+                            depth,         color,
+                            cv::Mat(),     normals};
         cv::Mat vote;
         StatusOr<int64_t> n =
             lookup ? LookUpLabels(from, to, lookup_options, &vote)

@@ -24,6 +24,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "engine/runtime/param_binding.h"
+#include "engine/vision/geometry/surface_normals.h"
 #include "engine/vision/labels/label_lookup.h"
 #include "engine/vision/labels/label_vote_params.h"
 #include "plugins/baselines/baselines_nodes.h"
@@ -99,8 +100,13 @@ class WarpTrainingLabels : public Node {
       }
       std::vector<cv::Mat> votes(sources.size());
       std::vector<Status> errors(sources.size());
-      const LookupView to{view.camera, view.world_from_camera,
-                          images.image->depth, images.image->color, cv::Mat()};
+      // The facing test's normals once per test image, not per source.
+      const LookupView to{view.camera,
+                          view.world_from_camera,
+                          images.image->depth,
+                          images.image->color,
+                          cv::Mat(),
+                          SurfaceNormals(*view.camera, images.image->depth)};
       cv::parallel_for_(
           cv::Range(0, static_cast<int>(sources.size())),
           [&](const cv::Range& range) {

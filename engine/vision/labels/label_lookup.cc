@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/vision/camera_model.h"
+#include "engine/vision/geometry/surface_normals.h"
 
 namespace rir {
 namespace {
@@ -22,6 +23,12 @@ Status CheckView(const LookupView& view, const char* role, bool labels) {
     return InvalidArgumentError(std::string(role) + " colour of camera " +
                                 view.camera->name +
                                 " is not CV_8UC3 of the depth's size");
+  }
+  if (!view.normals.empty() &&
+      (view.normals.size() != size || view.normals.type() != CV_32FC3)) {
+    return InvalidArgumentError(std::string(role) + " normals of camera " +
+                                view.camera->name +
+                                " are not CV_32FC3 of the depth's size");
   }
   if (labels &&
       (view.labels.size() != size || view.labels.type() != CV_32SC1)) {
@@ -142,6 +149,24 @@ bool SeenThrough(const cv::Mat& depth, const Projection& p, double z,
   return true;
 }
 
+// The facing test (header: "the source faces the point's surface"). A
+// surface is seen only from its front: a camera behind the plane of a
+// target point's surface cannot have seen that point, however well the
+// depths agree. Depth alone cannot tell the two faces of a thin wall apart
+// (two rooms sharing a wall: the other room's view sees the back face at
+// the depth of the front one and votes its wall's label on this one;
+// meeting place, GT poses: 13 % of the bg+fgwarp labels). The point fails
+// when the two cameras lie on opposite sides of its plane, the target by
+// more than kTargetMargin and the source by more than kSourceMargin
+// (sines of the angle between the camera's ray and the plane). The target
+// margin says the normal is trustworthy: seen nearly edge-on, the target's
+// own depth cannot give it. The source's is small: the other room's views
+// that vote most look along the shared wall from a few metres (meeting
+// place: a lobby view 2.5 m along the lobby's wall sees it 12 degrees off
+// its plane and votes the lobby's label on the boardroom's face).
+constexpr double kTargetMargin = 0.2;   // about 11.5 degrees
+constexpr double kSourceMargin = 0.05;  // about 3 degrees
+
 // fn(v, u, row, col) for every target pixel the source sees; with
 // kFindFree, free_fn(v, u) for every one it saw through (SeenThrough): only
 // test-time lookups want it, training's label transfer skips the test.
@@ -163,12 +188,29 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
   for (int u = 0; u < cols; ++u) {
     column_ray[static_cast<size_t>(u)] = r.col(0) * ((u - t.cx) / t.fx);
   }
+  // The facing test's inputs: the target's normals (given, or computed
+  // here when the target has none), its rays' x per column and the source
+  // centre in the target frame.
+  cv::Mat own_normals;
+  const cv::Mat* normals = tolerance.facing ? &target.normals : nullptr;
+  if (tolerance.facing && target.normals.empty()) {
+    own_normals = SurfaceNormals(t, target.depth_m);
+    normals = &own_normals;
+  }
+  std::vector<double> target_x(static_cast<size_t>(cols));
+  for (int u = 0; u < cols; ++u) {
+    target_x[static_cast<size_t>(u)] = (u - t.cx) / t.fx;
+  }
+  const Eigen::Vector3d c = source_from_target.Inverse().translation;
   // Projections outside [-0.5, size - 0.5) have no nearest pixel.
   const double u_max = s.width - 0.5, v_max = s.height - 0.5;
   const double z_min = s.depth_min_m, z_max = s.depth_max_m;
   for (int v = 0; v < target.depth_m.rows; ++v) {
     const float* d_row = target.depth_m.ptr<float>(v);
     const Eigen::Vector3d row_ray = r.col(1) * ((v - t.cy) / t.fy) + r.col(2);
+    const double target_y = (v - t.cy) / t.fy;
+    const cv::Vec3f* n_row =
+        normals != nullptr ? normals->ptr<cv::Vec3f>(v) : nullptr;
     for (int u = 0; u < cols; ++u) {
       const double d = d_row[u];
       // Also rejects NaN and infinity.
@@ -194,6 +236,25 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
         if constexpr (kFindFree) {
           if (SeenThrough(source.depth_m, p, z, tol)) free_fn(v, u);
         }
+        continue;
+      }
+      if (n_row == nullptr) {
+        fn(v, u, row, col);
+        continue;
+      }
+      const cv::Vec3f& n = n_row[u];
+      // The point in the target frame, d (x, y, 1), and the source
+      // centre c seen from it; n is a unit vector facing the target.
+      const double px = d * target_x[static_cast<size_t>(u)];
+      const double py = d * target_y;
+      const double ox = c.x() - px, oy = c.y() - py, oz = c.z() - d;
+      const double to_target = -(n[0] * px + n[1] * py + n[2] * d);
+      const double to_source = n[0] * ox + n[1] * oy + n[2] * oz;
+      if (to_source < 0.0 &&
+          to_target * to_target >
+              kTargetMargin * kTargetMargin * (px * px + py * py + d * d) &&
+          to_source * to_source >
+              kSourceMargin * kSourceMargin * (ox * ox + oy * oy + oz * oz)) {
         continue;
       }
       fn(v, u, row, col);

@@ -31,6 +31,13 @@
 //    the closest of n's eight neighbours whose own depth agrees stands for
 //    n (sparse depth: the APC's registered depth has one valid pixel in
 //    every 2x2). Call the chosen pixel m;
+//  - the source faces the point's surface: with the target pixel's unit
+//    normal n (target.normals, or SurfaceNormals of the target depth;
+//    surface_normals.h), the point fails when the source centre lies
+//    behind its plane by more than sin 3 degrees of the way from the point
+//    while the target lies in front by more than sin 11.5 degrees (the two
+//    faces of a wall between two rooms have the same depth; only this tells
+//    them apart). Without a normal (0, 0, 0) the point passes;
 //  - with both colours given: mean absolute BGR difference between the
 //    target pixel and m <= max_color_diff.
 // Where all hold, out(v, u) = source label at m (possibly 0); every other
@@ -54,12 +61,15 @@ struct LookupOptions {
 };
 
 // One view: camera, pose, depth (CV_32FC1 metres, camera size), colour
-// (CV_8UC3 of the same size, or empty: no colour test) and, for sources,
-// labels (CV_32SC1 of the same size).
+// (CV_8UC3 of the same size, or empty: no colour test), for sources labels
+// (CV_32SC1 of the same size) and, for targets, the normals of the facing
+// test (SurfaceNormals of the depth, CV_32FC3 of the same size; empty: each
+// call computes them, so a caller looking up many sources into one target
+// computes them once).
 struct LookupView {
   const Camera* camera = nullptr;
   Rigid3d world_from_camera;
-  cv::Mat depth_m, color, labels;
+  cv::Mat depth_m, color, labels, normals;
 };
 
 // Fills `out` (CV_32SC1, target size; reallocated when needed) with the
@@ -72,17 +82,22 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
 
 // The geometric part alone: per target pixel whose 3D point the source
 // sees (the depth conditions above with the tolerance |ds - z| <=
-// max(relative * min(z, d), absolute_m); no colour test), the source pixel m's
+// max(relative * min(z, d), absolute_m), the facing test unless
+// tolerance.facing is false; no colour test), the source pixel m's
 // label (possibly 0) and colour, for callers that test colour their own way
 // (test-time background subtraction corrects the lighting first).
 // `seen` (CV_8UC1, 1 = seen), `labels` (CV_32SC1) and `color` (CV_8UC3,
 // the source's BGR at m) get the target's size; unseen pixels are 0. The
 // source must have colour and labels. Returns the seen pixels.
 // LookUpLabels' test is {max_relative_depth_diff, 0}; test-time
-// localisation's is the paper's {0, 0.1 m}.
+// localisation's is the paper's {0, 0.1 m}. `facing` keeps the facing test
+// (LookUpLabels always has it): off where only the geometry matters, not
+// whose label a surface carries (localisation matches keypoints on the
+// areas; either face of a wall is the same geometry there).
 struct DepthTolerance {
   double relative = 0.03;   // >= 0
   double absolute_m = 0.0;  // >= 0; one of the two > 0
+  bool facing = true;
 };
 // `free` (CV_8UC1, target size): 1 where the source saw through the
 // target's point: the point is not seen and the four source pixels around

@@ -7,6 +7,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "engine/vision/geometry/surface_normals.h"
 #include "engine/vision/labels/label_lookup.h"
 
 namespace rir::recognition {
@@ -50,8 +51,9 @@ StatusOr<std::vector<cv::Mat>> WarpKeyframes(
   const int max_sum = static_cast<int>(std::floor(3.0 * o.max_color_diff));
   const bool keyframe_unmovable = o.background != BackgroundSource::kRender;
   std::vector<cv::Mat> votes;
-  const LookupView to{&cam, world_from_camera, image.depth, image.color,
-                      cv::Mat()};
+  const LookupView to{&cam,        world_from_camera,
+                      image.depth, image.color,
+                      cv::Mat(),   SurfaceNormals(cam, image.depth)};
   // Seen minus seen-through counts per pixel.
   cv::Mat balance = cv::Mat::zeros(image.depth.size(), CV_16SC1);
   cv::Mat through = cv::Mat::zeros(image.depth.size(), CV_8UC1);

@@ -24,7 +24,9 @@ Status MarkAgreement(const TestPlace& place, const KeyframeOverlap& kf,
   SourcePixels px;
   RIR_ASSIGN_OR_RETURN(
       int64_t seen,
-      LookUpSourcePixels(from, test, DepthTolerance{0.0, agree_depth_m}, &px));
+      LookUpSourcePixels(from, test,
+                         DepthTolerance{0.0, agree_depth_m, /*facing=*/false},
+                         &px));
   if (seen == 0) return Status::Ok();
   for (int v = 0; v < mask->rows; ++v) {
     const uint8_t* s = px.seen.ptr<uint8_t>(v);

@@ -1,0 +1,108 @@
+#include "engine/vision/geometry/surface_normals.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace rir {
+namespace {
+
+constexpr float kSmoothJump = 0.15f;  // as label_lookup.cc's one surface
+// A box mean within this of its pixel's own depth lies on one surface: on
+// a plane the mean of a symmetric box is the centre's point up to the
+// perspective's second order, and sensor noise at 4 m is under 1 %.
+constexpr float kMeanAgreement = 0.03f;
+
+}  // namespace
+
+cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
+                       int step) {
+  const int rows = depth_m.rows, cols = depth_m.cols;
+  cv::Mat points(rows, cols, CV_32FC3, cv::Scalar::all(0));
+  cv::Mat valid(rows, cols, CV_32FC1, cv::Scalar(0));
+  for (int v = 0; v < rows; ++v) {
+    const float* d = depth_m.ptr<float>(v);
+    cv::Vec3f* p = points.ptr<cv::Vec3f>(v);
+    float* w = valid.ptr<float>(v);
+    const float y = static_cast<float>((v - camera.cy) / camera.fy);
+    for (int u = 0; u < cols; ++u) {
+      if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
+      const float x = static_cast<float>((u - camera.cx) / camera.fx);
+      p[u] = cv::Vec3f(x * d[u], y * d[u], d[u]);
+      w[u] = 1.0f;
+    }
+  }
+  // Sums over the box, then means where at least half of it is valid.
+  cv::Mat sum, count;
+  const cv::Size box(window, window);
+  cv::boxFilter(points, sum, -1, box, cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  cv::boxFilter(valid, count, -1, box, cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  // A quarter of the box: an image corner holds 9 of a 5 x 5 box.
+  const float min_count = 0.25f * static_cast<float>(window * window);
+  cv::Mat mean(rows, cols, CV_32FC3, cv::Scalar::all(0));
+  for (int v = 0; v < rows; ++v) {
+    const cv::Vec3f* s = sum.ptr<cv::Vec3f>(v);
+    const float* c = count.ptr<float>(v);
+    const float* d = depth_m.ptr<float>(v);
+    cv::Vec3f* m = mean.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < cols; ++u) {
+      if (!(c[u] >= min_count) || !(d[u] > 0.0f)) continue;
+      const cv::Vec3f a = s[u] * (1.0f / c[u]);
+      // A mean off the pixel's own depth averaged two surfaces (a depth
+      // edge in the box): no point there.
+      if (std::abs(a[2] - d[u]) <= kMeanAgreement * d[u]) m[u] = a;
+    }
+  }
+  cv::Mat normals(rows, cols, CV_32FC3, cv::Scalar::all(0));
+  // The end of a tangent along one axis: of the averaged points `step`
+  // back and ahead, the one whose depth changes least among those within
+  // kSmoothJump of the pixel's own; `back` tells which one it is.
+  auto pick = [](const cv::Vec3f& back, const cv::Vec3f& ahead, float d,
+                 cv::Vec3f* end, bool* is_back) {
+    const float db = std::abs(back[2] - d), da = std::abs(ahead[2] - d);
+    const bool b = back[2] > 0.0f && db <= kSmoothJump * d;
+    const bool a = ahead[2] > 0.0f && da <= kSmoothJump * d;
+    if (a && (!b || da <= db)) {
+      *end = ahead, *is_back = false;
+      return true;
+    }
+    if (b) {
+      *end = back, *is_back = true;
+      return true;
+    }
+    return false;
+  };
+  const cv::Vec3f none(0.0f, 0.0f, 0.0f);
+  for (int v = 0; v < rows; ++v) {
+    const float* d = depth_m.ptr<float>(v);
+    const cv::Vec3f* m = mean.ptr<cv::Vec3f>(v);
+    const cv::Vec3f* up = v >= step ? mean.ptr<cv::Vec3f>(v - step) : nullptr;
+    const cv::Vec3f* down =
+        v + step < rows ? mean.ptr<cv::Vec3f>(v + step) : nullptr;
+    cv::Vec3f* n = normals.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < cols; ++u) {
+      if (!(d[u] > 0.0f) || !std::isfinite(d[u]) || m[u][2] <= 0.0f) continue;
+      cv::Vec3f eu, ev;
+      bool bu = false, bv = false;
+      if (!pick(u >= step ? m[u - step] : none,
+                u + step < cols ? m[u + step] : none, d[u], &eu, &bu) ||
+          !pick(up ? up[u] : none, down ? down[u] : none, d[u], &ev, &bv)) {
+        continue;
+      }
+      // Tangents pointing to +u and +v, whichever side they were taken on.
+      const cv::Vec3f tu = bu ? m[u] - eu : eu - m[u];
+      const cv::Vec3f tv = bv ? m[u] - ev : ev - m[u];
+      cv::Vec3f c = tu.cross(tv);
+      const float len = static_cast<float>(cv::norm(c));
+      if (!(len > 0.0f)) continue;
+      c *= 1.0f / len;
+      // Facing the camera: against the point's own direction.
+      if (c.dot(m[u]) > 0.0f) c = -c;
+      n[u] = c;
+    }
+  }
+  return normals;
+}
+
+}  // namespace rir
