@@ -4,8 +4,12 @@
 //    annotated view and association per pair of annotated views:
 //    `lookup` (LookUpLabels, the default) against `splat` (SplatLabels,
 //    the forward warp: the baseline, run in the same process on the
-//    same pair), and `pixels` (LookUpSourcePixels, the test phase's
-//    lookup: seen, label, colour and seen-through per pixel). Scenes
+//    same pair), `lookup_given_normals` (the target's normals computed
+//    beforehand, as callers with many sources per target do), `pixels`
+//    (LookUpSourcePixels, the test phase's lookup: seen, label, colour and
+//    seen-through per pixel), `pixels_no_facing` (the same without the
+//    facing test: its cost with the normals computed in the call) and
+//    `normals` (SurfaceNormals of the target alone). Scenes
 //    (label_transfer_scenes.h): a ray-cast room at 320x240 and 640x480
 //    (always), the real APC views 0 -> 1 (640x480, RIR_DATA_DIR), and simulator
 //    renders named by RIR_ANNOT_BENCH_SEQS (comma-separated rig sequences, e.g.
@@ -31,6 +35,7 @@
 
 #include "engine/runtime/node_runner.h"
 #include "engine/runtime/plugin_loader.h"
+#include "engine/vision/geometry/surface_normals.h"
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/labelme.h"
 #include "engine/vision/labels/annotation_types.h"
@@ -118,25 +123,46 @@ void BM_PropagateApcPerTarget(benchmark::State& state) {
 }
 BENCHMARK(BM_PropagateApcPerTarget)->Unit(benchmark::kMillisecond);
 
-enum class Method { kSplat, kLookup, kSourcePixels };
+enum class Method {
+  kSplat,
+  kLookup,
+  kLookupGivenNormals,
+  kSourcePixels,
+  kSourcePixelsNoFacing,
+  kNormals
+};
 
 void BM_Transfer(benchmark::State& state, const annotation::TransferPair* pair,
                  Method method) {
   const LookupView from = pair->Source();
-  const LookupView to = pair->Target();
+  LookupView to = pair->Target();
+  if (method == Method::kLookupGivenNormals) {
+    to.normals = SurfaceNormals(*to.camera, to.depth_m);
+  }
+  if (method == Method::kNormals) {
+    for (auto _ : state) {
+      cv::Mat n = SurfaceNormals(*to.camera, to.depth_m);
+      benchmark::DoNotOptimize(n.data);
+    }
+    state.SetItemsProcessed(state.iterations());
+    return;
+  }
   const LookupOptions options;
+  const bool lookup =
+      method == Method::kLookup || method == Method::kLookupGivenNormals;
   WarpResult warped;
   cv::Mat out;
   SourcePixels pixels;
   int64_t labelled = 0;
   for (auto _ : state) {
     StatusOr<int64_t> n =
-        method == Method::kLookup ? LookUpLabels(from, to, options, &out)
+        lookup ? LookUpLabels(from, to, options, &out)
         : method == Method::kSplat
             ? SplatLabels(from, to, options, &warped, &out)
             : LookUpSourcePixels(
                   from, to,
-                  DepthTolerance{options.max_relative_depth_diff, 0.0},
+                  DepthTolerance{options.max_relative_depth_diff, 0.0,
+                                 method == Method::kSourcePixels},
                   &pixels);
     if (!n.ok()) return state.SkipWithError(n.status().ToString().c_str());
     labelled = *n;
@@ -158,7 +184,10 @@ void RegisterTransferBenchmarks() {
     for (const auto& [method, label] :
          {std::pair{Method::kSplat, "splat/"},
           std::pair{Method::kLookup, "lookup/"},
-          std::pair{Method::kSourcePixels, "pixels/"}}) {
+          std::pair{Method::kLookupGivenNormals, "lookup_given_normals/"},
+          std::pair{Method::kSourcePixels, "pixels/"},
+          std::pair{Method::kSourcePixelsNoFacing, "pixels_no_facing/"},
+          std::pair{Method::kNormals, "normals/"}}) {
       const std::string name = std::string("BM_Transfer/") + label + pair.name;
       benchmark::RegisterBenchmark(name.c_str(), BM_Transfer, &pair, method)
           ->Unit(benchmark::kMillisecond);

@@ -1,7 +1,9 @@
 #include "engine/vision/geometry/surface_normals.h"
 
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace rir {
 namespace {
@@ -19,15 +21,22 @@ cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
   const int rows = depth_m.rows, cols = depth_m.cols;
   cv::Mat points(rows, cols, CV_32FC3, cv::Scalar::all(0));
   cv::Mat valid(rows, cols, CV_32FC1, cv::Scalar(0));
+  std::vector<float> ray_x(static_cast<size_t>(cols));
+  for (int u = 0; u < cols; ++u) {
+    ray_x[static_cast<size_t>(u)] =
+        static_cast<float>((u - camera.cx) / camera.fx);
+  }
   for (int v = 0; v < rows; ++v) {
     const float* d = depth_m.ptr<float>(v);
     cv::Vec3f* p = points.ptr<cv::Vec3f>(v);
     float* w = valid.ptr<float>(v);
     const float y = static_cast<float>((v - camera.cy) / camera.fy);
     for (int u = 0; u < cols; ++u) {
-      if (!(d[u] > 0.0f) || !std::isfinite(d[u])) continue;
-      const float x = static_cast<float>((u - camera.cx) / camera.fx);
-      p[u] = cv::Vec3f(x * d[u], y * d[u], d[u]);
+      // Also false for NaN and infinity.
+      if (!(d[u] > 0.0f && d[u] <= std::numeric_limits<float>::max())) {
+        continue;
+      }
+      p[u] = cv::Vec3f(ray_x[static_cast<size_t>(u)] * d[u], y * d[u], d[u]);
       w[u] = 1.0f;
     }
   }
@@ -82,7 +91,7 @@ cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
         v + step < rows ? mean.ptr<cv::Vec3f>(v + step) : nullptr;
     cv::Vec3f* n = normals.ptr<cv::Vec3f>(v);
     for (int u = 0; u < cols; ++u) {
-      if (!(d[u] > 0.0f) || !std::isfinite(d[u]) || m[u][2] <= 0.0f) continue;
+      if (m[u][2] <= 0.0f) continue;  // no depth, or no mean there
       cv::Vec3f eu, ev;
       bool bu = false, bv = false;
       if (!pick(u >= step ? m[u - step] : none,
@@ -94,9 +103,9 @@ cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
       const cv::Vec3f tu = bu ? m[u] - eu : eu - m[u];
       const cv::Vec3f tv = bv ? m[u] - ev : ev - m[u];
       cv::Vec3f c = tu.cross(tv);
-      const float len = static_cast<float>(cv::norm(c));
-      if (!(len > 0.0f)) continue;
-      c *= 1.0f / len;
+      const float len2 = c.dot(c);
+      if (!(len2 > 0.0f)) continue;
+      c *= 1.0f / std::sqrt(len2);
       // Facing the camera: against the point's own direction.
       if (c.dot(m[u]) > 0.0f) c = -c;
       n[u] = c;
