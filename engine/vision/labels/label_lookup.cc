@@ -191,12 +191,12 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
   // The facing test's inputs: the target's normals (given, or computed
   // here when the target has none), its rays' x per column and the source
   // centre in the target frame.
+  // Computed here only once a pixel passes the depth test: most pairs of
+  // a place's views see nothing of each other, and the normals cost more
+  // than such a lookup (annotation/README.md, "Label transfer cost").
   cv::Mat own_normals;
-  const cv::Mat* normals = tolerance.facing ? &target.normals : nullptr;
-  if (tolerance.facing && target.normals.empty()) {
-    own_normals = SurfaceNormals(t, target.depth_m);
-    normals = &own_normals;
-  }
+  const cv::Mat* normals =
+      tolerance.facing && !target.normals.empty() ? &target.normals : nullptr;
   std::vector<double> target_x(static_cast<size_t>(cols));
   for (int u = 0; u < cols; ++u) {
     target_x[static_cast<size_t>(u)] = (u - t.cx) / t.fx;
@@ -238,9 +238,14 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
         }
         continue;
       }
-      if (n_row == nullptr) {
+      if (!tolerance.facing) {
         fn(v, u, row, col);
         continue;
+      }
+      if (n_row == nullptr) {
+        own_normals = SurfaceNormals(t, target.depth_m);
+        normals = &own_normals;
+        n_row = normals->ptr<cv::Vec3f>(v);
       }
       const cv::Vec3f& n = n_row[u];
       // The point in the target frame, d (x, y, 1), and the source
