@@ -143,7 +143,7 @@ test_changes:
   # from the seed on top of the listed ones.
   generate: {seed: 5101, moved_fraction: 0.2, removed_fraction: 0.05, new_fraction: 0.07,
              lights_off_fraction: 1, corner_lamps: true, swaps: 2, lookalike_fraction: 0.1}
-  ambient: 0.49
+  ambient: 0.54
   moved:
     # The backpack leaves the sideboard: the doors it hid in training
     # appear (the paper's Fig. 12 case).
