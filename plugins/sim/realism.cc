@@ -160,14 +160,8 @@ Status RealismStats::CountSift(const Camera& camera, const cv::Mat& color,
 }
 
 Status AddSensorDepth(const std::string& folder, RealismStats* stats) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::path dir = fs::absolute(folder, ec).lexically_normal();
-  if (dir.filename().empty()) dir = dir.parent_path();  // "a/b/"
-  std::string intrinsics = (dir / "camera-intrinsics.txt").string();
-  if (!fs::exists(intrinsics, ec)) {
-    intrinsics = (dir.parent_path() / "camera-intrinsics.txt").string();
-  }
+  RIR_ASSIGN_OR_RETURN(const std::string intrinsics,
+                       FrameFolderIntrinsicsPath(folder));
   RIR_ASSIGN_OR_RETURN(const Eigen::MatrixXd k,
                        ReadMatrixFile(intrinsics, 3, 3));
   const std::vector<NumberedFile> files =

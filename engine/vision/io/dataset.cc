@@ -156,6 +156,18 @@ std::vector<NumberedFile> ListNumberedFiles(const std::string& dir,
   return files;
 }
 
+StatusOr<std::string> FrameFolderIntrinsicsPath(const std::string& folder) {
+  std::error_code ec;
+  const std::string own = folder + "/camera-intrinsics.txt";
+  if (fs::exists(own, ec)) return own;
+  fs::path dir = fs::absolute(folder, ec).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();  // "a/b/"
+  const std::string parent =
+      (dir.parent_path() / "camera-intrinsics.txt").string();
+  if (fs::exists(parent, ec)) return parent;
+  return NotFoundError(own + ": missing (also looked for " + parent + ")");
+}
+
 Rig OneCameraRig(const Eigen::Matrix3d& k, int width, int height,
                  double depth_png_scale) {
   Rig rig;

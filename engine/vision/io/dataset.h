@@ -27,9 +27,9 @@
 
 #include <cstdint>
 #include <memory>
-#include <utility>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/runtime/status.h"
@@ -162,6 +162,11 @@ struct NumberedFile {
 std::vector<NumberedFile> ListNumberedFiles(const std::string& dir,
                                             const std::string& prefix,
                                             const std::string& suffix);
+
+// The intrinsics file of a frame folder: `folder`/camera-intrinsics.txt,
+// else the one in its parent (7-Scenes keeps it per sequence, 3DMatch per
+// scene). kNotFound names both places.
+StatusOr<std::string> FrameFolderIntrinsicsPath(const std::string& folder);
 
 // A one-camera rig "cam0" (identity base_from_camera) from a 3x3
 // intrinsics matrix; depth range 0.1..10 m, wide enough not to drop the

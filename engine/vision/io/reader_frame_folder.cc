@@ -66,18 +66,8 @@ class FrameFolderReader : public OneCameraReader {
     RIR_ASSIGN_OR_RETURN(
         color_, ListFrameFiles(path, "frame-", {".color.png", ".color.jpg"},
                                "frame-NNNNNN.color.png files"));
-    std::string intrinsics = path + "/camera-intrinsics.txt";
-    if (!fs::exists(intrinsics, ec)) {
-      fs::path folder = fs::absolute(path, ec).lexically_normal();
-      if (folder.filename().empty()) folder = folder.parent_path();
-      const std::string parent =
-          (folder.parent_path() / "camera-intrinsics.txt").string();
-      if (!fs::exists(parent, ec)) {
-        return NotFoundError(intrinsics + ": missing (also looked for " +
-                             parent + ")");
-      }
-      intrinsics = parent;
-    }
+    RIR_ASSIGN_OR_RETURN(const std::string intrinsics,
+                         FrameFolderIntrinsicsPath(path));
     RIR_ASSIGN_OR_RETURN(Eigen::MatrixXd k, ReadMatrixFile(intrinsics, 3, 3));
     RIR_ASSIGN_OR_RETURN(cv::Mat first, ReadColorImage(color_[0].path));
     FrameFolderCalibration calibration;
