@@ -248,8 +248,8 @@ class BuildBackground : public Node {
          "background/BuildBackground", summary.occupied_leaves});
     files.items.push_back(
         {"background_labels", labels_path, false,
-         "instance, category, mean BGR and hits per occupied leaf "
-         "(RIRBGLBL v1 binary, plugins/background/README.md)",
+         "instance, category, mean BGR and hits per occupied leaf and face "
+         "(RIRBGLBL v2 binary, plugins/background/README.md)",
          "background/BuildBackground", summary.occupied_leaves});
     return ctx.Emit(kArtifacts, std::move(files));
   }

@@ -104,35 +104,69 @@ octomap::OcTreeKey UnpackKey(uint64_t packed) {
 
 // Per-voxel accumulation of the structure pixels that ended in it. The
 // instance votes keep the three most frequent ids (a voxel rarely sees
-// more: a replaced slot loses only the rarest id's count).
+// more: a replaced slot loses only the rarest id's count), each with the
+// sum of its pixels' colours and of the unit directions from the voxel to
+// their cameras: once the leaf's normal is known (Finish), the directions
+// tell which face of a surface thinner than a voxel each id was seen on.
+struct Vote {
+  int32_t id = 0;
+  uint32_t count = 0;
+  uint32_t bgr_sum[3] = {0, 0, 0};
+  float dir_sum[3] = {0, 0, 0};
+};
+
 struct Accum {
-  uint64_t bgr_sum[3] = {0, 0, 0};
   uint32_t hits = 0;
   float offset_sum[3] = {0, 0, 0};  // end points minus the voxel centre
-  std::array<std::pair<int32_t, uint32_t>, 3> votes{};
+  std::array<Vote, 3> votes{};
 
-  void Add(int32_t id, const cv::Vec3b& bgr, const Eigen::Vector3f& offset) {
-    for (int c = 0; c < 3; ++c) bgr_sum[c] += bgr[c];
+  void Add(int32_t id, const cv::Vec3b& bgr, const Eigen::Vector3f& offset,
+           const Eigen::Vector3f& to_camera) {
     for (int c = 0; c < 3; ++c) offset_sum[c] += offset[c];
     ++hits;
-    int weakest = 0;
-    for (int i = 0; i < 3; ++i) {
-      if (votes[i].second > 0 && votes[i].first == id) {
-        ++votes[i].second;
-        return;
-      }
-      if (votes[i].second < votes[weakest].second) weakest = i;
+    int slot = -1, weakest = 0;
+    for (int i = 0; i < 3 && slot < 0; ++i) {
+      if (votes[i].count > 0 && votes[i].id == id) slot = i;
+      if (votes[i].count < votes[weakest].count) weakest = i;
     }
-    votes[weakest] = {id, 1};
-  }
-  int32_t Majority() const {
-    int best = 0;
-    for (int i = 1; i < 3; ++i) {
-      if (votes[i].second > votes[best].second) best = i;
+    if (slot < 0) {
+      slot = weakest;
+      votes[slot] = Vote{id, 0, {0, 0, 0}, {0, 0, 0}};
     }
-    return votes[best].first;
+    Vote& v = votes[slot];
+    ++v.count;
+    for (int c = 0; c < 3; ++c) v.bgr_sum[c] += bgr[c];
+    for (int c = 0; c < 3; ++c) v.dir_sum[c] += to_camera[c];
   }
 };
+
+// What one face of a leaf showed: the majority id among the votes on it
+// and their mean colour; count 0 when no vote was on it.
+struct Face {
+  int32_t id = 0;
+  uint32_t count = 0;
+  cv::Vec3b bgr{0, 0, 0};
+};
+
+// The face of the votes whose `side` (+1: the normal's side, -1: the
+// other, 0: both) is `side`.
+Face FaceOf(const std::array<Vote, 3>& votes, const std::array<int, 3>& side,
+            int want) {
+  Face f;
+  uint64_t bgr[3] = {0, 0, 0};
+  uint32_t best = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Vote& v = votes[i];
+    if (v.count == 0 || (want != 0 && side[i] != want)) continue;
+    f.count += v.count;
+    for (int c = 0; c < 3; ++c) bgr[c] += v.bgr_sum[c];
+    if (v.count > best) best = v.count, f.id = v.id;
+  }
+  for (int c = 0; c < 3 && f.count > 0; ++c) {
+    f.bgr[c] = static_cast<uint8_t>((bgr[c] + f.count / 2) / f.count);
+  }
+  return f;
+}
 
 // Lazy octree updates skip the inner nodes; the tree is brought up to date
 // (inner occupancy, pruning of equal children) every this many images, so
@@ -154,7 +188,8 @@ struct BackgroundUpdate::Data {
   std::vector<uint64_t> free_keys;      // carved, none of them an end point
   std::vector<uint64_t> occupied_keys;  // end voxels of structure pixels
   std::vector<Seen> seen;               // in pixel order
-  int64_t rays = 0;  // distinct end voxels, one ray each
+  int64_t rays = 0;                     // distinct end voxels, one ray each
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();  // the camera centre
 };
 
 BackgroundUpdate::BackgroundUpdate() : data_(std::make_unique<Data>()) {}
@@ -234,6 +269,7 @@ StatusOr<BackgroundUpdate> BackgroundBuilder::Prepare(
   const int stride = b.options.pixel_stride;
   BackgroundUpdate update;
   BackgroundUpdate::Data& u = update.data();
+  u.origin = t.cast<float>();
   // End voxels of this image: one ray each (octomap's discretised update).
   // The tables and the ray are the thread's scratch: fresh ones per image
   // (megabytes each) cost more in page faults than the rays.
@@ -329,7 +365,13 @@ void BackgroundBuilder::Apply(BackgroundUpdate update) {
   for (const uint64_t k : u.occupied_keys) {
     b.tree.updateNode(UnpackKey(k), true, /*lazy_eval=*/true);
   }
-  for (const Seen& s : u.seen) b.accum[s.key].Add(s.id, s.bgr, s.offset);
+  for (const Seen& s : u.seen) {
+    const octomap::point3d c = b.tree.keyToCoord(UnpackKey(s.key));
+    const Eigen::Vector3f to_camera =
+        (u.origin - Eigen::Vector3f(c.x(), c.y(), c.z()) - s.offset)
+            .normalized();
+    b.accum[s.key].Add(s.id, s.bgr, s.offset, to_camera);
+  }
   b.rays += u.rays;
   if (++b.images % kPruneEveryImages == 0) {
     b.tree.updateInnerOccupancy();
@@ -343,7 +385,9 @@ BackgroundModel BackgroundBuilder::Finish(const std::string& made_by) {
   b.tree.prune();
   auto model = std::make_unique<BackgroundModel::Impl>(b.options.resolution_m);
   model->made_by = made_by;
-  std::map<std::string, uint16_t> category_index;
+  // The occupied leaves with their votes, in key order.
+  std::vector<std::pair<BackgroundLeaf, const Accum*>> found;
+  found.reserve(b.accum.size());
   for (const auto& [packed, acc] : b.accum) {
     const octomap::OcTreeKey key = UnpackKey(packed);
     const octomap::OcTreeNode* node = b.tree.search(key);
@@ -353,32 +397,70 @@ BackgroundModel BackgroundBuilder::Finish(const std::string& made_by) {
     const octomap::point3d c = b.tree.keyToCoord(key);
     leaf.center_m = Eigen::Vector3f(c.x(), c.y(), c.z());
     leaf.hits = acc.hits;
-    for (int i = 0; i < 3; ++i) {
-      leaf.color_bgr[i] =
-          static_cast<uint8_t>((acc.bgr_sum[i] + acc.hits / 2) / acc.hits);
-    }
     const float half = static_cast<float>(b.options.resolution_m / 2);
     Eigen::Vector3f offset(acc.offset_sum[0], acc.offset_sum[1],
                            acc.offset_sum[2]);
     offset /= static_cast<float>(acc.hits);
     leaf.surface_m = leaf.center_m + QuantiseOffset(offset, half);
-    leaf.instance = acc.Majority();
-    if (const InstanceInfo* info = b.instances.Find(leaf.instance)) {
-      auto [it, inserted] = category_index.try_emplace(
-          info->category, static_cast<uint16_t>(model->categories.size()));
-      if (inserted) model->categories.push_back(info->category);
-      leaf.category = it->second;
-    }
-    model->leaves.push_back(leaf);
+    found.emplace_back(leaf, &acc);
   }
-  std::sort(model->leaves.begin(), model->leaves.end(),
-            [](const BackgroundLeaf& a, const BackgroundLeaf& b) {
-              return std::lexicographical_compare(a.key, a.key + 3, b.key,
-                                                  b.key + 3);
-            });
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+    return std::lexicographical_compare(a.first.key, a.first.key + 3,
+                                        b.first.key, b.first.key + 3);
+  });
+  model->leaves.reserve(found.size());
+  for (const auto& f : found) model->leaves.push_back(f.first);
   model->tree.swapContent(b.tree);
   model->BuildIndex();
   EstimateNormals(model.get());
+  // Each face's label and colour from the votes seen on it (the sign of
+  // the normal against the sum of their camera directions); the normal
+  // turns towards the face with more pixels.
+  std::map<std::string, uint16_t> category_index;
+  const auto category_of = [&](int32_t id) -> uint16_t {
+    const InstanceInfo* info = b.instances.Find(id);
+    if (info == nullptr) return 0;
+    auto [it, inserted] = category_index.try_emplace(
+        info->category, static_cast<uint16_t>(model->categories.size()));
+    if (inserted) model->categories.push_back(info->category);
+    return it->second;
+  };
+  for (size_t i = 0; i < found.size(); ++i) {
+    BackgroundLeaf& leaf = model->leaves[i];
+    const std::array<Vote, 3>& votes = found[i].second->votes;
+    std::array<int, 3> side{0, 0, 0};
+    bool two_faces = false;
+    if (leaf.normal.squaredNorm() > 0) {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3f d(votes[k].dir_sum[0], votes[k].dir_sum[1],
+                                votes[k].dir_sum[2]);
+        side[k] = leaf.normal.dot(d) >= 0 ? 1 : -1;
+      }
+      Face front = FaceOf(votes, side, 1), back = FaceOf(votes, side, -1);
+      if (back.count > front.count) {
+        leaf.normal = -leaf.normal;
+        for (int& k : side) k = -k;
+      }
+      two_faces = front.count > 0 && back.count > 0;
+    }
+    const Face front = FaceOf(votes, side, two_faces ? 1 : 0);
+    // A face no pixel saw shows no label: the back of a surface seen from
+    // one side only may be another room's face (a wall whose two faces'
+    // points fall in two layers of voxels, each layer's leaves seen by
+    // one room). Its colour stays the front's, the best guess.
+    Face back = front;
+    if (two_faces) {
+      back = FaceOf(votes, side, -1);
+    } else if (leaf.normal.squaredNorm() > 0) {
+      back.id = 0;
+    }
+    leaf.instance = front.id;
+    leaf.color_bgr = front.bgr;
+    leaf.category = category_of(front.id);
+    leaf.instance_behind = back.id;
+    leaf.color_behind_bgr = back.bgr;
+    leaf.category_behind = category_of(back.id);
+  }
   b.accum.clear();
   return BackgroundModel(std::move(model));
 }

@@ -18,8 +18,8 @@ namespace rir {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'I', 'R', 'B', 'G', 'L', 'B', 'L'};
-constexpr uint32_t kVersion = 1;
-constexpr size_t kRecordBytes = 28;
+constexpr uint32_t kVersion = 2;
+constexpr size_t kRecordBytes = 36;
 
 uint64_t Fnv1a64(const std::string& bytes) {
   uint64_t h = 14695981039346656037ull;
@@ -181,7 +181,10 @@ Status BackgroundModel::Write(const std::string& bt_path,
     for (int c = 0; c < 3; ++c) {
       out.Put<int8_t>(static_cast<int8_t>(std::lround(l.normal[c] * 127)));
     }
-    out.Put<uint16_t>(0);
+    out.Put<int32_t>(l.instance_behind);
+    out.Put<uint16_t>(l.category_behind);
+    for (int c = 0; c < 3; ++c) out.Put<uint8_t>(l.color_behind_bgr[c]);
+    out.Put<uint8_t>(0);
   }
   RIR_RETURN_IF_ERROR(WriteFileAtomically(bt_path, bt));
   return WriteFileAtomically(labels_path, out.str());
@@ -249,12 +252,18 @@ StatusOr<BackgroundModel> LoadBackground(const std::string& bt_path,
     RIR_RETURN_IF_ERROR(in.Get(&l.hits, "a record"));
     int8_t q[6];
     for (int8_t& v : q) RIR_RETURN_IF_ERROR(in.Get(&v, "a record"));
-    uint16_t pad2 = 0;
-    RIR_RETURN_IF_ERROR(in.Get(&pad2, "a record"));
-    if (l.category >= num_categories) {
-      return DataLossError(labels_path + ": a record's category " +
-                           std::to_string(l.category) + " is not among the " +
-                           std::to_string(num_categories) + " categories");
+    RIR_RETURN_IF_ERROR(in.Get(&l.instance_behind, "a record"));
+    RIR_RETURN_IF_ERROR(in.Get(&l.category_behind, "a record"));
+    for (int c = 0; c < 3; ++c) {
+      RIR_RETURN_IF_ERROR(in.Get(&l.color_behind_bgr[c], "a record"));
+    }
+    RIR_RETURN_IF_ERROR(in.Get(&pad, "a record"));
+    for (const uint16_t category : {l.category, l.category_behind}) {
+      if (category >= num_categories) {
+        return DataLossError(labels_path + ": a record's category " +
+                             std::to_string(category) + " is not among the " +
+                             std::to_string(num_categories) + " categories");
+      }
     }
     const octomap::point3d c =
         impl->tree.keyToCoord(octomap::OcTreeKey(l.key[0], l.key[1], l.key[2]));

@@ -27,10 +27,11 @@
 //   background.bt           octomap's writeBinary: octovis and
 //                           octomap::OcTree(path) open it
 //   background_labels.bin   the side table, versioned little-endian binary:
-//                           magic "RIRBGLB1", version, resolution, made_by,
-//                           the category names, then one 28-byte record per
+//                           magic "RIRBGLBL", version, resolution, made_by,
+//                           the category names, then one 36-byte record per
 //                           occupied leaf (key, instance, category, BGR,
-//                           hits, surface offset, normal)
+//                           hits, surface offset, normal, and the instance,
+//                           category and BGR of the face behind)
 // The side table is kept beside the tree instead of in a custom node type
 // so that the .bt stays a plain OcTree every octomap tool reads (a custom
 // node type writes a file only our code opens; ColorOcTree has colour but
@@ -68,9 +69,9 @@ struct BackgroundOptions {
 struct BackgroundLeaf {
   uint16_t key[3] = {0, 0, 0};  // octomap OcTreeKey (depth 16)
   Eigen::Vector3f center_m = Eigen::Vector3f::Zero();  // world frame
-  int32_t instance = 0;          // majority instance id of its pixels, 0 = none
-  uint16_t category = 0;         // index into BackgroundModel::categories()
-  cv::Vec3b color_bgr{0, 0, 0};  // mean colour of its pixels
+  int32_t instance = 0;   // majority id of its front face's pixels, 0 = none
+  uint16_t category = 0;  // index into BackgroundModel::categories()
+  cv::Vec3b color_bgr{0, 0, 0};  // mean colour of its front face's pixels
   uint32_t hits = 0;             // pixels that ended in it
   // The mean of the pixels' end points (inside the voxel; quantised to
   // 1/254 of the edge) and the surface normal there (unit, from the mean
@@ -81,6 +82,24 @@ struct BackgroundLeaf {
   // of depth.
   Eigen::Vector3f surface_m = Eigen::Vector3f::Zero();
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+  // The leaf's two faces. A surface thinner than a voxel (a wall between
+  // two rooms whose faces lie in one plane, a partition, a door) shows each
+  // room its own face: `instance`, `category` and `color_bgr` are what the
+  // pixels seen from the side `normal` points to showed (the side with
+  // more of the leaf's pixels: the normal is oriented towards it), the
+  // `*_behind` fields what the pixels seen from the other side showed.
+  // A leaf seen from one side only has instance and category 0 behind (the
+  // model does not know what its back shows) and the front's colour; a
+  // leaf without a normal has the same values in both.
+  int32_t instance_behind = 0;
+  uint16_t category_behind = 0;
+  cv::Vec3b color_behind_bgr{0, 0, 0};
+
+  // Whether a viewer at `eye_m` (world) sees the face `normal` points to
+  // (also when the leaf has no normal).
+  bool FrontFacing(const Eigen::Vector3f& eye_m) const {
+    return normal.dot(eye_m - surface_m) >= 0;
+  }
 };
 
 // What `rir place info` prints.

@@ -207,9 +207,9 @@ TEST_F(BackgroundFilesTest, CorruptFilesFailNamingTheFile) {
       << Error();
 
   std::string other = labels;
-  other[8] = 2;  // version 2
+  other[8] = 1;  // version 1: one face per leaf
   Write(labels_, other);
-  EXPECT_NE(Error().find("format version 2, this build reads version 1"),
+  EXPECT_NE(Error().find("format version 1, this build reads version 2"),
             std::string::npos)
       << Error();
   other = labels;

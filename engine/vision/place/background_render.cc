@@ -15,11 +15,12 @@ struct BackgroundRenderer::Impl {
   std::vector<float> x, y, z;     // surface points
   std::vector<float> nx, ny, nz;  // normals (zero: none)
   std::vector<float> ox, oy, oz;  // voxel centres
-  // What a pixel shows, per leaf in the same order: the output pass reads
-  // these (7 bytes a leaf, ordered by block like the pixels' leaves)
-  // instead of the model's 48-byte leaves scattered over megabytes.
-  std::vector<cv::Vec3b> color;
-  std::vector<int32_t> instance;
+  // What a pixel shows, per leaf in the same order and per face (front:
+  // the side the normal points to): the output pass reads these (14
+  // bytes a leaf, ordered by block like the pixels' leaves) instead of the
+  // model's leaves scattered over megabytes.
+  std::vector<cv::Vec3b> color, color_behind;
+  std::vector<int32_t> instance, instance_behind;
   struct Block {
     Eigen::Vector3f center;
     float radius;
@@ -49,6 +50,8 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
   r.z.reserve(leaves.size());
   r.color.reserve(leaves.size());
   r.instance.reserve(leaves.size());
+  r.color_behind.reserve(leaves.size());
+  r.instance_behind.reserve(leaves.size());
   for (const auto& [id, members] : by_block) {
     Impl::Block b;
     b.begin = static_cast<uint32_t>(r.x.size());
@@ -67,6 +70,8 @@ BackgroundRenderer::BackgroundRenderer(const BackgroundModel& model,
       r.oz.push_back(c.z());
       r.color.push_back(leaves[i].color_bgr);
       r.instance.push_back(leaves[i].instance);
+      r.color_behind.push_back(leaves[i].color_behind_bgr);
+      r.instance_behind.push_back(leaves[i].instance_behind);
       lo = lo.cwiseMin(s);
       hi = hi.cwiseMax(s);
     }
@@ -295,6 +300,9 @@ void BackgroundRenderer::Render(const Camera& camera,
       }
     }
   }
+  // The face of a leaf the camera is on (a wall between two rooms shows
+  // each room its own face).
+  const Eigen::Vector3f eye = world_from_camera.translation.cast<float>();
   for (int yy = 0; yy < h; ++yy) {
     float* d = out->depth.ptr<float>(yy);
     cv::Vec3b* col = out->color.ptr<cv::Vec3b>(yy);
@@ -306,11 +314,15 @@ void BackgroundRenderer::Render(const Camera& camera,
         d[xx] = 0;
         col[xx] = cv::Vec3b(0, 0, 0);
         ins[xx] = 0;
-      } else {
-        d[xx] = zbuf[row + xx];
-        col[xx] = r.color[i];
-        ins[xx] = r.instance[i];
+        continue;
       }
+      d[xx] = zbuf[row + xx];
+      const bool front = r.nx[i] * (eye.x() - r.x[i]) +
+                             r.ny[i] * (eye.y() - r.y[i]) +
+                             r.nz[i] * (eye.z() - r.z[i]) >=
+                         0;
+      col[xx] = front ? r.color[i] : r.color_behind[i];
+      ins[xx] = front ? r.instance[i] : r.instance_behind[i];
     }
   }
 }
@@ -337,8 +349,9 @@ void RenderBackgroundByRayCast(const BackgroundModel& model,
       if (!model.CastRay(o, dir, max_range_m, &hit)) continue;
       d[u] = static_cast<float>((R.transpose() * (hit - o)).z());
       if (const BackgroundLeaf* leaf = model.FindLeaf(hit)) {
-        col[u] = leaf->color_bgr;
-        ins[u] = leaf->instance;
+        const bool front = leaf->FrontFacing(o.cast<float>());
+        col[u] = front ? leaf->color_bgr : leaf->color_behind_bgr;
+        ins[u] = front ? leaf->instance : leaf->instance_behind;
       }
     }
   }

@@ -14,7 +14,8 @@
 // surface); the part of a splat where the ray meets the plane outside the
 // voxel (past a silhouette) only fills pixels that no in-voxel hit reaches,
 // kept within one edge of the point. A leaf without a normal is drawn at
-// its point's depth.
+// its point's depth. A pixel shows the face of its leaf that the camera is
+// on (BackgroundLeaf: the two faces of a wall between rooms).
 // RenderBackgroundByRayCast casts one octomap ray per pixel instead (exact
 // voxel traversal, the reference; background_bench.cc measures both:
 // projection is the one to use).
@@ -50,7 +51,7 @@ struct BackgroundRenderOptions {
 class BackgroundRenderer {
  public:
   // Keeps a reference to `model` (must outlive the renderer) and copies
-  // what projection needs (43 bytes per leaf).
+  // what projection needs (50 bytes per leaf).
   explicit BackgroundRenderer(const BackgroundModel& model,
                               BackgroundRenderOptions options = {});
   ~BackgroundRenderer();
