@@ -13,9 +13,12 @@
 //       [--resolution_m 0.02] [--pixel_stride 2] [--max_range_m 4.5]
 //       [--min_depth_m 0] [--tol_m 0.03] [--bt out.bt]
 //       [--load model.bt] [--splat_scale 1.2] [--clip 1] [--clip_margin 0]
+//       [--faces 2]
 // --clip 0: the nearest splat wins; 1: in-voxel hits first (default); 2: in-
 // voxel hits only (no fill, for measuring)
 // --load evaluates a model written earlier with --bt (no build).
+// --faces 1: every pixel shows its leaf's front face (the majority's), 2:
+// the face the camera is on (default).
 //
 // Structure pixels of a test frame: those whose true label is an unmovable
 // instance of the test set's instance table (label 0 too with
@@ -48,6 +51,7 @@ struct Args {
   double splat_scale = BackgroundRenderOptions().splat_scale;
   int clip = BackgroundRenderOptions().clip_to_voxel ? 1 : 0;
   double clip_margin = BackgroundRenderOptions().clip_margin;
+  int faces = 2;  // 1: every pixel shows its leaf's front face
 };
 
 bool Parse(int argc, char** argv, Args* a) {
@@ -97,11 +101,14 @@ bool Parse(int argc, char** argv, Args* a) {
       a->clip_margin = std::stod(v);
     else if (k == "--tol_m")
       a->tol_m = std::stod(v);
+    else if (k == "--faces")
+      a->faces = std::stoi(v);
     else
       return false;
   }
   return !a->train.empty() && !a->test.empty() &&
-         (a->labels == "truth" || a->labels == "none");
+         (a->labels == "truth" || a->labels == "none") &&
+         (a->faces == 1 || a->faces == 2);
 }
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
@@ -182,6 +189,7 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
   render_options.clip_to_voxel = a.clip != 0;
   render_options.fill_outside_voxel = a.clip != 2;
   render_options.clip_margin = a.clip_margin;
+  render_options.two_faces = a.faces == 2;
   StatusOr<RenderAgreement> r = MeasureRenderAgreement(
       model, **test, render_options, a.labels == "truth",
       a.model.unlabelled_is_structure, a.model.min_depth_m, a.tol_m);
@@ -194,9 +202,8 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
       "test %s: %zu views, %lld structure pixels; depth within %.0f "
       "mm: %.2f %% (nothing rendered %.2f %%, rendered nearer %.2f "
       "%%, farther %.2f %%); render median %.2f ms (thread CPU)\n",
-      a.test.c_str(), r->render_ms.size(),
-      static_cast<long long>(r->structure), a.tol_m * 1000,
-      100 * r->Share(r->agree), 100 * r->Share(r->holes),
+      a.test.c_str(), r->render_ms.size(), static_cast<long long>(r->structure),
+      a.tol_m * 1000, 100 * r->Share(r->agree), 100 * r->Share(r->holes),
       100 * r->Share(r->nearer), 100 * r->Share(farther),
       r->render_ms.empty() ? 0.0 : r->render_ms[r->render_ms.size() / 2]);
   // Rendered-nearer pixels: the leaf drawn is of the true instance (the
@@ -208,6 +215,15 @@ int Evaluate(const Args& a, const BackgroundModel& model) {
       100 * r->Share(r->nearer_same),
       100 * r->Share(r->nearer - r->nearer_same),
       100 * r->Share(r->nearer_far));
+  // Labels where the depth agrees: the render's instance against the true
+  // one (another instance: e.g. the other room's face of a shared wall).
+  if (a.labels == "truth") {
+    std::printf(
+        "  where the depth agrees: the true instance %.2f %%, another "
+        "%.2f %%, none %.2f %% of the pixels\n",
+        100 * r->Share(r->label_same), 100 * r->Share(r->label_other),
+        100 * r->Share(r->label_none));
+  }
   return 0;
 }
 

@@ -128,6 +128,12 @@ StatusOr<RenderAgreement> MeasureRenderAgreement(
           const float r = out.depth.at<float>(v, u);
           if (std::abs(r - d) <= tol_m) {
             ++a.agree;
+            if (labelled) {
+              const int32_t shown = out.instance.at<int32_t>(v, u);
+              a.label_same += shown == id;
+              a.label_other += shown != id && shown != 0;
+              a.label_none += shown == 0 && id != 0;
+            }
           } else if (r == 0) {
             ++a.holes;
           } else if (r < d) {

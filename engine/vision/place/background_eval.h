@@ -38,12 +38,17 @@ StatusOr<BackgroundModel> BuildBackgroundFromDataset(
 // structure: with labels, an unmovable instance of the test set's table,
 // or label 0 when `unlabelled_is_structure`; without labels every pixel.
 struct RenderAgreement {
-  int64_t structure = 0;          // pixels compared
-  int64_t agree = 0;              // rendered depth within the tolerance
-  int64_t holes = 0;              // nothing rendered
-  int64_t nearer = 0;             // rendered nearer than measured
-  int64_t nearer_same = 0;        // ... by a leaf of the pixel's true instance
-  int64_t nearer_far = 0;         // ... by more than 6 cm
+  int64_t structure = 0;    // pixels compared
+  int64_t agree = 0;        // rendered depth within the tolerance
+  int64_t holes = 0;        // nothing rendered
+  int64_t nearer = 0;       // rendered nearer than measured
+  int64_t nearer_same = 0;  // ... by a leaf of the pixel's true instance
+  int64_t nearer_far = 0;   // ... by more than 6 cm
+  // With labels, of the pixels whose depth agrees: the rendered instance
+  // is the true one, another instance, or none (0).
+  int64_t label_same = 0;
+  int64_t label_other = 0;
+  int64_t label_none = 0;
   std::vector<double> render_ms;  // thread CPU per view, ascending
   double Share(int64_t n) const {
     return structure > 0 ? static_cast<double>(n) / structure : 0.0;

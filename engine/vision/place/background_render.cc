@@ -303,6 +303,7 @@ void BackgroundRenderer::Render(const Camera& camera,
   // The face of a leaf the camera is on (a wall between two rooms shows
   // each room its own face).
   const Eigen::Vector3f eye = world_from_camera.translation.cast<float>();
+  const bool two_faces = r.options.two_faces;
   for (int yy = 0; yy < h; ++yy) {
     float* d = out->depth.ptr<float>(yy);
     cv::Vec3b* col = out->color.ptr<cv::Vec3b>(yy);
@@ -317,10 +318,10 @@ void BackgroundRenderer::Render(const Camera& camera,
         continue;
       }
       d[xx] = zbuf[row + xx];
-      const bool front = r.nx[i] * (eye.x() - r.x[i]) +
-                             r.ny[i] * (eye.y() - r.y[i]) +
-                             r.nz[i] * (eye.z() - r.z[i]) >=
-                         0;
+      const bool front = !two_faces || r.nx[i] * (eye.x() - r.x[i]) +
+                                               r.ny[i] * (eye.y() - r.y[i]) +
+                                               r.nz[i] * (eye.z() - r.z[i]) >=
+                                           0;
       col[xx] = front ? r.color[i] : r.color_behind[i];
       ins[xx] = front ? r.instance[i] : r.instance_behind[i];
     }

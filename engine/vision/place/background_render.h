@@ -46,6 +46,9 @@ struct BackgroundRenderOptions {
   // With clip_to_voxel: whether the rest of a splat fills pixels no
   // in-voxel hit reaches (off: those stay empty; for measuring).
   bool fill_outside_voxel = true;
+  // Each pixel shows the face of its leaf the camera is on; off: every
+  // pixel shows the front face (the majority's; for measuring).
+  bool two_faces = true;
 };
 
 class BackgroundRenderer {
