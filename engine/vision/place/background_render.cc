@@ -136,6 +136,9 @@ void BackgroundRenderer::Render(const Camera& camera,
   // the split a splat drawn past its voxel at a silhouette hides the
   // farther surface that the pixel's ray does reach.
   const bool clip = r.options.clip_to_voxel;
+  // Each pixel shows the face of its leaf the camera is on (a wall between
+  // two rooms shows each room its own face).
+  const bool two_faces = r.options.two_faces;
   const float inside =
       0.5f * r.resolution *
       (1.0f + 2.0f * static_cast<float>(r.options.clip_margin));
@@ -200,6 +203,10 @@ void BackgroundRenderer::Render(const Camera& camera,
           R(2, 0) * r.nx[i] + R(2, 1) * r.ny[i] + R(2, 2) * r.nz[i];
       const bool planar = qx != 0 || qy != 0 || qz != 0;
       const float num = qx * px + qy * py + qz * pz;
+      // The buffers hold 2 * leaf + face: 1 when the camera (the origin
+      // here) is behind the leaf's plane, n . (0 - p) < 0.
+      const int32_t tag =
+          static_cast<int32_t>(2 * i) + (two_faces && num > 0 ? 1 : 0);
       const float da = qx / fx, db = qy / fy;
       const float dc = qz - qx * cx / fx - qy * cy / fy;
       const float zlo = pz - r.resolution, zhi = pz + r.resolution;
@@ -224,7 +231,7 @@ void BackgroundRenderer::Render(const Camera& camera,
             }
             if (z < zrow[xx]) {
               zrow[xx] = z;
-              irow[xx] = static_cast<int32_t>(i);
+              irow[xx] = tag;
             }
           }
         }
@@ -280,12 +287,12 @@ void BackgroundRenderer::Render(const Camera& camera,
               (std::abs(z * (P1[2] * fxx + p02) - Bk[2]) <= inside);
           if (hit) {
             zbuf[row + xx] = z;
-            ibuf[row + xx] = static_cast<int32_t>(i);
+            ibuf[row + xx] = tag;
           } else {
             const float zc = std::clamp(z, zlo, zhi);
             if (zc < fbuf[row + xx]) {
               fbuf[row + xx] = zc;
-              jbuf[row + xx] = static_cast<int32_t>(i);
+              jbuf[row + xx] = tag;
             }
           }
         }
@@ -300,30 +307,24 @@ void BackgroundRenderer::Render(const Camera& camera,
       }
     }
   }
-  // The face of a leaf the camera is on (a wall between two rooms shows
-  // each room its own face).
-  const Eigen::Vector3f eye = world_from_camera.translation.cast<float>();
-  const bool two_faces = r.options.two_faces;
   for (int yy = 0; yy < h; ++yy) {
     float* d = out->depth.ptr<float>(yy);
     cv::Vec3b* col = out->color.ptr<cv::Vec3b>(yy);
     int32_t* ins = out->instance.ptr<int32_t>(yy);
     const size_t row = static_cast<size_t>(yy) * w;
     for (int xx = 0; xx < w; ++xx) {
-      const int32_t i = ibuf[row + xx];
-      if (i < 0) {
+      const int32_t tag = ibuf[row + xx];
+      if (tag < 0) {
         d[xx] = 0;
         col[xx] = cv::Vec3b(0, 0, 0);
         ins[xx] = 0;
         continue;
       }
       d[xx] = zbuf[row + xx];
-      const bool front = !two_faces || r.nx[i] * (eye.x() - r.x[i]) +
-                                               r.ny[i] * (eye.y() - r.y[i]) +
-                                               r.nz[i] * (eye.z() - r.z[i]) >=
-                                           0;
-      col[xx] = front ? r.color[i] : r.color_behind[i];
-      ins[xx] = front ? r.instance[i] : r.instance_behind[i];
+      const int32_t i = tag >> 1;
+      const bool behind = tag & 1;
+      col[xx] = behind ? r.color_behind[i] : r.color[i];
+      ins[xx] = behind ? r.instance_behind[i] : r.instance[i];
     }
   }
 }
