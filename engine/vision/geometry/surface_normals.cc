@@ -19,45 +19,46 @@ constexpr float kMeanAgreement = 0.03f;
 cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
                        int step) {
   const int rows = depth_m.rows, cols = depth_m.cols;
-  cv::Mat points(rows, cols, CV_32FC3, cv::Scalar::all(0));
-  cv::Mat valid(rows, cols, CV_32FC1, cv::Scalar(0));
-  std::vector<float> ray_x(static_cast<size_t>(cols));
+  // The thread's scratch images, reused from call to call: fresh ones
+  // (12-16 bytes a pixel each) cost more in page faults than the work.
+  // Each pass writes every pixel of its image, so nothing is cleared.
+  static thread_local cv::Mat points, sum, mean;
+  static thread_local std::vector<float> ray_x;
+  // (x, y, z, 1) per valid pixel, 0 elsewhere: one box filter sums the
+  // points and counts the valid pixels of every box.
+  points.create(rows, cols, CV_32FC4);
+  ray_x.resize(static_cast<size_t>(cols));
   for (int u = 0; u < cols; ++u) {
     ray_x[static_cast<size_t>(u)] =
         static_cast<float>((u - camera.cx) / camera.fx);
   }
   for (int v = 0; v < rows; ++v) {
     const float* d = depth_m.ptr<float>(v);
-    cv::Vec3f* p = points.ptr<cv::Vec3f>(v);
-    float* w = valid.ptr<float>(v);
+    cv::Vec4f* p = points.ptr<cv::Vec4f>(v);
     const float y = static_cast<float>((v - camera.cy) / camera.fy);
     for (int u = 0; u < cols; ++u) {
       // Also false for NaN and infinity.
-      if (!(d[u] > 0.0f && d[u] <= std::numeric_limits<float>::max())) {
-        continue;
-      }
-      p[u] = cv::Vec3f(ray_x[static_cast<size_t>(u)] * d[u], y * d[u], d[u]);
-      w[u] = 1.0f;
+      p[u] = d[u] > 0.0f && d[u] <= std::numeric_limits<float>::max()
+                 ? cv::Vec4f(ray_x[static_cast<size_t>(u)] * d[u], y * d[u],
+                             d[u], 1.0f)
+                 : cv::Vec4f(0.0f, 0.0f, 0.0f, 0.0f);
     }
   }
-  // Sums over the box, then means where at least half of it is valid.
-  cv::Mat sum, count;
-  const cv::Size box(window, window);
-  cv::boxFilter(points, sum, -1, box, cv::Point(-1, -1), false,
-                cv::BORDER_CONSTANT);
-  cv::boxFilter(valid, count, -1, box, cv::Point(-1, -1), false,
-                cv::BORDER_CONSTANT);
-  // A quarter of the box: an image corner holds 9 of a 5 x 5 box.
+  // Sums over the box, then means where at least a quarter of it is valid
+  // (an image corner holds 9 of a 5 x 5 box).
+  cv::boxFilter(points, sum, -1, cv::Size(window, window), cv::Point(-1, -1),
+                false, cv::BORDER_CONSTANT);
   const float min_count = 0.25f * static_cast<float>(window * window);
-  cv::Mat mean(rows, cols, CV_32FC3, cv::Scalar::all(0));
+  mean.create(rows, cols, CV_32FC3);
   for (int v = 0; v < rows; ++v) {
-    const cv::Vec3f* s = sum.ptr<cv::Vec3f>(v);
-    const float* c = count.ptr<float>(v);
+    const cv::Vec4f* s = sum.ptr<cv::Vec4f>(v);
     const float* d = depth_m.ptr<float>(v);
     cv::Vec3f* m = mean.ptr<cv::Vec3f>(v);
     for (int u = 0; u < cols; ++u) {
-      if (!(c[u] >= min_count) || !(d[u] > 0.0f)) continue;
-      const cv::Vec3f a = s[u] * (1.0f / c[u]);
+      m[u] = cv::Vec3f(0.0f, 0.0f, 0.0f);
+      if (!(s[u][3] >= min_count) || !(d[u] > 0.0f)) continue;
+      const float inv = 1.0f / s[u][3];
+      const cv::Vec3f a(s[u][0] * inv, s[u][1] * inv, s[u][2] * inv);
       // A mean off the pixel's own depth averaged two surfaces (a depth
       // edge in the box): no point there.
       if (std::abs(a[2] - d[u]) <= kMeanAgreement * d[u]) m[u] = a;
