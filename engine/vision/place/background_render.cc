@@ -101,6 +101,57 @@ void Allocate(const Camera& camera, BackgroundRender* out) {
   out->instance.create(size, CV_32SC1);
 }
 
+// Whether a block's leaves can change nothing: every pixel its splats
+// could reach (the screen rectangle of its bounding sphere, grown by the
+// largest splat) already holds an in-voxel hit nearer than any of its
+// voxels (the leaf test of Render, for a whole block at once: blocks are
+// drawn nearest first, so the rooms behind a wall end here). A block
+// reaching the near plane, or whose rectangle exceeds kMaxBlockTestPx, is
+// never hidden.
+constexpr int kMaxBlockTestPx = 64 * 64;
+
+bool BlockHidden(const Eigen::Vector3f& center_w, float radius,
+                 const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx,
+                 float fy, float cx, float cy, int w, int h, float near_z,
+                 float half_edge, float resolution,
+                 const std::vector<float>& zbuf) {
+  const Eigen::Vector3f c = R * center_w + t;
+  const float z0 = c.z() - radius, z1 = c.z() + radius;
+  if (z0 <= near_z) return false;
+  // x / z over the sphere lies within these (the nearest depth for the
+  // side away from the axis, the farthest for the side across it).
+  const auto bounds = [&](float a, float* lo, float* hi) {
+    *lo = (a - radius) / (a - radius < 0 ? z0 : z1);
+    *hi = (a + radius) / (a + radius > 0 ? z0 : z1);
+  };
+  float xlo, xhi, ylo, yhi;
+  bounds(c.x(), &xlo, &xhi);
+  bounds(c.y(), &ylo, &yhi);
+  const float pad_u = fx * half_edge / z0 + 1, pad_v = fy * half_edge / z0 + 1;
+  const int u0 =
+      std::max(0, static_cast<int>(std::floor(fx * xlo + cx - pad_u)));
+  const int u1 =
+      std::min(w - 1, static_cast<int>(std::ceil(fx * xhi + cx + pad_u)));
+  const int v0 =
+      std::max(0, static_cast<int>(std::floor(fy * ylo + cy - pad_v)));
+  const int v1 =
+      std::min(h - 1, static_cast<int>(std::ceil(fy * yhi + cy + pad_v)));
+  // A block covering much of the view is near and rarely hidden; its test
+  // would cost a pass over much of the z-buffer.
+  if (u0 > u1 || v0 > v1 || (u1 - u0 + 1) * (v1 - v0 + 1) > kMaxBlockTestPx) {
+    return false;
+  }
+  // No voxel of the block is nearer than this along the optical axis.
+  const float zmin = z0 - resolution;
+  for (int v = v0; v <= v1; ++v) {
+    const float* row = zbuf.data() + static_cast<size_t>(v) * w;
+    bool hidden = true;
+    for (int u = u0; u <= u1; ++u) hidden &= row[u] <= zmin;
+    if (!hidden) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 void BackgroundRenderer::Render(const Camera& camera,
@@ -179,6 +230,10 @@ void BackgroundRenderer::Render(const Camera& camera,
   std::sort(visible.begin(), visible.end());
   for (const auto& [block_near, bi] : visible) {
     const Impl::Block& b = r.blocks[bi];
+    if (clip && BlockHidden(b.center, b.radius, R, t, fx, fy, cx, cy, w, h,
+                            near_z, half_edge, r.resolution, zbuf)) {
+      continue;
+    }
     for (uint32_t i = b.begin; i < b.end; ++i) {
       const float pz =
           R(2, 0) * r.x[i] + R(2, 1) * r.y[i] + R(2, 2) * r.z[i] + t.z();
