@@ -148,8 +148,8 @@ struct Face {
   cv::Vec3b bgr{0, 0, 0};
 };
 
-// The face of the votes whose `side` (+1: the normal's side, -1: the
-// other, 0: both) is `side`.
+// The face made of the votes whose side[i] is `want` (+1: the normal's
+// side, -1: the other); want 0 takes every vote.
 Face FaceOf(const std::array<Vote, 3>& votes, const std::array<int, 3>& side,
             int want) {
   Face f;
