@@ -113,7 +113,7 @@ constexpr int kMaxBlockTestPx = 64 * 64;
 bool BlockHidden(const Eigen::Vector3f& center_w, float radius,
                  const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx,
                  float fy, float cx, float cy, int w, int h, float near_z,
-                 float half_edge, float resolution,
+                 float half_edge, float resolution, float inside,
                  const std::vector<float>& zbuf) {
   const Eigen::Vector3f c = R * center_w + t;
   const float z0 = c.z() - radius, z1 = c.z() + radius;
@@ -141,8 +141,12 @@ bool BlockHidden(const Eigen::Vector3f& center_w, float radius,
   if (u0 > u1 || v0 > v1 || (u1 - u0 + 1) * (v1 - v0 + 1) > kMaxBlockTestPx) {
     return false;
   }
-  // No voxel of the block is nearer than this along the optical axis.
-  const float zmin = z0 - resolution;
+  // No in-voxel hit of the block is nearer than this along the optical
+  // axis: a hit lies within sqrt(3) * inside of its voxel's centre, the
+  // centre within radius - resolution + sqrt(3) / 2 * resolution of the
+  // block's (the radius covers the surface points plus an edge), and
+  // 0.73 + 1.73 m <= 1 + 2 m for the margin m = inside / resolution - 1/2.
+  const float zmin = z0 - resolution - 2 * (inside - 0.5f * resolution);
   for (int v = v0; v <= v1; ++v) {
     const float* row = zbuf.data() + static_cast<size_t>(v) * w;
     bool hidden = true;
@@ -231,7 +235,7 @@ void BackgroundRenderer::Render(const Camera& camera,
   for (const auto& [block_near, bi] : visible) {
     const Impl::Block& b = r.blocks[bi];
     if (clip && BlockHidden(b.center, b.radius, R, t, fx, fy, cx, cy, w, h,
-                            near_z, half_edge, r.resolution, zbuf)) {
+                            near_z, half_edge, r.resolution, inside, zbuf)) {
       continue;
     }
     for (uint32_t i = b.begin; i < b.end; ++i) {
