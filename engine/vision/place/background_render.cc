@@ -110,6 +110,22 @@ void Allocate(const Camera& camera, BackgroundRender* out) {
 // never hidden.
 constexpr int kMaxBlockTestPx = 64 * 64;
 
+// Whether every pixel of the rectangle [u0, u1] x [v0, v1] (within the
+// image) already holds an in-voxel hit no farther than `zmin`: then
+// nothing drawn there from `zmin` on changes a pixel. One pass of compares
+// per row, without data-dependent branches.
+bool CoveredNearer(const std::vector<float>& zbuf, int w, int u0, int u1,
+                   int v0, int v1, float zmin) {
+  if (u0 > u1 || v0 > v1) return false;
+  for (int v = v0; v <= v1; ++v) {
+    const float* row = zbuf.data() + static_cast<size_t>(v) * w;
+    bool covered = true;
+    for (int u = u0; u <= u1; ++u) covered &= row[u] <= zmin;
+    if (!covered) return false;
+  }
+  return true;
+}
+
 bool BlockHidden(const Eigen::Vector3f& center_w, float radius,
                  const Eigen::Matrix3f& R, const Eigen::Vector3f& t, float fx,
                  float fy, float cx, float cy, int w, int h, float near_z,
@@ -147,13 +163,7 @@ bool BlockHidden(const Eigen::Vector3f& center_w, float radius,
   // block's (the radius covers the surface points plus an edge), and
   // 0.73 + 1.73 m <= 1 + 2 m for the margin m = inside / resolution - 1/2.
   const float zmin = z0 - resolution - 2 * (inside - 0.5f * resolution);
-  for (int v = v0; v <= v1; ++v) {
-    const float* row = zbuf.data() + static_cast<size_t>(v) * w;
-    bool hidden = true;
-    for (int u = u0; u <= u1; ++u) hidden &= row[u] <= zmin;
-    if (!hidden) return false;
-  }
-  return true;
+  return CoveredNearer(zbuf, w, u0, u1, v0, v1, zmin);
 }
 
 }  // namespace
@@ -322,13 +332,7 @@ void BackgroundRenderer::Render(const Camera& camera,
       // compares without divisions or data-dependent branches.
       const float zmin = vz - inside * (std::abs(R(2, 0)) + std::abs(R(2, 1)) +
                                         std::abs(R(2, 2)));
-      bool hidden = x0 <= x1 && y0 <= y1;
-      for (int yy = y0; yy <= y1 && hidden; ++yy) {
-        const float* zrow = zbuf.data() + static_cast<size_t>(yy) * w;
-        bool row_hidden = true;
-        for (int xx = x0; xx <= x1; ++xx) row_hidden &= zrow[xx] <= zmin;
-        hidden = row_hidden;
-      }
+      const bool hidden = CoveredNearer(zbuf, w, x0, x1, y0, y1, zmin);
       if (hidden) continue;
       for (int yy = y0; yy <= y1; ++yy) {
         const size_t row = static_cast<size_t>(yy) * w;
