@@ -182,6 +182,7 @@ struct Seen {
   int32_t id;
   cv::Vec3b bgr;
   Eigen::Vector3f offset;
+  Eigen::Vector3f to_camera;  // unit, from the end point to the camera
 };
 
 struct BackgroundUpdate::Data {
@@ -189,7 +190,6 @@ struct BackgroundUpdate::Data {
   std::vector<uint64_t> occupied_keys;  // end voxels of structure pixels
   std::vector<Seen> seen;               // in pixel order
   int64_t rays = 0;                     // distinct end voxels, one ray each
-  Eigen::Vector3f origin = Eigen::Vector3f::Zero();  // the camera centre
 };
 
 BackgroundUpdate::BackgroundUpdate() : data_(std::make_unique<Data>()) {}
@@ -269,7 +269,6 @@ StatusOr<BackgroundUpdate> BackgroundBuilder::Prepare(
   const int stride = b.options.pixel_stride;
   BackgroundUpdate update;
   BackgroundUpdate::Data& u = update.data();
-  u.origin = t.cast<float>();
   // End voxels of this image: one ray each (octomap's discretised update).
   // The tables and the ray are the thread's scratch: fresh ones per image
   // (megabytes each) cost more in page faults than the rays.
@@ -331,8 +330,13 @@ StatusOr<BackgroundUpdate> BackgroundBuilder::Prepare(
       end.occupied |= structure;
       if (structure) {
         const octomap::point3d offset = point - b.tree.keyToCoord(key);
-        u.seen.push_back({packed, id, c_row ? c_row[c] : cv::Vec3b(0, 0, 0),
-                          Eigen::Vector3f(offset.x(), offset.y(), offset.z())});
+        // The direction here, on the preparing thread, not in the serial
+        // Apply.
+        const octomap::point3d to_camera = (origin - point).normalized();
+        u.seen.push_back(
+            {packed, id, c_row ? c_row[c] : cv::Vec3b(0, 0, 0),
+             Eigen::Vector3f(offset.x(), offset.y(), offset.z()),
+             Eigen::Vector3f(to_camera.x(), to_camera.y(), to_camera.z())});
       }
     }
   }
@@ -366,11 +370,7 @@ void BackgroundBuilder::Apply(BackgroundUpdate update) {
     b.tree.updateNode(UnpackKey(k), true, /*lazy_eval=*/true);
   }
   for (const Seen& s : u.seen) {
-    const octomap::point3d c = b.tree.keyToCoord(UnpackKey(s.key));
-    const Eigen::Vector3f to_camera =
-        (u.origin - Eigen::Vector3f(c.x(), c.y(), c.z()) - s.offset)
-            .normalized();
-    b.accum[s.key].Add(s.id, s.bgr, s.offset, to_camera);
+    b.accum[s.key].Add(s.id, s.bgr, s.offset, s.to_camera);
   }
   b.rays += u.rays;
   if (++b.images % kPruneEveryImages == 0) {
