@@ -8,11 +8,11 @@
 namespace rir {
 namespace {
 
-constexpr float kSmoothJump = 0.15f;  // as label_lookup.cc's one surface
 // A box mean within this of its pixel's own depth lies on one surface: on
 // a plane the mean of a symmetric box is the centre's point up to the
 // perspective's second order, and sensor noise at 4 m is under 1 %.
 constexpr float kMeanAgreement = 0.03f;
+constexpr float kJump = static_cast<float>(kOneSurfaceJump);
 
 }  // namespace
 
@@ -67,12 +67,12 @@ cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m, int window,
   cv::Mat normals(rows, cols, CV_32FC3, cv::Scalar::all(0));
   // The end of a tangent along one axis: of the averaged points `step`
   // back and ahead, the one whose depth changes least among those within
-  // kSmoothJump of the pixel's own; `back` tells which one it is.
+  // kOneSurfaceJump of the pixel's own; `back` tells which one it is.
   auto pick = [](const cv::Vec3f& back, const cv::Vec3f& ahead, float d,
                  cv::Vec3f* end, bool* is_back) {
     const float db = std::abs(back[2] - d), da = std::abs(ahead[2] - d);
-    const bool b = back[2] > 0.0f && db <= kSmoothJump * d;
-    const bool a = ahead[2] > 0.0f && da <= kSmoothJump * d;
+    const bool b = back[2] > 0.0f && db <= kJump * d;
+    const bool a = ahead[2] > 0.0f && da <= kJump * d;
     if (a && (!b || da <= db)) {
       *end = ahead, *is_back = false;
       return true;

@@ -29,6 +29,10 @@
 
 namespace rir {
 
+// Neighbouring depths within this fraction of each other lie on one
+// surface: the tangents here, and label_lookup.cc's bilinear depth.
+constexpr double kOneSurfaceJump = 0.15;
+
 cv::Mat SurfaceNormals(const Camera& camera, const cv::Mat& depth_m,
                        int window = 5, int step = 3);
 

@@ -47,7 +47,7 @@ Status CheckView(const LookupView& view, const char* role, bool labels) {
 // alone misses the point's by more than the tolerance (label_lookup_test:
 // 95.6 % of a grazing floor up to 8 m transferred, 99.8 % interpolated). Across
 // a larger jump (an occluding edge) interpolating would invent a surface.
-constexpr double kSmoothJump = 0.15;
+constexpr double kSmoothJump = kOneSurfaceJump;
 
 // The projection (us, vs) of a point into a source image, in the image
 // (us, vs >= -0.5): its nearest pixel (row, col) and the top-left pixel
