@@ -13,9 +13,15 @@
 //          min_pixels (px) a pair needs more co-occurrences
 //          max_relative_depth_diff a warped pixel counts only where its
 //                     depth agrees with the target image's depth
+//          max_normal_angle_deg (deg) and where the two images' surface
+//                     normals there agree (label_lookup.h; 180: off)
 //          unmovable (string list) categories that are not movable
+//          min_seen_share (lookup) a pair's count is also at least this
+//                     share of b's polygon pixels whose points a sees
 //          one_to_one (bool) false: the naive baseline that accepts every
 //                     pair over min_pixels
+//          one_per_image (bool) false: join every accepted pair, even when
+//                     that makes two polygon groups of one image one object
 //          transfer (lookup | splat) how a's labels reach b: b's pixels
 //                     looked up in a (label_lookup.h) or a forward-warped
 //                     into b (warp.h; kept for the ablation)
@@ -25,10 +31,12 @@
 //                     the threshold is min_pixels x (the pair's image area
 //                     / this); 0 keeps min_pixels as pixels at any
 //                     resolution (the paper's rule taken literally)
-//          truth_report (path) with ground truth, a YAML list of the
-//                     polygons not associated and why; empty: not written
-// Counters (run report): global_instances, accepted_pairs and, when the
-// frames carry ground-truth labels, truth_merged_ids,
+//          truth_report (path) with ground truth, a YAML map of the
+//                     polygons not associated and why and of the accepted
+//                     pairs that joined two objects; empty: not written
+// Counters (run report): global_instances, accepted_pairs, refused_pairs
+// (accepted by their image pair, refused by one_per_image) and, when the
+// frames carry ground-truth labels, truth_merged_ids, truth_wrong_links,
 // truth_unassociated_polygons and its split by cause
 // (association_truth.h).
 // Algorithm, per the paper: for each pair of annotated images (a, b), warp
@@ -42,6 +50,16 @@
 // this image pair. All accepted pairs are merged by connected components
 // (union-find) into global instances, numbered 1.. in order of their first
 // (image, local id).
+// Beyond the paper, three guards against one wrong pair merging objects
+// through the chain of the union (the meeting place's rooms share walls
+// with no thickness, so a room's wall and the next room's face of it have
+// the same depth; plugins/annotation/README.md, "Association"): the
+// normal test of the lookup; the seen share (a pair whose count is a
+// sliver of what a sees of b's polygon: points just behind a corner, or
+// the few of a far wall's other face whose noisy normals pass the facing
+// test); and the union from the strongest pair (count over threshold)
+// down, refusing a join that would make two polygon groups of one image
+// one object, since the annotator drew them as two.
 //
 // Example:
 //   - name: associate
@@ -53,15 +71,16 @@
 #include <numeric>
 #include <set>
 
+#include "engine/runtime/param_binding.h"
 #include "engine/runtime/report.h"
+#include "engine/vision/geometry/surface_normals.h"
+#include "engine/vision/geometry/warp.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/io/instance_io.h"
 #include "engine/vision/io/labelme.h"
-#include "engine/vision/geometry/warp.h"
-#include "engine/runtime/param_binding.h"
+#include "engine/vision/labels/label_lookup.h"
 #include "plugins/annotation/annotation_nodes.h"
 #include "plugins/annotation/association_truth.h"
-#include "engine/vision/io/frame_views.h"
-#include "engine/vision/labels/label_lookup.h"
 
 namespace rir::annotation {
 namespace {
@@ -70,6 +89,7 @@ struct Annotated {
   ImageKey key;
   const View* view = nullptr;
   cv::Mat depth_m;  // a copy: the frame of the other cameras is not kept
+  cv::Mat normals;  // SurfaceNormals of depth_m, once per image
   RasterizedLabelMe raster;
   std::map<int32_t, std::string> category;  // local id -> canonical
   // local id -> ground-truth id under most of its pixels (0: none), when
@@ -78,30 +98,59 @@ struct Annotated {
   int node_base = 0;  // union-find index of local id 0
 };
 
-class UnionFind {
+// Union-find over polygon groups that never joins two groups of one image:
+// the annotator drew them as two objects, so no chain of pairs through
+// other images may make them one (a wall seen from the next room through a
+// thin partition, a floor's edge at a door). Each root keeps the sorted
+// images of its component.
+class ImageConstrainedUnionFind {
  public:
-  explicit UnionFind(int n) : parent_(n) {
+  // image_of[node]: the annotated image the node belongs to.
+  explicit ImageConstrainedUnionFind(const std::vector<int>& image_of)
+      : parent_(image_of.size()), images_(image_of.size()) {
     std::iota(parent_.begin(), parent_.end(), 0);
+    for (size_t i = 0; i < image_of.size(); ++i) images_[i] = {image_of[i]};
   }
   int Find(int x) {
     while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
     return x;
   }
-  void Union(int a, int b) {
+  // Joins the components of a and b unless they hold groups of one image;
+  // returns false when refused.
+  bool Union(int a, int b) {
     a = Find(a), b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+    if (a == b) return true;
+    std::vector<int>& ia = images_[a];
+    std::vector<int>& ib = images_[b];
+    std::vector<int> both;
+    both.reserve(ia.size() + ib.size());
+    std::merge(ia.begin(), ia.end(), ib.begin(), ib.end(),
+               std::back_inserter(both));
+    if (std::adjacent_find(both.begin(), both.end()) != both.end()) {
+      return false;
+    }
+    const int root = std::min(a, b), child = std::max(a, b);
+    parent_[child] = root;
+    images_[root] = std::move(both);
+    images_[child].clear();
+    images_[child].shrink_to_fit();
+    return true;
   }
 
  private:
   std::vector<int> parent_;
+  std::vector<std::vector<int>> images_;
 };
 
 // The node's params (the defaults are the fields' initial values).
 struct AssociateOptions {
   int64_t min_pixels = 50;
   double max_relative_depth_diff = 0.03;
+  double max_normal_angle_deg = 45.0;
+  double min_seen_share = 0.5;
   std::vector<std::string> unmovable = {"floor", "wall", "ceiling"};
   bool one_to_one = true;
+  bool one_per_image = true;
   std::string transfer = "lookup";
   int64_t min_pixels_image_area_px = 640 * 480;
   std::string path;
@@ -118,10 +167,23 @@ const ParamBinding<AssociateOptions>& AssociateParams() {
     p.Bind("max_relative_depth_diff", &O::max_relative_depth_diff,
            "warped vs target depth agreement")
         .Range(1e-4, 1.0);
+    p.Bind("max_normal_angle_deg", &O::max_normal_angle_deg,
+           "largest angle between the two views' surface normals at a "
+           "co-occurring pixel; 180: no normal test")
+        .Range(1.0, 180.0)
+        .Units("deg");
+    p.Bind("min_seen_share", &O::min_seen_share,
+           "lookup: a pair's count must also be this share of the second "
+           "polygon's pixels whose points the first image sees (depth "
+           "agrees); 0: off")
+        .Range(0.0, 1.0);
     p.Bind("unmovable", &O::unmovable, "categories that are not movable");
     p.Bind("one_to_one", &O::one_to_one,
            "false: accept every pair over min_pixels (the naive baseline, "
            "for ablations)");
+    p.Bind("one_per_image", &O::one_per_image,
+           "never join two polygon groups of one image into one instance; "
+           "false: the paper's plain union of all accepted pairs (ablation)");
     p.Bind("transfer", &O::transfer,
            "lookup: b's points looked up in a; splat: forward warp of a "
            "into b (ablation)")
@@ -132,8 +194,7 @@ const ParamBinding<AssociateOptions>& AssociateParams() {
            "min_pixels as is")
         .Range(0, 1000000000)
         .Units("px");
-    p.Bind("path", &O::path, "folder for local_to_global.yaml")
-        .OutputFolder();
+    p.Bind("path", &O::path, "folder for local_to_global.yaml").OutputFolder();
     p.Bind("truth_report", &O::truth_report,
            "with ground truth: YAML of the polygons not associated and why "
            "(association_truth.h)")
@@ -160,7 +221,7 @@ class AssociateInstances : public Node {
     c.Output(kAssociation).Output(kLabels);
     AssociateParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
-    c.version = 2;  // 2: no pose interpolated across a fast turn
+    c.version = 2;       // 2: no pose interpolated across a fast turn
     return c;
   }
 
@@ -189,6 +250,7 @@ class AssociateInstances : public Node {
       {
         RIR_ASSIGN_OR_RETURN(ViewImages loaded, views.Load(*a.view));
         a.depth_m = loaded.image->depth;
+        a.normals = SurfaceNormals(*a.view->camera, a.depth_m);
         if (loaded.truth != nullptr) truth = loaded.truth->ids;
       }
       RIR_ASSIGN_OR_RETURN(a.raster, RasterizeLabelMe(doc, name));
@@ -211,7 +273,26 @@ class AssociateInstances : public Node {
       images.push_back(std::move(a));
     }
     ReportSkippedImages(ctx, "ANNOTATIONS", skipped, views);
-    UnionFind components(num_nodes);
+    std::vector<int> image_of(static_cast<size_t>(num_nodes));
+    for (size_t i = 0; i < images.size(); ++i) {
+      const int end =
+          i + 1 < images.size() ? images[i + 1].node_base : num_nodes;
+      for (int n = images[i].node_base; n < end; ++n) {
+        image_of[static_cast<size_t>(n)] = static_cast<int>(i);
+      }
+    }
+    if (!p.one_per_image) {  // every node its own image: no constraint
+      std::iota(image_of.begin(), image_of.end(), 0);
+    }
+    ImageConstrainedUnionFind components(image_of);
+    // Pairs accepted per image pair, joined afterwards from the strongest
+    // (count over its threshold) down, so that a weak pair is the one
+    // refused when two chains would join two groups of one image.
+    struct Link {
+      double strength;
+      size_t count_index;
+    };
+    std::vector<Link> links;
     WarpResult warped;  // splat's scratch
     const double max_diff = p.max_relative_depth_diff;
     const int64_t min_pixels = p.min_pixels;
@@ -220,7 +301,8 @@ class AssociateInstances : public Node {
     const bool lookup = p.transfer == "lookup";
     LookupOptions lookup_options;
     lookup_options.max_relative_depth_diff = max_diff;
-    cv::Mat looked_up;
+    lookup_options.max_normal_angle_deg = p.max_normal_angle_deg;
+    cv::Mat looked_up, depth_agrees;
     std::vector<PairCount> all_counts;  // union-find nodes, for the truth
     InstanceAssociation out;
     out.camera_names = views.camera_names;
@@ -231,16 +313,28 @@ class AssociateInstances : public Node {
         std::map<std::pair<int32_t, int32_t>, int64_t> counts;
         const cv::Mat& depth_b = b.depth_m;
         const LookupView from{a.view->camera, a.view->world_from_camera,
-                              a.depth_m, cv::Mat(), a.raster.ids};
+                              a.depth_m,      cv::Mat(),
+                              a.raster.ids,   a.normals};
         const LookupView to{b.view->camera, b.view->world_from_camera,
-                            b.depth_m, cv::Mat(), cv::Mat()};
+                            b.depth_m,      cv::Mat(),
+                            cv::Mat(),      b.normals};
         StatusOr<int64_t> n =
-            lookup ? LookUpLabels(from, to, lookup_options, &looked_up)
+            lookup ? LookUpLabels(from, to, lookup_options, &looked_up,
+                                  &depth_agrees)
                    : SplatLabels(from, to, lookup_options, &warped, &looked_up);
         if (!n.ok()) {
           return n.status().WithContext(
               ImageKeyName(a.key, views.camera_names) + " into " +
               ImageKeyName(b.key, views.camera_names));
+        }
+        // Per polygon of b, its pixels whose points a sees.
+        std::map<int32_t, int64_t> seen_of_b;
+        for (int r = 0; lookup && r < depth_b.rows; ++r) {
+          const uint8_t* seen = depth_agrees.ptr<uint8_t>(r);
+          const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
+          for (int c = 0; c < depth_b.cols; ++c) {
+            if (seen[c] != 0 && lb[c] != 0) ++seen_of_b[lb[c]];
+          }
         }
         for (int r = 0; r < depth_b.rows; ++r) {
           const int32_t* la = looked_up.ptr<int32_t>(r);
@@ -269,16 +363,38 @@ class AssociateInstances : public Node {
           const int node_b = b.node_base + pair.second;
           all_counts.push_back({node_a, node_b, -neg_n, threshold, false});
           if (static_cast<double>(-neg_n) <= threshold) continue;
+          // Most of what a sees of b's polygon must carry a's label: a
+          // count from a sliver (the points behind a corner, the part of a
+          // wall's far side whose normals noise lets through) is a small
+          // share of it.
+          if (lookup && static_cast<double>(-neg_n) <
+                            p.min_seen_share *
+                                static_cast<double>(seen_of_b[pair.second])) {
+            continue;
+          }
           if (one_to_one &&
               (paired_a.count(pair.first) || paired_b.count(pair.second))) {
             continue;
           }
           paired_a.insert(pair.first);
           paired_b.insert(pair.second);
-          components.Union(node_a, node_b);
-          all_counts.back().accepted = true;
-          ++out.accepted_pairs;
+          links.push_back(
+              {static_cast<double>(-neg_n) / std::max(threshold, 1.0),
+               all_counts.size() - 1});
         }
+      }
+    }
+    std::stable_sort(
+        links.begin(), links.end(),
+        [](const Link& x, const Link& y) { return x.strength > y.strength; });
+    int64_t refused = 0;
+    for (const Link& link : links) {
+      PairCount& pc = all_counts[link.count_index];
+      if (components.Union(pc.a, pc.b)) {
+        pc.accepted = true;
+        ++out.accepted_pairs;
+      } else {
+        ++refused;
       }
     }
     // Global ids in order of first (image, local id).
@@ -321,6 +437,7 @@ class AssociateInstances : public Node {
     ctx.AddCounter("global_instances",
                    static_cast<double>(out.instances.instances.size()));
     ctx.AddCounter("accepted_pairs", static_cast<double>(out.accepted_pairs));
+    ctx.AddCounter("refused_pairs", static_cast<double>(refused));
     const std::string& dir = p.path;
     if (!dir.empty()) {
       RIR_RETURN_IF_ERROR(
@@ -363,8 +480,7 @@ class AssociateInstances : public Node {
     const TruthSummary summary =
         JudgeAssociation(polygons, global_of, counts, association.camera_names);
     AddTruthCounters(summary, ctx);
-    const std::string path =
-        AssociateParams().Apply(ctx.params()).truth_report;
+    const std::string path = AssociateParams().Apply(ctx.params()).truth_report;
     if (path.empty()) return Status::Ok();
     return WriteFileAtomically(path, summary.report_yaml);
   }

@@ -27,6 +27,11 @@ using testing::LookAt;
 using testing::RenderFrame;
 using testing::TestRig;
 
+// The paper's rule without its one-to-one pairing, and without the guards
+// this node adds (the seen share, one object per polygon group and image).
+constexpr const char* kNaive =
+    "one_to_one: false, one_per_image: false, min_seen_share: 0";
+
 class AssociationTest : public testing::AnnotationNodeTest {
  protected:
   void SetUp() override {
@@ -149,17 +154,49 @@ TEST_F(AssociationTest, MergeTrapIsAvoidedByOneToOneGreedyPairing) {
   for (const auto& [id, info] : ours->instances.instances) {
     EXPECT_EQ(info.movable, info.category != "wall");
   }
-  // The trap is real: accepting every pair over 50 px merges the boxes.
-  StatusOr<InstanceAssociation> naive = Associate(set, "one_to_one: false");
+  // The trap is real: accepting every pair over 50 px and joining them all
+  // merges the boxes.
+  StatusOr<InstanceAssociation> naive = Associate(set, kNaive);
   ASSERT_TRUE(naive.ok()) << naive.status();
   EXPECT_LT(naive->instances.instances.size(), 4u);
+  // The seen share alone refuses the spill pair: the 4 cm strip is a
+  // tenth of what the other view sees of the box.
+  StatusOr<InstanceAssociation> share =
+      Associate(set, "one_to_one: false, one_per_image: false");
+  ASSERT_TRUE(share.ok()) << share.status();
+  EXPECT_EQ(share->instances.instances.size(), 4u);
+}
+
+// Both annotated images show both boxes as two polygons. Accepting every
+// pair over 50 px (one_to_one: false, no seen share) also accepts the
+// spill pair; the union, which never makes two polygon groups of one image one
+// object, refuses it, and the boxes stay apart.
+TEST_F(AssociationTest, UnionNeverJoinsTwoPolygonsOfOneImage) {
+  const AnnotationSet set = Annotate();
+  NodeRunner runner(
+      "type: annotation/AssociateInstances\nparams: {one_to_one: false, "
+      "min_seen_share: 0}");
+  ASSERT_TRUE(runner.status().ok()) << runner.status();
+  Feed(runner);
+  runner.SetSide("ANNOTATIONS", Packet::Make(set));
+  runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
+  ASSERT_TRUE(runner.Run().ok());
+  const InstanceAssociation a =
+      *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>().value();
+  EXPECT_EQ(a.instances.instances.size(), 4u);
+  for (const auto& [global, truths] : TruthPerGlobal(set, a)) {
+    EXPECT_EQ(truths.size(), 1u) << "global " << global << " merges objects";
+  }
+  ASSERT_TRUE(runner.counters().count("refused_pairs"));
+  EXPECT_GE(runner.counters().at("refused_pairs"), 1);
+  EXPECT_EQ(runner.counters().at("truth_wrong_links"), 0);
 }
 
 // The node's own ground-truth counters agree with the test's count: no
 // merged id for the one-to-one pairing, at least one for the naive one.
 TEST_F(AssociationTest, TruthCountersReportTheTrap) {
   const AnnotationSet set = Annotate();
-  for (const char* params : {"", "one_to_one: false"}) {
+  for (const char* params : {"", kNaive}) {
     NodeRunner runner(std::string("type: annotation/AssociateInstances\n"
                                   "params: {") +
                       params + "}");

@@ -50,7 +50,8 @@ TruthSummary JudgeAssociation(const std::vector<TruthPolygon>& polygons,
     }
   }
   YAML::Emitter yaml;
-  yaml << YAML::BeginSeq;
+  yaml << YAML::BeginMap << YAML::Key << "unassociated" << YAML::Value
+       << YAML::BeginSeq;
   for (size_t i = 0; i < polygons.size(); ++i) {
     const TruthPolygon& p = polygons[i];
     if (polygons_of_global[global_of[i]] != 1 || p.truth == 0 ||
@@ -89,12 +90,37 @@ TruthSummary JudgeAssociation(const std::vector<TruthPolygon>& polygons,
     yaml << YAML::EndMap;
   }
   yaml << YAML::EndSeq;
+  // The accepted pairs that joined two objects: each merge is made of them.
+  yaml << YAML::Key << "wrong_links" << YAML::Value << YAML::BeginSeq;
+  for (const PairCount& pc : counts) {
+    const TruthPolygon& a = polygons[pc.a];
+    const TruthPolygon& b = polygons[pc.b];
+    if (!pc.accepted || a.truth == b.truth) continue;
+    ++out.wrong_links;
+    yaml << YAML::Flow << YAML::BeginMap;
+    yaml << YAML::Key << "a" << YAML::Value
+         << ImageKeyName(a.image, camera_names);
+    yaml << YAML::Key << "a_local_id" << YAML::Value << a.local;
+    yaml << YAML::Key << "a_truth_id" << YAML::Value << a.truth;
+    yaml << YAML::Key << "a_pixels" << YAML::Value << a.pixels;
+    yaml << YAML::Key << "b" << YAML::Value
+         << ImageKeyName(b.image, camera_names);
+    yaml << YAML::Key << "b_local_id" << YAML::Value << b.local;
+    yaml << YAML::Key << "b_truth_id" << YAML::Value << b.truth;
+    yaml << YAML::Key << "b_pixels" << YAML::Value << b.pixels;
+    yaml << YAML::Key << "category" << YAML::Value << a.category;
+    yaml << YAML::Key << "count" << YAML::Value << pc.count;
+    yaml << YAML::Key << "threshold_px" << YAML::Value << pc.threshold_px;
+    yaml << YAML::EndMap;
+  }
+  yaml << YAML::EndSeq << YAML::EndMap;
   out.report_yaml = std::string(yaml.c_str()) + "\n";
   return out;
 }
 
 void AddTruthCounters(const TruthSummary& s, NodeContext& ctx) {
   ctx.AddCounter("truth_merged_ids", static_cast<double>(s.merged_ids));
+  ctx.AddCounter("truth_wrong_links", static_cast<double>(s.wrong_links));
   ctx.AddCounter("truth_unassociated_polygons",
                  static_cast<double>(s.unassociated));
   ctx.AddCounter("truth_unassociated_no_overlap",

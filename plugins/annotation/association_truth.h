@@ -57,7 +57,11 @@ struct TruthSummary {
   int64_t merged_ids = 0;
   int64_t unassociated = 0;
   int64_t no_overlap = 0, below_min_pixels = 0, one_to_one = 0;
-  // YAML list of the unassociated polygons, for a diagnosis report.
+  // Accepted pairs whose two polygons stand for different objects.
+  int64_t wrong_links = 0;
+  // YAML map for a diagnosis report: `unassociated`, the list of the
+  // unassociated polygons with their cause; `wrong_links`, the accepted
+  // pairs that joined two objects, with their counts.
   std::string report_yaml;
 };
 
@@ -67,7 +71,8 @@ TruthSummary JudgeAssociation(const std::vector<TruthPolygon>& polygons,
                               const std::vector<PairCount>& counts,
                               const std::vector<std::string>& camera_names);
 
-// The summary as run counters truth_merged_ids, truth_unassociated_polygons
+// The summary as run counters truth_merged_ids, truth_wrong_links,
+// truth_unassociated_polygons
 // and truth_unassociated_{no_overlap,below_min_pixels,one_to_one}.
 void AddTruthCounters(const TruthSummary& summary, NodeContext& ctx);
 

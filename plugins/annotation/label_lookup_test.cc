@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/vision/geometry/surface_normals.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {
@@ -159,13 +160,16 @@ TEST(LabelLookupTest, TheOtherFaceOfAWallIsNotSeen) {
   const int64_t near_wall = cv::countNonZero(truth == 10);
   ASSERT_GT(near_wall, 10000);
   ASSERT_EQ(cv::countNonZero(far.labels[0]->ids == 10), 0);
-  cv::Mat out;
-  ASSERT_TRUE(
-      LookUpLabels(ViewOf(far, rig, true), ViewOf(near, rig, false), {}, &out)
-          .ok());
+  cv::Mat out, depth_agrees;
+  ASSERT_TRUE(LookUpLabels(ViewOf(far, rig, true), ViewOf(near, rig, false), {},
+                           &out, &depth_agrees)
+                  .ok());
   // Only where the wall meets the floor and the ceiling gap may a normal
   // averaged across the crease let a pixel through.
   EXPECT_LE(cv::countNonZero(out == 11), near_wall / 1000);
+  // Depth alone agrees on the wall's pixels that the far view's field
+  // reaches: what association weighs a pair's count against.
+  EXPECT_GT(cv::countNonZero(depth_agrees & (truth == 10)), near_wall / 4);
   // The test phase's lookup sees none of it either.
   LookupView far_view = ViewOf(far, rig, true);
   SourcePixels px;
@@ -181,6 +185,54 @@ TEST(LabelLookupTest, TheOtherFaceOfAWallIsNotSeen) {
       LookUpLabels(ViewOf(near2, rig, true), ViewOf(near, rig, false), {}, &out)
           .ok());
   EXPECT_GT(cv::countNonZero(out == 10), near_wall * 95 / 100);
+}
+
+// The normal test: a source normal at right angles to the target's stops
+// the transfer, an unknown (zero) one or the test off lets it through, and
+// depth_agrees marks the same pixels in every case.
+TEST(LabelLookupTest, NormalTestNeedsAgreeingNormals) {
+  const Rig rig = TestRig();
+  const RigFrame f =
+      RenderFrame(kRoom, rig, LookAt({0, 0, 1.2}, {3, 0, 0.5}), 0);
+  LookupView source = ViewOf(f, rig, true);
+  LookupView target = ViewOf(f, rig, false);
+  target.normals = SurfaceNormals(*target.camera, target.depth_m);
+  LookupOptions options;
+  options.max_normal_angle_deg = 45.0;
+  cv::Mat out, agrees;
+  const auto run = [&]() {
+    StatusOr<int64_t> n = LookUpLabels(source, target, options, &out, &agrees);
+    EXPECT_TRUE(n.ok()) << n.status();
+    return n.ok() ? *n : -1;
+  };
+  source.normals = target.normals.clone();  // the same normals
+  const int64_t all = run();
+  ASSERT_GT(all, 10000);
+  const int64_t seen = cv::countNonZero(agrees);
+  EXPECT_GE(seen, all);
+  // Every known normal replaced by one at right angles to it.
+  source.normals.forEach<cv::Vec3f>([](cv::Vec3f& n, const int*) {
+    if (n == cv::Vec3f()) return;
+    cv::Vec3f p = n.cross(cv::Vec3f(1, 0, 0));
+    if (cv::norm(p) < 0.5) p = n.cross(cv::Vec3f(0, 1, 0));
+    n = p * (1.0f / static_cast<float>(cv::norm(p)));
+  });
+  // Only pixels without a normal (depth edges, the image border) pass.
+  std::vector<cv::Mat> parts;
+  cv::split(cv::abs(source.normals), parts);
+  const int64_t unknown =
+      cv::countNonZero((parts[0] + parts[1] + parts[2]) == 0.0f);
+  const int64_t crossed = run();
+  EXPECT_LE(crossed, unknown);
+  EXPECT_LT(crossed, all / 10);
+  EXPECT_EQ(cv::countNonZero(agrees), seen);
+  options.max_normal_angle_deg = 180.0;
+  EXPECT_EQ(run(), all);
+  options.max_normal_angle_deg = 45.0;
+  source.normals.setTo(cv::Scalar::all(0));
+  EXPECT_EQ(run(), all);
+  options.max_normal_angle_deg = 0.0;
+  EXPECT_FALSE(LookUpLabels(source, target, options, &out).ok());
 }
 
 // LookUpSourcePixels is LookUpLabels' geometry without the colour test:

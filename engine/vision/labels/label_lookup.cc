@@ -169,11 +169,12 @@ constexpr double kSourceMargin = 0.05;  // about 3 degrees
 
 // fn(v, u, row, col) for every target pixel the source sees; with
 // kFindFree, free_fn(v, u) for every one it saw through (SeenThrough): only
-// test-time lookups want it, training's label transfer skips the test.
-template <bool kFindFree, typename Fn, typename FreeFn>
+// test-time lookups want it, training's label transfer skips the test;
+// depth_fn(v, u) for every one whose depth agrees, before the facing test.
+template <bool kFindFree, typename Fn, typename FreeFn, typename DepthFn>
 void ForEachSeenPixel(const LookupView& source, const LookupView& target,
                       const DepthTolerance& tolerance, Fn&& fn,
-                      FreeFn&& free_fn) {
+                      FreeFn&& free_fn, DepthFn&& depth_fn) {
   const Camera& s = *source.camera;
   const Camera& t = *target.camera;
   // source_from_target, applied to X_t = d * ray(u, v): d * (R ray) + tr,
@@ -238,6 +239,7 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
         }
         continue;
       }
+      depth_fn(v, u);
       if (!tolerance.facing) {
         fn(v, u, row, col);
         continue;
@@ -271,15 +273,35 @@ void ForEachSeenPixel(const LookupView& source, const LookupView& target,
 
 StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupView& target,
-                               const LookupOptions& options, cv::Mat* out) {
+                               const LookupOptions& options, cv::Mat* out,
+                               cv::Mat* depth_agrees) {
   RIR_RETURN_IF_ERROR(CheckView(source, "source", true));
   RIR_RETURN_IF_ERROR(CheckView(target, "target", false));
   if (!(options.max_relative_depth_diff > 0.0)) {
     return InvalidArgumentError("max_relative_depth_diff must be > 0");
   }
+  if (!(options.max_normal_angle_deg > 0.0 &&
+        options.max_normal_angle_deg <= 180.0)) {
+    return InvalidArgumentError("max_normal_angle_deg must be in (0, 180]");
+  }
   out->create(target.depth_m.size(), CV_32SC1);
   out->setTo(0);
+  if (depth_agrees != nullptr) {
+    depth_agrees->create(target.depth_m.size(), CV_8UC1);
+    depth_agrees->setTo(0);
+  }
   const bool colors = !source.color.empty() && !target.color.empty();
+  // The normal test: the target's normal turned into the source frame
+  // against the source's own.
+  const bool normal_test = options.max_normal_angle_deg < 180.0 &&
+                           !source.normals.empty() && !target.normals.empty();
+  const double min_cos =
+      std::cos(options.max_normal_angle_deg * 3.14159265358979323846 / 180.0);
+  const Eigen::Matrix3f source_from_target =
+      (source.world_from_camera.rotation.inverse() *
+       target.world_from_camera.rotation)
+          .toRotationMatrix()
+          .cast<float>();
   const int max_color_sum =
       static_cast<int>(std::floor(3.0 * options.max_color_diff));
   int64_t labelled = 0;
@@ -288,6 +310,15 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
       [&](int v, int u, int row, int col) {
         const int32_t label = source.labels.ptr<int32_t>(row)[col];
         if (label == 0) return;
+        if (normal_test) {
+          const cv::Vec3f& nt = target.normals.ptr<cv::Vec3f>(v)[u];
+          const cv::Vec3f& ns = source.normals.ptr<cv::Vec3f>(row)[col];
+          const Eigen::Vector3f n =
+              source_from_target * Eigen::Vector3f(nt[0], nt[1], nt[2]);
+          const float dot = n.x() * ns[0] + n.y() * ns[1] + n.z() * ns[2];
+          const bool known = nt != cv::Vec3f() && ns != cv::Vec3f();
+          if (known && dot < min_cos) return;
+        }
         if (colors) {
           const cv::Vec3b& a = target.color.ptr<cv::Vec3b>(v)[u];
           const cv::Vec3b& b = source.color.ptr<cv::Vec3b>(row)[col];
@@ -298,7 +329,10 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
         out->ptr<int32_t>(v)[u] = label;
         ++labelled;
       },
-      [](int, int) {});
+      [](int, int) {},
+      [&](int v, int u) {
+        if (depth_agrees != nullptr) depth_agrees->ptr<uint8_t>(v)[u] = 1;
+      });
   return labelled;
 }
 
@@ -335,7 +369,7 @@ StatusOr<int64_t> LookUpSourcePixels(const LookupView& source,
         out->color.ptr<cv::Vec3b>(v)[u] = source.color.ptr<cv::Vec3b>(row)[col];
         ++seen;
       },
-      [&](int v, int u) { out->free.ptr<uint8_t>(v)[u] = 1; });
+      [&](int v, int u) { out->free.ptr<uint8_t>(v)[u] = 1; }, [](int, int) {});
   return seen;
 }
 

@@ -39,7 +39,14 @@
 //    faces of a wall between two rooms have the same depth; only this tells
 //    them apart). Without a normal (0, 0, 0) the point passes;
 //  - with both colours given: mean absolute BGR difference between the
-//    target pixel and m <= max_color_diff.
+//    target pixel and m <= max_color_diff;
+//  - with both views' normals given and max_normal_angle_deg < 180: the
+//    angle between the target pixel's normal and the source's normal at m
+//    (both turned into one frame) <= max_normal_angle_deg; a zero normal
+//    passes. One point of one surface has one normal, whereas depth alone
+//    passes the points of a surface just behind the corner the source sees
+//    (a wall of the next room behind the corner of a wall with no
+//    thickness, or one 3 % of the depth away).
 // Where all hold, out(v, u) = source label at m (possibly 0); every other
 // pixel is 0. Geometry agrees exactly with "the source sees this
 // point", so the result depends neither on the source's sampling density
@@ -58,14 +65,16 @@ namespace rir {
 struct LookupOptions {
   double max_relative_depth_diff = 0.03;  // |ds - z| / z, > 0
   double max_color_diff = 40.0;           // mean abs BGR, 0..255
+  double max_normal_angle_deg = 180.0;    // (0, 180]; 180: no normal test
 };
 
 // One view: camera, pose, depth (CV_32FC1 metres, camera size), colour
 // (CV_8UC3 of the same size, or empty: no colour test), for sources labels
-// (CV_32SC1 of the same size) and, for targets, the normals of the facing
-// test (SurfaceNormals of the depth, CV_32FC3 of the same size; empty: each
-// call computes them, so a caller looking up many sources into one target
-// computes them once).
+// (CV_32SC1 of the same size) and normals (SurfaceNormals of the depth,
+// CV_32FC3 of the same size). A target's normals serve the facing test
+// (empty: each call computes them, so a caller looking up many sources into
+// one target computes them once); a source's, the normal test of
+// LookUpLabels (empty: no normal test).
 struct LookupView {
   const Camera* camera = nullptr;
   Rigid3d world_from_camera;
@@ -74,11 +83,16 @@ struct LookupView {
 
 // Fills `out` (CV_32SC1, target size; reallocated when needed) with the
 // source labels transferred to the target as above and returns how many
-// target pixels got a non-zero label. Fails naming the image when a size or
-// type does not match its camera.
+// target pixels got a non-zero label. With `depth_agrees`, also marks
+// (CV_8UC1, 1) every target pixel whose point passes the depth conditions,
+// whatever the facing, normal, colour and label: what the source saw of the
+// target's surfaces (instance association weighs a pair's count against
+// it). Fails naming the image when a size or type does not match its
+// camera.
 StatusOr<int64_t> LookUpLabels(const LookupView& source,
                                const LookupView& target,
-                               const LookupOptions& options, cv::Mat* out);
+                               const LookupOptions& options, cv::Mat* out,
+                               cv::Mat* depth_agrees = nullptr);
 
 // The geometric part alone: per target pixel whose 3D point the source
 // sees (the depth conditions above with the tolerance |ds - z| <=
