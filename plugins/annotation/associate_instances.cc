@@ -15,6 +15,8 @@
 //                     depth agrees with the target image's depth
 //          max_normal_angle_deg (deg) and where the two images' surface
 //                     normals there agree (label_lookup.h; 180: off)
+//          source_facing (bool) and where b's camera is not behind the
+//                     surface a saw (label_lookup.h)
 //          unmovable (string list) categories that are not movable
 //          min_seen_share (lookup) a pair's count is also at least this
 //                     share of b's polygon pixels whose points a sees
@@ -54,9 +56,9 @@
 // through the chain of the union (the meeting place's rooms share walls
 // with no thickness, so a room's wall and the next room's face of it have
 // the same depth; plugins/annotation/README.md, "Association"): the
-// normal test of the lookup; the seen share (a pair whose count is a
-// sliver of what a sees of b's polygon: points just behind a corner, or
-// the few of a far wall's other face whose noisy normals pass the facing
+// source facing and normal tests of the lookup; the seen share (a pair whose
+// count is a sliver of what a sees of b's polygon: points just behind a corner,
+// or the few of a far wall's other face whose noisy normals pass the facing
 // test); and the union from the strongest pair (count over threshold)
 // down, refusing a join that would make two polygon groups of one image
 // one object, since the annotator drew them as two.
@@ -146,7 +148,8 @@ class ImageConstrainedUnionFind {
 struct AssociateOptions {
   int64_t min_pixels = 50;
   double max_relative_depth_diff = 0.03;
-  double max_normal_angle_deg = 45.0;
+  double max_normal_angle_deg = 90.0;
+  bool source_facing = true;
   double min_seen_share = 0.5;
   std::vector<std::string> unmovable = {"floor", "wall", "ceiling"};
   bool one_to_one = true;
@@ -172,6 +175,9 @@ const ParamBinding<AssociateOptions>& AssociateParams() {
            "co-occurring pixel; 180: no normal test")
         .Range(1.0, 180.0)
         .Units("deg");
+    p.Bind("source_facing", &O::source_facing,
+           "also the facing test with the roles swapped: the second image's "
+           "camera must not lie behind the surface the first saw");
     p.Bind("min_seen_share", &O::min_seen_share,
            "lookup: a pair's count must also be this share of the second "
            "polygon's pixels whose points the first image sees (depth "
@@ -302,6 +308,7 @@ class AssociateInstances : public Node {
     LookupOptions lookup_options;
     lookup_options.max_relative_depth_diff = max_diff;
     lookup_options.max_normal_angle_deg = p.max_normal_angle_deg;
+    lookup_options.source_facing = p.source_facing;
     cv::Mat looked_up, depth_agrees;
     std::vector<PairCount> all_counts;  // union-find nodes, for the truth
     InstanceAssociation out;
@@ -364,12 +371,12 @@ class AssociateInstances : public Node {
           all_counts.push_back({node_a, node_b, -neg_n, threshold, false});
           if (static_cast<double>(-neg_n) <= threshold) continue;
           // Most of what a sees of b's polygon must carry a's label: a
-          // count from a sliver (the points behind a corner, the part of a
-          // wall's far side whose normals noise lets through) is a small
-          // share of it.
+          // count from the few pixels of a wall's far face whose noisy
+          // normals pass both facing tests is a small share of it.
           if (lookup && static_cast<double>(-neg_n) <
                             p.min_seen_share *
                                 static_cast<double>(seen_of_b[pair.second])) {
+            all_counts.back().below_seen_share = true;
             continue;
           }
           if (one_to_one &&
@@ -394,6 +401,7 @@ class AssociateInstances : public Node {
         pc.accepted = true;
         ++out.accepted_pairs;
       } else {
+        pc.refused = true;
         ++refused;
       }
     }

@@ -66,6 +66,12 @@ TruthSummary JudgeAssociation(const std::vector<TruthPolygon>& polygons,
     } else if (b->count <= b->threshold_px) {
       reason = "below_min_pixels";
       ++out.below_min_pixels;
+    } else if (b->below_seen_share) {
+      reason = "seen_share";
+      ++out.seen_share;
+    } else if (b->refused) {
+      reason = "one_per_image";
+      ++out.one_per_image;
     } else {
       reason = "one_to_one";
       ++out.one_to_one;
@@ -127,8 +133,12 @@ void AddTruthCounters(const TruthSummary& s, NodeContext& ctx) {
                  static_cast<double>(s.no_overlap));
   ctx.AddCounter("truth_unassociated_below_min_pixels",
                  static_cast<double>(s.below_min_pixels));
+  ctx.AddCounter("truth_unassociated_seen_share",
+                 static_cast<double>(s.seen_share));
   ctx.AddCounter("truth_unassociated_one_to_one",
                  static_cast<double>(s.one_to_one));
+  ctx.AddCounter("truth_unassociated_one_per_image",
+                 static_cast<double>(s.one_per_image));
 }
 
 }  // namespace rir::annotation

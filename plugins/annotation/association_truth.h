@@ -14,9 +14,13 @@
 //      no_overlap        no annotated image shares a pixel of it with
 //                        agreeing depth (no count at all),
 //      below_min_pixels  the best count does not exceed the threshold,
+//      seen_share        a count exceeds it, but is less than the seen
+//                        share of what the other image sees of the polygon,
 //      one_to_one        a count exceeds it, but in that image pair one of
 //                        the two polygons was already paired (to a polygon
-//                        with a larger count).
+//                        with a larger count),
+//      one_per_image     a pair was accepted, but joining it would have made
+//                        two polygon groups of one image one object.
 
 #include <cstdint>
 #include <map>
@@ -51,12 +55,15 @@ struct PairCount {
   int64_t count = 0;
   double threshold_px = 0;
   bool accepted = false;
+  bool below_seen_share = false;  // over the threshold, under the share
+  bool refused = false;  // accepted by its image pair, refused by the union
 };
 
 struct TruthSummary {
   int64_t merged_ids = 0;
   int64_t unassociated = 0;
-  int64_t no_overlap = 0, below_min_pixels = 0, one_to_one = 0;
+  int64_t no_overlap = 0, below_min_pixels = 0, seen_share = 0, one_to_one = 0,
+          one_per_image = 0;
   // Accepted pairs whose two polygons stand for different objects.
   int64_t wrong_links = 0;
   // YAML map for a diagnosis report: `unassociated`, the list of the
@@ -72,8 +79,8 @@ TruthSummary JudgeAssociation(const std::vector<TruthPolygon>& polygons,
                               const std::vector<std::string>& camera_names);
 
 // The summary as run counters truth_merged_ids, truth_wrong_links,
-// truth_unassociated_polygons
-// and truth_unassociated_{no_overlap,below_min_pixels,one_to_one}.
+// truth_unassociated_polygons and truth_unassociated_{no_overlap,
+// below_min_pixels,seen_share,one_to_one,one_per_image}.
 void AddTruthCounters(const TruthSummary& summary, NodeContext& ctx);
 
 }  // namespace rir::annotation

@@ -177,6 +177,17 @@ TEST(LabelLookupTest, TheOtherFaceOfAWallIsNotSeen) {
                                  DepthTolerance{0.0, 0.1}, &px)
                   .ok());
   EXPECT_LE(cv::countNonZero(px.seen & (truth == 10)), near_wall / 1000);
+  // Without the target's normals the facing test cannot act; the same test
+  // on the source's normals (source_facing) stops the far face instead.
+  LookupView near_view = ViewOf(near, rig, false);
+  near_view.normals = cv::Mat::zeros(near_view.depth_m.size(), CV_32FC3);
+  far_view.normals = SurfaceNormals(*far_view.camera, far_view.depth_m);
+  ASSERT_TRUE(LookUpLabels(far_view, near_view, {}, &out).ok());
+  EXPECT_GT(cv::countNonZero(out == 11), near_wall / 2);
+  LookupOptions source_facing;
+  source_facing.source_facing = true;
+  ASSERT_TRUE(LookUpLabels(far_view, near_view, source_facing, &out).ok());
+  EXPECT_LE(cv::countNonZero(out == 11), near_wall / 1000);
   // A second view from the near room, a step aside, still transfers its
   // wall.
   const RigFrame near2 =

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/vision/types.h"
 #include "engine/vision/labels/label_lookup.h"
+#include "engine/vision/types.h"
 
 namespace rir::annotation {
 

@@ -1,8 +1,8 @@
 // Entry points of librir_annotation.so (see engine/runtime/plugin_abi.h).
 
 #include "engine/runtime/plugin_abi.h"
-#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/io/vision_types_io.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "plugins/annotation/annotation_nodes.h"
 
 RIR_PLUGIN(

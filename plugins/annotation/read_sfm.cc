@@ -38,10 +38,10 @@
 
 #include "engine/vision/io/dataset.h"
 #include "engine/vision/io/frame_sequence.h"
+#include "engine/vision/io/frame_views.h"
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
 #include "plugins/annotation/annotation_nodes.h"
-#include "engine/vision/io/frame_views.h"
 #include "plugins/annotation/read_checks.h"
 
 namespace rir::annotation {

@@ -58,12 +58,12 @@
 #include <string>
 #include <utility>
 
-#include "engine/vision/io/artifacts.h"
 #include "engine/runtime/param_binding.h"
-#include "plugins/annotation/annotation_nodes.h"
+#include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_views.h"
-#include "plugins/annotation/top_view.h"
 #include "engine/vision/labels/visibility.h"
+#include "plugins/annotation/annotation_nodes.h"
+#include "plugins/annotation/top_view.h"
 
 namespace rir::annotation {
 namespace {
@@ -105,8 +105,7 @@ const ParamBinding<SelectViewsOptions>& SelectViewsParams() {
            Field(&O::visibility, &V::max_relative_depth_diff),
            "seen: or within this fraction of the voxel's depth")
         .Range(0.0, 1.0);
-    p.Bind("max_view_angle_deg",
-           Field(&O::visibility, &V::max_view_angle_deg),
+    p.Bind("max_view_angle_deg", Field(&O::visibility, &V::max_view_angle_deg),
            "seen: surface normal within this angle of the ray; 90: off")
         .Range(1.0, 90.0)
         .Units("deg");
@@ -149,7 +148,7 @@ class SelectViews : public Node {
     c.Output(kArtifacts.Spec().Artifacts({"top_view"}));
     SelectViewsParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
-    c.version = 2;  // 2: no pose interpolated across a fast turn
+    c.version = 2;       // 2: no pose interpolated across a fast turn
     return c;
   }
 
@@ -157,8 +156,7 @@ class SelectViews : public Node {
     const SelectViewsOptions p = SelectViewsParams().Apply(ctx.params());
     RIR_ASSIGN_OR_RETURN(FrameViews views, CollectViews(ctx));
     if (views.views.empty()) return InvalidArgumentError("SEQUENCE is empty");
-    RIR_ASSIGN_OR_RETURN(SurfaceGrid grid,
-                         SurfaceGrid::Create(p.voxel_size_m));
+    RIR_ASSIGN_OR_RETURN(SurfaceGrid grid, SurfaceGrid::Create(p.voxel_size_m));
     const int stride = p.pixel_stride;
     for (const View& view : views.views) {  // pass 1: the surface
       RIR_ASSIGN_OR_RETURN(ViewImages images, views.Load(view));

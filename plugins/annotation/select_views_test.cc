@@ -11,11 +11,11 @@
 #include <map>
 
 #include "engine/runtime/node_runner.h"
-#include "engine/vision/labels/annotation_types.h"
 #include "engine/vision/camera_model.h"
 #include "engine/vision/io/artifacts.h"
 #include "engine/vision/io/frame_sequence.h"
 #include "engine/vision/io/image_io.h"
+#include "engine/vision/labels/annotation_types.h"
 #include "plugins/annotation/test_scene.h"
 
 namespace rir::annotation {

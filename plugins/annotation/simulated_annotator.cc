@@ -36,10 +36,10 @@
 #include <random>
 #include <set>
 
-#include "engine/vision/io/labelme.h"
 #include "engine/runtime/param_binding.h"
-#include "plugins/annotation/annotation_nodes.h"
 #include "engine/vision/io/frame_views.h"
+#include "engine/vision/io/labelme.h"
+#include "plugins/annotation/annotation_nodes.h"
 
 namespace rir::annotation {
 namespace {
@@ -127,7 +127,7 @@ class SimulatedAnnotator : public Node {
     c.Input(kTruth).Input(kSelection).Output(kAnnotations);
     SimulatedAnnotatorParams().AddTo(&c.params);
     c.cacheable = true;  // rir run --resume may reuse its side outputs
-    c.version = 2;  // 2: no pose interpolated across a fast turn
+    c.version = 2;       // 2: no pose interpolated across a fast turn
     return c;
   }
 
@@ -168,9 +168,9 @@ class SimulatedAnnotator : public Node {
         }
       }
     }
-    ReportSkippedImages(ctx,
-                        ctx.IsConnected(kSelection) ? kSelection.name() : "ticks",
-                        skipped, views);
+    ReportSkippedImages(
+        ctx, ctx.IsConnected(kSelection) ? kSelection.name() : "ticks", skipped,
+        views);
     if (keys.empty()) {
       return InvalidArgumentError(
           skipped.empty()
@@ -221,8 +221,7 @@ class SimulatedAnnotator : public Node {
     std::mt19937 rng(static_cast<uint32_t>(p.seed) * 7919u +
                      static_cast<uint32_t>(view.key.tick) * 31u +
                      static_cast<uint32_t>(view.key.camera));
-    std::normal_distribution<double> noise(0.0,
-                                           p.boundary_noise_px);
+    std::normal_distribution<double> noise(0.0, p.boundary_noise_px);
     const double min_area = static_cast<double>(p.min_area_px);
     // Instances by pixel count, largest first.
     std::map<int32_t, int> area;
@@ -246,9 +245,8 @@ class SimulatedAnnotator : public Node {
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(ids == id, contours, cv::RETR_EXTERNAL,
                        cv::CHAIN_APPROX_NONE);
-      const std::string label = p.name_variation
-                                    ? VaryName(info->category, rng)
-                                    : info->category;
+      const std::string label =
+          p.name_variation ? VaryName(info->category, rng) : info->category;
       bool drawn = false;
       for (const std::vector<cv::Point>& contour : contours) {
         if (cv::contourArea(contour) + contour.size() / 2.0 < min_area) {

@@ -48,8 +48,8 @@
 #include "engine/vision/io/labelme.h"
 #include "engine/vision/io/rig_io.h"
 #include "engine/vision/io/trajectory_io.h"
-#include "plugins/annotation/annotation_nodes.h"
 #include "engine/vision/place/place_manifest.h"
+#include "plugins/annotation/annotation_nodes.h"
 
 namespace rir::annotation {
 namespace {

@@ -302,6 +302,14 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
        target.world_from_camera.rotation)
           .toRotationMatrix()
           .cast<float>();
+  // The source facing test's inputs: the target's camera centre and the
+  // rotation into the source frame.
+  const bool source_facing = options.source_facing && !source.normals.empty();
+  const Rigid3d s_from_t =
+      source.world_from_camera.Inverse() * target.world_from_camera;
+  const Eigen::Matrix3d source_rotation = s_from_t.rotation.toRotationMatrix();
+  const Eigen::Vector3d target_centre = s_from_t.translation;
+  const Camera& tcam = *target.camera;
   const int max_color_sum =
       static_cast<int>(std::floor(3.0 * options.max_color_diff));
   int64_t labelled = 0;
@@ -310,6 +318,26 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
       [&](int v, int u, int row, int col) {
         const int32_t label = source.labels.ptr<int32_t>(row)[col];
         if (label == 0) return;
+        if (source_facing) {
+          // The facing test with the roles swapped: the source's normal at
+          // m, and the target's camera behind that surface.
+          const cv::Vec3f& ns = source.normals.ptr<cv::Vec3f>(row)[col];
+          const double d = target.depth_m.ptr<float>(v)[u];
+          const Eigen::Vector3d ps =
+              source_rotation * Eigen::Vector3d(d * (u - tcam.cx) / tcam.fx,
+                                                d * (v - tcam.cy) / tcam.fy,
+                                                d) +
+              target_centre;
+          const Eigen::Vector3d n(ns[0], ns[1], ns[2]);
+          const Eigen::Vector3d to_target = target_centre - ps;
+          const double own = -n.dot(ps), other = n.dot(to_target);
+          if (other < 0.0 &&
+              own * own > kTargetMargin * kTargetMargin * ps.squaredNorm() &&
+              other * other >
+                  kSourceMargin * kSourceMargin * to_target.squaredNorm()) {
+            return;
+          }
+        }
         if (normal_test) {
           const cv::Vec3f& nt = target.normals.ptr<cv::Vec3f>(v)[u];
           const cv::Vec3f& ns = source.normals.ptr<cv::Vec3f>(row)[col];

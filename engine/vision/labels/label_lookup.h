@@ -40,6 +40,11 @@
 //    them apart). Without a normal (0, 0, 0) the point passes;
 //  - with both colours given: mean absolute BGR difference between the
 //    target pixel and m <= max_color_diff;
+//  - with source_facing and the source's normals given: the same facing
+//    test with the roles swapped, the source's normal at m and the target
+//    camera (which must not lie behind the surface the source saw); the
+//    two normals' noise is independent, so a point of a wall's other face
+//    that one view's noisy normal lets through, the other's stops;
 //  - with both views' normals given and max_normal_angle_deg < 180: the
 //    angle between the target pixel's normal and the source's normal at m
 //    (both turned into one frame) <= max_normal_angle_deg; a zero normal
@@ -66,6 +71,7 @@ struct LookupOptions {
   double max_relative_depth_diff = 0.03;  // |ds - z| / z, > 0
   double max_color_diff = 40.0;           // mean abs BGR, 0..255
   double max_normal_angle_deg = 180.0;    // (0, 180]; 180: no normal test
+  bool source_facing = false;             // the facing test with roles swapped
 };
 
 // One view: camera, pose, depth (CV_32FC1 metres, camera size), colour
