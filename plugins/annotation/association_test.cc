@@ -71,8 +71,14 @@ class AssociationTest : public testing::AnnotationNodeTest {
     }
     return t;
   }
-  StatusOr<InstanceAssociation> Associate(const AnnotationSet& set,
-                                          const std::string& params) const {
+  // The association with `params` (a YAML map's inside) and the node's
+  // counters.
+  struct Associated {
+    InstanceAssociation association;
+    std::map<std::string, double> counters;
+  };
+  StatusOr<Associated> AssociateWithCounters(const AnnotationSet& set,
+                                             const std::string& params) const {
     NodeRunner runner("type: annotation/AssociateInstances\nparams: {" +
                       params + "}");
     if (!runner.status().ok()) return runner.status();
@@ -80,10 +86,14 @@ class AssociationTest : public testing::AnnotationNodeTest {
     runner.SetSide("ANNOTATIONS", Packet::Make(set));
     runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
     RIR_RETURN_IF_ERROR(runner.Run());
-    return *runner.Outputs("ASSOCIATION")
-                .at(0)
-                .Get<InstanceAssociation>()
-                .value();
+    return Associated{
+        *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>().value(),
+        runner.counters()};
+  }
+  StatusOr<InstanceAssociation> Associate(const AnnotationSet& set,
+                                          const std::string& params) const {
+    RIR_ASSIGN_OR_RETURN(Associated a, AssociateWithCounters(set, params));
+    return a.association;
   }
   // Ground-truth ids each global id covers in the annotated images.
   std::map<int32_t, std::set<int32_t>> TruthPerGlobal(
@@ -173,23 +183,16 @@ TEST_F(AssociationTest, MergeTrapIsAvoidedByOneToOneGreedyPairing) {
 // object, refuses it, and the boxes stay apart.
 TEST_F(AssociationTest, UnionNeverJoinsTwoPolygonsOfOneImage) {
   const AnnotationSet set = Annotate();
-  NodeRunner runner(
-      "type: annotation/AssociateInstances\nparams: {one_to_one: false, "
-      "min_seen_share: 0}");
-  ASSERT_TRUE(runner.status().ok()) << runner.status();
-  Feed(runner);
-  runner.SetSide("ANNOTATIONS", Packet::Make(set));
-  runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
-  ASSERT_TRUE(runner.Run().ok());
-  const InstanceAssociation a =
-      *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>().value();
-  EXPECT_EQ(a.instances.instances.size(), 4u);
-  for (const auto& [global, truths] : TruthPerGlobal(set, a)) {
+  StatusOr<Associated> run =
+      AssociateWithCounters(set, "one_to_one: false, min_seen_share: 0");
+  ASSERT_TRUE(run.ok()) << run.status();
+  EXPECT_EQ(run->association.instances.instances.size(), 4u);
+  for (const auto& [global, truths] : TruthPerGlobal(set, run->association)) {
     EXPECT_EQ(truths.size(), 1u) << "global " << global << " merges objects";
   }
-  ASSERT_TRUE(runner.counters().count("refused_pairs"));
-  EXPECT_GE(runner.counters().at("refused_pairs"), 1);
-  EXPECT_EQ(runner.counters().at("truth_wrong_links"), 0);
+  ASSERT_TRUE(run->counters.count("refused_pairs"));
+  EXPECT_GE(run->counters.at("refused_pairs"), 1);
+  EXPECT_EQ(run->counters.at("truth_wrong_links"), 0);
 }
 
 // The node's own ground-truth counters agree with the test's count: no
@@ -197,24 +200,16 @@ TEST_F(AssociationTest, UnionNeverJoinsTwoPolygonsOfOneImage) {
 TEST_F(AssociationTest, TruthCountersReportTheTrap) {
   const AnnotationSet set = Annotate();
   for (const char* params : {"", kNaive}) {
-    NodeRunner runner(std::string("type: annotation/AssociateInstances\n"
-                                  "params: {") +
-                      params + "}");
-    ASSERT_TRUE(runner.status().ok()) << runner.status();
-    Feed(runner);
-    runner.SetSide("ANNOTATIONS", Packet::Make(set));
-    runner.SetSide("TRAJECTORY", Packet::Make(Perturbed()));
-    ASSERT_TRUE(runner.Run().ok());
-    const InstanceAssociation a =
-        *runner.Outputs("ASSOCIATION").at(0).Get<InstanceAssociation>().value();
+    StatusOr<Associated> run = AssociateWithCounters(set, params);
+    ASSERT_TRUE(run.ok()) << run.status();
     int merged = 0;
-    for (const auto& [global, truths] : TruthPerGlobal(set, a)) {
+    for (const auto& [global, truths] : TruthPerGlobal(set, run->association)) {
       merged += truths.size() > 1;
     }
-    ASSERT_TRUE(runner.counters().count("truth_merged_ids")) << params;
-    EXPECT_EQ(runner.counters().at("truth_merged_ids"), merged) << params;
+    ASSERT_TRUE(run->counters.count("truth_merged_ids")) << params;
+    EXPECT_EQ(run->counters.at("truth_merged_ids"), merged) << params;
     EXPECT_EQ(merged > 0, std::string(params) != "") << params;
-    EXPECT_TRUE(runner.counters().count("truth_unassociated_polygons"));
+    EXPECT_TRUE(run->counters.count("truth_unassociated_polygons"));
   }
 }
 
