@@ -1,6 +1,10 @@
 # graphs/train.yaml without SfM: view selection, simulated annotation,
-# association and propagation on the dataset's ground-truth poses (and true
-# rig). Comparing its figures with train.yaml's tells the error SfM adds
+# association and propagation on the dataset's ground-truth poses and true
+# rig (the source's TRUE_RIG: a simulator sequence's rig_groundtruth.yaml,
+# which rendered the images; other datasets' own rig). The place's
+# calibrated_rig.yaml is that rig, as SfM's calibration would estimate it,
+# so the place model and the test localise with the cameras that took the
+# images. Comparing its figures with train.yaml's tells the error SfM adds
 # from the error of the annotation stage itself.
 #
 #   rir run graphs/train_gt_poses.yaml --set input=SEQ --set output=PLACE
@@ -20,7 +24,7 @@ args:
 nodes:
   - name: dataset
     type: sources/Auto
-    outputs: {SEQUENCE: sequence, RIG: rig, INSTANCES: gt_instances, GROUNDTRUTH: world_from_base}
+    outputs: {SEQUENCE: sequence, TRUE_RIG: rig, INSTANCES: gt_instances, GROUNDTRUTH: world_from_base}
     params: {path: "${input}", stride: "${stride}"}
   - name: select
     type: annotation/SelectViews

@@ -3,6 +3,7 @@
 //
 // Inputs:  none.
 // Outputs: FRAMES (stream, rir.RigFrame), RIG (side, rir.Rig),
+//          TRUE_RIG (side, rir.Rig: the rig that took the images),
 //          INSTANCES (side, rir.InstanceTable, when present),
 //          GROUNDTRUTH (side, rir.Trajectory, when present).
 // Params:  path (required), first, last, stride, cameras — see

@@ -31,8 +31,12 @@ const ParamBinding<DatasetOptions>& DatasetParams() {
 NodeContract DatasetSource::MakeContract(const std::string& type,
                                          const std::string& doc) {
   NodeContract c(type, doc);
-  c.Output(kFrames).Output(kSequence).Output(kRig).Output(kInstances).Output(
-      kGroundTruth);
+  c.Output(kFrames)
+      .Output(kSequence)
+      .Output(kRig)
+      .Output(kTrueRig)
+      .Output(kInstances)
+      .Output(kGroundTruth);
   c.params.Path("path", "", "dataset folder").Required();
   DatasetParams().AddTo(&c.params);
   return c;
@@ -65,6 +69,8 @@ Status DatasetSource::Open(NodeContext& ctx) {
   }
   ctx.SetExpectedTicks(stream_ ? reader_->num_frames() : 0);
   RIR_RETURN_IF_ERROR(ctx.EmitPacket(kRig, Packet::Make<Rig>(reader_->rig())));
+  RIR_RETURN_IF_ERROR(
+      ctx.EmitPacket(kTrueRig, Packet::Make<Rig>(reader_->true_rig())));
   if (reader_->instances()) {
     RIR_RETURN_IF_ERROR(ctx.EmitPacket(
         kInstances, Packet::Make<InstanceTable>(*reader_->instances())));
@@ -76,7 +82,8 @@ Status DatasetSource::Open(NodeContext& ctx) {
         gt.entries.push_back({reader_->timestamp_s(i), *pose});
       }
     }
-    RIR_RETURN_IF_ERROR(ctx.EmitPacket(kGroundTruth, Packet::Make<Trajectory>(std::move(gt))));
+    RIR_RETURN_IF_ERROR(
+        ctx.EmitPacket(kGroundTruth, Packet::Make<Trajectory>(std::move(gt))));
   }
   return Status::Ok();
 }

@@ -43,8 +43,12 @@ class DatasetSource : public Node {
       "SEQUENCE",
       "the selected frames, re-readable by index (for nodes that need a "
       "second pass), with ground-truth labels"};
-  static constexpr SideOut<Rig> kRig{"RIG",
-                                     "the rig (after camera selection)"};
+  static constexpr SideOut<Rig> kRig{"RIG", "the rig (after camera selection)"};
+  static constexpr SideOut<Rig> kTrueRig{
+      "TRUE_RIG",
+      "the rig that took the images: a simulator sequence's "
+      "rig_groundtruth.yaml, else RIG (training on ground-truth poses "
+      "needs it)"};
   static constexpr SideOut<InstanceTable> kInstances{
       "INSTANCES", "instance table, when the dataset has one", kOptionalPort};
   static constexpr SideOut<Trajectory> kGroundTruth{

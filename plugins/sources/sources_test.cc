@@ -138,6 +138,43 @@ TEST_F(SourcesTest, WritersProduceReadableSequenceTrajectoryAndCloud) {
   EXPECT_TRUE(Contains(run.ToString(), "no label map")) << run;
 }
 
+// TRUE_RIG is the rig that took the images: a rig sequence's
+// rig_groundtruth.yaml when it has one (the simulator's perturbed rig),
+// else the dataset's own rig.
+TEST_F(SourcesTest, TrueRigIsTheGroundTruthRigWhenThereIsOne) {
+  NodeRunner source("type: sources/FrameFolder\nparams: {path: " + seven_ +
+                    ", last: 1}\n");
+  ASSERT_TRUE(source.Run().ok());
+  const Rig nominal = *source.Outputs("RIG")[0].Get<Rig>().value();
+  ASSERT_EQ(source.Outputs("TRUE_RIG").size(), 1u);
+  EXPECT_EQ((source.Outputs("TRUE_RIG")[0]
+                 .Get<Rig>()
+                 .value()
+                 ->cameras[0]
+                 .base_from_camera.translation -
+             nominal.cameras[0].base_from_camera.translation)
+                .norm(),
+            0.0);
+  Rig perturbed = nominal;
+  perturbed.cameras[0].base_from_camera.translation.x() += 0.004;
+  TempDir dir;
+  NodeRunner seq("type: sources/WriteRigSequence\nparams: {path: " +
+                 (dir / "seq") + "}\n");
+  seq.SetSide("RIG", source.Outputs("RIG")[0]);
+  seq.SetSide("TRUE_RIG", Packet::Make(perturbed));
+  for (const Packet& p : source.Outputs("FRAMES")) seq.AddInput("FRAMES", p);
+  ASSERT_TRUE(seq.Run().ok());
+  NodeRunner back("type: sources/RigSequence\nparams: {path: " + (dir / "seq") +
+                  "}\n");
+  ASSERT_TRUE(back.Run().ok());
+  const Rig* rig = back.Outputs("RIG")[0].Get<Rig>().value();
+  const Rig* true_rig = back.Outputs("TRUE_RIG")[0].Get<Rig>().value();
+  EXPECT_NEAR(rig->cameras[0].base_from_camera.translation.x(),
+              nominal.cameras[0].base_from_camera.translation.x(), 1e-9);
+  EXPECT_NEAR(true_rig->cameras[0].base_from_camera.translation.x(),
+              perturbed.cameras[0].base_from_camera.translation.x(), 1e-9);
+}
+
 // A run that fails part way (here a frame of the wrong size) leaves no
 // sequence at `path`, neither a prefix that reads as a whole one nor the
 // partial folder beside it.
