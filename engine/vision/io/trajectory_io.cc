@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "engine/runtime/report.h"
 
@@ -139,14 +140,21 @@ std::string FormatTumTrajectory(const Trajectory& trajectory,
   std::string out;
   if (!header_comment.empty()) out += "# " + header_comment + "\n";
   out += "# timestamp tx ty tz qx qy qz qw\n";
-  char line[256];
+  // Sized per line: %f prints every digit of a large value (a stamp of
+  // 1e220 s, which the parser accepts, is 228 characters), and a cut line
+  // would not read back.
+  constexpr const char* kFormat = "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n";
+  std::vector<char> line;
   for (const Trajectory::Entry& e : trajectory.entries) {
     const Eigen::Quaterniond& q = e.pose.rotation;
     const Eigen::Vector3d& t = e.pose.translation;
-    std::snprintf(line, sizeof(line),
-                  "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", e.timestamp_s,
-                  t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    out += line;
+    const int n = std::snprintf(nullptr, 0, kFormat, e.timestamp_s, t.x(),
+                                t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    if (n <= 0) continue;
+    line.resize(static_cast<size_t>(n) + 1);
+    std::snprintf(line.data(), line.size(), kFormat, e.timestamp_s, t.x(),
+                  t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    out.append(line.data(), static_cast<size_t>(n));
   }
   return out;
 }

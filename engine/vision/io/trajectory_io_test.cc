@@ -34,6 +34,24 @@ TEST(TumTrajectory, RoundTripKeepsPosesAndTimestamps) {
   }
 }
 
+// The fuzzer's find: a stamp the parser accepts but whose %f text is longer
+// than a fixed line buffer (1.3e220 s: 228 digits) must still read back.
+TEST(TumTrajectory, HugeValuesReadBack) {
+  const std::string text =
+      "1305031102.211214 1.3416 0.6258 1.6595 0.659 0.6107 -0.2939 -0.32\n"
+      "1305031102.24e211 1.3421 0.6245 11100000 0.6598 0.6101 -0.2932 "
+      "-0.3281\n";
+  StatusOr<Trajectory> t = ParseTumTrajectory(text, "t.txt");
+  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_EQ(t->entries.size(), 2u);
+  StatusOr<Trajectory> again =
+      ParseTumTrajectory(FormatTumTrajectory(*t), "again.txt");
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_EQ(again->entries.size(), 2u);
+  EXPECT_EQ(again->entries[1].timestamp_s, t->entries[1].timestamp_s);
+  EXPECT_NEAR(again->entries[1].pose.translation.z(), 11100000.0, 1e-6);
+}
+
 TEST(TumTrajectory, CommentsAndBlankLinesAreSkipped) {
   StatusOr<Trajectory> t = ParseTumTrajectory(
       "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n\n"
