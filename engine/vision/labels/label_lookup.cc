@@ -297,17 +297,13 @@ StatusOr<int64_t> LookUpLabels(const LookupView& source,
                            !source.normals.empty() && !target.normals.empty();
   const double min_cos =
       std::cos(options.max_normal_angle_deg * 3.14159265358979323846 / 180.0);
-  const Eigen::Matrix3f source_from_target =
-      (source.world_from_camera.rotation.inverse() *
-       target.world_from_camera.rotation)
-          .toRotationMatrix()
-          .cast<float>();
-  // The source facing test's inputs: the target's camera centre and the
-  // rotation into the source frame.
+  // Both normal tests' inputs: the rotation into the source frame and the
+  // target's camera centre there.
   const bool source_facing = options.source_facing && !source.normals.empty();
   const Rigid3d s_from_t =
       source.world_from_camera.Inverse() * target.world_from_camera;
   const Eigen::Matrix3d source_rotation = s_from_t.rotation.toRotationMatrix();
+  const Eigen::Matrix3f source_from_target = source_rotation.cast<float>();
   const Eigen::Vector3d target_centre = s_from_t.translation;
   const Camera& tcam = *target.camera;
   const int max_color_sum =
