@@ -334,15 +334,6 @@ class AssociateInstances : public Node {
               ImageKeyName(a.key, views.camera_names) + " into " +
               ImageKeyName(b.key, views.camera_names));
         }
-        // Per polygon of b, its pixels whose points a sees.
-        std::map<int32_t, int64_t> seen_of_b;
-        for (int r = 0; lookup && r < depth_b.rows; ++r) {
-          const uint8_t* seen = depth_agrees.ptr<uint8_t>(r);
-          const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
-          for (int c = 0; c < depth_b.cols; ++c) {
-            if (seen[c] != 0 && lb[c] != 0) ++seen_of_b[lb[c]];
-          }
-        }
         for (int r = 0; r < depth_b.rows; ++r) {
           const int32_t* la = looked_up.ptr<int32_t>(r);
           const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
@@ -354,6 +345,16 @@ class AssociateInstances : public Node {
         }
         if (counts.empty()) continue;
         ++out.image_pairs;
+        // Per polygon of b, its pixels whose points a sees (only for the
+        // pairs with counts: most of a place's image pairs have none).
+        std::map<int32_t, int64_t> seen_of_b;
+        for (int r = 0; lookup && r < depth_b.rows; ++r) {
+          const uint8_t* seen = depth_agrees.ptr<uint8_t>(r);
+          const int32_t* lb = b.raster.ids.ptr<int32_t>(r);
+          for (int c = 0; c < depth_b.cols; ++c) {
+            if (seen[c] != 0 && lb[c] != 0) ++seen_of_b[lb[c]];
+          }
+        }
         // Counts are pixels of b: the paper's 50 px of a 640x480 image are
         // a quarter as many pixels at 320x240 (README, "Association").
         const double threshold = reference_area > 0
